@@ -1,0 +1,561 @@
+//! Builds robots into a [`Model`]: the braided cylinder of DESIGN.md section 3
+//! and the paper's planar chain of four-bar cells (its 2-D simulation, Fig. 5).
+//!
+//! **Braided cylinder.** Rest radius `R`, `N` strands per helix family,
+//! vertex angle `alpha`. Crossing nodes lie on rings; ring `i` sits at axial
+//! position `x_i = i dz` and holds `N` nodes at angles
+//! `theta_ij = 2 pi (j + (i mod 2) / 2) / N`. A "+" strand runs from node
+//! `(i, j)` to the node of ring `i + 1` at `theta + pi / N`, a "-" strand to
+//! `theta - pi / N`. The cell's d-diagonal is the chord between ring
+//! neighbours, `d = 2 R sin(pi / N)`, and its e-diagonal spans rings `i - 1`
+//! to `i + 1`, so `dz = e / 2 = (d / 2) tan(alpha / 2)` (eq. 7).
+//! Bars between crossings are split into `segments_per_bar` pieces whose
+//! inner nodes lie on the helix, so every bend triple is bent at rest.
+//!
+//! **Compliances.** A segment of length `l` has stretch stiffness `E A / l`
+//! (compliance `l / (E A)`). A bend triple of two segments of length `l` has
+//! hinge stiffness `E I / l`; its sagitta moves by `l / 2` per radian of
+//! turning, so the sagitta stiffness is `4 E I / l^3` (see [`crate::cpu::bend`]).
+
+use crate::cam::TravellingWave;
+use crate::model::{
+    colour_constraints, BendConstraint, CellGeometry, DistanceConstraint, Hoop, HoopMode, Model,
+    RobotInfo, RobotParams,
+};
+use glam::{DVec3, Vec3};
+use std::f64::consts::PI;
+
+/// Where hoop actuators sit.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ActuatorLayout {
+    /// `n` actuators spread evenly along the body (ring nearest to the centre
+    /// of each of `n` equal bays).
+    Count(usize),
+    /// One actuator on every ring (the continuous mesh, the theoretical maximum).
+    EveryRing,
+    /// Explicit ring indices, tail = 0.
+    Rings(Vec<usize>),
+}
+
+/// Material of the strands and springs, and the lumped hardware masses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Material {
+    /// Strand radius in m (also the contact radius).
+    pub strand_radius: f64,
+    /// Strand linear density in kg/m.
+    pub linear_density: f64,
+    /// Young's modulus of the strand in Pa.
+    pub youngs_modulus: f64,
+    /// Multiplies the bending stiffness E I (1 = solid round strand).
+    pub bend_stiffness_scale: f64,
+    /// Return-spring stiffness in N/m per spring (0 = none).
+    pub spring_stiffness: f64,
+    /// Hardware mass per hoop actuator, kg (spread over its ring).
+    pub hoop_mass: f64,
+    /// Head mass (motor and cam), kg, on the head ring.
+    pub head_mass: f64,
+    /// Tail mass, kg, on the tail ring.
+    pub tail_mass: f64,
+}
+
+/// Geometry of a braided cylinder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BraidedCylinder {
+    /// Rest radius `R` in m.
+    pub rest_radius: f64,
+    /// Body length in m; the ring count is `round(length / dz) + 1`.
+    pub length: f64,
+    /// Strands per helix family `N` (>= 3).
+    pub strands_per_family: usize,
+    /// Vertex angle `alpha` at the ends of `d`, rad.
+    pub alpha: f64,
+    /// Pieces each bar between crossings is split into (>= 1).
+    pub segments_per_bar: usize,
+}
+
+/// Geometry of the planar chain of four-bar cells (the paper's 2-D model).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanarChain {
+    /// Number of cells in the chain.
+    pub cells: usize,
+    /// Vertical diagonal `d` of a cell in m (the actuated one).
+    pub d: f64,
+    /// Vertex angle `alpha` at the ends of `d`, rad.
+    pub alpha: f64,
+    /// Pieces each bar is split into (2 = the paper's torsional spring).
+    pub segments_per_bar: usize,
+}
+
+/// Everything needed to build one robot.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Body {
+    /// A braided cylinder.
+    Cylinder(BraidedCylinder),
+    /// A planar chain of four-bar cells in the x-z plane.
+    Chain(PlanarChain),
+}
+
+/// A full robot description.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotSpec {
+    /// Body geometry.
+    pub body: Body,
+    /// Material and masses.
+    pub material: Material,
+    /// Actuator placement (cylinder; the chain has one per cell).
+    pub actuators: ActuatorLayout,
+    /// Indices (0-based, tail to head) of actuators that stay slack.
+    pub failed_actuators: Vec<usize>,
+    /// Ground, gravity, wave.
+    pub params: RobotParams,
+}
+
+/// Accumulates nodes and constraints of one robot.
+struct Sketch {
+    position: Vec<DVec3>,
+    mass: Vec<f64>,
+    stretch: Vec<DistanceConstraint>,
+    bend: Vec<BendConstraint>,
+    springs: Vec<DistanceConstraint>,
+    /// Node lists of the strands and their bending stiffness E I.
+    strands: Vec<(Vec<u32>, f64)>,
+}
+
+impl Sketch {
+    fn new() -> Self {
+        Sketch {
+            position: Vec::new(),
+            mass: Vec::new(),
+            stretch: Vec::new(),
+            bend: Vec::new(),
+            springs: Vec::new(),
+            strands: Vec::new(),
+        }
+    }
+
+    fn add_node(&mut self, p: DVec3) -> u32 {
+        self.position.push(p);
+        self.mass.push(0.0);
+        (self.position.len() - 1) as u32
+    }
+
+    fn distance(&self, a: u32, b: u32) -> f64 {
+        (self.position[a as usize] - self.position[b as usize]).length()
+    }
+
+    /// Adds a strand through `nodes` (in order): stretch per segment, bend per
+    /// triple, mass from the linear density.
+    fn add_strand(&mut self, nodes: &[u32], material: &Material) {
+        let area = PI * material.strand_radius.powi(2);
+        let ea = material.youngs_modulus * area;
+        let ei = material.bend_stiffness_scale
+            * material.youngs_modulus
+            * PI
+            * material.strand_radius.powi(4)
+            / 4.0;
+        for w in nodes.windows(2) {
+            let l = self.distance(w[0], w[1]);
+            self.stretch.push(DistanceConstraint {
+                a: w[0],
+                b: w[1],
+                rest_length: l as f32,
+                compliance: (l / ea) as f32,
+            });
+            let m = material.linear_density * l;
+            self.mass[w[0] as usize] += 0.5 * m;
+            self.mass[w[1] as usize] += 0.5 * m;
+        }
+        self.strands.push((nodes.to_vec(), ei));
+    }
+
+    /// The strand passes through each node: (previous, next) along every
+    /// strand that visits it (the node itself where the strand ends).
+    fn passes(&self) -> Vec<Vec<(u32, u32)>> {
+        let mut passes = vec![Vec::new(); self.position.len()];
+        for (nodes, _) in &self.strands {
+            for (i, &n) in nodes.iter().enumerate() {
+                let prev = if i > 0 { nodes[i - 1] } else { n };
+                let next = if i + 1 < nodes.len() { nodes[i + 1] } else { n };
+                passes[n as usize].push((prev, next));
+            }
+        }
+        passes
+    }
+
+    /// Bend constraints on every strand triple, once all strands exist: the
+    /// cross direction (p, q) comes from the other strand at the middle
+    /// crossing, or at a neighbouring crossing for the inner nodes of a bar;
+    /// `p = q` where no other strand passes (planar robots).
+    fn add_bends(&mut self) {
+        let passes = self.passes();
+        let strands = std::mem::take(&mut self.strands);
+        for (nodes, ei) in &strands {
+            for w in nodes.windows(3) {
+                let (a, b, c) = (w[0], w[1], w[2]);
+                let other = |node: u32, along: (u32, u32)| {
+                    passes[node as usize]
+                        .iter()
+                        .find(|&&pass| pass != along && pass != (along.1, along.0))
+                        .copied()
+                };
+                let cross = other(b, (a, c))
+                    .or_else(|| {
+                        let pa = passes[a as usize]
+                            .iter()
+                            .find(|p| p.1 == b || p.0 == b)
+                            .copied();
+                        pa.and_then(|along| other(a, along))
+                    })
+                    .or_else(|| {
+                        let pc = passes[c as usize]
+                            .iter()
+                            .find(|p| p.1 == b || p.0 == b)
+                            .copied();
+                        pc.and_then(|along| other(c, along))
+                    })
+                    .unwrap_or((b, b));
+                // A crossing strand that ends here would share a node with the
+                // triple; the normal part is then skipped (p = q).
+                let cross = if [a, b, c].contains(&cross.0) || [a, b, c].contains(&cross.1) {
+                    (b, b)
+                } else {
+                    cross
+                };
+                let p0 = self.position[a as usize];
+                let p1 = self.position[b as usize];
+                let p2 = self.position[c as usize];
+                let l = 0.5 * ((p1 - p0).length() + (p2 - p1).length());
+                // Hinge stiffness E I / l; the sagitta moves l/2 per radian.
+                let k = 4.0 * ei / l.powi(3);
+                self.bend.push(BendConstraint {
+                    a,
+                    b,
+                    c,
+                    p: cross.0,
+                    q: cross.1,
+                    rest_sagitta: 0.0,
+                    rest_sagitta_normal: 0.0,
+                    compliance: (1.0 / k) as f32,
+                });
+            }
+        }
+        self.strands = strands;
+    }
+
+    fn add_spring(&mut self, a: u32, b: u32, stiffness: f64) {
+        if stiffness > 0.0 {
+            self.springs.push(DistanceConstraint {
+                a,
+                b,
+                rest_length: self.distance(a, b) as f32,
+                compliance: (1.0 / stiffness) as f32,
+            });
+        }
+    }
+}
+
+/// A built robot before it joins a batch.
+struct Built {
+    sketch: Sketch,
+    hoops: Vec<(Vec<u32>, bool, f64, f64)>, // path, closed, cells on path, axial position
+    rings: Vec<Vec<u32>>,
+    tracked_node: u32,
+    cell: CellGeometry,
+    planar: bool,
+}
+
+fn build_cylinder(geo: &BraidedCylinder, spec: &RobotSpec) -> Built {
+    let material = &spec.material;
+    let n = geo.strands_per_family;
+    let r = geo.rest_radius;
+    let d = 2.0 * r * (PI / n as f64).sin();
+    let dz = 0.5 * d * (0.5 * geo.alpha).tan();
+    let ring_count = ((geo.length / dz).round() as usize + 1).max(3);
+    let lift = r + material.strand_radius;
+    let surface = |x: f64, theta: f64| DVec3::new(x, r * theta.cos(), lift + r * theta.sin());
+    let theta = |i: usize, j: f64| 2.0 * PI * (j + (i % 2) as f64 * 0.5) / n as f64;
+
+    let mut sketch = Sketch::new();
+    let mut rings = Vec::with_capacity(ring_count);
+    for i in 0..ring_count {
+        let ring: Vec<u32> = (0..n)
+            .map(|j| sketch.add_node(surface(i as f64 * dz, theta(i, j as f64))))
+            .collect();
+        rings.push(ring);
+    }
+    // Sub-nodes of each bar on the helix, then strands ring to ring.
+    let s = geo.segments_per_bar.max(1);
+    // For each family, strand k starts at node (0, k) and winds by +/- half a
+    // cell per ring: ring i holds it at index j_i (mod n).
+    for family in [1i64, -1i64] {
+        for k in 0..n {
+            let mut nodes = Vec::new();
+            let mut j = k as f64; // angle index in units of 2 pi / n, half steps
+            for i in 0..ring_count {
+                // ring i's node at angle index j (j includes the ring's half offset)
+                let jj = j - (i % 2) as f64 * 0.5;
+                let idx = jj.round().rem_euclid(n as f64) as usize;
+                nodes.push(rings[i][idx]);
+                if i + 1 < ring_count {
+                    let th0 = 2.0 * PI * j / n as f64;
+                    let dth = family as f64 * PI / n as f64;
+                    for q in 1..s {
+                        let f = q as f64 / s as f64;
+                        let p = surface((i as f64 + f) * dz, th0 + f * dth);
+                        nodes.push(sketch.add_node(p));
+                    }
+                    j += family as f64 * 0.5;
+                }
+            }
+            sketch.add_strand(&nodes, material);
+        }
+    }
+    // Return springs: same angle, rings i and i + 2.
+    for i in 0..ring_count.saturating_sub(2) {
+        for j in 0..n {
+            sketch.add_spring(rings[i][j], rings[i + 2][j], material.spring_stiffness);
+        }
+    }
+    // Actuators.
+    let hoop_rings: Vec<usize> = match &spec.actuators {
+        ActuatorLayout::EveryRing => (0..ring_count).collect(),
+        ActuatorLayout::Count(count) => {
+            let count = (*count).max(1);
+            let mut v: Vec<usize> = (0..count)
+                .map(|k| {
+                    let centre = (k as f64 + 0.5) * (ring_count - 1) as f64 / count as f64;
+                    centre.round() as usize
+                })
+                .collect();
+            v.dedup();
+            v
+        }
+        ActuatorLayout::Rings(v) => v.iter().copied().filter(|&i| i < ring_count).collect(),
+    };
+    let hoops = hoop_rings
+        .iter()
+        .map(|&i| (rings[i].clone(), true, n as f64, i as f64 * dz))
+        .collect::<Vec<_>>();
+    for &i in &hoop_rings {
+        for &node in &rings[i] {
+            sketch.mass[node as usize] += material.hoop_mass / n as f64;
+        }
+    }
+    for &node in &rings[ring_count - 1] {
+        sketch.mass[node as usize] += material.head_mass / n as f64;
+    }
+    for &node in &rings[0] {
+        sketch.mass[node as usize] += material.tail_mass / n as f64;
+    }
+    let mid = &rings[ring_count / 2];
+    let tracked_node = *mid
+        .iter()
+        .min_by(|a, b| {
+            let za = sketch.position[**a as usize].z;
+            let zb = sketch.position[**b as usize].z;
+            za.total_cmp(&zb)
+        })
+        .unwrap_or(&mid[0]);
+    Built {
+        sketch,
+        hoops,
+        rings,
+        tracked_node,
+        cell: CellGeometry {
+            d,
+            alpha: geo.alpha,
+            ring_spacing: dz,
+            body_length: (ring_count - 1) as f64 * dz,
+        },
+        planar: false,
+    }
+}
+
+fn build_chain(geo: &PlanarChain, spec: &RobotSpec) -> Built {
+    let material = &spec.material;
+    let d = geo.d;
+    let e = d * (0.5 * geo.alpha).tan();
+    let z0 = material.strand_radius;
+    let mut sketch = Sketch::new();
+    let cells = geo.cells.max(1);
+    let shared: Vec<u32> = (0..=cells)
+        .map(|k| sketch.add_node(DVec3::new(k as f64 * e, 0.0, z0 + 0.5 * d)))
+        .collect();
+    let top: Vec<u32> = (0..cells)
+        .map(|k| sketch.add_node(DVec3::new((k as f64 + 0.5) * e, 0.0, z0 + d)))
+        .collect();
+    let bottom: Vec<u32> = (0..cells)
+        .map(|k| sketch.add_node(DVec3::new((k as f64 + 0.5) * e, 0.0, z0)))
+        .collect();
+    let s = geo.segments_per_bar.max(1);
+    // Bars with sub-nodes, keyed by (from, to).
+    let bar = |sketch: &mut Sketch, a: u32, b: u32| -> Vec<u32> {
+        let pa = sketch.position[a as usize];
+        let pb = sketch.position[b as usize];
+        let mut v = vec![a];
+        for q in 1..s {
+            v.push(sketch.add_node(pa.lerp(pb, q as f64 / s as f64)));
+        }
+        v.push(b);
+        v
+    };
+    // Two strands zig-zag through the chain, straight through shared vertices.
+    for start_top in [true, false] {
+        let mut nodes = vec![shared[0]];
+        for k in 0..cells {
+            let apex = if (k % 2 == 0) == start_top {
+                top[k]
+            } else {
+                bottom[k]
+            };
+            let first = bar(&mut sketch, shared[k], apex);
+            let second = bar(&mut sketch, apex, shared[k + 1]);
+            nodes.extend_from_slice(&first[1..]);
+            nodes.extend_from_slice(&second[1..]);
+        }
+        sketch.add_strand(&nodes, material);
+    }
+    for k in 0..cells {
+        sketch.add_spring(shared[k], shared[k + 1], material.spring_stiffness);
+    }
+    let hoops = (0..cells)
+        .map(|k| (vec![top[k], bottom[k]], false, 1.0, (k as f64 + 0.5) * e))
+        .collect::<Vec<_>>();
+    for k in 0..cells {
+        sketch.mass[top[k] as usize] += 0.5 * material.hoop_mass;
+        sketch.mass[bottom[k] as usize] += 0.5 * material.hoop_mass;
+    }
+    sketch.mass[shared[cells] as usize] += material.head_mass;
+    sketch.mass[shared[0] as usize] += material.tail_mass;
+    let rings = (0..cells).map(|k| vec![top[k], bottom[k]]).collect();
+    Built {
+        tracked_node: bottom[cells / 2],
+        sketch,
+        hoops,
+        rings,
+        cell: CellGeometry {
+            d,
+            alpha: geo.alpha,
+            ring_spacing: 0.5 * e,
+            body_length: cells as f64 * e,
+        },
+        planar: true,
+    }
+}
+
+/// Builds one robot into a single-robot [`Model`].
+pub fn build_robot(spec: &RobotSpec) -> Model {
+    let built = match &spec.body {
+        Body::Cylinder(geo) => build_cylinder(geo, spec),
+        Body::Chain(geo) => build_chain(geo, spec),
+    };
+    let Built {
+        sketch,
+        hoops,
+        rings,
+        tracked_node,
+        cell,
+        planar,
+    } = built;
+    let node_count = sketch.position.len();
+    // Rest values are recomputed in f32 from the f32 rest positions, with the
+    // solver's own arithmetic, so that the rest state satisfies every
+    // constraint exactly: rounding differences between f64 rest lengths and
+    // f32 positions would otherwise be corrected every substep and, in this
+    // over-constrained mesh, pump energy into it.
+    // The robot is centred on its local origin along x (see `state`).
+    let x_mid = 0.5 * cell.body_length;
+    let rest_f32: Vec<Vec3> = sketch
+        .position
+        .iter()
+        .map(|p| Vec3::new((p.x - x_mid) as f32, p.y as f32, p.z as f32))
+        .collect();
+    let mut sketch = sketch;
+    for c in sketch.stretch.iter_mut().chain(sketch.springs.iter_mut()) {
+        c.rest_length = (rest_f32[c.a as usize] - rest_f32[c.b as usize]).length();
+    }
+    sketch.add_bends();
+    for c in sketch.bend.iter_mut() {
+        let x = |n: u32| rest_f32[n as usize];
+        let (length, normal) =
+            crate::cpu::bend::rest_values(x(c.a), x(c.b), x(c.c), x(c.p), x(c.q));
+        c.rest_sagitta = length;
+        c.rest_sagitta_normal = normal;
+    }
+    let pair = |c: &DistanceConstraint| [c.a, c.b];
+    let (stretch, stretch_colours) = colour_constraints(&sketch.stretch, node_count, pair);
+    // A bend moves p and q too (normal-curvature gradient): five nodes.
+    let (bend, bend_colours) =
+        colour_constraints(&sketch.bend, node_count, |c: &BendConstraint| {
+            [c.a, c.b, c.c, c.p, c.q]
+        });
+    let (springs, spring_colours) = colour_constraints(&sketch.springs, node_count, pair);
+    let mut hoop_nodes = Vec::new();
+    let mut hoop_list = Vec::new();
+    let c_max = spec.params.c_max_ratio * cell.d;
+    for (k, (path, closed, cells_on_path, axial)) in hoops.iter().enumerate() {
+        let start = hoop_nodes.len() as u32;
+        hoop_nodes.extend_from_slice(path);
+        let rest: Vec<[f32; 3]> = rest_f32.iter().map(|p| p.to_array()).collect();
+        let perimeter = crate::cpu::hoops::path_length(path, *closed, 0, &rest);
+        hoop_list.push(Hoop {
+            path_start: start,
+            path_len: path.len() as u32,
+            closed: *closed,
+            rest_perimeter: perimeter,
+            max_shortening: (cells_on_path * c_max) as f32,
+            axial_position: *axial as f32,
+            failed: spec.failed_actuators.contains(&k),
+        });
+    }
+    let total_mass: f64 = sketch.mass.iter().sum();
+    let robot = RobotInfo {
+        robot_node_start: 0,
+        node_count: node_count as u32,
+        stretch_colours,
+        bend_colours,
+        spring_colours,
+        hoops: 0..hoop_list.len() as u32,
+        tracked_node,
+        cell,
+        params: spec.params.clone(),
+        total_mass,
+        rings,
+        planar,
+    };
+    Model {
+        robots: vec![robot],
+        rest_position: rest_f32.iter().map(|p| p.to_array()).collect(),
+        inv_mass: sketch
+            .mass
+            .iter()
+            .map(|&m| if m > 0.0 { (1.0 / m) as f32 } else { 0.0 })
+            .collect(),
+        stretch,
+        bend,
+        springs,
+        hoops: hoop_list,
+        hoop_nodes,
+    }
+}
+
+/// Builds several robots into one batch.
+pub fn build_batch(specs: &[RobotSpec]) -> Model {
+    let models: Vec<Model> = specs.iter().map(build_robot).collect();
+    Model::batch(&models)
+}
+
+/// Default robot parameters (flat ground, earth gravity).
+pub fn default_params(wave: TravellingWave, c_max_ratio: f64) -> RobotParams {
+    RobotParams {
+        gravity: [0.0, 0.0, -9.81],
+        ground: true,
+        mu_static: 0.8,
+        mu_kinetic: 0.6,
+        contact_radius: 0.003,
+        wave,
+        c_max_ratio,
+        hoop_mode: HoopMode::Pull,
+        actuation_ramp: 0.0,
+    }
+}

@@ -1,0 +1,57 @@
+//! Subcommands of the `braidworm` binary. Each lives in its own file with a
+//! clap `Args` struct and a `run` function.
+
+pub mod analytic;
+pub mod run;
+
+use clap::{Parser, Subcommand};
+
+/// Simulator of peristaltic worm robots with a continuous braided-mesh body.
+///
+/// All quantities are SI (m, s, kg, N, rad); options that take degrees end in
+/// `-deg`.
+#[derive(Debug, Parser)]
+#[command(name = "braidworm", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The paper's analytic model: four-bar strain, cam waveforms, kinematics.
+    Analytic(analytic::AnalyticArgs),
+    /// Simulate one scenario (default: the embedded prototype) and report
+    /// speed, slip, fitted Q, cost of transport, cable tension and health.
+    Run(run::RunArgs),
+}
+
+/// Runs the chosen subcommand.
+pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Analytic(args) => analytic::run(args),
+        Command::Run(args) => run::run(args),
+    }
+}
+
+/// Exit code for an error: 2 for bad user input (the same as clap's usage
+/// errors), 1 for everything else.
+pub fn exit_code(error: &anyhow::Error) -> u8 {
+    for cause in error.chain() {
+        if let Some(e) = cause.downcast_ref::<braidworm::Error>() {
+            if e.is_user_input() {
+                return 2;
+            }
+        }
+        if cause.downcast_ref::<UsageError>().is_some() {
+            return 2;
+        }
+    }
+    1
+}
+
+/// A bad command-line value that clap's parser cannot see (checked after
+/// parsing), reported with exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);

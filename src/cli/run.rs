@@ -1,0 +1,245 @@
+//! `braidworm run`: simulate one scenario and report its figures.
+//!
+//! Everything the user gives is checked first (scenario file, overrides,
+//! duration, output folder); then the robot is built and simulated, a
+//! summary table is printed, and `summary.json` and `timeseries.csv` are
+//! written atomically into `--out`.
+
+use super::UsageError;
+use anyhow::Context;
+use braidworm::metrics::{FrameSample, Summary};
+use braidworm::output::{ensure_dir, write_atomic};
+use braidworm::scenario::{Scenario, PROTOTYPE_TOML};
+use braidworm::sim::Simulation;
+use clap::Args;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Simulate one robot scenario and report its speed, slip, cost and health.
+///
+/// With no SCENARIO the embedded prototype runs (the paper's 25 cm robot,
+/// 10 cam-driven hoops, 2 waves). Writes DIR/summary.json (every figure of
+/// the run, with units in the key names) and DIR/timeseries.csv (centre of
+/// mass, tracked point position and velocity, cable tensions, per frame).
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scenario TOML file (default: the embedded prototype.toml).
+    pub scenario: Option<PathBuf>,
+    /// Output folder (created if missing).
+    #[arg(long, default_value = "braidworm-out")]
+    pub out: PathBuf,
+    /// Simulated duration in s (default: the scenario's `solver.duration`).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Override a scenario value by its dotted key, e.g.
+    /// `--set geometry.alpha_deg=45` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Worker threads for the CPU backend (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+/// Parses `KEY=VALUE` overrides.
+pub fn parse_overrides(overrides: &[String]) -> Result<Vec<(String, String)>, UsageError> {
+    overrides
+        .iter()
+        .map(|kv| {
+            kv.split_once('=')
+                .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+                .ok_or_else(|| {
+                    UsageError(format!(
+                        "--set {kv}: expected KEY=VALUE, e.g. geometry.alpha_deg=45"
+                    ))
+                })
+        })
+        .collect()
+}
+
+/// Loads the scenario of a command: a file, or the embedded prototype.
+pub fn load_scenario(path: Option<&Path>, overrides: &[String]) -> anyhow::Result<Scenario> {
+    let overrides = parse_overrides(overrides)?;
+    let (text, origin) = match path {
+        Some(p) => (
+            std::fs::read_to_string(p)
+                .map_err(|e| UsageError(format!("{}: cannot read scenario: {e}", p.display())))?,
+            p.display().to_string(),
+        ),
+        None => (
+            PROTOTYPE_TOML.to_string(),
+            "prototype.toml (embedded)".to_string(),
+        ),
+    };
+    Ok(Scenario::from_toml_with_overrides(
+        &text, &origin, &overrides,
+    )?)
+}
+
+#[derive(Serialize)]
+struct SummaryFile<'a> {
+    scenario: &'a Scenario,
+    simulated_s: f64,
+    wall_s: f64,
+    backend: &'static str,
+    summary: &'a Summary,
+}
+
+/// The per-frame CSV of one robot.
+pub fn timeseries_csv(samples: &[FrameSample]) -> String {
+    let hoops = samples.first().map_or(0, |s| s.hoop_peak_tension.len());
+    let mut header = vec![
+        "time_s",
+        "com_x_m",
+        "com_y_m",
+        "com_z_m",
+        "tracked_x_m",
+        "tracked_y_m",
+        "tracked_z_m",
+        "tracked_vx_m_per_s",
+        "tracked_vy_m_per_s",
+        "tracked_vz_m_per_s",
+        "contact_fraction",
+        "actuator_work_j",
+        "max_strand_strain",
+    ]
+    .into_iter()
+    .map(String::from)
+    .collect::<Vec<_>>();
+    for k in 0..hoops {
+        header.push(format!("hoop{k}_tension_n"));
+    }
+    let mut out = header.join(",");
+    out.push('\n');
+    for s in samples {
+        let mut row = vec![
+            s.time,
+            s.com[0],
+            s.com[1],
+            s.com[2],
+            s.tracked_position[0],
+            s.tracked_position[1],
+            s.tracked_position[2],
+            s.tracked_velocity[0],
+            s.tracked_velocity[1],
+            s.tracked_velocity[2],
+            s.contact_fraction,
+            s.actuator_work,
+            s.max_strand_strain as f64,
+        ];
+        row.extend(s.hoop_peak_tension.iter().map(|&t| t as f64));
+        let line: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
+        out.push_str(&line.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// Prints the summary as an aligned table.
+pub fn print_summary(name: &str, s: &Summary) {
+    println!("braidworm run: {name}");
+    let rows: Vec<(&str, String)> = vec![
+        ("nodes", format!("{}", s.nodes)),
+        ("mass", format!("{:.3} kg", s.mass_kg)),
+        ("body length", format!("{:.3} m", s.body_length_m)),
+        ("wave speed", format!("{:.4} m/s", s.wave_speed_m_per_s)),
+        ("cycle time", format!("{:.3} s", s.cycle_time_s)),
+        (
+            "cycles (warm-up + steady)",
+            format!("{} + {}", s.warmup_cycles, s.steady_cycles),
+        ),
+        (
+            "speed",
+            format!(
+                "{:.5} m/s = {:.4} m/min = {:.4} body lengths/cycle",
+                s.speed_m_per_s, s.speed_m_per_min, s.body_lengths_per_cycle
+            ),
+        ),
+        ("stride per cycle", format!("{:.5} m", s.stride_per_cycle_m)),
+        (
+            "analytic ideal (Q = 0)",
+            format!(
+                "{:.5} m/s (<eps> = {:.4})",
+                s.ideal_speed_m_per_s, s.mean_strain
+            ),
+        ),
+        ("slip ratio", format!("{:.3}", s.slip_ratio)),
+        ("fitted Q (eq. 12)", format!("{:.4}", s.fitted_q)),
+        ("cost of transport", format!("{:.2}", s.cost_of_transport)),
+        (
+            "peak cable tension",
+            format!("{:.2} N", s.peak_cable_tension_n),
+        ),
+        (
+            "ground contact",
+            format!("{:.2} % of nodes", 100.0 * s.contact_fraction),
+        ),
+        ("max strand strain", format!("{:.4}", s.max_strand_strain)),
+        (
+            "health",
+            match &s.failure {
+                None => "ok".to_string(),
+                Some(f) => format!("FAILED ({}) at t = {:.3} s: {}", f.check, f.time, f.detail),
+            },
+        ),
+    ];
+    let width = rows.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
+    for (k, v) in rows {
+        println!("  {k:<width$}  {v}");
+    }
+}
+
+/// Runs `braidworm run`.
+pub fn run(args: RunArgs) -> anyhow::Result<()> {
+    let mut scenario = load_scenario(args.scenario.as_deref(), &args.overrides)?;
+    if let Some(d) = args.duration {
+        if !(d.is_finite() && d > 0.0 && d <= 1e5) {
+            return Err(UsageError(format!(
+                "--duration = {d} is out of range: 0 < duration <= 1e5 s"
+            ))
+            .into());
+        }
+        scenario.solver.duration = d;
+    }
+    ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
+    let mut sim = Simulation::from_scenario(&scenario)?;
+    sim.threads = args.threads;
+    let started = std::time::Instant::now();
+    sim.run_for(scenario.solver.duration);
+    let wall = started.elapsed().as_secs_f64();
+    let summary = sim
+        .summaries(scenario.solver.warmup_cycles)
+        .into_iter()
+        .next()
+        .context("the batch holds one robot")?;
+    let name = if scenario.name.is_empty() {
+        "scenario"
+    } else {
+        &scenario.name
+    };
+    print_summary(name, &summary);
+    println!(
+        "  {:<width$}  {:.2} s simulated in {:.2} s wall (cpu backend)",
+        "time",
+        sim.time(),
+        wall,
+        width = 25
+    );
+    let file = SummaryFile {
+        scenario: &scenario,
+        simulated_s: sim.time(),
+        wall_s: wall,
+        backend: "cpu",
+        summary: &summary,
+    };
+    let json = serde_json::to_string_pretty(&file)?;
+    write_atomic(&args.out.join("summary.json"), json.as_bytes())?;
+    write_atomic(
+        &args.out.join("timeseries.csv"),
+        timeseries_csv(&sim.samples[0]).as_bytes(),
+    )?;
+    println!(
+        "wrote {}/summary.json and timeseries.csv",
+        args.out.display()
+    );
+    Ok(())
+}

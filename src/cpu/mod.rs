@@ -1,0 +1,220 @@
+//! CPU reference of the solver: XPBD with small steps (DESIGN.md section 4),
+//! one function per stage in its own file, named as the GPU shaders are:
+//! `predict`, `stretch`, `bend`, `springs`, `hoops`, `contact`, `finalize`.
+//!
+//! Per frame of `substeps` substeps of length `h`, each substep runs, for
+//! every robot: control (hoop targets at the substep's end time), predict,
+//! the constraint sets in the fixed colour order (stretch, bend, springs,
+//! hoops, contact), finalize. Within a colour no two constraints share a
+//! node, so this serial loop computes what the GPU computes in parallel, up
+//! to float rounding. Robots are independent and are stepped on all cores.
+//! At the end of a frame each robot is re-centred on its local origin
+//! ([`crate::state`]) and its frame metrics are reduced
+//! ([`crate::metrics::FrameSample`]).
+
+pub mod bend;
+pub mod contact;
+pub mod distance;
+pub mod finalize;
+pub mod hoops;
+pub mod predict;
+pub mod springs;
+pub mod stretch;
+
+use crate::control::{robot_hoop_targets, Control};
+use crate::metrics::FrameSample;
+use crate::model::{Model, RobotInfo};
+use crate::state::{State, RECENTRE_DISTANCE, RECENTRE_QUANTUM};
+
+/// Mutable slices of one robot's state (its nodes and its hoops).
+pub struct RobotView<'a> {
+    /// Robot-local node positions.
+    pub position: &'a mut [[f32; 3]],
+    /// Positions at the start of the substep.
+    pub prev_position: &'a mut [[f32; 3]],
+    /// Velocities.
+    pub velocity: &'a mut [[f32; 3]],
+    /// Cable tension of the last substep per hoop, N.
+    pub hoop_tension: &'a mut [f32],
+    /// Path shortening of the last substep per hoop, m.
+    pub hoop_shortening: &'a mut [f32],
+    /// Target path length per hoop, m.
+    pub hoop_target: &'a mut [f32],
+    /// Activation per hoop.
+    pub hoop_activation: &'a mut [f32],
+    /// World origin of the robot.
+    pub origin: &'a mut [f64; 3],
+}
+
+/// Splits the batch state into one view per robot.
+pub fn robot_views<'a>(
+    model: &Model,
+    state: &'a mut State,
+    control: &'a mut Control,
+) -> Vec<RobotView<'a>> {
+    let mut views = Vec::with_capacity(model.robots.len());
+    let mut position = state.position.as_mut_slice();
+    let mut prev = state.prev_position.as_mut_slice();
+    let mut velocity = state.velocity.as_mut_slice();
+    let mut tension = state.hoop_tension.as_mut_slice();
+    let mut shortening = state.hoop_shortening.as_mut_slice();
+    let mut target = control.hoop_target.as_mut_slice();
+    let mut activation = control.hoop_activation.as_mut_slice();
+    let mut origins = state.origin.iter_mut();
+    for robot in &model.robots {
+        let n = robot.node_count as usize;
+        let k = (robot.hoops.end - robot.hoops.start) as usize;
+        let (p, rest) = std::mem::take(&mut position).split_at_mut(n);
+        position = rest;
+        let (q, rest) = std::mem::take(&mut prev).split_at_mut(n);
+        prev = rest;
+        let (v, rest) = std::mem::take(&mut velocity).split_at_mut(n);
+        velocity = rest;
+        let (t, rest) = std::mem::take(&mut tension).split_at_mut(k);
+        tension = rest;
+        let (s, rest) = std::mem::take(&mut shortening).split_at_mut(k);
+        shortening = rest;
+        let (g, rest) = std::mem::take(&mut target).split_at_mut(k);
+        target = rest;
+        let (a, rest) = std::mem::take(&mut activation).split_at_mut(k);
+        activation = rest;
+        views.push(RobotView {
+            position: p,
+            prev_position: q,
+            velocity: v,
+            hoop_tension: t,
+            hoop_shortening: s,
+            hoop_target: g,
+            hoop_activation: a,
+            origin: origins.next().expect("one origin per robot"),
+        });
+    }
+    views
+}
+
+/// One substep of one robot; returns the number of nodes in ground contact.
+pub fn substep(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f64, h: f32) -> u32 {
+    let inv_mass = &model.inv_mass[robot.nodes()];
+    robot_hoop_targets(model, robot, t_end, view.hoop_target, view.hoop_activation);
+    predict::predict(robot, view, inv_mass, h);
+    stretch::stretch(model, robot, view, inv_mass, h);
+    bend::bend(model, robot, view, inv_mass, h);
+    springs::springs(model, robot, view, inv_mass, h);
+    hoops::hoops(model, robot, view, inv_mass, h);
+    let contacts = contact::contact(robot, view, inv_mass);
+    finalize::finalize(view, h);
+    contacts
+}
+
+/// Moves the robot's origin by whole quanta toward its centre (exact in f32).
+pub fn recentre(view: &mut RobotView) {
+    let n = view.position.len().max(1) as f64;
+    let mut centre = [0.0f64; 2];
+    for p in view.position.iter() {
+        centre[0] += p[0] as f64;
+        centre[1] += p[1] as f64;
+    }
+    for (axis, c) in centre.iter().enumerate() {
+        let c = c / n;
+        if c.abs() > RECENTRE_DISTANCE {
+            let shift = (c / RECENTRE_QUANTUM).round() * RECENTRE_QUANTUM;
+            let s = shift as f32;
+            for p in view.position.iter_mut() {
+                p[axis] -= s;
+            }
+            for p in view.prev_position.iter_mut() {
+                p[axis] -= s;
+            }
+            view.origin[axis] += shift;
+        }
+    }
+}
+
+/// Steps one robot by a frame of `substeps` substeps, starting at substep
+/// counter `step0`, and returns its frame sample.
+pub fn step_robot_frame(
+    model: &Model,
+    robot: &RobotInfo,
+    view: &mut RobotView,
+    step0: u64,
+    substeps: u32,
+    h: f64,
+) -> FrameSample {
+    let hf = h as f32;
+    let mut sample = FrameSample::begin(robot, view.hoop_tension.len());
+    for s in 0..substeps {
+        let t_end = (step0 + s as u64 + 1) as f64 * h;
+        let contacts = substep(model, robot, view, t_end, hf);
+        sample.accumulate_substep(view, contacts);
+    }
+    recentre(view);
+    sample.finish(
+        model,
+        robot,
+        view,
+        (step0 + substeps as u64) as f64 * h,
+        substeps,
+    );
+    sample
+}
+
+/// Steps the whole batch by one frame on `threads` threads (0 = all cores);
+/// returns one frame sample per robot.
+pub fn step_frame(
+    model: &Model,
+    state: &mut State,
+    control: &mut Control,
+    substeps: u32,
+    h: f64,
+    threads: usize,
+) -> Vec<FrameSample> {
+    let step0 = state.step;
+    let mut views = robot_views(model, state, control);
+    let threads = if threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        threads
+    }
+    .min(views.len())
+    .max(1);
+    let samples = if threads == 1 {
+        model
+            .robots
+            .iter()
+            .zip(views.iter_mut())
+            .map(|(robot, view)| step_robot_frame(model, robot, view, step0, substeps, h))
+            .collect()
+    } else {
+        let mut pairs: Vec<(usize, &RobotInfo, &mut RobotView)> = model
+            .robots
+            .iter()
+            .zip(views.iter_mut())
+            .enumerate()
+            .map(|(i, (r, v))| (i, r, v))
+            .collect();
+        let chunk = pairs.len().div_ceil(threads);
+        let mut results: Vec<(usize, FrameSample)> = std::thread::scope(|scope| {
+            let handles: Vec<_> = pairs
+                .chunks_mut(chunk)
+                .map(|chunk| {
+                    scope.spawn(move || {
+                        chunk
+                            .iter_mut()
+                            .map(|(i, robot, view)| {
+                                (*i, step_robot_frame(model, robot, view, step0, substeps, h))
+                            })
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().expect("robot thread panicked"))
+                .collect()
+        });
+        results.sort_by_key(|(i, _)| *i);
+        results.into_iter().map(|(_, s)| s).collect()
+    };
+    state.step += substeps as u64;
+    samples
+}

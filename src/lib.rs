@@ -1,0 +1,36 @@
+//! braidworm: a simulator of peristaltic worm robots whose body is one
+//! continuous braided mesh, after Boxerbaum, Chiel & Quinn, "A New Theory and
+//! Methods for Creating Peristaltic Motion in a Robotic Platform".
+//!
+//! - [`analytic`]: the paper's four-bar strain and kinematics, eqs. (1)–(12).
+//! - [`cam`]: actuator waveforms (law-of-cosines cam, sine, table) and phases.
+//! - [`scenario`]: TOML scenarios; [`builder`] turns one into a [`model::Model`].
+//! - [`model`], [`state`], [`control`]: immutable model, mutable state,
+//!   per-step actuator targets (as MuJoCo's mjModel/mjData, Warp's Model/State/Control).
+//! - [`cpu`]: the CPU reference solver, one file per stage.
+//! - [`metrics`]: per-frame samples and per-variant figures.
+//! - [`sim`]: runs a batch for a duration and collects samples.
+//! - [`plot`]: line charts (PNG) for the figures.
+//! - [`output`]: atomic file writing.
+//!
+//! All quantities are SI (m, s, kg, N, rad).
+
+// The solver stages are written as index loops on purpose: they mirror the
+// WGSL kernels line by line (vello's cpu/ convention).
+#![allow(clippy::needless_range_loop)]
+
+pub mod analytic;
+pub mod builder;
+pub mod cam;
+pub mod control;
+pub mod cpu;
+pub mod error;
+pub mod metrics;
+pub mod model;
+pub mod output;
+pub mod plot;
+pub mod scenario;
+pub mod sim;
+pub mod state;
+
+pub use error::{Error, Result};

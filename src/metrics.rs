@@ -1,0 +1,324 @@
+//! Per-frame samples and per-variant figures (DESIGN.md section 5).
+//!
+//! - steady speed: centre-of-mass displacement along +x over whole cycles
+//!   after `warmup_cycles`, divided by their duration (m/s, m/min, body
+//!   lengths per cycle); stride per cycle = speed x cycle time;
+//! - ideal speed: the analytic model with `Q = 0`, `V_wave <eps>` (eqs. 10–11),
+//!   `<eps>` the cycle mean of eq. (8) under the robot's own waveform, `d`,
+//!   `alpha` and `c_max`; slip ratio `1 - v / v_ideal`;
+//! - fitted `Q` (eq. 12): the constant strain loss that gives the measured
+//!   mean speed, `Q = <eps> - v / V_wave`;
+//! - cost of transport `W / (m g distance)`, `W` the positive work of the
+//!   cables (tension x path shortening, summed over substeps);
+//! - peak cable tension, mean ground-contact fraction, health (finite state,
+//!   largest strand strain).
+
+use crate::analytic::{FourBar, Kinematics};
+use crate::cpu::RobotView;
+use crate::model::{Model, RobotInfo};
+use glam::Vec3;
+use serde::Serialize;
+
+/// Strand strain past which a robot is flagged as overstretched.
+pub const OVERSTRETCH_LIMIT: f32 = 0.05;
+
+/// What one robot did during one frame.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrameSample {
+    /// Time at the end of the frame, s.
+    pub time: f64,
+    /// World centre of mass at the end of the frame, m.
+    pub com: [f64; 3],
+    /// World position of the tracked node, m.
+    pub tracked_position: [f64; 3],
+    /// Velocity of the tracked node, m/s.
+    pub tracked_velocity: [f64; 3],
+    /// Peak cable tension per hoop during the frame, N.
+    pub hoop_peak_tension: Vec<f32>,
+    /// Positive cable work during the frame, J.
+    pub actuator_work: f64,
+    /// Mean fraction of nodes in ground contact over the frame's substeps.
+    pub contact_fraction: f64,
+    /// Largest strand strain `|l - l0| / l0` at the end of the frame.
+    pub max_strand_strain: f32,
+    /// Every position and velocity is finite.
+    pub finite: bool,
+    contact_sum: u64,
+}
+
+impl FrameSample {
+    /// An empty sample for a robot with `hoops` hoops.
+    pub fn begin(_robot: &RobotInfo, hoops: usize) -> Self {
+        FrameSample {
+            time: 0.0,
+            com: [0.0; 3],
+            tracked_position: [0.0; 3],
+            tracked_velocity: [0.0; 3],
+            hoop_peak_tension: vec![0.0; hoops],
+            actuator_work: 0.0,
+            contact_fraction: 0.0,
+            max_strand_strain: 0.0,
+            finite: true,
+            contact_sum: 0,
+        }
+    }
+
+    /// Adds one substep's hoop tensions, work and contact count.
+    pub fn accumulate_substep(&mut self, view: &RobotView, contacts: u32) {
+        for (k, (&t, &s)) in view
+            .hoop_tension
+            .iter()
+            .zip(view.hoop_shortening.iter())
+            .enumerate()
+        {
+            self.hoop_peak_tension[k] = self.hoop_peak_tension[k].max(t);
+            self.actuator_work += (t as f64 * s as f64).max(0.0);
+        }
+        self.contact_sum += contacts as u64;
+    }
+
+    /// Reduces the end-of-frame state of the robot into the sample.
+    pub fn finish(
+        &mut self,
+        model: &Model,
+        robot: &RobotInfo,
+        view: &RobotView,
+        time: f64,
+        substeps: u32,
+    ) {
+        self.time = time;
+        let inv_mass = &model.inv_mass[robot.nodes()];
+        let mut mass_sum = 0.0f64;
+        let mut com = [0.0f64; 3];
+        let mut finite = true;
+        for (p, (&w, v)) in view
+            .position
+            .iter()
+            .zip(inv_mass.iter().zip(view.velocity.iter()))
+        {
+            finite &= p.iter().chain(v.iter()).all(|x| x.is_finite());
+            if w > 0.0 {
+                let m = 1.0 / w as f64;
+                mass_sum += m;
+                for k in 0..3 {
+                    com[k] += m * p[k] as f64;
+                }
+            }
+        }
+        let o = *view.origin;
+        for k in 0..3 {
+            self.com[k] = o[k] + com[k] / mass_sum.max(f64::MIN_POSITIVE);
+        }
+        let t = (robot.tracked_node - robot.robot_node_start) as usize;
+        for k in 0..3 {
+            self.tracked_position[k] = o[k] + view.position[t][k] as f64;
+            self.tracked_velocity[k] = view.velocity[t][k] as f64;
+        }
+        let base = robot.robot_node_start;
+        let mut max_strain = 0.0f32;
+        for colour in &robot.stretch_colours {
+            for c in &model.stretch[colour.start as usize..colour.end as usize] {
+                let a = Vec3::from_array(view.position[(c.a - base) as usize]);
+                let b = Vec3::from_array(view.position[(c.b - base) as usize]);
+                let strain = ((a - b).length() - c.rest_length).abs() / c.rest_length;
+                if strain.is_nan() {
+                    finite = false;
+                } else {
+                    max_strain = max_strain.max(strain);
+                }
+            }
+        }
+        self.max_strand_strain = max_strain;
+        self.finite = finite;
+        self.contact_fraction =
+            self.contact_sum as f64 / (substeps.max(1) as f64 * robot.node_count.max(1) as f64);
+    }
+}
+
+/// Why a variant failed, and when.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Failure {
+    /// Which check failed: `non-finite` or `overstretch`.
+    pub check: String,
+    /// Simulated time of the first failing frame, s.
+    pub time: f64,
+    /// Details.
+    pub detail: String,
+}
+
+/// Checks a frame sample against the health bounds.
+pub fn health_check(sample: &FrameSample) -> Option<Failure> {
+    if !sample.finite || !sample.com.iter().all(|x| x.is_finite()) {
+        return Some(Failure {
+            check: "non-finite".into(),
+            time: sample.time,
+            detail: "a node position or velocity became NaN or infinite".into(),
+        });
+    }
+    if sample.max_strand_strain > OVERSTRETCH_LIMIT {
+        return Some(Failure {
+            check: "overstretch".into(),
+            time: sample.time,
+            detail: format!(
+                "strand strain {:.3} exceeds the bound {OVERSTRETCH_LIMIT}",
+                sample.max_strand_strain
+            ),
+        });
+    }
+    None
+}
+
+/// The analytic ideal (`Q = 0`) of a robot: mean strain and ideal speed.
+pub fn ideal_mean_strain(robot: &RobotInfo) -> Option<f64> {
+    let cell = FourBar::new(robot.cell.d, robot.cell.alpha).ok()?;
+    let c_max = robot.params.c_max_ratio * robot.cell.d;
+    let k = Kinematics::new(cell, c_max, robot.params.wave.clone(), 0.0).ok()?;
+    Some(k.mean_strain())
+}
+
+/// Per-variant figures of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Mean forward (+x) speed of the centre of mass over the steady cycles, m/s.
+    pub speed_m_per_s: f64,
+    /// The same in m/min.
+    pub speed_m_per_min: f64,
+    /// Body lengths per cycle.
+    pub body_lengths_per_cycle: f64,
+    /// Stride per cycle, m.
+    pub stride_per_cycle_m: f64,
+    /// Analytic ideal speed `V_wave <eps>` (Q = 0), m/s, signed with the
+    /// wave direction (head-to-tail wave = forward = positive).
+    pub ideal_speed_m_per_s: f64,
+    /// `1 - v / v_ideal` (0 = no slip).
+    pub slip_ratio: f64,
+    /// Fitted strain loss `Q = <eps> - |v| / V_wave` (eq. 12).
+    pub fitted_q: f64,
+    /// Mean strain `<eps>` of the waveform (eq. 8 averaged over a cycle).
+    pub mean_strain: f64,
+    /// Wave speed, m/s.
+    pub wave_speed_m_per_s: f64,
+    /// Cycle time, s.
+    pub cycle_time_s: f64,
+    /// Cost of transport `W / (m g |distance|)` over the steady cycles (-).
+    pub cost_of_transport: f64,
+    /// Positive actuator work over the steady cycles, J.
+    pub actuator_work_j: f64,
+    /// Peak cable tension over the run, N.
+    pub peak_cable_tension_n: f64,
+    /// Mean ground-contact fraction of nodes over the steady cycles.
+    pub contact_fraction: f64,
+    /// Largest strand strain seen.
+    pub max_strand_strain: f64,
+    /// Warm-up cycles skipped.
+    pub warmup_cycles: u32,
+    /// Steady cycles measured.
+    pub steady_cycles: u32,
+    /// Robot mass, kg.
+    pub mass_kg: f64,
+    /// Body length, m.
+    pub body_length_m: f64,
+    /// Node count.
+    pub nodes: u32,
+    /// Health failure, if any (then the speeds are not meaningful and NaN-free zeros).
+    pub failure: Option<Failure>,
+}
+
+/// Linear interpolation of the COM x at time `t` in a sample series.
+fn com_x_at(samples: &[FrameSample], t: f64) -> f64 {
+    let i = samples.partition_point(|s| s.time < t);
+    if i == 0 {
+        return samples[0].com[0];
+    }
+    if i >= samples.len() {
+        return samples[samples.len() - 1].com[0];
+    }
+    let (a, b) = (&samples[i - 1], &samples[i]);
+    let f = (t - a.time) / (b.time - a.time).max(1e-300);
+    a.com[0] + f * (b.com[0] - a.com[0])
+}
+
+/// Summarises one robot's frame samples (all frames from t = 0).
+pub fn summarise(robot: &RobotInfo, samples: &[FrameSample], warmup_cycles: u32) -> Summary {
+    let wave = &robot.params.wave;
+    let period = wave.period();
+    let wave_speed = wave.wave_speed();
+    let t_end = samples.last().map_or(0.0, |s| s.time);
+    let total_cycles = (t_end / period + 1e-9).floor() as u32;
+    let warmup = warmup_cycles.min(total_cycles.saturating_sub(1));
+    let steady = total_cycles.saturating_sub(warmup);
+    let failure = samples.iter().find_map(health_check);
+    let mean_strain = ideal_mean_strain(robot).unwrap_or(0.0);
+    let ideal = wave.direction.sign() * wave_speed * mean_strain;
+    let mass = robot.total_mass;
+    let mut summary = Summary {
+        speed_m_per_s: 0.0,
+        speed_m_per_min: 0.0,
+        body_lengths_per_cycle: 0.0,
+        stride_per_cycle_m: 0.0,
+        ideal_speed_m_per_s: ideal,
+        slip_ratio: 0.0,
+        fitted_q: 0.0,
+        mean_strain,
+        wave_speed_m_per_s: wave_speed,
+        cycle_time_s: period,
+        cost_of_transport: 0.0,
+        actuator_work_j: 0.0,
+        peak_cable_tension_n: 0.0,
+        contact_fraction: 0.0,
+        max_strand_strain: samples
+            .iter()
+            .map(|s| s.max_strand_strain as f64)
+            .filter(|s| s.is_finite())
+            .fold(0.0, f64::max),
+        warmup_cycles: warmup,
+        steady_cycles: steady,
+        mass_kg: mass,
+        body_length_m: robot.cell.body_length,
+        nodes: robot.node_count,
+        failure,
+    };
+    if summary.failure.is_some() || samples.is_empty() {
+        return summary;
+    }
+    summary.peak_cable_tension_n = samples
+        .iter()
+        .flat_map(|s| s.hoop_peak_tension.iter())
+        .fold(0.0f32, |a, &b| a.max(b)) as f64;
+    if steady == 0 {
+        return summary;
+    }
+    let t0 = warmup as f64 * period;
+    let t1 = (warmup + steady) as f64 * period;
+    let distance = com_x_at(samples, t1) - com_x_at(samples, t0);
+    let speed = distance / (t1 - t0);
+    let in_window: Vec<&FrameSample> = samples
+        .iter()
+        .filter(|s| s.time > t0 && s.time <= t1 + 1e-12)
+        .collect();
+    let work: f64 = in_window.iter().map(|s| s.actuator_work).sum();
+    let contact =
+        in_window.iter().map(|s| s.contact_fraction).sum::<f64>() / in_window.len().max(1) as f64;
+    let g = {
+        let g = robot.params.gravity;
+        ((g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) as f64).sqrt()
+    };
+    summary.speed_m_per_s = speed;
+    summary.speed_m_per_min = speed * 60.0;
+    summary.stride_per_cycle_m = speed * period;
+    summary.body_lengths_per_cycle = speed * period / robot.cell.body_length;
+    summary.slip_ratio = if ideal != 0.0 {
+        1.0 - speed / ideal
+    } else {
+        0.0
+    };
+    summary.fitted_q = mean_strain - speed * wave.direction.sign() / wave_speed;
+    summary.actuator_work_j = work;
+    summary.cost_of_transport = if distance.abs() > 0.0 && g > 0.0 {
+        work / (mass * g * distance.abs())
+    } else {
+        0.0
+    };
+    summary.contact_fraction = contact;
+    summary
+}

@@ -1,0 +1,289 @@
+//! The immutable model of a batch of robots: topology, rest values, masses,
+//! constraint sets coloured for parallel projection, and the per-robot offset
+//! table (MuJoCo's `mjModel`, Warp's `Model`).
+//!
+//! A batch is flat arrays with per-robot offsets, never a fixed stride: robots
+//! of different topology (alpha changes the ring spacing and so the ring
+//! count) sit side by side. Node indices inside constraints are *global*
+//! (into the batch's node arrays); [`RobotInfo::node_start`] gives the first
+//! node of each robot.
+//!
+//! Constraint kinds (DESIGN.md section 3):
+//! - strand stretch: `C = |x_a - x_b| - l0` (bars between crossings, split in
+//!   `segments_per_bar` pieces), nearly inextensible;
+//! - strand bend: for three consecutive nodes a, b, c along a strand, the
+//!   sagitta `s = x_b - (x_a + x_c) / 2` keeps its rest length and its rest
+//!   component along the surface normal built from the strand's chord and
+//!   the crossing strand's direction (nodes p, q) (see [`crate::cpu::bend`]);
+//! - return springs: tension-only axial springs, `C = max(0, |x_a - x_b| - l0)`;
+//! - hoop actuators: a cable through a path of nodes whose tension is uniform
+//!   (it slides through guides): `C = sum |x_{j+1} - x_j| - P_target <= 0`;
+//! - ground contact: plane `z = 0`, contact radius = strand radius.
+
+use crate::cam::TravellingWave;
+use std::ops::Range;
+
+/// A two-node distance constraint (stretch, bend, spring).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DistanceConstraint {
+    /// Global index of the first node.
+    pub a: u32,
+    /// Global index of the second node.
+    pub b: u32,
+    /// Rest distance `l0` in m.
+    pub rest_length: f32,
+    /// XPBD compliance in m/N (inverse stiffness; 0 = rigid).
+    pub compliance: f32,
+}
+
+/// A bend constraint on the sagitta of a strand triple a, b, c: its length
+/// and its component along the surface normal `(c - a) x (q - p)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BendConstraint {
+    /// Global index of the first outer node.
+    pub a: u32,
+    /// Global index of the middle node.
+    pub b: u32,
+    /// Global index of the second outer node.
+    pub c: u32,
+    /// Start of the crossing strand's direction (`p = q`: none, e.g. a planar robot).
+    pub p: u32,
+    /// End of the crossing strand's direction.
+    pub q: u32,
+    /// Rest sagitta length `|s0|`, m.
+    pub rest_sagitta: f32,
+    /// Rest normal component `s0 . n`, m.
+    pub rest_sagitta_normal: f32,
+    /// XPBD compliance in m/N.
+    pub compliance: f32,
+}
+
+/// One hoop actuator: a cable through `node_count` nodes of `hoop_nodes`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hoop {
+    /// First entry of this hoop's path in [`Model::hoop_nodes`].
+    pub path_start: u32,
+    /// Number of nodes on the path.
+    pub path_len: u32,
+    /// True when the path closes on itself (a ring); false for an open
+    /// cable across a planar cell (the 2-D model's vertical diagonal).
+    pub closed: bool,
+    /// Path length at rest, `P_0`, in m.
+    pub rest_perimeter: f32,
+    /// Perimeter shortening at full activation (`w = 1`), in m: the number
+    /// of cells on the path times `c_max`.
+    pub max_shortening: f32,
+    /// Axial position of the hoop from the tail, m (sets its phase).
+    pub axial_position: f32,
+    /// A failed actuator stays slack (cable slipped out of the cam head).
+    pub failed: bool,
+}
+
+/// Which way a hoop acts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HoopMode {
+    /// A cable: pulls the path shorter, never pushes (`C <= 0`).
+    Pull,
+}
+
+/// Per-robot parameters of ground, gravity and actuation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotParams {
+    /// Gravity vector in m/s^2 (tilted to model an incline).
+    pub gravity: [f32; 3],
+    /// Whether the ground plane `z = 0` exists.
+    pub ground: bool,
+    /// Static Coulomb coefficient (-).
+    pub mu_static: f32,
+    /// Kinetic Coulomb coefficient (-).
+    pub mu_kinetic: f32,
+    /// Contact radius of every node (the strand radius), m.
+    pub contact_radius: f32,
+    /// The travelling wave driving the hoops.
+    pub wave: TravellingWave,
+    /// Maximum contraction per cell as a fraction of the cell's `d` (c_max / d).
+    pub c_max_ratio: f64,
+    /// Hoop mode.
+    pub hoop_mode: HoopMode,
+    /// Time over which the contraction amplitude ramps from 0 to `c_max`
+    /// at the start of a run (smoothstep), s; 0 = none.
+    pub actuation_ramp: f64,
+}
+
+/// The rest geometry of the four-bar cell of a robot (for the analytic model).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellGeometry {
+    /// Circumferential diagonal `d` in m (chord between ring neighbours).
+    pub d: f64,
+    /// Vertex angle `alpha` at the ends of `d`, rad.
+    pub alpha: f64,
+    /// Axial ring spacing `dz = e / 2`, m.
+    pub ring_spacing: f64,
+    /// Body length (first to last ring), m.
+    pub body_length: f64,
+}
+
+/// One robot's entries in the batch arrays.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotInfo {
+    /// First node of this robot in the node arrays.
+    pub robot_node_start: u32,
+    /// Number of nodes.
+    pub node_count: u32,
+    /// Colour ranges (global indices into [`Model::stretch`]), in order.
+    pub stretch_colours: Vec<Range<u32>>,
+    /// Colour ranges into [`Model::bend`].
+    pub bend_colours: Vec<Range<u32>>,
+    /// Colour ranges into [`Model::springs`].
+    pub spring_colours: Vec<Range<u32>>,
+    /// This robot's hoops in [`Model::hoops`] (one colour: hoops share no node).
+    pub hoops: Range<u32>,
+    /// Global index of the tracked node (a bottom crossing at mid length).
+    pub tracked_node: u32,
+    /// Rest geometry of the cell.
+    pub cell: CellGeometry,
+    /// Ground, gravity and actuation parameters.
+    pub params: RobotParams,
+    /// Total mass, kg.
+    pub total_mass: f64,
+    /// Rings of crossings (global node indices), tail to head; used by
+    /// metrics and the quasi-static tests.
+    pub rings: Vec<Vec<u32>>,
+    /// Planar robots live in the x-z plane (y = 0).
+    pub planar: bool,
+}
+
+impl RobotInfo {
+    /// Global node range of this robot.
+    pub fn nodes(&self) -> Range<usize> {
+        self.robot_node_start as usize..(self.robot_node_start + self.node_count) as usize
+    }
+}
+
+/// The immutable model of a batch.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Model {
+    /// Per-robot table.
+    pub robots: Vec<RobotInfo>,
+    /// `(total_nodes,)` rest positions in m, robot-local frame (body centred
+    /// on x = 0, tail toward -x, head toward +x, ground at z = 0).
+    pub rest_position: Vec<[f32; 3]>,
+    /// `(total_nodes,)` inverse masses in 1/kg (0 = fixed).
+    pub inv_mass: Vec<f32>,
+    /// `(total_stretch,)` strand stretch constraints, sorted by robot then colour.
+    pub stretch: Vec<DistanceConstraint>,
+    /// `(total_bend,)` strand bend (sagitta) constraints, sorted by robot then colour.
+    pub bend: Vec<BendConstraint>,
+    /// `(total_springs,)` tension-only return springs, sorted by robot then colour.
+    pub springs: Vec<DistanceConstraint>,
+    /// `(total_hoops,)` hoop actuators.
+    pub hoops: Vec<Hoop>,
+    /// `(total_hoop_path_nodes,)` global node indices of hoop paths.
+    pub hoop_nodes: Vec<u32>,
+}
+
+impl Model {
+    /// Total number of nodes in the batch.
+    pub fn node_count(&self) -> usize {
+        self.rest_position.len()
+    }
+
+    /// Appends the robots of `other` to this batch (offsets shifted).
+    pub fn append(&mut self, other: &Model) {
+        let node_shift = self.rest_position.len() as u32;
+        let stretch_shift = self.stretch.len() as u32;
+        let bend_shift = self.bend.len() as u32;
+        let spring_shift = self.springs.len() as u32;
+        let hoop_shift = self.hoops.len() as u32;
+        let path_shift = self.hoop_nodes.len() as u32;
+        let shift_ranges = |r: &[Range<u32>], s: u32| -> Vec<Range<u32>> {
+            r.iter().map(|c| c.start + s..c.end + s).collect()
+        };
+        for robot in &other.robots {
+            let mut robot = robot.clone();
+            robot.robot_node_start += node_shift;
+            robot.stretch_colours = shift_ranges(&robot.stretch_colours, stretch_shift);
+            robot.bend_colours = shift_ranges(&robot.bend_colours, bend_shift);
+            robot.spring_colours = shift_ranges(&robot.spring_colours, spring_shift);
+            robot.hoops = robot.hoops.start + hoop_shift..robot.hoops.end + hoop_shift;
+            robot.tracked_node += node_shift;
+            for ring in &mut robot.rings {
+                for n in ring.iter_mut() {
+                    *n += node_shift;
+                }
+            }
+            self.robots.push(robot);
+        }
+        self.rest_position.extend_from_slice(&other.rest_position);
+        self.inv_mass.extend_from_slice(&other.inv_mass);
+        let shift_c = |c: &DistanceConstraint| DistanceConstraint {
+            a: c.a + node_shift,
+            b: c.b + node_shift,
+            ..*c
+        };
+        self.stretch.extend(other.stretch.iter().map(shift_c));
+        self.bend.extend(other.bend.iter().map(|c| BendConstraint {
+            a: c.a + node_shift,
+            b: c.b + node_shift,
+            c: c.c + node_shift,
+            p: c.p + node_shift,
+            q: c.q + node_shift,
+            ..*c
+        }));
+        self.springs.extend(other.springs.iter().map(shift_c));
+        self.hoops.extend(other.hoops.iter().map(|h| Hoop {
+            path_start: h.path_start + path_shift,
+            ..*h
+        }));
+        self.hoop_nodes
+            .extend(other.hoop_nodes.iter().map(|n| n + node_shift));
+    }
+
+    /// A batch holding `models`' robots in order.
+    pub fn batch(models: &[Model]) -> Model {
+        let mut batch = Model::default();
+        for m in models {
+            batch.append(m);
+        }
+        batch
+    }
+}
+
+/// Greedy colouring so that no two constraints of one colour share a node.
+/// `nodes` lists the nodes a constraint moves. Returns the constraints
+/// reordered by colour and the colour ranges (indices local to the result).
+pub fn colour_constraints<T: Copy, const K: usize>(
+    constraints: &[T],
+    node_count: usize,
+    nodes: impl Fn(&T) -> [u32; K],
+) -> (Vec<T>, Vec<Range<u32>>) {
+    // colours used at each node, as a bit set of up to 64 colours
+    let mut used: Vec<u64> = vec![0; node_count];
+    let mut colour_of = Vec::with_capacity(constraints.len());
+    let mut colours = 0usize;
+    for c in constraints {
+        let ns = nodes(c);
+        let taken = ns.iter().fold(0u64, |acc, &n| acc | used[n as usize]);
+        let colour = (!taken).trailing_zeros() as usize;
+        assert!(colour < 64, "more than 64 colours needed");
+        for &n in &ns {
+            used[n as usize] |= 1 << colour;
+        }
+        colour_of.push(colour);
+        colours = colours.max(colour + 1);
+    }
+    let mut ordered = Vec::with_capacity(constraints.len());
+    let mut ranges = Vec::with_capacity(colours);
+    for colour in 0..colours {
+        let start = ordered.len() as u32;
+        ordered.extend(
+            constraints
+                .iter()
+                .zip(&colour_of)
+                .filter(|(_, &k)| k == colour)
+                .map(|(c, _)| *c),
+        );
+        ranges.push(start..ordered.len() as u32);
+    }
+    (ordered, ranges)
+}
