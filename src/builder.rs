@@ -110,6 +110,12 @@ pub struct RobotSpec {
     pub params: RobotParams,
 }
 
+/// Bending stiffness `E I` of a strand (round section), N m^2.
+fn bend_ei(material: &Material) -> f64 {
+    material.bend_stiffness_scale * material.youngs_modulus * PI * material.strand_radius.powi(4)
+        / 4.0
+}
+
 /// Accumulates nodes and constraints of one robot.
 struct Sketch {
     position: Vec<DVec3>,
@@ -148,11 +154,7 @@ impl Sketch {
     fn add_strand(&mut self, nodes: &[u32], material: &Material) {
         let area = PI * material.strand_radius.powi(2);
         let ea = material.youngs_modulus * area;
-        let ei = material.bend_stiffness_scale
-            * material.youngs_modulus
-            * PI
-            * material.strand_radius.powi(4)
-            / 4.0;
+        let ei = bend_ei(material);
         for w in nodes.windows(2) {
             let l = self.distance(w[0], w[1]);
             self.stretch.push(DistanceConstraint {
@@ -168,78 +170,25 @@ impl Sketch {
         self.strands.push((nodes.to_vec(), ei));
     }
 
-    /// The strand passes through each node: (previous, next) along every
-    /// strand that visits it (the node itself where the strand ends).
-    fn passes(&self) -> Vec<Vec<(u32, u32)>> {
-        let mut passes = vec![Vec::new(); self.position.len()];
-        for (nodes, _) in &self.strands {
-            for (i, &n) in nodes.iter().enumerate() {
-                let prev = if i > 0 { nodes[i - 1] } else { n };
-                let next = if i + 1 < nodes.len() { nodes[i + 1] } else { n };
-                passes[n as usize].push((prev, next));
-            }
-        }
-        passes
-    }
-
-    /// Bend constraints on every strand triple, once all strands exist: the
-    /// cross direction (p, q) comes from the other strand at the middle
-    /// crossing, or at a neighbouring crossing for the inner nodes of a bar;
-    /// `p = q` where no other strand passes (planar robots).
+    /// Bend constraints on every strand triple, once all strands exist.
     fn add_bends(&mut self) {
-        let passes = self.passes();
-        let strands = std::mem::take(&mut self.strands);
-        for (nodes, ei) in &strands {
+        for (nodes, ei) in &self.strands {
             for w in nodes.windows(3) {
-                let (a, b, c) = (w[0], w[1], w[2]);
-                let other = |node: u32, along: (u32, u32)| {
-                    passes[node as usize]
-                        .iter()
-                        .find(|&&pass| pass != along && pass != (along.1, along.0))
-                        .copied()
-                };
-                let cross = other(b, (a, c))
-                    .or_else(|| {
-                        let pa = passes[a as usize]
-                            .iter()
-                            .find(|p| p.1 == b || p.0 == b)
-                            .copied();
-                        pa.and_then(|along| other(a, along))
-                    })
-                    .or_else(|| {
-                        let pc = passes[c as usize]
-                            .iter()
-                            .find(|p| p.1 == b || p.0 == b)
-                            .copied();
-                        pc.and_then(|along| other(c, along))
-                    })
-                    .unwrap_or((b, b));
-                // A crossing strand that ends here would share a node with the
-                // triple; the normal part is then skipped (p = q).
-                let cross = if [a, b, c].contains(&cross.0) || [a, b, c].contains(&cross.1) {
-                    (b, b)
-                } else {
-                    cross
-                };
-                let p0 = self.position[a as usize];
-                let p1 = self.position[b as usize];
-                let p2 = self.position[c as usize];
+                let p0 = self.position[w[0] as usize];
+                let p1 = self.position[w[1] as usize];
+                let p2 = self.position[w[2] as usize];
                 let l = 0.5 * ((p1 - p0).length() + (p2 - p1).length());
                 // Hinge stiffness E I / l; the sagitta moves l/2 per radian.
                 let k = 4.0 * ei / l.powi(3);
                 self.bend.push(BendConstraint {
-                    a,
-                    b,
-                    c,
-                    p: cross.0,
-                    q: cross.1,
+                    a: w[0],
+                    b: w[1],
+                    c: w[2],
                     rest_sagitta: 0.0,
-                    rest_sagitta_normal: 0.0,
                     compliance: (1.0 / k) as f32,
                 });
             }
         }
-        self.strands = strands;
     }
 
     fn add_spring(&mut self, a: u32, b: u32, stiffness: f64) {
@@ -308,6 +257,24 @@ fn build_cylinder(geo: &BraidedCylinder, spec: &RobotSpec) -> Built {
                 }
             }
             sketch.add_strand(&nodes, material);
+        }
+    }
+    // Ring bending: the sagitta of every three neighbouring crossings of a
+    // ring, with the strand's hinge stiffness at the chord length d: the
+    // braid's resistance to ovalising. Strand bending alone holds only how
+    // much each helix curves, not toward where, and lets the tube flatten
+    // under its own weight.
+    let ei_ring = bend_ei(material);
+    let k_ring = 4.0 * ei_ring / d.powi(3);
+    for ring in &rings {
+        for j in 0..n {
+            sketch.bend.push(BendConstraint {
+                a: ring[(j + n - 1) % n],
+                b: ring[j],
+                c: ring[(j + 1) % n],
+                rest_sagitta: 0.0,
+                compliance: (1.0 / k_ring) as f32,
+            });
         }
     }
     // Return springs: same angle, rings i and i + 2.
@@ -475,19 +442,23 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
         c.rest_length = (rest_f32[c.a as usize] - rest_f32[c.b as usize]).length();
     }
     sketch.add_bends();
+    let rest_array: Vec<[f32; 3]> = rest_f32.iter().map(|p| p.to_array()).collect();
+    let no_displacement = vec![[0.0f32; 3]; rest_array.len()];
     for c in sketch.bend.iter_mut() {
-        let x = |n: u32| rest_f32[n as usize];
-        let (length, normal) =
-            crate::cpu::bend::rest_values(x(c.a), x(c.b), x(c.c), x(c.p), x(c.q));
-        c.rest_sagitta = length;
-        c.rest_sagitta_normal = normal;
+        c.rest_sagitta = crate::cpu::bend::sagitta_of(
+            &rest_array,
+            &no_displacement,
+            c.a as usize,
+            c.b as usize,
+            c.c as usize,
+        )
+        .length();
     }
     let pair = |c: &DistanceConstraint| [c.a, c.b];
     let (stretch, stretch_colours) = colour_constraints(&sketch.stretch, node_count, pair);
-    // A bend moves p and q too (normal-curvature gradient): five nodes.
     let (bend, bend_colours) =
         colour_constraints(&sketch.bend, node_count, |c: &BendConstraint| {
-            [c.a, c.b, c.c, c.p, c.q]
+            [c.a, c.b, c.c]
         });
     let (springs, spring_colours) = colour_constraints(&sketch.springs, node_count, pair);
     let mut hoop_nodes = Vec::new();
@@ -496,8 +467,7 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
     for (k, (path, closed, cells_on_path, axial)) in hoops.iter().enumerate() {
         let start = hoop_nodes.len() as u32;
         hoop_nodes.extend_from_slice(path);
-        let rest: Vec<[f32; 3]> = rest_f32.iter().map(|p| p.to_array()).collect();
-        let perimeter = crate::cpu::hoops::path_length(path, *closed, 0, &rest);
+        let perimeter = crate::cpu::hoops::path_length(path, *closed, 0, &rest_array);
         hoop_list.push(Hoop {
             path_start: start,
             path_len: path.len() as u32,
@@ -525,7 +495,7 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
     };
     Model {
         robots: vec![robot],
-        rest_position: rest_f32.iter().map(|p| p.to_array()).collect(),
+        rest_position: rest_array,
         inv_mass: sketch
             .mass
             .iter()
@@ -536,6 +506,36 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
         springs,
         hoops: hoop_list,
         hoop_nodes,
+    }
+}
+
+/// A single free node of mass `mass` (kg) at `position` (m): a point mass
+/// with ground contact and friction and no constraints, for kernel tests of
+/// the predict, contact and finalize stages.
+pub fn single_node(mass: f64, position: [f32; 3], params: RobotParams) -> Model {
+    Model {
+        robots: vec![RobotInfo {
+            robot_node_start: 0,
+            node_count: 1,
+            stretch_colours: Vec::new(),
+            bend_colours: Vec::new(),
+            spring_colours: Vec::new(),
+            hoops: 0..0,
+            tracked_node: 0,
+            cell: CellGeometry {
+                d: 1.0,
+                alpha: std::f64::consts::FRAC_PI_2,
+                ring_spacing: 0.5,
+                body_length: 1.0,
+            },
+            params,
+            total_mass: mass,
+            rings: Vec::new(),
+            planar: false,
+        }],
+        rest_position: vec![position],
+        inv_mass: vec![(1.0 / mass) as f32],
+        ..Model::default()
     }
 }
 
@@ -556,6 +556,7 @@ pub fn default_params(wave: TravellingWave, c_max_ratio: f64) -> RobotParams {
         wave,
         c_max_ratio,
         hoop_mode: HoopMode::Pull,
+        damping: 0.0,
         actuation_ramp: 0.0,
     }
 }

@@ -16,6 +16,8 @@ pub struct Control {
     pub hoop_target: Vec<f32>,
     /// `(total_hoops,)` activation `w` in [0, 1] (for rendering and reports).
     pub hoop_activation: Vec<f32>,
+    /// `(total_hoops,)` target of the previous substep, m (for the cam's work).
+    pub hoop_prev_target: Vec<f32>,
 }
 
 impl Control {
@@ -24,6 +26,7 @@ impl Control {
         Control {
             hoop_target: vec![f32::INFINITY; model.hoops.len()],
             hoop_activation: vec![0.0; model.hoops.len()],
+            hoop_prev_target: vec![f32::INFINITY; model.hoops.len()],
         }
     }
 
@@ -38,6 +41,7 @@ impl Control {
     pub fn update(&mut self, model: &Model, t: f64) {
         for robot in &model.robots {
             let hoops = robot.hoops.start as usize..robot.hoops.end as usize;
+            self.hoop_prev_target[hoops.clone()].copy_from_slice(&self.hoop_target[hoops.clone()]);
             robot_hoop_targets(
                 model,
                 robot,

@@ -91,17 +91,19 @@ impl FrameSample {
         let mut mass_sum = 0.0f64;
         let mut com = [0.0f64; 3];
         let mut finite = true;
-        for (p, (&w, v)) in view
+        for (i, (p, (&w, v))) in view
             .position
             .iter()
             .zip(inv_mass.iter().zip(view.velocity.iter()))
+            .enumerate()
         {
             finite &= p.iter().chain(v.iter()).all(|x| x.is_finite());
             if w > 0.0 {
                 let m = 1.0 / w as f64;
                 mass_sum += m;
+                let r = view.position_residual[i];
                 for k in 0..3 {
-                    com[k] += m * p[k] as f64;
+                    com[k] += m * (p[k] as f64 + r[k] as f64);
                 }
             }
         }
@@ -111,7 +113,8 @@ impl FrameSample {
         }
         let t = (robot.tracked_node - robot.robot_node_start) as usize;
         for k in 0..3 {
-            self.tracked_position[k] = o[k] + view.position[t][k] as f64;
+            self.tracked_position[k] =
+                o[k] + view.position[t][k] as f64 + view.position_residual[t][k] as f64;
             self.tracked_velocity[k] = view.velocity[t][k] as f64;
         }
         let base = robot.robot_node_start;

@@ -12,9 +12,9 @@
 //! - strand stretch: `C = |x_a - x_b| - l0` (bars between crossings, split in
 //!   `segments_per_bar` pieces), nearly inextensible;
 //! - strand bend: for three consecutive nodes a, b, c along a strand, the
-//!   sagitta `s = x_b - (x_a + x_c) / 2` keeps its rest length and its rest
-//!   component along the surface normal built from the strand's chord and
-//!   the crossing strand's direction (nodes p, q) (see [`crate::cpu::bend`]);
+//!   sagitta `s = x_b - (x_a + x_c) / 2` keeps its rest length (see
+//!   [`crate::cpu::bend`]); ring bend: the same on three neighbouring
+//!   crossings of a ring, the braid's resistance to ovalising;
 //! - return springs: tension-only axial springs, `C = max(0, |x_a - x_b| - l0)`;
 //! - hoop actuators: a cable through a path of nodes whose tension is uniform
 //!   (it slides through guides): `C = sum |x_{j+1} - x_j| - P_target <= 0`;
@@ -36,8 +36,7 @@ pub struct DistanceConstraint {
     pub compliance: f32,
 }
 
-/// A bend constraint on the sagitta of a strand triple a, b, c: its length
-/// and its component along the surface normal `(c - a) x (q - p)`.
+/// A bend constraint on the sagitta length of a node triple a, b, c.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BendConstraint {
     /// Global index of the first outer node.
@@ -46,14 +45,8 @@ pub struct BendConstraint {
     pub b: u32,
     /// Global index of the second outer node.
     pub c: u32,
-    /// Start of the crossing strand's direction (`p = q`: none, e.g. a planar robot).
-    pub p: u32,
-    /// End of the crossing strand's direction.
-    pub q: u32,
-    /// Rest sagitta length `|s0|`, m.
+    /// Rest sagitta length `|s0| = |x_b - (x_a + x_c) / 2|`, m.
     pub rest_sagitta: f32,
-    /// Rest normal component `s0 . n`, m.
-    pub rest_sagitta_normal: f32,
     /// XPBD compliance in m/N.
     pub compliance: f32,
 }
@@ -105,6 +98,8 @@ pub struct RobotParams {
     pub c_max_ratio: f64,
     /// Hoop mode.
     pub hoop_mode: HoopMode,
+    /// Velocity damping rate, 1/s (0 = none).
+    pub damping: f32,
     /// Time over which the contraction amplitude ramps from 0 to `c_max`
     /// at the start of a run (smoothstep), s; 0 = none.
     pub actuation_ramp: f64,
@@ -226,8 +221,6 @@ impl Model {
             a: c.a + node_shift,
             b: c.b + node_shift,
             c: c.c + node_shift,
-            p: c.p + node_shift,
-            q: c.q + node_shift,
             ..*c
         }));
         self.springs.extend(other.springs.iter().map(shift_c));

@@ -233,6 +233,9 @@ pub struct Solver {
     /// Cycles skipped before steady-state metrics.
     #[serde(default = "d_warmup")]
     pub warmup_cycles: u32,
+    /// Velocity damping rate, 1/s (0 = none).
+    #[serde(default)]
+    pub damping: f64,
     /// Cycles over which the contraction ramps in at the start.
     #[serde(default = "d_ramp")]
     pub actuation_ramp_cycles: f64,
@@ -262,6 +265,7 @@ impl Default for Solver {
             frame_dt: d_frame(),
             duration: d_duration(),
             warmup_cycles: d_warmup(),
+            damping: 0.0,
             actuation_ramp_cycles: d_ramp(),
         }
     }
@@ -792,6 +796,7 @@ impl Scenario {
                 wave: self.wave(self.body_length())?,
                 c_max_ratio: a.c_max,
                 hoop_mode: HoopMode::Pull,
+                damping: self.solver.damping as f32,
                 actuation_ramp: self.solver.actuation_ramp_cycles
                     * self.wave(self.body_length())?.period(),
             },

@@ -49,6 +49,19 @@ impl Simulation {
         }
     }
 
+    /// A simulation whose robots start with their local origins at
+    /// `origins` (world m), e.g. the same robot at x = 0 and x = 50 m.
+    pub fn with_origins(
+        model: Model,
+        h: f64,
+        substeps_per_frame: u32,
+        origins: &[[f64; 3]],
+    ) -> Self {
+        let mut sim = Self::new(model, h, substeps_per_frame);
+        sim.state = State::at_rest_with_origins(&sim.model, origins);
+        sim
+    }
+
     /// A single-robot simulation of a scenario.
     pub fn from_scenario(scenario: &Scenario) -> Result<Self> {
         let spec = scenario.robot_spec()?;

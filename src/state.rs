@@ -4,8 +4,19 @@
 //! f64. The origin is moved in steps of [`RECENTRE_QUANTUM`] (a power of two,
 //! so the f32 shift is exact) whenever the robot's centre drifts away from
 //! it, so a robot at x = 50 m computes with the same f32 spacing as one at
-//! x = 0 (DESIGN.md section 4, "Precision"). Time is `step * h` from an
-//! integer substep counter, never an accumulated float.
+//! x = 0 (DESIGN.md section 4, "Precision").
+//!
+//! **Displacements are accumulated separately.** A worm moves ~1e-6 m per
+//! substep and `g h^2` is ~1e-7 m, while the f32 spacing of a coordinate
+//! near 0.3 m is 3e-8 m: forming `x + dx` every substep, and the velocity
+//! from `(x - x_prev) / h`, would round away a large part of gravity, of
+//! friction's correction and of the motion itself. So during a substep the
+//! solver works on the substep's displacement `dx` (small numbers with full
+//! relative precision): a constraint sees `x_a - x_b = (p_a - p_b) +
+//! (dx_a - dx_b)`, the velocity is `dx / h`, and at the end the position is
+//! advanced with compensated (Kahan) summation, `position_residual` keeping
+//! what rounding left out. Time is `step * h` from an integer substep
+//! counter, never an accumulated float.
 
 use crate::model::Model;
 
@@ -19,18 +30,23 @@ pub const RECENTRE_DISTANCE: f64 = 0.125;
 /// State of every node and hoop of a batch.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State {
-    /// `(total_nodes,)` positions in m, relative to the robot's origin.
+    /// `(total_nodes,)` positions in m, relative to the robot's origin, at
+    /// the end of the last substep (the start of the next: the "previous
+    /// positions" of XPBD while a substep runs).
     pub position: Vec<[f32; 3]>,
-    /// `(total_nodes,)` positions at the start of the current substep.
-    pub prev_position: Vec<[f32; 3]>,
+    /// `(total_nodes,)` displacement of the current (last) substep, m.
+    pub displacement: Vec<[f32; 3]>,
+    /// `(total_nodes,)` rounding residual of `position` (compensated
+    /// summation): the exact position is `position + position_residual`.
+    pub position_residual: Vec<[f32; 3]>,
     /// `(total_nodes,)` velocities in m/s.
     pub velocity: Vec<[f32; 3]>,
     /// `(robots,)` world position of each robot's local origin, m (f64).
     pub origin: Vec<[f64; 3]>,
     /// `(total_hoops,)` cable tension of the last substep, N (pull > 0).
     pub hoop_tension: Vec<f32>,
-    /// `(total_hoops,)` perimeter shortening done by the cable in the last
-    /// substep, m (for actuator work).
+    /// `(total_hoops,)` cable pulled in by the cam in the last substep while
+    /// taut, m (negative while paid out); tension x this = actuator work.
     pub hoop_shortening: Vec<f32>,
     /// Substeps taken.
     pub step: u64,
@@ -47,7 +63,8 @@ impl State {
         let n = model.node_count();
         State {
             position: model.rest_position.clone(),
-            prev_position: model.rest_position.clone(),
+            displacement: vec![[0.0; 3]; n],
+            position_residual: vec![[0.0; 3]; n],
             velocity: vec![[0.0; 3]; n],
             origin: origins.to_vec(),
             hoop_tension: vec![0.0; model.hoops.len()],
@@ -65,7 +82,12 @@ impl State {
     pub fn world_position(&self, robot: usize, i: usize) -> [f64; 3] {
         let o = self.origin[robot];
         let p = self.position[i];
-        [o[0] + p[0] as f64, o[1] + p[1] as f64, o[2] + p[2] as f64]
+        let r = self.position_residual[i];
+        [
+            o[0] + p[0] as f64 + r[0] as f64,
+            o[1] + p[1] as f64 + r[1] as f64,
+            o[2] + p[2] as f64 + r[2] as f64,
+        ]
     }
 
     /// True when every position and velocity is finite.

@@ -29,7 +29,7 @@ pub struct RunArgs {
     #[arg(long, default_value = "braidworm-out")]
     pub out: PathBuf,
     /// Simulated duration in s (default: the scenario's `solver.duration`).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Override a scenario value by its dotted key, e.g.
     /// `--set geometry.alpha_deg=45` (repeatable).

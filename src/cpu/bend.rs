@@ -1,30 +1,24 @@
-//! Stage 3, strand bend: the sagitta of every strand triple.
+//! Stage 3, strand bend (and ring bend): the sagitta of a node triple keeps
+//! its rest length.
 //!
-//! For consecutive strand nodes a, b, c the sagitta is
-//! `s = x_b - (x_a + x_c) / 2`. Two scalar constraints hold it, both
-//! functions of positions that are invariant under rigid motions, projected
-//! with their exact gradients, so every correction keeps linear *and*
-//! angular momentum (a frozen-frame form does not: it exerts a ghost torque
-//! that rolls the tube):
+//! For consecutive nodes a, b, c (along a strand, or around a ring) the
+//! sagitta is `s = x_b - (x_a + x_c) / 2` and the constraint is
+//! `C = |s| - s0`, with `grad_b C = e`, `grad_a C = grad_c C = -e / 2`,
+//! `e = s / |s|`. The corrections sum to zero and are parallel to `s`, so
+//! linear and angular momentum are kept. The gradient on the middle node
+//! has unit length at any turning angle, so the constraint is as well
+//! conditioned as a stretch constraint, unlike the outer-distance form
+//! `|x_a - x_c|`, whose leverage on a bend vanishes as the triple
+//! straightens. Where `|s| = 0` the gradient is undefined and the constraint
+//! is skipped (guarded): a straight triple whose rest sagitta is 0 is then
+//! satisfied. XPBD: `dlambda = -C / (w_b + (w_a + w_c) / 4 + compliance / h^2)`.
 //!
-//! 1. **normal curvature**: `C_n = s . n - s0_n`, `n = v / |v|`,
-//!    `v = t' x u'`, `t' = x_c - x_a` along the strand and `u' = x_q - x_p`
-//!    along the crossing strand, so `n` is the mesh's surface normal at any
-//!    scissor angle. With `P = (s - (s . n) n) / |v|`:
-//!    `grad_b = n`, `grad_a = -n/2 - u' x P`, `grad_c = -n/2 + u' x P`,
-//!    `grad_q = P x t'`, `grad_p = -P x t'`. Skipped where `|v| = 0`
-//!    (planar robots, whose turning vertices have no crossing strand).
-//! 2. **sagitta length**: `C_s = |s| - s0`, `grad_b = e`,
-//!    `grad_a = grad_c = -e / 2`, `e = s / |s|`; skipped where `|s| = 0`
-//!    (a straight triple whose rest sagitta is 0 is then satisfied).
-//!
-//! Together they hold the strand's curvature toward the axis (which keeps
-//! the tube round under its own weight) and in the surface. The gradient on
-//! the middle node has unit length at any turning angle, unlike the
-//! outer-distance form whose leverage vanishes as a triple straightens.
-//! XPBD: `dlambda = -C / (sum_i w_i |grad_i|^2 + compliance / h^2)`.
+//! (A form that also held the sagitta's direction against the surface
+//! normal, `s . n` with `n` from the crossing strand, was tried: with exact
+//! gradients it still fed energy into a free mesh every substep, so the
+//! tube's roundness comes from ring bending instead; see [`crate::builder`].)
 
-use super::RobotView;
+use super::{relative, RobotView};
 use crate::model::{BendConstraint, Model, RobotInfo};
 use glam::Vec3;
 
@@ -34,99 +28,70 @@ pub fn sagitta(xa: Vec3, xb: Vec3, xc: Vec3) -> Vec3 {
     xb - (xa + xc) * 0.5
 }
 
-/// Unnormalised surface normal `v = (x_c - x_a) x (x_q - x_p)`.
+/// `|s|` at or below this (m) leaves the constraint unprojected.
+pub const SAGITTA_EPSILON: f32 = 1e-9;
+
+/// Value `C = |s| - s0` and gradients (a, b, c) of a bend constraint, or
+/// `None` where `|s| <= SAGITTA_EPSILON`.
 #[inline]
-pub fn surface_normal(xa: Vec3, xc: Vec3, xp: Vec3, xq: Vec3) -> Vec3 {
-    (xc - xa).cross(xq - xp)
-}
-
-/// `|v|` below this (m^2) means there is no crossing strand (planar robot).
-pub const NORMAL_EPSILON: f32 = 1e-12;
-
-/// Rest values `(s0, s0_n)` of a triple.
-pub fn rest_values(xa: Vec3, xb: Vec3, xc: Vec3, xp: Vec3, xq: Vec3) -> (f32, f32) {
+pub fn bend_gradient(xa: Vec3, xb: Vec3, xc: Vec3, rest_sagitta: f32) -> Option<(f32, [Vec3; 3])> {
     let s = sagitta(xa, xb, xc);
-    let v = surface_normal(xa, xc, xp, xq);
-    let vl = v.length();
-    let normal = if vl > NORMAL_EPSILON {
-        s.dot(v / vl)
-    } else {
-        0.0
-    };
-    (s.length(), normal)
+    let length = s.length();
+    if length <= SAGITTA_EPSILON {
+        return None;
+    }
+    let e = s / length;
+    Some((length - rest_sagitta, [e * -0.5, e, e * -0.5]))
 }
 
-/// Projects one bend constraint (normal curvature, then sagitta length).
+/// The sagitta of nodes a, b, c during a substep, formed from differences
+/// so the displacements keep their precision:
+/// `s = ((x_b - x_a) + (x_b - x_c)) / 2`.
+#[inline]
+pub fn sagitta_of(
+    position: &[[f32; 3]],
+    displacement: &[[f32; 3]],
+    a: usize,
+    b: usize,
+    c: usize,
+) -> Vec3 {
+    (relative(position, displacement, b, a) + relative(position, displacement, b, c)) * 0.5
+}
+
+/// Projects one bend constraint on the substep displacements; returns
+/// `dlambda` (m kg).
 #[inline]
 pub fn project_bend(
     c: &BendConstraint,
     base: u32,
-    position: &mut [[f32; 3]],
+    position: &[[f32; 3]],
+    displacement: &mut [[f32; 3]],
     inv_mass: &[f32],
     h: f32,
-) {
+) -> f32 {
     let (a, b, cc) = (
         (c.a - base) as usize,
         (c.b - base) as usize,
         (c.c - base) as usize,
     );
-    let (p, q) = ((c.p - base) as usize, (c.q - base) as usize);
+    let s = sagitta_of(position, displacement, a, b, cc);
+    // bend_gradient of (0, s, 0) is that of the triple: it depends on s only.
+    let Some((violation, [ga, gb, gc])) = bend_gradient(Vec3::ZERO, s, Vec3::ZERO, c.rest_sagitta)
+    else {
+        return 0.0;
+    };
     let (wa, wb, wc) = (inv_mass[a], inv_mass[b], inv_mass[cc]);
-    let alpha_tilde = c.compliance / (h * h);
-    // 1. normal curvature (5 nodes)
-    if p != q {
-        let xa = Vec3::from_array(position[a]);
-        let xb = Vec3::from_array(position[b]);
-        let xc = Vec3::from_array(position[cc]);
-        let xp = Vec3::from_array(position[p]);
-        let xq = Vec3::from_array(position[q]);
-        let t = xc - xa;
-        let u = xq - xp;
-        let v = t.cross(u);
-        let vl = v.length();
-        if vl > NORMAL_EPSILON {
-            let n = v / vl;
-            let s = sagitta(xa, xb, xc);
-            let sn = s.dot(n);
-            let perp = (s - n * sn) / vl;
-            let g_ac = u.cross(perp);
-            let g_q = perp.cross(t);
-            let g_a = n * -0.5 - g_ac;
-            let g_c = n * -0.5 + g_ac;
-            let (wp, wq) = (inv_mass[p], inv_mass[q]);
-            let denominator = wb
-                + wa * g_a.length_squared()
-                + wc * g_c.length_squared()
-                + (wp + wq) * g_q.length_squared()
-                + alpha_tilde;
-            if denominator > 0.0 {
-                let dlambda = -(sn - c.rest_sagitta_normal) / denominator;
-                position[b] = (xb + n * (wb * dlambda)).to_array();
-                position[a] = (xa + g_a * (wa * dlambda)).to_array();
-                position[cc] = (xc + g_c * (wc * dlambda)).to_array();
-                position[q] = (xq + g_q * (wq * dlambda)).to_array();
-                position[p] = (xp - g_q * (wp * dlambda)).to_array();
-            }
-        }
-    }
-    // 2. sagitta length (3 nodes)
-    let xa = Vec3::from_array(position[a]);
-    let xb = Vec3::from_array(position[b]);
-    let xc = Vec3::from_array(position[cc]);
-    let s = sagitta(xa, xb, xc);
-    let length = s.length();
-    if length <= 1e-9 {
-        return;
-    }
-    let e = s / length;
-    let denominator = wb + 0.25 * (wa + wc) + alpha_tilde;
+    let denominator = wb + 0.25 * (wa + wc) + c.compliance / (h * h);
     if denominator <= 0.0 {
-        return;
+        return 0.0;
     }
-    let dlambda = -(length - c.rest_sagitta) / denominator;
-    position[b] = (xb + e * (wb * dlambda)).to_array();
-    position[a] = (xa - e * (0.5 * wa * dlambda)).to_array();
-    position[cc] = (xc - e * (0.5 * wc * dlambda)).to_array();
+    let dlambda = -violation / denominator;
+    let d = |i: usize| Vec3::from_array(displacement[i]);
+    let (da, db, dc) = (d(a), d(b), d(cc));
+    displacement[a] = (da + ga * (wa * dlambda)).to_array();
+    displacement[b] = (db + gb * (wb * dlambda)).to_array();
+    displacement[cc] = (dc + gc * (wc * dlambda)).to_array();
+    dlambda
 }
 
 /// Projects every bend constraint of one robot once, in colour order.
@@ -134,7 +99,7 @@ pub fn bend(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[
     let base = robot.robot_node_start;
     for colour in &robot.bend_colours {
         for c in &model.bend[colour.start as usize..colour.end as usize] {
-            project_bend(c, base, view.position, inv_mass, h);
+            project_bend(c, base, view.position, view.displacement, inv_mass, h);
         }
     }
 }

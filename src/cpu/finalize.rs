@@ -1,17 +1,26 @@
-//! Stage 7, finalize: velocities from positions, `v = (x - x_prev) / h`.
+//! Stage 7, finalize: velocities from the substep's displacement,
+//! `v = dx / h`, times the damping factor `max(0, 1 - damping h)`
+//! (`damping` in 1/s; 0 in the shipped scenarios). Then the position
+//! advances by `dx` with compensated (Kahan) summation: `y = dx + r`,
+//! `p' = p + y`, `r' = y - (p' - p)`, so what rounding drops from `p` is
+//! carried in the residual `r` and never lost.
 
 use super::RobotView;
+use crate::model::RobotInfo;
 
-/// Updates every node's velocity of one robot.
-pub fn finalize(view: &mut RobotView, h: f32) {
-    let inv_h = 1.0 / h;
+/// Updates every node's velocity and position of one robot.
+pub fn finalize(robot: &RobotInfo, view: &mut RobotView, h: f32) {
+    let scale = (1.0 - robot.params.damping * h).max(0.0) / h;
     for i in 0..view.position.len() {
-        let x = view.position[i];
-        let p = view.prev_position[i];
-        view.velocity[i] = [
-            (x[0] - p[0]) * inv_h,
-            (x[1] - p[1]) * inv_h,
-            (x[2] - p[2]) * inv_h,
-        ];
+        let d = view.displacement[i];
+        let p = &mut view.position[i];
+        let r = &mut view.position_residual[i];
+        for k in 0..3 {
+            view.velocity[i][k] = d[k] * scale;
+            let y = d[k] + r[k];
+            let next = p[k] + y;
+            r[k] = y - (next - p[k]);
+            p[k] = next;
+        }
     }
 }

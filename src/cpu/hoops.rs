@@ -8,31 +8,35 @@
 //! computed from one set of positions before any node moves, so the
 //! corrections sum to zero and the hoop exerts no net force on the robot.
 //! `dlambda = -C / sum_j w_j |grad_j C|^2` (a rigid cable); the cable tension
-//! is `-dlambda / h^2` (N, positive when pulling) and the path shortening
-//! this substep is `C` (m), from which the actuator work follows.
+//! is `-dlambda / h^2` (N, positive when pulling). While the cable is taut
+//! the cam pulls it in by the change of its target, `P(t - h) - P(t)`; the
+//! actuator work is the tension times that (positive while the cam pulls,
+//! negative while the springs pull the cable back out).
 
-use super::RobotView;
+use super::{relative, RobotView};
 use crate::model::{Model, RobotInfo};
 use glam::Vec3;
 
 /// The most nodes one hoop path may have.
 pub const MAX_HOOP_PATH: usize = 64;
 
-/// Path length of a hoop and the unit vectors of its edges.
+/// Path length of a hoop and the unit vectors of its edges, with the nodes
+/// at `position + displacement`.
 fn edges(
     path: &[u32],
     closed: bool,
     base: u32,
     position: &[[f32; 3]],
+    displacement: &[[f32; 3]],
     unit: &mut [Vec3; MAX_HOOP_PATH],
 ) -> (f32, usize) {
     let n = path.len();
     let edge_count = if closed { n } else { n - 1 };
     let mut perimeter = 0.0f32;
     for e in 0..edge_count {
-        let a = Vec3::from_array(position[(path[e] - base) as usize]);
-        let b = Vec3::from_array(position[(path[(e + 1) % n] - base) as usize]);
-        let d = b - a;
+        let a = (path[e] - base) as usize;
+        let b = (path[(e + 1) % n] - base) as usize;
+        let d = relative(position, displacement, b, a);
         let l = d.length();
         perimeter += l;
         unit[e] = if l > 1e-12 { d / l } else { Vec3::ZERO };
@@ -44,7 +48,21 @@ fn edges(
 /// the same arithmetic as the projection.
 pub fn path_length(path: &[u32], closed: bool, base: u32, position: &[[f32; 3]]) -> f32 {
     let mut unit = [Vec3::ZERO; MAX_HOOP_PATH];
-    edges(path, closed, base, position, &mut unit).0
+    let zero = vec![[0.0f32; 3]; position.len()];
+    edges(path, closed, base, position, &zero, &mut unit).0
+}
+
+/// Path length of `points` (closed or open) and its gradient at every point
+/// (a convenience for tests and tools; the stage itself works in place).
+pub fn path_gradient(points: &[Vec3], closed: bool) -> (f32, Vec<Vec3>) {
+    let n = points.len();
+    let position: Vec<[f32; 3]> = points.iter().map(|p| p.to_array()).collect();
+    let path: Vec<u32> = (0..n as u32).collect();
+    let mut unit = [Vec3::ZERO; MAX_HOOP_PATH];
+    let zero = vec![[0.0f32; 3]; n];
+    let (length, _) = edges(&path, closed, 0, &position, &zero, &mut unit);
+    let grads = (0..n).map(|j| gradient(j, n, closed, &unit)).collect();
+    (length, grads)
 }
 
 /// Gradient of the path length at path node `j`.
@@ -78,7 +96,14 @@ pub fn hoops(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &
         let path =
             &model.hoop_nodes[hoop.path_start as usize..(hoop.path_start + hoop.path_len) as usize];
         let n = path.len();
-        let (perimeter, _) = edges(path, hoop.closed, base, view.position, &mut unit);
+        let (perimeter, _) = edges(
+            path,
+            hoop.closed,
+            base,
+            view.position,
+            view.displacement,
+            &mut unit,
+        );
         let violation = perimeter - view.hoop_target[local];
         if violation <= 0.0 || !violation.is_finite() {
             continue;
@@ -95,10 +120,13 @@ pub fn hoops(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &
         for (j, &node) in path.iter().enumerate() {
             let i = (node - base) as usize;
             let g = gradient(j, n, hoop.closed, &unit);
-            let x = Vec3::from_array(view.position[i]) + g * (inv_mass[i] * dlambda);
-            view.position[i] = x.to_array();
+            let d = Vec3::from_array(view.displacement[i]) + g * (inv_mass[i] * dlambda);
+            view.displacement[i] = d.to_array();
         }
         view.hoop_tension[local] = -dlambda / (h * h);
-        view.hoop_shortening[local] = violation;
+        // The cam pulls the cable in by the change of its target; the
+        // tension does work only then (not on the substep's own jitter).
+        let pulled = view.hoop_prev_target[local] - view.hoop_target[local];
+        view.hoop_shortening[local] = if pulled.is_finite() { pulled } else { 0.0 };
     }
 }

@@ -2,6 +2,10 @@
 //! one function per stage in its own file, named as the GPU shaders are:
 //! `predict`, `stretch`, `bend`, `springs`, `hoops`, `contact`, `finalize`.
 //!
+//! The stages work on the substep's displacement `dx` with the positions at
+//! the substep's start held fixed (see [`crate::state`] for why), so a node
+//! is at `p + dx` and differences are formed as `(p_a - p_b) + (dx_a - dx_b)`.
+//!
 //! Per frame of `substeps` substeps of length `h`, each substep runs, for
 //! every robot: control (hoop targets at the substep's end time), predict,
 //! the constraint sets in the fixed colour order (stretch, bend, springs,
@@ -25,13 +29,25 @@ use crate::control::{robot_hoop_targets, Control};
 use crate::metrics::FrameSample;
 use crate::model::{Model, RobotInfo};
 use crate::state::{State, RECENTRE_DISTANCE, RECENTRE_QUANTUM};
+use glam::Vec3;
+
+/// Node `a` minus node `b` during a substep:
+/// `(p_a - p_b) + (dx_a - dx_b)`, differences first, so the small
+/// displacements keep their precision.
+#[inline]
+pub fn relative(position: &[[f32; 3]], displacement: &[[f32; 3]], a: usize, b: usize) -> Vec3 {
+    (Vec3::from_array(position[a]) - Vec3::from_array(position[b]))
+        + (Vec3::from_array(displacement[a]) - Vec3::from_array(displacement[b]))
+}
 
 /// Mutable slices of one robot's state (its nodes and its hoops).
 pub struct RobotView<'a> {
-    /// Robot-local node positions.
+    /// Robot-local node positions at the start of the substep.
     pub position: &'a mut [[f32; 3]],
-    /// Positions at the start of the substep.
-    pub prev_position: &'a mut [[f32; 3]],
+    /// Displacement of the substep (what the stages correct).
+    pub displacement: &'a mut [[f32; 3]],
+    /// Rounding residual of the positions.
+    pub position_residual: &'a mut [[f32; 3]],
     /// Velocities.
     pub velocity: &'a mut [[f32; 3]],
     /// Cable tension of the last substep per hoop, N.
@@ -42,6 +58,8 @@ pub struct RobotView<'a> {
     pub hoop_target: &'a mut [f32],
     /// Activation per hoop.
     pub hoop_activation: &'a mut [f32],
+    /// Target path length of the previous substep per hoop, m.
+    pub hoop_prev_target: &'a mut [f32],
     /// World origin of the robot.
     pub origin: &'a mut [f64; 3],
 }
@@ -54,20 +72,24 @@ pub fn robot_views<'a>(
 ) -> Vec<RobotView<'a>> {
     let mut views = Vec::with_capacity(model.robots.len());
     let mut position = state.position.as_mut_slice();
-    let mut prev = state.prev_position.as_mut_slice();
+    let mut displacement = state.displacement.as_mut_slice();
+    let mut residual = state.position_residual.as_mut_slice();
     let mut velocity = state.velocity.as_mut_slice();
     let mut tension = state.hoop_tension.as_mut_slice();
     let mut shortening = state.hoop_shortening.as_mut_slice();
     let mut target = control.hoop_target.as_mut_slice();
     let mut activation = control.hoop_activation.as_mut_slice();
+    let mut prev_target = control.hoop_prev_target.as_mut_slice();
     let mut origins = state.origin.iter_mut();
     for robot in &model.robots {
         let n = robot.node_count as usize;
         let k = (robot.hoops.end - robot.hoops.start) as usize;
         let (p, rest) = std::mem::take(&mut position).split_at_mut(n);
         position = rest;
-        let (q, rest) = std::mem::take(&mut prev).split_at_mut(n);
-        prev = rest;
+        let (d, rest) = std::mem::take(&mut displacement).split_at_mut(n);
+        displacement = rest;
+        let (r, rest) = std::mem::take(&mut residual).split_at_mut(n);
+        residual = rest;
         let (v, rest) = std::mem::take(&mut velocity).split_at_mut(n);
         velocity = rest;
         let (t, rest) = std::mem::take(&mut tension).split_at_mut(k);
@@ -78,14 +100,18 @@ pub fn robot_views<'a>(
         target = rest;
         let (a, rest) = std::mem::take(&mut activation).split_at_mut(k);
         activation = rest;
+        let (pt, rest) = std::mem::take(&mut prev_target).split_at_mut(k);
+        prev_target = rest;
         views.push(RobotView {
             position: p,
-            prev_position: q,
+            displacement: d,
+            position_residual: r,
             velocity: v,
             hoop_tension: t,
             hoop_shortening: s,
             hoop_target: g,
             hoop_activation: a,
+            hoop_prev_target: pt,
             origin: origins.next().expect("one origin per robot"),
         });
     }
@@ -95,6 +121,7 @@ pub fn robot_views<'a>(
 /// One substep of one robot; returns the number of nodes in ground contact.
 pub fn substep(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f64, h: f32) -> u32 {
     let inv_mass = &model.inv_mass[robot.nodes()];
+    view.hoop_prev_target.copy_from_slice(view.hoop_target);
     robot_hoop_targets(model, robot, t_end, view.hoop_target, view.hoop_activation);
     predict::predict(robot, view, inv_mass, h);
     stretch::stretch(model, robot, view, inv_mass, h);
@@ -102,7 +129,7 @@ pub fn substep(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f6
     springs::springs(model, robot, view, inv_mass, h);
     hoops::hoops(model, robot, view, inv_mass, h);
     let contacts = contact::contact(robot, view, inv_mass);
-    finalize::finalize(view, h);
+    finalize::finalize(robot, view, h);
     contacts
 }
 
@@ -114,15 +141,13 @@ pub fn recentre(view: &mut RobotView) {
         centre[0] += p[0] as f64;
         centre[1] += p[1] as f64;
     }
+    // (the residuals are untouched: they are not part of the shift)
     for (axis, c) in centre.iter().enumerate() {
         let c = c / n;
         if c.abs() > RECENTRE_DISTANCE {
             let shift = (c / RECENTRE_QUANTUM).round() * RECENTRE_QUANTUM;
             let s = shift as f32;
             for p in view.position.iter_mut() {
-                p[axis] -= s;
-            }
-            for p in view.prev_position.iter_mut() {
                 p[axis] -= s;
             }
             view.origin[axis] += shift;

@@ -9,7 +9,15 @@ use crate::model::{Model, RobotInfo};
 pub fn springs(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) {
     for colour in &robot.spring_colours {
         for c in &model.springs[colour.start as usize..colour.end as usize] {
-            project_distance(c, robot.robot_node_start, view.position, inv_mass, h, true);
+            project_distance(
+                c,
+                robot.robot_node_start,
+                view.position,
+                view.displacement,
+                inv_mass,
+                h,
+                true,
+            );
         }
     }
 }

@@ -9,7 +9,15 @@ use crate::model::{Model, RobotInfo};
 pub fn stretch(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) {
     for colour in &robot.stretch_colours {
         for c in &model.stretch[colour.start as usize..colour.end as usize] {
-            project_distance(c, robot.robot_node_start, view.position, inv_mass, h, false);
+            project_distance(
+                c,
+                robot.robot_node_start,
+                view.position,
+                view.displacement,
+                inv_mass,
+                h,
+                false,
+            );
         }
     }
 }

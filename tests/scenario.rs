@@ -1,0 +1,98 @@
+//! Scenario files: the shipped ones load; unknown keys, wrong types and
+//! out-of-range values are errors that name the key, the value, the range.
+
+use braidworm::scenario::{Scenario, EMBEDDED};
+use braidworm::Error;
+
+#[test]
+fn shipped_scenarios_load_and_build() {
+    for (name, text) in EMBEDDED {
+        let s = Scenario::from_toml_str(text, name).unwrap();
+        let spec = s.robot_spec().unwrap();
+        let model = braidworm::builder::build_batch(&[spec]);
+        assert!(model.node_count() > 0, "{name}");
+    }
+    let p = Scenario::prototype();
+    assert_eq!(p.geometry.rest_radius * 2.0, 0.25, "25 cm maximum diameter");
+    let model = braidworm::builder::build_batch(&[p.robot_spec().unwrap()]);
+    assert_eq!(model.hoops.len(), 10, "ten hoop actuators");
+    assert_eq!(p.actuation.waves, 2.0);
+}
+
+fn error_of(overrides: &[(&str, &str)]) -> String {
+    let o: Vec<(String, String)> = overrides
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let text = EMBEDDED[0].1;
+    match Scenario::from_toml_with_overrides(text, "prototype.toml", &o) {
+        Ok(_) => panic!("{overrides:?} should be refused"),
+        Err(e) => {
+            assert!(e.is_user_input(), "{e}");
+            e.to_string()
+        }
+    }
+}
+
+#[test]
+fn out_of_range_values_name_key_value_and_range() {
+    let e = error_of(&[("actuation.c_max", "1.0")]);
+    assert!(
+        e.contains("actuation.c_max") && e.contains("= 1") && e.contains("locks the mesh"),
+        "{e}"
+    );
+    let e = error_of(&[("geometry.alpha_deg", "0")]);
+    assert!(
+        e.contains("geometry.alpha_deg") && e.contains("(0, 179]"),
+        "{e}"
+    );
+    let e = error_of(&[("geometry.strands_per_family", "2")]);
+    assert!(
+        e.contains("strands_per_family") && e.contains("3..=64"),
+        "{e}"
+    );
+    let e = error_of(&[("ground.mu_kinetic", "0.9")]);
+    assert!(e.contains("mu_kinetic") && e.contains("mu_static"), "{e}");
+    let e = error_of(&[("solver.frame_dt", "0.01001")]);
+    assert!(e.contains("whole number of substeps"), "{e}");
+    let e = error_of(&[("actuation.waveform", "square")]);
+    assert!(e.contains("cam, sine, table"), "{e}");
+}
+
+#[test]
+fn unknown_keys_and_wrong_types_give_file_line_and_column() {
+    let text = "[geometry]\nkind = \"braided_cylinder\"\nalpha_deg = \"sixty\"\n";
+    let e = Scenario::from_toml_str(text, "my.toml").unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, Error::ScenarioSyntax { .. }));
+    assert!(msg.starts_with("my.toml:3:"), "{msg}");
+    let text = EMBEDDED[0]
+        .1
+        .replace("[ground]", "[ground]\nfriction = 0.5");
+    let msg = Scenario::from_toml_str(&text, "p.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("unknown field `friction`") && msg.contains("p.toml:"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn every_dotted_key_can_be_overridden() {
+    let s = Scenario::from_toml_with_overrides(
+        EMBEDDED[0].1,
+        "prototype.toml",
+        &[
+            ("geometry.alpha_deg".into(), "45".into()),
+            ("actuation.waveform".into(), "sine".into()),
+            ("actuation.failed_actuators".into(), "[0, 9]".into()),
+            ("ground.enabled".into(), "false".into()),
+        ],
+    )
+    .unwrap();
+    assert_eq!(s.geometry.alpha_deg, 45.0);
+    assert_eq!(s.actuation.waveform, "sine");
+    assert_eq!(s.actuation.failed_actuators, vec![0, 9]);
+    assert!(!s.ground.enabled);
+}
