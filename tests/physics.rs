@@ -266,8 +266,8 @@ fn continuous_mesh_crawls_against_its_wave_near_the_analytic_ideal() {
     );
 }
 
-/// The segmented 2-D chain reverses with its wave (DESIGN.md warns it is
-/// fragile).
+/// The segmented 2-D chain reverses with its wave and its speed converges
+/// as h halves (DESIGN.md warns that such a chain is fragile).
 #[test]
 fn segmented_chain_reverses_with_its_wave() {
     let fwd = scenario(SEGMENTED_2D_TOML, &[]);
@@ -286,6 +286,24 @@ fn segmented_chain_reverses_with_its_wave() {
     assert!(s[0].speed_m_per_s > 0.0 && s[1].speed_m_per_s < 0.0);
     let asymmetry = (s[0].speed_m_per_s + s[1].speed_m_per_s).abs() / s[0].speed_m_per_s;
     assert!(asymmetry < 0.10, "reversed speed differs by {asymmetry:.3}");
+    // and its speed converges in h
+    let half = scenario(SEGMENTED_2D_TOML, &[("solver.substep", "6.25e-5")]);
+    let mut fine = Simulation::new(
+        single(&half),
+        half.solver.substep,
+        half.substeps_per_frame(),
+    );
+    fine.run_for(half.solver.duration);
+    let v_half = summaries(&fine, half.solver.warmup_cycles)[0].speed_m_per_s;
+    let change = (v_half / s[0].speed_m_per_s - 1.0).abs();
+    println!(
+        "segmented: at h/2 {v_half:.5} m/s ({:.2} %)",
+        100.0 * change
+    );
+    assert!(
+        change < 0.06,
+        "segmented speed changed by {change:.3} when h halved"
+    );
 }
 
 /// Steady speed changes by only a few percent when h halves.
