@@ -8,6 +8,8 @@
 //! - [`model`], [`state`], [`control`]: immutable model, mutable state,
 //!   per-step actuator targets (as MuJoCo's mjModel/mjData, Warp's Model/State/Control).
 //! - [`cpu`]: the CPU reference solver, one file per stage.
+//! - [`gpu`]: the same solver as WGSL compute kernels (wgpu), every robot of a
+//!   batch in one dispatch per frame.
 //! - [`metrics`]: per-frame samples and per-variant figures.
 //! - [`sim`]: runs a batch for a duration and collects samples.
 //! - [`plot`]: line charts (PNG) for the figures.
@@ -25,6 +27,7 @@ pub mod cam;
 pub mod control;
 pub mod cpu;
 pub mod error;
+pub mod gpu;
 pub mod metrics;
 pub mod model;
 pub mod output;

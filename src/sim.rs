@@ -1,16 +1,56 @@
 //! Runs a batch: frames of substeps on a backend, frame samples collected
 //! per robot, summaries at the end.
+//!
+//! The backend is the CPU reference ([`crate::cpu`]) or the GPU path
+//! ([`crate::gpu`]); [`Simulation::with_backend`] chooses ([`Backend`]),
+//! and everything else (samples, health checks, summaries) is the same for
+//! both. With the GPU backend the node state stays on the device: only the
+//! small per-frame reports come back, so `state` holds the substep counter,
+//! origins and hoop tensions, and its positions are refreshed by
+//! [`Simulation::sync_state`].
 
 use crate::builder::build_batch;
 use crate::control::Control;
 use crate::cpu;
 use crate::error::Result;
+use crate::gpu::{GpuBatch, GpuContext, GpuError, GpuKernels};
 use crate::metrics::{health_check, summarise, FrameSample, Summary};
 use crate::model::Model;
 use crate::scenario::Scenario;
 use crate::state::State;
+use std::sync::Arc;
 
-/// A batch simulation on the CPU reference.
+/// Which backend steps a simulation (`--backend auto|gpu|cpu`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Backend {
+    /// The GPU when an adapter exists, else the CPU (with a warning).
+    #[default]
+    Auto,
+    /// The GPU, or an error.
+    Gpu,
+    /// The CPU reference.
+    Cpu,
+}
+
+impl std::str::FromStr for Backend {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "auto" => Ok(Backend::Auto),
+            "gpu" => Ok(Backend::Gpu),
+            "cpu" => Ok(Backend::Cpu),
+            other => Err(format!("backend {other:?}: expected auto, gpu or cpu")),
+        }
+    }
+}
+
+/// What steps the batch.
+enum Engine {
+    Cpu,
+    Gpu(Box<GpuBatch>),
+}
+
+/// A batch simulation on the CPU reference or the GPU.
 pub struct Simulation {
     /// The batch.
     pub model: Model,
@@ -29,6 +69,11 @@ pub struct Simulation {
     /// `(robots,)` true once a robot failed its health check (it is
     /// reported failed; the others go on).
     pub failed: Vec<bool>,
+    engine: Engine,
+    /// Why [`Backend::Auto`] fell back to the CPU.
+    fallback: Option<String>,
+    /// The first GPU error of `step_frame`/`run_for` (stepping stops there).
+    gpu_error: Option<GpuError>,
 }
 
 impl Simulation {
@@ -46,7 +91,183 @@ impl Simulation {
             samples: vec![Vec::new(); n],
             threads: 0,
             failed: vec![false; n],
+            engine: Engine::Cpu,
+            fallback: None,
+            gpu_error: None,
         }
+    }
+
+    /// A simulation of `model` on `backend`. [`Backend::Auto`] takes a
+    /// hardware GPU when one opens and otherwise the CPU, keeping the reason
+    /// in [`Simulation::fallback_warning`] (a software adapter such as
+    /// lavapipe is slower than the CPU reference, so auto skips it unless
+    /// `WGPU_ADAPTER_NAME` names it); [`Backend::Gpu`] takes any adapter or
+    /// fails.
+    pub fn with_backend(
+        model: Model,
+        h: f64,
+        substeps_per_frame: u32,
+        backend: Backend,
+    ) -> std::result::Result<Self, GpuError> {
+        if backend == Backend::Cpu {
+            return Ok(Self::new(model, h, substeps_per_frame));
+        }
+        let adapter = crate::gpu::context::select_adapter();
+        // A software rasteriser (lavapipe, llvmpipe) runs these kernels
+        // several times slower than the CPU reference on the same cores:
+        // `auto` takes it only when asked for by name.
+        if let (Backend::Auto, Ok(a)) = (backend, &adapter) {
+            let info = a.get_info();
+            if info.device_type == wgpu::DeviceType::Cpu
+                && std::env::var_os("WGPU_ADAPTER_NAME").is_none()
+            {
+                let mut sim = Self::new(model, h, substeps_per_frame);
+                sim.fallback = Some(format!(
+                    "the only GPU adapter is the software rasteriser {} ({:?}), slower than \
+                     the CPU reference here: running on the CPU (--backend gpu runs on it)",
+                    info.name, info.backend
+                ));
+                return Ok(sim);
+            }
+        }
+        let opened = adapter.and_then(GpuContext::from_adapter).and_then(|ctx| {
+            let kernels = GpuKernels::new(&ctx)?;
+            Ok((Arc::new(ctx), Arc::new(kernels)))
+        });
+        match (opened, backend) {
+            (Ok((ctx, kernels)), _) => Self::on_gpu(model, h, substeps_per_frame, ctx, kernels),
+            (Err(e), Backend::Auto) => {
+                let mut sim = Self::new(model, h, substeps_per_frame);
+                sim.fallback = Some(match e {
+                    GpuError::NoAdapter { .. } => format!("{e}; running on the CPU backend"),
+                    e => format!(
+                        "the GPU is unusable ({e}); running on the CPU backend (a software \
+                         adapter: `apt-get install mesa-vulkan-drivers`)"
+                    ),
+                });
+                Ok(sim)
+            }
+            (Err(e), _) => Err(e),
+        }
+    }
+
+    /// A simulation of `model` on an open device with compiled kernels
+    /// (share them between batches: compiling is the slow part).
+    pub fn on_gpu(
+        model: Model,
+        h: f64,
+        substeps_per_frame: u32,
+        ctx: Arc<GpuContext>,
+        kernels: Arc<GpuKernels>,
+    ) -> std::result::Result<Self, GpuError> {
+        let mut sim = Self::new(model, h, substeps_per_frame);
+        let batch = GpuBatch::new(ctx, kernels, &sim.model, &sim.state, h, substeps_per_frame)?;
+        sim.engine = Engine::Gpu(Box::new(batch));
+        Ok(sim)
+    }
+
+    /// `"gpu"` or `"cpu"`.
+    pub fn backend_name(&self) -> &'static str {
+        match self.engine {
+            Engine::Cpu => "cpu",
+            Engine::Gpu(_) => "gpu",
+        }
+    }
+
+    /// The device that steps the batch, in words.
+    pub fn device(&self) -> String {
+        match &self.engine {
+            Engine::Cpu => "CPU reference".to_string(),
+            Engine::Gpu(batch) => batch.context().describe(),
+        }
+    }
+
+    /// The GPU batch, when the GPU steps the simulation.
+    pub fn gpu_batch(&self) -> Option<&GpuBatch> {
+        match &self.engine {
+            Engine::Cpu => None,
+            Engine::Gpu(batch) => Some(batch),
+        }
+    }
+
+    /// Why [`Backend::Auto`] fell back to the CPU (one line), if it did.
+    pub fn fallback_warning(&self) -> Option<&str> {
+        self.fallback.as_deref()
+    }
+
+    /// The GPU error that stopped [`Simulation::step_frame`] or
+    /// [`Simulation::run_for`], if any (taken).
+    pub fn take_gpu_error(&mut self) -> Option<GpuError> {
+        self.gpu_error.take()
+    }
+
+    /// Reads the GPU's node state into `state` (no-op on the CPU).
+    pub fn sync_state(&mut self) -> std::result::Result<(), GpuError> {
+        if let Engine::Gpu(batch) = &self.engine {
+            batch.download_state(&mut self.state)?;
+        }
+        Ok(())
+    }
+
+    /// Writes `state` (and the control's last targets) to the GPU, e.g.
+    /// after editing it or loading a snapshot (no-op on the CPU, which
+    /// steps `state` itself).
+    pub fn push_state(&mut self) -> std::result::Result<(), GpuError> {
+        if let Engine::Gpu(batch) = &mut self.engine {
+            batch.upload_state(&self.model, &self.state, Some(&self.control))?;
+        }
+        Ok(())
+    }
+
+    /// Records one frame's samples and health.
+    fn record(samples: &mut [Vec<FrameSample>], failed: &mut [bool], frame: Vec<FrameSample>) {
+        for (r, sample) in frame.into_iter().enumerate() {
+            if health_check(&sample).is_some() {
+                failed[r] = true;
+            }
+            samples[r].push(sample);
+        }
+    }
+
+    /// After GPU frames: the host-side parts of the state and control.
+    fn mirror_gpu(&mut self) {
+        if let Engine::Gpu(batch) = &self.engine {
+            self.state.step = batch.step();
+            self.state.origin.copy_from_slice(batch.origins());
+            for (k, report) in batch.hoop_reports().iter().enumerate() {
+                self.state.hoop_tension[k] = report.tension;
+                self.state.hoop_shortening[k] = report.shortening;
+            }
+            batch.read_control(&self.model, &mut self.control);
+        }
+    }
+
+    /// Advances `frames` frames on the simulation's backend.
+    pub fn try_step_frames(&mut self, frames: u64) -> std::result::Result<(), GpuError> {
+        if let Some(e) = self.gpu_error.take() {
+            return Err(e);
+        }
+        match &mut self.engine {
+            Engine::Cpu => {
+                for _ in 0..frames {
+                    self.step_frame();
+                }
+                Ok(())
+            }
+            Engine::Gpu(batch) => {
+                let (samples, failed) = (&mut self.samples, &mut self.failed);
+                let result =
+                    batch.step_frames(frames, |frame| Self::record(samples, failed, frame));
+                self.mirror_gpu();
+                result
+            }
+        }
+    }
+
+    /// Runs until `duration` (s) of simulated time have passed.
+    pub fn try_run_for(&mut self, duration: f64) -> std::result::Result<(), GpuError> {
+        let frames = (duration / (self.h * self.substeps_per_frame as f64)).round() as u64;
+        self.try_step_frames(frames)
     }
 
     /// A simulation whose robots start with their local origins at
@@ -77,8 +298,19 @@ impl Simulation {
         self.state.time(self.h)
     }
 
-    /// Advances one frame.
+    /// Advances one frame. On the GPU a device error stops stepping; it is
+    /// kept for [`Simulation::take_gpu_error`].
     pub fn step_frame(&mut self) {
+        if let Engine::Gpu(batch) = &mut self.engine {
+            if self.gpu_error.is_none() {
+                match batch.step_frame() {
+                    Ok(frame) => Self::record(&mut self.samples, &mut self.failed, frame),
+                    Err(e) => self.gpu_error = Some(e),
+                }
+                self.mirror_gpu();
+            }
+            return;
+        }
         let frame = cpu::step_frame(
             &self.model,
             &mut self.state,
@@ -95,11 +327,12 @@ impl Simulation {
         }
     }
 
-    /// Runs until `duration` (s) of simulated time have passed.
+    /// Runs until `duration` (s) of simulated time have passed. On the GPU
+    /// a device error stops the run; it is kept for
+    /// [`Simulation::take_gpu_error`].
     pub fn run_for(&mut self, duration: f64) {
-        let frames = (duration / (self.h * self.substeps_per_frame as f64)).round() as u64;
-        for _ in 0..frames {
-            self.step_frame();
+        if let Err(e) = self.try_run_for(duration) {
+            self.gpu_error = Some(e);
         }
     }
 

@@ -2,6 +2,8 @@
 //! clap `Args` struct and a `run` function.
 
 pub mod analytic;
+pub mod bench;
+pub mod info;
 pub mod run;
 
 use clap::{Parser, Subcommand};
@@ -24,13 +26,23 @@ pub enum Command {
     /// Simulate one scenario (default: the embedded prototype) and report
     /// speed, slip, fitted Q, cost of transport, cable tension and health.
     Run(run::RunArgs),
+    /// List the GPU adapters wgpu finds and their limits.
+    Info(info::InfoArgs),
+    /// Measure throughput of the GPU and CPU backends on prototype-size
+    /// robots (node-substeps per second, robot-seconds per wall-second,
+    /// device bytes per node).
+    Bench(bench::BenchArgs),
 }
 
 /// Runs the chosen subcommand.
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    // before any thread starts: keep Mesa's display probe off stderr
+    braidworm::gpu::context::quiet_headless_vulkan();
     match cli.command {
         Command::Analytic(args) => analytic::run(args),
         Command::Run(args) => run::run(args),
+        Command::Info(args) => info::run(args),
+        Command::Bench(args) => bench::run(args),
     }
 }
 

@@ -7,10 +7,11 @@
 
 use super::UsageError;
 use anyhow::Context;
+use braidworm::builder::build_batch;
 use braidworm::metrics::{FrameSample, Summary};
 use braidworm::output::{ensure_dir, write_atomic};
 use braidworm::scenario::{Scenario, PROTOTYPE_TOML};
-use braidworm::sim::Simulation;
+use braidworm::sim::{Backend, Simulation};
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -38,6 +39,33 @@ pub struct RunArgs {
     /// Worker threads for the CPU backend (0 = all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Backend: `gpu` (wgpu compute, any adapter), `cpu` (the reference
+    /// solver), or `auto` (a hardware GPU when one exists, else the CPU with
+    /// a warning; a software adapter such as lavapipe is slower than the CPU
+    /// reference and is used by auto only when WGPU_ADAPTER_NAME names it).
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
+}
+
+/// `--backend` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendArg {
+    /// The GPU when an adapter exists, else the CPU.
+    Auto,
+    /// The GPU (an error without an adapter).
+    Gpu,
+    /// The CPU reference.
+    Cpu,
+}
+
+impl From<BackendArg> for Backend {
+    fn from(b: BackendArg) -> Self {
+        match b {
+            BackendArg::Auto => Backend::Auto,
+            BackendArg::Gpu => Backend::Gpu,
+            BackendArg::Cpu => Backend::Cpu,
+        }
+    }
 }
 
 /// Parses `KEY=VALUE` overrides.
@@ -201,10 +229,19 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         scenario.solver.duration = d;
     }
     ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
-    let mut sim = Simulation::from_scenario(&scenario)?;
+    let model = build_batch(&[scenario.robot_spec()?]);
+    let mut sim = Simulation::with_backend(
+        model,
+        scenario.solver.substep,
+        scenario.substeps_per_frame(),
+        args.backend.into(),
+    )?;
+    if let Some(warning) = sim.fallback_warning() {
+        eprintln!("warning: {warning}");
+    }
     sim.threads = args.threads;
     let started = std::time::Instant::now();
-    sim.run_for(scenario.solver.duration);
+    sim.try_run_for(scenario.solver.duration)?;
     let wall = started.elapsed().as_secs_f64();
     let summary = sim
         .summaries(scenario.solver.warmup_cycles)
@@ -218,17 +255,19 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     };
     print_summary(name, &summary);
     println!(
-        "  {:<width$}  {:.2} s simulated in {:.2} s wall (cpu backend)",
+        "  {:<width$}  {:.2} s simulated in {:.2} s wall ({} backend: {})",
         "time",
         sim.time(),
         wall,
+        sim.backend_name(),
+        sim.device(),
         width = 25
     );
     let file = SummaryFile {
         scenario: &scenario,
         simulated_s: sim.time(),
         wall_s: wall,
-        backend: "cpu",
+        backend: sim.backend_name(),
         summary: &summary,
     };
     let json = serde_json::to_string_pretty(&file)?;

@@ -1,0 +1,68 @@
+// bend.wgsl: stage 3, mirrors src/cpu/bend.rs.
+// For a node triple a, b, c (along a strand, or around a ring) the sagitta
+// `s = x_b - (x_a + x_c) / 2` keeps its rest length: `C = |s| - s0`,
+// `grad_b = e`, `grad_a = grad_c = -e / 2`, `e = s / |s|` (skipped where
+// `|s| <= SAGITTA_EPSILON`); `dlambda = -C / (w_b + (w_a + w_c) / 4 + compliance / h^2)`.
+// Threads stride over the constraints of one colour; a barrier separates
+// the colours.
+#import common
+
+/// `|s|` at or below this (m) leaves the constraint unprojected.
+const SAGITTA_EPSILON: f32 = 1e-9;
+
+/// Projects one bend constraint on the substep displacements. Mirrors
+/// `cpu::bend::project_bend` (with `sagitta_of` and `bend_gradient`
+/// inlined; each node's position + inverse mass and displacement loaded once).
+fn project_bend(c: BendConstraint, h: f32) {
+    let na = nodes[c.a];
+    let nb = nodes[c.b];
+    let nc = nodes[c.c];
+    let da = displacement(c.a);
+    let db = displacement(c.b);
+    let dc = displacement(c.c);
+    // cpu::bend::sagitta_of: ((x_b - x_a) + (x_b - x_c)) / 2 from
+    // cpu::relative differences
+    let s = (((nb.xyz - na.xyz) + (db - da)) + ((nb.xyz - nc.xyz) + (db - dc))) * 0.5;
+    let length = vec_length(s);
+    if length <= SAGITTA_EPSILON {
+        return;
+    }
+    let e = s / length;
+    let violation = length - c.rest_sagitta;
+    let ga = e * -0.5;
+    let gb = e;
+    let gc = e * -0.5;
+    let wa = na.w;
+    let wb = nb.w;
+    let wc = nc.w;
+    let denominator = wb + 0.25 * (wa + wc) + c.compliance / (h * h);
+    if denominator <= 0.0 {
+        return;
+    }
+    let dlambda = -violation / denominator;
+    set_displacement(c.a, da + ga * (wa * dlambda));
+    set_displacement(c.b, db + gb * (wb * dlambda));
+    set_displacement(c.c, dc + gc * (wc * dlambda));
+}
+
+/// Every bend colour of `robot`, in order, a barrier after each.
+fn bend(robot: RobotTable, lid: u32, h: f32) {
+    for (var k = 0u; k < robot.bend_colour_count; k++) {
+        let first = words[robot.bend_colours + 2u * k];
+        let last = words[robot.bend_colours + 2u * k + 1u];
+        for (var i = first + lid; i < last; i += WORKGROUP_SIZE) {
+            project_bend(bends[i], h);
+        }
+        colour_barrier();
+    }
+}
+
+/// Test entry point: one bend stage of every robot.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn bend_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+    let r = wg.x + wg.y * globals.dispatch_width;
+    if r >= globals.robot_count {
+        return;
+    }
+    bend(robots[r], lid, globals.h);
+}

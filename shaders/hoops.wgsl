@@ -1,0 +1,128 @@
+// hoops.wgsl: stage 5, mirrors src/cpu/hoops.rs.
+// A cable through a path of nodes, sliding through guides so its tension is
+// uniform: `C = sum_j |x_{j+1} - x_j| - P_target`, projected only when
+// `C > 0` (a cable pulls, never pushes). `grad_j C = u_{j-1,j} - u_{j,j+1}`.
+// All gradients come from one set of positions before any node moves, so
+// the corrections sum to zero (DESIGN.md, "Momentum"). One thread projects
+// one whole hoop, summing the path in the CPU's order; hoops share no node,
+// so they are one colour.
+#import common
+#import control
+
+/// Gradient of the path length at path node `j` from the edge unit vectors.
+fn hoop_gradient(j: u32, n: u32, closed: bool, unit: ptr<function, array<vec3<f32>, MAX_HOOP_PATH>>) -> vec3<f32> {
+    var incoming = vec3<f32>(0.0);
+    if j > 0u {
+        incoming = (*unit)[j - 1u];
+    } else if closed {
+        incoming = (*unit)[n - 1u];
+    }
+    var outgoing = vec3<f32>(0.0);
+    if closed || j + 1u < n {
+        outgoing = (*unit)[j];
+    }
+    return incoming - outgoing;
+}
+
+/// Projects hoop `k` of `robot` against its target at substep counter
+/// `step` (the substep's end time), records tension, the cable pulled in by
+/// the cam (`P(t - h) - P(t)` while taut), target and activation, and adds
+/// to the frame's peak tension and work.
+fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
+    let hoop = hoops[k];
+    var report = hoop_frames[k];
+    // cpu::substep: the previous target is the last substep's
+    let prev_target = report.target_length;
+    report.tension = 0.0;
+    report.shortening = 0.0;
+    let closed = (hoop.flags & HOOP_CLOSED) != 0u;
+    if (hoop.flags & HOOP_FAILED) == 0u {
+        // control::robot_hoop_targets
+        let w = hoop_activation(robot, k, step);
+        let target_length = hoop_target(k, w);
+        report.activation = w.x;
+        report.target_length = target_length;
+        // cpu::hoops::hoops
+        let n = hoop.path_len;
+        var edge_count = n - 1u;
+        if closed {
+            edge_count = n;
+        }
+        var unit: array<vec3<f32>, MAX_HOOP_PATH>;
+        var perimeter = 0.0;
+        for (var e = 0u; e < edge_count; e++) {
+            let a = words[hoop.path_start + e];
+            let b = words[hoop.path_start + (e + 1u) % n];
+            let d = relative(b, a);
+            let l = vec_length(d);
+            perimeter += l;
+            if l > 1e-12 {
+                unit[e] = d / l;
+            } else {
+                unit[e] = vec3<f32>(0.0);
+            }
+        }
+        let violation = perimeter - target_length;
+        if violation > 0.0 && is_finite_f32(violation) {
+            var denominator = 0.0;
+            for (var j = 0u; j < n; j++) {
+                let g = hoop_gradient(j, n, closed, &unit);
+                denominator += inv_mass(words[hoop.path_start + j]) * length_squared(g);
+            }
+            if denominator > 0.0 {
+                let dlambda = -violation / denominator;
+                for (var j = 0u; j < n; j++) {
+                    let i = words[hoop.path_start + j];
+                    let g = hoop_gradient(j, n, closed, &unit);
+                    set_displacement(i, displacement(i) + g * (inv_mass(i) * dlambda));
+                }
+                report.tension = -dlambda / (h * h);
+                let pulled = prev_target - target_length;
+                report.shortening = select(0.0, pulled, is_finite_f32(pulled));
+            }
+        }
+    } else {
+        report.activation = 0.0;
+    }
+    // Frame accumulators (metrics::FrameSample::accumulate_substep).
+    if is_finite_f32(report.tension) {
+        report.peak_tension = max(report.peak_tension, report.tension);
+        let work = max(report.tension * report.shortening, 0.0);
+        if is_finite_f32(work) {
+            // Kahan summation over the frame's substeps.
+            let y = work - report.work_compensation;
+            let sum = opaque(report.work + y);
+            report.work_compensation = opaque(sum - report.work) - y;
+            report.work = sum;
+        }
+    }
+    hoop_frames[k] = report;
+}
+
+/// Every hoop of `robot` (one colour), strided over the threads.
+fn hoops_stage_fn(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
+    for (var k = robot.hoop_start + lid; k < robot.hoop_start + robot.hoop_count; k += WORKGROUP_SIZE) {
+        project_hoop(robot, k, step, h);
+    }
+    colour_barrier();
+}
+
+/// Clears the frame accumulators of this thread's hoops.
+fn hoops_begin_frame(robot: RobotTable, lid: u32) {
+    for (var k = robot.hoop_start + lid; k < robot.hoop_start + robot.hoop_count; k += WORKGROUP_SIZE) {
+        hoop_frames[k].peak_tension = 0.0;
+        hoop_frames[k].work = 0.0;
+        hoop_frames[k].work_compensation = 0.0;
+    }
+}
+
+/// Test entry point: one hoops stage of every robot at its next substep.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn hoops_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+    let r = wg.x + wg.y * globals.dispatch_width;
+    if r >= globals.robot_count {
+        return;
+    }
+    let step = add64(robot_frames[r].step, vec2<u32>(1u, 0u));
+    hoops_stage_fn(robots[r], lid, step, globals.h);
+}

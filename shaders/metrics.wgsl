@@ -1,0 +1,146 @@
+// metrics.wgsl: the end of a frame, mirrors `cpu::recentre` (src/cpu/mod.rs)
+// and `metrics::FrameSample::finish` (src/metrics.rs).
+//
+// 1. Re-centring: the mean node position (x, y) is reduced over the
+//    workgroup; where it lies farther than RECENTRE_DISTANCE from the
+//    origin, every position moves by a whole number
+//    of RECENTRE_QUANTUM (2^-6 m, so the f32 shift is exact; the rounding
+//    residuals stay) and the count of quanta is reported: the host keeps
+//    the world origin in f64.
+// 2. Reductions, in a fixed tree order (deterministic, no float atomics):
+//    the mass moments sum m_i p_i and sum m_i r_i of the positions and their
+//    residuals (the host adds them in f64, divides by the f64 mass and adds
+//    the origin), the largest strand strain |l - l0| / l0, finiteness of
+//    every position, velocity and strain, and the contact count.
+#import common
+
+/// One vec4 slot per thread for tree reductions.
+var<workgroup> reduce_slots: array<vec4<f32>, WORKGROUP_SIZE>;
+/// The re-centring shift decided by thread 0, in quanta.
+var<workgroup> shift_quanta: vec2<i32>;
+/// Threads that saw a non-finite value.
+var<workgroup> non_finite_threads: atomic<u32>;
+
+/// Tree reduction of `reduce_slots`: xyz summed, w summed too when
+/// `max_w` is false, else the maximum. The result is in slot 0.
+fn reduce_workgroup(lid: u32, max_w: bool) {
+    for (var stride = WORKGROUP_SIZE / 2u; stride > 0u; stride >>= 1u) {
+        workgroupBarrier();
+        if lid < stride {
+            let a = reduce_slots[lid];
+            let b = reduce_slots[lid + stride];
+            var w = a.w + b.w;
+            if max_w {
+                w = max(a.w, b.w);
+            }
+            reduce_slots[lid] = vec4<f32>(a.xyz + b.xyz, w);
+        }
+    }
+    workgroupBarrier();
+}
+
+/// `round` as Rust's f64::round: half away from zero.
+fn round_half_away(x: f32) -> f32 {
+    return sign(x) * floor(abs(x) + 0.5);
+}
+
+/// Re-centres the robot and reduces its frame report into
+/// `robot_frames[r]`; `step` is the substep counter at the frame's end and
+/// `contacts` this thread's contact count.
+fn end_frame(robot: RobotTable, r: u32, lid: u32, step: vec2<u32>, contacts: u32) {
+    // 1. mean node position (x, y)
+    var centre = vec2<f32>(0.0);
+    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
+        centre += position(robot.node_start + i).xy;
+    }
+    reduce_slots[lid] = vec4<f32>(centre, 0.0, 0.0);
+    reduce_workgroup(lid, false);
+    if lid == 0u {
+        let mean = reduce_slots[0].xy / f32(max(robot.node_count, 1u));
+        var quanta = vec2<i32>(0);
+        if abs(mean.x) > RECENTRE_DISTANCE {
+            quanta.x = i32(round_half_away(mean.x / RECENTRE_QUANTUM));
+        }
+        if abs(mean.y) > RECENTRE_DISTANCE {
+            quanta.y = i32(round_half_away(mean.y / RECENTRE_QUANTUM));
+        }
+        shift_quanta = quanta;
+    }
+    workgroupBarrier();
+    let quanta = shift_quanta;
+    if quanta.x != 0 || quanta.y != 0 {
+        let s = vec3<f32>(vec2<f32>(quanta) * RECENTRE_QUANTUM, 0.0);
+        // (the residuals are untouched: they are not part of the shift)
+        for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
+            let n = robot.node_start + i;
+            set_position(n, position(n) - s);
+        }
+    }
+    colour_barrier();
+    // 2. mass moment, finiteness, strand strain
+    var moment = vec3<f32>(0.0);
+    var residual_moment = vec3<f32>(0.0);
+    var finite = true;
+    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
+        let n = robot.node_start + i;
+        let x = position(n);
+        let w = inv_mass(n);
+        finite = finite && is_finite_vec3(x) && is_finite_vec3(velocity(n));
+        if w > 0.0 {
+            let m = 1.0 / w;
+            moment += x * m;
+            residual_moment += residual(n) * m;
+        }
+    }
+    var max_strain = 0.0;
+    for (var k = 0u; k < robot.stretch_colour_count; k++) {
+        let first = words[robot.stretch_colours + 2u * k];
+        let last = words[robot.stretch_colours + 2u * k + 1u];
+        for (var i = first + lid; i < last; i += WORKGROUP_SIZE) {
+            let c = distance[i];
+            let strain = abs(vec_length(position(c.a) - position(c.b)) - c.rest_length) / c.rest_length;
+            if is_finite_f32(strain) {
+                max_strain = max(max_strain, strain);
+            } else {
+                finite = false;
+            }
+        }
+    }
+    if !finite {
+        atomicAdd(&non_finite_threads, 1u);
+    }
+    atomicAdd(&contact_total, contacts);
+    reduce_slots[lid] = vec4<f32>(moment, max_strain);
+    reduce_workgroup(lid, true);
+    let moment_and_strain = reduce_slots[0];
+    workgroupBarrier();
+    reduce_slots[lid] = vec4<f32>(residual_moment, 0.0);
+    reduce_workgroup(lid, false);
+    if lid == 0u {
+        let tracked = robot.tracked_node;
+        var report: RobotFrame;
+        report.mass_moment = vec4<f32>(moment_and_strain.xyz, 0.0);
+        report.residual_moment = vec4<f32>(reduce_slots[0].xyz, 0.0);
+        report.tracked_position = vec4<f32>(position(tracked), 0.0);
+        report.tracked_residual = vec4<f32>(residual(tracked), 0.0);
+        report.tracked_velocity = vec4<f32>(velocity(tracked), 0.0);
+        report.shift = quanta;
+        report.step = step;
+        report.max_strand_strain = moment_and_strain.w;
+        report.finite = select(0u, 1u, atomicLoad(&non_finite_threads) == 0u);
+        report.contact_sum = atomicLoad(&contact_total);
+        report._pad = 0u;
+        robot_frames[r] = report;
+    }
+}
+
+/// Test entry point: the end-of-frame reduction of every robot, without
+/// advancing its substep counter.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn metrics_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+    let r = wg.x + wg.y * globals.dispatch_width;
+    if r >= globals.robot_count {
+        return;
+    }
+    end_frame(robots[r], r, lid, robot_frames[r].step, 0u);
+}

@@ -1,0 +1,126 @@
+//! `braidworm bench`: throughput of the GPU and CPU backends on
+//! prototype-size robots (see `braidworm::gpu::bench`).
+
+use super::UsageError;
+use braidworm::gpu::bench::{run_bench, BenchCase, BenchConfig};
+use braidworm::gpu::{GpuContext, GpuKernels};
+use braidworm::output::write_atomic;
+use clap::Args;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Time batches of prototype-size robots (about 2000 nodes each) on the GPU
+/// and the CPU, and print node-substeps per second, simulated robot-seconds
+/// per wall-second, device bytes per node and the GPU/CPU ratio.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Batch sizes, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,16,64,256")]
+    pub variants: Vec<usize>,
+    /// Backends, comma-separated: gpu, cpu.
+    #[arg(long, value_delimiter = ',', default_value = "gpu,cpu")]
+    pub backend: Vec<String>,
+    /// Frames (of 80 substeps) per timed run.
+    #[arg(long, default_value_t = 2)]
+    pub frames: u32,
+    /// Timed runs per case; the median is reported.
+    #[arg(long, default_value_t = 3)]
+    pub repeats: u32,
+    /// CPU worker threads (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Also write the figures as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+fn row(c: &BenchCase) {
+    println!(
+        "  {:<4} {:>8} {:>9} {:>14.3e} {:>12.2} {:>10} {:>9}",
+        c.backend,
+        c.variants,
+        c.nodes,
+        c.node_substeps_per_s,
+        c.robot_seconds_per_wall_s,
+        c.device_bytes_per_node
+            .map_or("-".to_string(), |b| format!("{b:.1}")),
+        c.gpu_over_cpu
+            .map_or("-".to_string(), |r| format!("{r:.2}")),
+    );
+}
+
+/// Runs `braidworm bench`.
+pub fn run(args: BenchArgs) -> anyhow::Result<()> {
+    let mut gpu = false;
+    let mut cpu = false;
+    for b in &args.backend {
+        match b.trim() {
+            "gpu" => gpu = true,
+            "cpu" => cpu = true,
+            other => {
+                return Err(UsageError(format!(
+                    "--backend {other}: expected a comma-separated list of gpu, cpu"
+                ))
+                .into())
+            }
+        }
+    }
+    if args.variants.is_empty() || args.variants.iter().any(|&v| v == 0 || v > 1 << 20) {
+        return Err(UsageError(format!(
+            "--variants {:?}: each batch size must be in 1..=1048576",
+            args.variants
+        ))
+        .into());
+    }
+    if args.frames == 0 || args.repeats == 0 {
+        return Err(UsageError("--frames and --repeats must be at least 1".into()).into());
+    }
+    let config = BenchConfig {
+        variants: args.variants.clone(),
+        gpu,
+        cpu,
+        frames: args.frames,
+        repeats: args.repeats,
+        warmup_frames: 1,
+        threads: args.threads,
+    };
+    let device = if gpu {
+        let ctx = GpuContext::new()?;
+        let kernels = GpuKernels::new(&ctx)?;
+        Some((Arc::new(ctx), Arc::new(kernels)))
+    } else {
+        None
+    };
+    let threads = if args.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        args.threads
+    };
+    println!(
+        "braidworm bench: prototype-size robots, median of {} runs of {} frames",
+        args.repeats, args.frames
+    );
+    if let Some((ctx, _)) = &device {
+        println!("  gpu: {}", ctx.describe());
+    }
+    if cpu {
+        println!("  cpu: reference solver on {threads} threads");
+    }
+    println!(
+        "  {:<4} {:>8} {:>9} {:>14} {:>12} {:>10} {:>9}",
+        "", "variants", "nodes", "node-substep/s", "robot-s/s", "B/node", "gpu/cpu"
+    );
+    let cases = run_bench(&config, device.as_ref().map(|(c, k)| (c, k)), row)?;
+    if let Some(path) = &args.json {
+        let doc = serde_json::json!({
+            "gpu": device.as_ref().map(|(c, _)| c.describe()),
+            "cpu_threads": threads,
+            "frames": args.frames,
+            "repeats": args.repeats,
+            "cases": cases,
+        });
+        write_atomic(path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}

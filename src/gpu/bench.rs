@@ -1,0 +1,227 @@
+//! Throughput of the GPU and CPU backends on prototype-size robots, shared
+//! by `braidworm bench` and the `cargo bench` target (benches/step.rs).
+//!
+//! A case is one backend and one batch size: `variants` copies of the
+//! embedded prototype (about 2000 nodes each) whose wave speed and friction
+//! differ, so every robot computes its own numbers. After warm-up frames,
+//! `repeats` runs of `frames` frames are timed and the median run is
+//! reported. Speed is measured here, never asserted in tests.
+
+use super::{GpuBatch, GpuContext, GpuError, GpuKernels};
+use crate::builder::build_batch;
+use crate::control::Control;
+use crate::cpu;
+use crate::model::Model;
+use crate::scenario::Scenario;
+use crate::state::State;
+use serde::Serialize;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// What to measure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchConfig {
+    /// Batch sizes.
+    pub variants: Vec<usize>,
+    /// Measure the GPU.
+    pub gpu: bool,
+    /// Measure the CPU.
+    pub cpu: bool,
+    /// Frames per timed run.
+    pub frames: u32,
+    /// Timed runs per case (the median is reported).
+    pub repeats: u32,
+    /// Untimed frames first.
+    pub warmup_frames: u32,
+    /// CPU worker threads (0 = all cores).
+    pub threads: usize,
+}
+
+impl Default for BenchConfig {
+    fn default() -> Self {
+        BenchConfig {
+            variants: vec![1, 16, 64, 256],
+            gpu: true,
+            cpu: true,
+            frames: 2,
+            repeats: 3,
+            warmup_frames: 1,
+            threads: 0,
+        }
+    }
+}
+
+/// One measured case.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BenchCase {
+    /// `gpu` or `cpu`.
+    pub backend: String,
+    /// Robots in the batch.
+    pub variants: usize,
+    /// Nodes in the batch.
+    pub nodes: usize,
+    /// Substeps per frame.
+    pub substeps_per_frame: u32,
+    /// Frames per timed run.
+    pub frames: u32,
+    /// Median wall time of a run, s.
+    pub median_wall_s: f64,
+    /// Node-substeps per wall second (median run).
+    pub node_substeps_per_s: f64,
+    /// Simulated robot-seconds per wall second (median run).
+    pub robot_seconds_per_wall_s: f64,
+    /// Device bytes per node, every buffer included (GPU only).
+    pub device_bytes_per_node: Option<f64>,
+    /// GPU throughput over CPU throughput at the same batch size, measured
+    /// in the same run (GPU rows, when the CPU was measured too).
+    pub gpu_over_cpu: Option<f64>,
+}
+
+/// The bench's batch: `variants` prototypes, wave speed 0.10..0.20 m/s and
+/// friction 0.6..0.9 spread over the batch.
+pub fn bench_model(variants: usize) -> Result<(Model, f64, u32, f64), crate::Error> {
+    let base = Scenario::prototype();
+    let mut specs = Vec::with_capacity(variants);
+    for i in 0..variants {
+        let f = if variants > 1 {
+            i as f64 / (variants - 1) as f64
+        } else {
+            0.5
+        };
+        let overrides = [
+            (
+                "actuation.wave_speed".to_string(),
+                format!("{}", 0.10 + 0.10 * f),
+            ),
+            ("ground.mu_static".to_string(), format!("{}", 0.7 + 0.2 * f)),
+            (
+                "ground.mu_kinetic".to_string(),
+                format!("{}", 0.6 + 0.1 * f),
+            ),
+        ];
+        let s = Scenario::from_toml_with_overrides(
+            crate::scenario::PROTOTYPE_TOML,
+            "prototype.toml (bench)",
+            &overrides,
+        )?;
+        specs.push(s.robot_spec()?);
+    }
+    let frame_dt = base.substeps_per_frame() as f64 * base.solver.substep;
+    Ok((
+        build_batch(&specs),
+        base.solver.substep,
+        base.substeps_per_frame(),
+        frame_dt,
+    ))
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        0.0
+    } else {
+        v[v.len() / 2]
+    }
+}
+
+/// Times the GPU on one batch.
+fn time_gpu(
+    ctx: &Arc<GpuContext>,
+    kernels: &Arc<GpuKernels>,
+    model: &Model,
+    h: f64,
+    substeps: u32,
+    config: &BenchConfig,
+) -> Result<(f64, f64), GpuError> {
+    let state = State::at_rest(model);
+    let mut batch = GpuBatch::new(ctx.clone(), kernels.clone(), model, &state, h, substeps)?;
+    batch.step_frames(config.warmup_frames as u64, |_| {})?;
+    let mut walls = Vec::new();
+    for _ in 0..config.repeats.max(1) {
+        let start = Instant::now();
+        batch.step_frames(config.frames as u64, |_| {})?;
+        walls.push(start.elapsed().as_secs_f64());
+    }
+    Ok((
+        median(walls),
+        batch.device_bytes() as f64 / model.node_count().max(1) as f64,
+    ))
+}
+
+/// Times the CPU reference on one batch.
+fn time_cpu(model: &Model, h: f64, substeps: u32, config: &BenchConfig) -> f64 {
+    let mut state = State::at_rest(model);
+    let mut control = Control::slack(model);
+    for _ in 0..config.warmup_frames {
+        cpu::step_frame(model, &mut state, &mut control, substeps, h, config.threads);
+    }
+    let mut walls = Vec::new();
+    for _ in 0..config.repeats.max(1) {
+        let start = Instant::now();
+        for _ in 0..config.frames {
+            cpu::step_frame(model, &mut state, &mut control, substeps, h, config.threads);
+        }
+        walls.push(start.elapsed().as_secs_f64());
+    }
+    median(walls)
+}
+
+/// Runs every case of `config`; `gpu` is the device and kernels (needed
+/// when `config.gpu`). `progress` is told about each case as it finishes.
+pub fn run_bench(
+    config: &BenchConfig,
+    gpu: Option<(&Arc<GpuContext>, &Arc<GpuKernels>)>,
+    mut progress: impl FnMut(&BenchCase),
+) -> Result<Vec<BenchCase>, BenchError> {
+    let mut cases = Vec::new();
+    for &variants in &config.variants {
+        let (model, h, substeps, frame_dt) = bench_model(variants)?;
+        let work = model.node_count() as f64 * substeps as f64 * config.frames as f64;
+        let simulated = variants as f64 * frame_dt * config.frames as f64;
+        let case = |backend: &str, wall: f64, bytes: Option<f64>| BenchCase {
+            backend: backend.to_string(),
+            variants,
+            nodes: model.node_count(),
+            substeps_per_frame: substeps,
+            frames: config.frames,
+            median_wall_s: wall,
+            node_substeps_per_s: work / wall.max(1e-12),
+            robot_seconds_per_wall_s: simulated / wall.max(1e-12),
+            device_bytes_per_node: bytes,
+            gpu_over_cpu: None,
+        };
+        let mut cpu_case = None;
+        if config.cpu {
+            let c = case("cpu", time_cpu(&model, h, substeps, config), None);
+            progress(&c);
+            cpu_case = Some(c);
+        }
+        if config.gpu {
+            let (ctx, kernels) = gpu.ok_or(BenchError::NoGpu)?;
+            let (wall, bytes) = time_gpu(ctx, kernels, &model, h, substeps, config)?;
+            let mut g = case("gpu", wall, Some(bytes));
+            g.gpu_over_cpu = cpu_case
+                .as_ref()
+                .map(|c| g.node_substeps_per_s / c.node_substeps_per_s);
+            progress(&g);
+            cases.extend(cpu_case.take());
+            cases.push(g);
+        }
+        cases.extend(cpu_case);
+    }
+    Ok(cases)
+}
+
+/// Why a bench could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// Building the bench robots failed.
+    #[error(transparent)]
+    Model(#[from] crate::Error),
+    /// The GPU failed.
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    /// GPU cases were asked for without a device.
+    #[error("GPU cases need a device")]
+    NoGpu,
+}

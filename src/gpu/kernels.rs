@@ -1,0 +1,246 @@
+//! The compute pipelines: the frame kernel (`step_frame` in
+//! `shaders/step.wgsl`) and one single-stage entry point per solver stage
+//! (for the per-stage parity tests), all from one shader module and one
+//! bind group layout, so one bind group per batch serves every pipeline.
+//! Built once per device and shared by every batch on it; nothing here is
+//! created per frame. The stage pipelines are compiled on first use.
+
+use super::context::GpuContext;
+use super::{shaders, GpuError};
+use std::sync::OnceLock;
+
+/// A solver stage with its own test entry point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Stage {
+    /// `predict_stage` (shaders/predict.wgsl).
+    Predict,
+    /// `stretch_stage` (shaders/stretch.wgsl).
+    Stretch,
+    /// `bend_stage` (shaders/bend.wgsl).
+    Bend,
+    /// `springs_stage` (shaders/springs.wgsl).
+    Springs,
+    /// `hoops_stage` (shaders/hoops.wgsl), at the robot's next substep.
+    Hoops,
+    /// `contact_stage` (shaders/contact.wgsl).
+    Contact,
+    /// `finalize_stage` (shaders/finalize.wgsl).
+    Finalize,
+    /// `metrics_stage` (shaders/metrics.wgsl): re-centring and reductions.
+    Metrics,
+}
+
+impl Stage {
+    /// Every stage, in the order of a substep (metrics last).
+    pub const ALL: [Stage; 8] = [
+        Stage::Predict,
+        Stage::Stretch,
+        Stage::Bend,
+        Stage::Springs,
+        Stage::Hoops,
+        Stage::Contact,
+        Stage::Finalize,
+        Stage::Metrics,
+    ];
+
+    /// The stage's name (its shader file).
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Predict => "predict",
+            Stage::Stretch => "stretch",
+            Stage::Bend => "bend",
+            Stage::Springs => "springs",
+            Stage::Hoops => "hoops",
+            Stage::Contact => "contact",
+            Stage::Finalize => "finalize",
+            Stage::Metrics => "metrics",
+        }
+    }
+
+    /// The WGSL entry point.
+    pub fn entry_point(self) -> &'static str {
+        match self {
+            Stage::Predict => "predict_stage",
+            Stage::Stretch => "stretch_stage",
+            Stage::Bend => "bend_stage",
+            Stage::Springs => "springs_stage",
+            Stage::Hoops => "hoops_stage",
+            Stage::Contact => "contact_stage",
+            Stage::Finalize => "finalize_stage",
+            Stage::Metrics => "metrics_stage",
+        }
+    }
+
+    fn index(self) -> usize {
+        Stage::ALL.iter().position(|&s| s == self).unwrap_or(0)
+    }
+}
+
+/// Binding numbers of bind group 0 (shaders/common.wgsl).
+pub mod binding {
+    /// `globals`, uniform.
+    pub const GLOBALS: u32 = 0;
+    /// `nodes`, read-write storage.
+    pub const NODES: u32 = 1;
+    /// `distance`, read-only storage.
+    pub const DISTANCE: u32 = 2;
+    /// `bends`, read-only storage.
+    pub const BENDS: u32 = 3;
+    /// `hoops`, read-only storage.
+    pub const HOOPS: u32 = 4;
+    /// `robots`, read-only storage.
+    pub const ROBOTS: u32 = 5;
+    /// `words`, read-only storage.
+    pub const WORDS: u32 = 6;
+    /// `robot_frames`, read-write storage.
+    pub const ROBOT_FRAMES: u32 = 7;
+    /// `hoop_frames`, read-write storage.
+    pub const HOOP_FRAMES: u32 = 8;
+    /// Storage buffers per shader stage the kernels need.
+    pub const STORAGE_BUFFERS: u32 = 8;
+}
+
+/// The pipelines of the GPU path and their layout.
+pub struct GpuKernels {
+    /// Bind group 0 layout (see [`binding`]).
+    pub bind_group_layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    module: wgpu::ShaderModule,
+    /// The frame kernel `step_frame`.
+    pub frame: wgpu::ComputePipeline,
+    stages: [OnceLock<wgpu::ComputePipeline>; 8],
+}
+
+impl std::fmt::Debug for GpuKernels {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GpuKernels").finish_non_exhaustive()
+    }
+}
+
+fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+impl GpuKernels {
+    /// Compiles the shader module and the frame pipeline on `ctx`'s device.
+    pub fn new(ctx: &GpuContext) -> Result<Self, GpuError> {
+        GpuContext::check_limit(
+            "storage buffers per shader stage",
+            binding::STORAGE_BUFFERS as u64,
+            ctx.limits.max_storage_buffers_per_shader_stage as u64,
+        )?;
+        GpuContext::check_limit(
+            "compute workgroup size x",
+            super::layout::WORKGROUP_SIZE as u64,
+            ctx.limits.max_compute_workgroup_size_x as u64,
+        )?;
+        GpuContext::check_limit(
+            "compute invocations per workgroup",
+            super::layout::WORKGROUP_SIZE as u64,
+            ctx.limits.max_compute_invocations_per_workgroup as u64,
+        )?;
+        // metrics.wgsl: one vec4 per thread for reductions, plus a few words
+        GpuContext::check_limit(
+            "compute workgroup storage size (bytes)",
+            super::layout::WORKGROUP_SIZE as u64 * 16 + 64,
+            ctx.limits.max_compute_workgroup_storage_size as u64,
+        )?;
+        let device = &ctx.device;
+        let source = shaders::assemble(shaders::FRAME_MODULE)?;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("braidworm:step:module"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("braidworm:batch:bind-group-layout"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: binding::GLOBALS,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                storage_entry(binding::NODES, false),
+                storage_entry(binding::DISTANCE, true),
+                storage_entry(binding::BENDS, true),
+                storage_entry(binding::HOOPS, true),
+                storage_entry(binding::ROBOTS, true),
+                storage_entry(binding::WORDS, true),
+                storage_entry(binding::ROBOT_FRAMES, false),
+                storage_entry(binding::HOOP_FRAMES, false),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("braidworm:batch:pipeline-layout"),
+            bind_group_layouts: &[Some(&bind_group_layout)],
+            immediate_size: 0,
+        });
+        let frame = Self::pipeline(device, &pipeline_layout, &module, "step_frame", "step");
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Shader(error.to_string()));
+        }
+        ctx.take_error()?;
+        Ok(GpuKernels {
+            bind_group_layout,
+            pipeline_layout,
+            module,
+            frame,
+            stages: Default::default(),
+        })
+    }
+
+    fn pipeline(
+        device: &wgpu::Device,
+        layout: &wgpu::PipelineLayout,
+        module: &wgpu::ShaderModule,
+        entry_point: &str,
+        name: &str,
+    ) -> wgpu::ComputePipeline {
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(&format!("braidworm:{name}:pipeline")),
+            layout: Some(layout),
+            module,
+            entry_point: Some(entry_point),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            cache: None,
+        })
+    }
+
+    /// The single-stage pipeline of `stage`, compiled on first use.
+    pub fn stage(
+        &self,
+        ctx: &GpuContext,
+        stage: Stage,
+    ) -> Result<&wgpu::ComputePipeline, GpuError> {
+        let slot = &self.stages[stage.index()];
+        if let Some(p) = slot.get() {
+            return Ok(p);
+        }
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let pipeline = Self::pipeline(
+            &ctx.device,
+            &self.pipeline_layout,
+            &self.module,
+            stage.entry_point(),
+            stage.name(),
+        );
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Shader(error.to_string()));
+        }
+        Ok(slot.get_or_init(|| pipeline))
+    }
+}

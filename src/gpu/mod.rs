@@ -1,0 +1,134 @@
+//! The GPU compute path (DESIGN.md section 4, "GPU shape"): WGSL kernels
+//! step every robot of a batch in one dispatch per frame, mirroring the CPU
+//! reference in `src/cpu/` stage by stage.
+//!
+//! - [`context`]: adapter and device choice (`WGPU_BACKEND`,
+//!   `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`), limits, typed errors.
+//! - [`shaders`]: the WGSL files of `shaders/` and their `#import` step.
+//! - [`layout`]: `#[repr(C)]` Pod twins of the WGSL structs.
+//! - [`buffers`]: the batch's device buffers, packed from a [`Model`](crate::model::Model).
+//! - [`kernels`]: the pipelines (one frame kernel, one entry point per
+//!   stage for the parity tests) and their bind group layout.
+//! - [`bench`]: throughput of both backends (`braidworm bench`, `cargo bench`).
+//! - [`batch`]: [`GpuBatch`], which steps frames and turns the small
+//!   per-frame read-back into [`FrameSample`](crate::metrics::FrameSample)s.
+//!
+//! **Shape.** One workgroup of [`layout::WORKGROUP_SIZE`] threads steps one
+//! robot by a whole frame: it loops over the frame's substeps inside the
+//! kernel; per substep, threads stride over the robot's nodes (predict,
+//! contact, finalize) or over the constraints of one colour (stretch, bend,
+//! springs; hoops are one colour, a thread per hoop). Heterogeneous robots
+//! sit side by side through the per-robot offset table (node range, colour
+//! ranges, hoop range, parameters). A batch of thousands of variants is
+//! thousands of workgroups; wider than the adapter's
+//! `max_compute_workgroups_per_dimension`, the grid becomes 2-D.
+//!
+//! **Barriers.** Within a colour no two constraints share a node, so the
+//! threads write disjoint nodes; `storageBarrier()` + `workgroupBarrier()`
+//! after each colour make the writes visible before the next colour reads
+//! them. The node-parallel stages give every thread the same nodes, so
+//! contact, finalize and the next substep's predict run without barriers
+//! between them. Reductions (centre, mass moment, strain) are fixed-order
+//! trees in workgroup memory, integer counts use workgroup atomics: no
+//! float atomics, no scatter-add, so a run is bitwise reproducible and a
+//! robot computes the same bits alone or in any batch.
+//!
+//! **Buffers** (bind group 0, 8 storage buffers, the WebGPU default limit,
+//! plus one uniform):
+//! `globals` (uniform), `nodes` `(4 * total_nodes,)` vec4 (positions +
+//! inverse mass, the substep's displacements, the positions' rounding
+//! residuals, velocities: the CPU's [`State`](crate::state::State)), `distance`
+//! `(total_stretch + total_springs,)`, `bends` `(total_bend,)`, `hoops`
+//! `(total_hoops,)`, `robots` `(robots,)`, `words` (colour ranges, hoop
+//! paths, waveform tables), `robot_frames` `(robots,)` and `hoop_frames`
+//! `(total_hoops,)`. A frame reads back only the two frame buffers.
+//!
+//! **Precision and time.** f32 as on the CPU, with the CPU's displacement
+//! form (constraints correct the substep's displacement, positions advance
+//! by compensated summation); positions relative to a per-robot origin
+//! that the GPU re-centres in exact 2^-6 m quanta and reports as a count of
+//! quanta, the host keeping the origin in f64. The wave's phase comes from
+//! the integer substep counter in 64-bit fixed point, never from an
+//! accumulated float, and the waveform is evaluated in double-f32 and
+//! rounded once, so hoop targets are the CPU's f64 targets rounded to f32.
+//!
+//! **Parity.** Every stage performs the CPU's f32 operations in the CPU's
+//! order (glam's dot and cross term by term, differences before sums), and
+//! rounding-sensitive sums (Kahan, error-free transforms) pass through
+//! `opaque()` so a shader compiler cannot fold them. On Mesa's lavapipe the
+//! GPU then computes the CPU's bits: every stage, and whole scenarios, are
+//! bitwise equal to the reference (the frame metrics differ by ~1e-8 m,
+//! reduced in a different order). Other drivers may fuse or approximate
+//! operations; the tests allow for that with named tolerances.
+
+pub mod batch;
+pub mod bench;
+pub mod buffers;
+pub mod context;
+pub mod kernels;
+pub mod layout;
+pub mod shaders;
+
+pub use batch::GpuBatch;
+pub use context::{AdapterReport, GpuContext};
+pub use kernels::{GpuKernels, Stage};
+
+use thiserror::Error;
+
+/// Errors of the GPU path.
+#[derive(Debug, Error)]
+pub enum GpuError {
+    /// No adapter could be found at all.
+    #[error(
+        "no GPU adapter found (backends {backends}); for a software adapter install Mesa's \
+         lavapipe: `apt-get install mesa-vulkan-drivers`"
+    )]
+    NoAdapter {
+        /// The backends searched (`WGPU_BACKEND` narrows them).
+        backends: String,
+    },
+    /// `WGPU_ADAPTER_NAME` names no adapter.
+    #[error("WGPU_ADAPTER_NAME={wanted}: no adapter's name contains it; found: {found}")]
+    AdapterNotFound {
+        /// The requested name (case-insensitive substring).
+        wanted: String,
+        /// The adapters that exist.
+        found: String,
+    },
+    /// The adapter refused a device.
+    #[error("requesting a device from {adapter}: {source}")]
+    RequestDevice {
+        /// The adapter's name.
+        adapter: String,
+        /// wgpu's reason.
+        #[source]
+        source: wgpu::RequestDeviceError,
+    },
+    /// The batch needs more than the device allows.
+    #[error("the batch needs {what} = {needed}, but the device allows at most {available}")]
+    LimitsExceeded {
+        /// Which limit.
+        what: String,
+        /// What the batch needs.
+        needed: u64,
+        /// What the device offers.
+        available: u64,
+    },
+    /// A shader failed to assemble or to compile.
+    #[error("shader: {0}")]
+    Shader(String),
+    /// A wgpu validation or out-of-memory error.
+    #[error("GPU error: {0}")]
+    Device(String),
+    /// Mapping a read-back buffer failed.
+    #[error("reading back {what}: {reason}")]
+    ReadBack {
+        /// Which buffer.
+        what: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// The state or model handed to the batch does not match it.
+    #[error("{0}")]
+    Mismatch(String),
+}

@@ -1,0 +1,172 @@
+//! Batching on the GPU: robots of different topology side by side in one
+//! dispatch compute exactly what each computes alone, and a robot that
+//! fails (non-finite state, overstretched strands) is flagged while the
+//! others go on unaffected.
+
+mod gpu_support;
+
+use braidworm::builder::build_batch;
+use braidworm::gpu::GpuBatch;
+use braidworm::metrics::FrameSample;
+use braidworm::model::Model;
+use braidworm::scenario::Scenario;
+use braidworm::sim::Simulation;
+use braidworm::state::State;
+use gpu_support::*;
+
+/// Frames and substeps per frame of the batch tests (short: 64 robots).
+const FRAMES: u64 = 3;
+const SUBSTEPS: u32 = 20;
+const H: f64 = 1.25e-4;
+
+/// Variant `i` of 64: alpha 40..80 deg, N 8..16, 5..8 actuators or every
+/// ring, on a short body.
+fn variant(i: usize) -> Scenario {
+    let alpha = 40.0 + 40.0 * (i % 8) as f64 / 7.0;
+    let strands = 8 + (i / 8) % 9;
+    let actuators = if i % 5 == 4 {
+        "\"every_ring\"".to_string()
+    } else {
+        format!("{}", 5 + i % 4)
+    };
+    prototype(&[
+        ("geometry.alpha_deg", &format!("{alpha}")),
+        ("geometry.strands_per_family", &format!("{strands}")),
+        ("geometry.length", "0.15"),
+        ("actuation.actuators", &actuators),
+        (
+            "actuation.wave_speed",
+            &format!("{}", 0.1 + 0.01 * i as f64),
+        ),
+    ])
+}
+
+fn run_alone(model: &Model, ctx_kernels: &GpuPair) -> (Vec<Vec<FrameSample>>, State) {
+    let (ctx, kernels) = ctx_kernels;
+    let state = State::at_rest(model);
+    let mut batch = match GpuBatch::new(ctx.clone(), kernels.clone(), model, &state, H, SUBSTEPS) {
+        Ok(b) => b,
+        Err(e) => panic!("GpuBatch::new: {e}"),
+    };
+    let mut samples = vec![Vec::new(); model.robots.len()];
+    let result = batch.step_frames(FRAMES, |frame| {
+        for (r, s) in frame.into_iter().enumerate() {
+            samples[r].push(s);
+        }
+    });
+    if let Err(e) = result {
+        panic!("step: {e}");
+    }
+    let mut out = state.clone();
+    if let Err(e) = batch.download_state(&mut out) {
+        panic!("download: {e}");
+    }
+    (samples, out)
+}
+
+#[test]
+fn batch_of_64_topologies_equals_each_alone() {
+    let Some(gpu) = gpu() else {
+        return;
+    };
+    let specs: Vec<_> = (0..64)
+        .map(|i| match variant(i).robot_spec() {
+            Ok(s) => s,
+            Err(e) => panic!("variant {i}: {e}"),
+        })
+        .collect();
+    let alone: Vec<Model> = specs
+        .iter()
+        .map(|s| build_batch(std::slice::from_ref(s)))
+        .collect();
+    let batch = Model::batch(&alone);
+    let nodes: Vec<usize> = alone.iter().map(|m| m.node_count()).collect();
+    let hoops: Vec<usize> = alone.iter().map(|m| m.hoops.len()).collect();
+    eprintln!(
+        "64 variants: {} nodes ({}..{} per robot), {}..{} hoops",
+        batch.node_count(),
+        nodes.iter().min().unwrap_or(&0),
+        nodes.iter().max().unwrap_or(&0),
+        hoops.iter().min().unwrap_or(&0),
+        hoops.iter().max().unwrap_or(&0)
+    );
+    assert!(
+        nodes.iter().min() != nodes.iter().max(),
+        "topologies differ"
+    );
+    let (batch_samples, batch_state) = run_alone(&batch, &gpu);
+    for (r, model) in alone.iter().enumerate() {
+        let (samples, state) = run_alone(model, &gpu);
+        assert_eq!(
+            samples[0], batch_samples[r],
+            "variant {r}: frame samples differ between the batch and the robot alone"
+        );
+        let range = batch.robots[r].nodes();
+        assert!(
+            state.position == batch_state.position[range.clone()]
+                && state.velocity == batch_state.velocity[range],
+            "variant {r}: node state differs between the batch and the robot alone"
+        );
+        assert!(
+            samples[0].iter().all(|s| s.finite),
+            "variant {r} is healthy"
+        );
+    }
+}
+
+#[test]
+fn a_failing_variant_is_flagged_and_the_others_go_on() {
+    let Some((ctx, kernels)) = gpu() else {
+        return;
+    };
+    let healthy = model_of(&prototype(&[("geometry.length", "0.15")]));
+    // full contraction at once: the strands overstretch in the first frame
+    let overstretched = model_of(&prototype(&[
+        ("geometry.length", "0.15"),
+        ("actuation.waveform", "\"table\""),
+        ("actuation.waveform_table", "[1.0, 1.0]"),
+        ("actuation.c_max", "0.5"),
+        ("solver.actuation_ramp_cycles", "0"),
+    ]));
+    let model = Model::batch(&[healthy.clone(), overstretched, healthy.clone()]);
+    let mut sim = match Simulation::on_gpu(model.clone(), H, SUBSTEPS, ctx.clone(), kernels.clone())
+    {
+        Ok(s) => s,
+        Err(e) => panic!("{e}"),
+    };
+    // and a non-finite node in the last robot, from the start
+    let poisoned = model.robots[2].robot_node_start as usize + 5;
+    sim.state.position[poisoned][0] = f32::NAN;
+    if let Err(e) = sim.push_state() {
+        panic!("{e}");
+    }
+    if let Err(e) = sim.try_step_frames(FRAMES) {
+        panic!("{e}");
+    }
+    assert_eq!(sim.failed, vec![false, true, true]);
+    let summaries = sim.summaries(0);
+    let f1 = summaries[1].failure.as_ref().map(|f| f.check.as_str());
+    let f2 = summaries[2].failure.as_ref().map(|f| f.check.as_str());
+    assert_eq!(
+        f1,
+        Some("overstretch"),
+        "robot 1: {:?}",
+        summaries[1].failure
+    );
+    assert_eq!(
+        f2,
+        Some("non-finite"),
+        "robot 2: {:?}",
+        summaries[2].failure
+    );
+    assert!(summaries[0].failure.is_none());
+    // the healthy robot computed what it computes alone
+    let mut alone = match Simulation::on_gpu(healthy, H, SUBSTEPS, ctx, kernels) {
+        Ok(s) => s,
+        Err(e) => panic!("{e}"),
+    };
+    if let Err(e) = alone.try_step_frames(FRAMES) {
+        panic!("{e}");
+    }
+    assert_eq!(alone.samples[0], sim.samples[0]);
+}

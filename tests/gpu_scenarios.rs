@@ -1,0 +1,139 @@
+//! Whole-scenario parity and determinism of the GPU path:
+//! - 2 s of `prototype.toml` and `continuous.toml` on the GPU and the CPU
+//!   reference give centre-of-mass trajectories within [`COM_ATOL`] and
+//!   steady speeds within [`SPEED_RTOL`];
+//! - two GPU runs of the same input are bitwise identical.
+//!
+//! The wave runs at 0.6 m/s (2 Hz on the 0.6 m body) so 2 s hold whole
+//! cycles: one warm-up cycle and three steady ones.
+
+mod gpu_support;
+
+use braidworm::metrics::{summarise, FrameSample};
+use braidworm::scenario::Scenario;
+use braidworm::sim::Simulation;
+use gpu_support::*;
+
+/// Centre-of-mass trajectories agree to this, m.
+const COM_ATOL: f64 = 1e-3;
+/// Steady speeds agree to this fraction.
+const SPEED_RTOL: f64 = 0.01;
+/// Simulated time, s.
+const DURATION: f64 = 2.0;
+
+const FAST_WAVE: &[(&str, &str)] = &[
+    ("actuation.wave_speed", "0.6"),
+    ("solver.warmup_cycles", "1"),
+];
+
+fn run(s: &Scenario, gpu_backend: bool) -> Vec<FrameSample> {
+    let model = model_of(s);
+    let mut sim = if gpu_backend {
+        let Some((ctx, kernels)) = gpu() else {
+            return Vec::new();
+        };
+        match Simulation::on_gpu(
+            model,
+            s.solver.substep,
+            s.substeps_per_frame(),
+            ctx,
+            kernels,
+        ) {
+            Ok(sim) => sim,
+            Err(e) => panic!("GPU simulation: {e}"),
+        }
+    } else {
+        Simulation::new(model, s.solver.substep, s.substeps_per_frame())
+    };
+    if let Err(e) = sim.try_run_for(DURATION) {
+        panic!("run: {e}");
+    }
+    assert!(
+        !sim.failed[0],
+        "{} failed its health check on {}",
+        s.name,
+        sim.backend_name()
+    );
+    sim.samples.swap_remove(0)
+}
+
+fn compare(name: &str, s: Scenario) {
+    if gpu().is_none() {
+        return;
+    }
+    let started = std::time::Instant::now();
+    let gpu_samples = run(&s, true);
+    let gpu_wall = started.elapsed().as_secs_f64();
+    let started = std::time::Instant::now();
+    let cpu_samples = run(&s, false);
+    let cpu_wall = started.elapsed().as_secs_f64();
+    assert_eq!(gpu_samples.len(), cpu_samples.len());
+    let mut worst = 0.0f64;
+    for (g, c) in gpu_samples.iter().zip(&cpu_samples) {
+        assert_eq!(g.time, c.time);
+        for k in 0..3 {
+            let d = (g.com[k] - c.com[k]).abs();
+            worst = worst.max(d);
+            assert!(
+                d <= COM_ATOL,
+                "{name}: t = {:.3} s: com gpu {:?} cpu {:?}",
+                g.time,
+                g.com,
+                c.com
+            );
+        }
+    }
+    let model = model_of(&s);
+    let robot = &model.robots[0];
+    let gs = summarise(robot, &gpu_samples, s.solver.warmup_cycles);
+    let cs = summarise(robot, &cpu_samples, s.solver.warmup_cycles);
+    eprintln!(
+        "{name}: worst com difference {worst:.3e} m; steady speed gpu {:.6} cpu {:.6} m/s \
+         over {} cycles; peak tension gpu {:.2} cpu {:.2} N; work gpu {:.4} cpu {:.4} J; \
+         wall gpu {gpu_wall:.1} s cpu {cpu_wall:.1} s",
+        gs.speed_m_per_s,
+        cs.speed_m_per_s,
+        cs.steady_cycles,
+        gs.peak_cable_tension_n,
+        cs.peak_cable_tension_n,
+        gs.actuator_work_j,
+        cs.actuator_work_j,
+    );
+    assert!(
+        cs.steady_cycles >= 1,
+        "{name}: no steady cycle in {DURATION} s"
+    );
+    assert!(
+        cs.speed_m_per_s.abs() > 1e-3,
+        "{name}: the robot does not crawl ({} m/s)",
+        cs.speed_m_per_s
+    );
+    assert!(
+        (gs.speed_m_per_s - cs.speed_m_per_s).abs() <= SPEED_RTOL * cs.speed_m_per_s.abs(),
+        "{name}: steady speed gpu {} cpu {}",
+        gs.speed_m_per_s,
+        cs.speed_m_per_s
+    );
+}
+
+#[test]
+fn prototype_matches_cpu_for_two_seconds() {
+    compare("prototype", prototype(FAST_WAVE));
+}
+
+#[test]
+fn continuous_matches_cpu_for_two_seconds() {
+    compare("continuous", continuous(FAST_WAVE));
+}
+
+#[test]
+fn two_gpu_runs_are_bitwise_identical() {
+    if gpu().is_none() {
+        return;
+    }
+    let s = prototype(&[("actuation.wave_speed", "1.2"), ("geometry.length", "0.3")]);
+    let a = run(&s, true);
+    let b = run(&s, true);
+    assert!(!a.is_empty());
+    assert_eq!(a, b, "two GPU runs of the same input differ");
+}

@@ -1,0 +1,272 @@
+//! Shader checks that need no GPU: every WGSL module parses and validates
+//! with naga (all validation flags), and the Rust Pod twins in
+//! `braidworm::gpu::layout` have the sizes and field offsets naga lays out.
+
+use braidworm::gpu::layout;
+use braidworm::gpu::shaders::{assemble, SHADER_FILES};
+use std::mem::{offset_of, size_of};
+
+fn parse(name: &str) -> naga::Module {
+    let source = match assemble(name) {
+        Ok(s) => s,
+        Err(e) => panic!("{name}.wgsl: {e}"),
+    };
+    match naga::front::wgsl::parse_str(&source) {
+        Ok(module) => module,
+        Err(e) => panic!(
+            "{name}.wgsl does not parse:\n{}",
+            e.emit_to_string_with_path(&source, &format!("{name}.wgsl (assembled)"))
+        ),
+    }
+}
+
+#[test]
+fn every_shader_parses_and_validates() {
+    for (name, _) in SHADER_FILES {
+        let module = parse(name);
+        let mut validator = naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::default(),
+        );
+        if let Err(e) = validator.validate(&module) {
+            let source = assemble(name).unwrap_or_default();
+            panic!(
+                "{name}.wgsl does not validate:\n{}",
+                e.emit_to_string_with_path(&source, &format!("{name}.wgsl (assembled)"))
+            );
+        }
+    }
+}
+
+#[test]
+fn every_stage_has_its_entry_point_and_the_frame_kernel_all() {
+    let frame = parse("step");
+    let names: Vec<&str> = frame.entry_points.iter().map(|e| e.name.as_str()).collect();
+    for stage in braidworm::gpu::Stage::ALL {
+        assert!(
+            names.contains(&stage.entry_point()),
+            "step.wgsl lacks {}; has {names:?}",
+            stage.entry_point()
+        );
+        let module = parse(stage.name());
+        assert!(
+            module
+                .entry_points
+                .iter()
+                .any(|e| e.name == stage.entry_point()),
+            "{}.wgsl lacks its entry point {}",
+            stage.name(),
+            stage.entry_point()
+        );
+        for e in &module.entry_points {
+            assert_eq!(
+                e.workgroup_size,
+                [layout::WORKGROUP_SIZE, 1, 1],
+                "{}",
+                e.name
+            );
+        }
+    }
+    assert!(names.contains(&"step_frame"));
+}
+
+/// A struct's name, Rust size and Rust field offsets by name.
+type RustLayout = (&'static str, usize, Vec<(&'static str, usize)>);
+
+fn rust_layouts() -> Vec<RustLayout> {
+    use layout::*;
+    macro_rules! fields {
+        ($t:ty, $($f:ident),*) => {
+            vec![$((stringify!($f), offset_of!($t, $f))),*]
+        };
+    }
+    vec![
+        (
+            "Globals",
+            size_of::<Globals>(),
+            fields!(
+                Globals,
+                total_nodes,
+                robot_count,
+                substeps,
+                dispatch_width,
+                h,
+                trig_table,
+                opaque_zero,
+                _pad0
+            ),
+        ),
+        (
+            "DistanceConstraint",
+            size_of::<DistanceConstraint>(),
+            fields!(DistanceConstraint, a, b, rest_length, compliance),
+        ),
+        (
+            "BendConstraint",
+            size_of::<BendConstraint>(),
+            fields!(BendConstraint, a, b, c, rest_sagitta, compliance),
+        ),
+        (
+            "Hoop",
+            size_of::<Hoop>(),
+            fields!(
+                Hoop,
+                path_start,
+                path_len,
+                flags,
+                rest_perimeter,
+                max_shortening,
+                _pad,
+                phase_offset
+            ),
+        ),
+        (
+            "RobotTable",
+            size_of::<RobotTable>(),
+            fields!(
+                RobotTable,
+                node_start,
+                node_count,
+                tracked_node,
+                flags,
+                stretch_colours,
+                stretch_colour_count,
+                bend_colours,
+                bend_colour_count,
+                spring_colours,
+                spring_colour_count,
+                hoop_start,
+                hoop_count,
+                gravity,
+                contact_radius,
+                mu_static,
+                mu_kinetic,
+                damping,
+                waveform,
+                table_start,
+                table_len,
+                cycles_per_step,
+                cam_a,
+                cam_b,
+                cam_d,
+                cam_e,
+                ramp_rate,
+                _pad
+            ),
+        ),
+        (
+            "RobotFrame",
+            size_of::<RobotFrame>(),
+            fields!(
+                RobotFrame,
+                mass_moment,
+                residual_moment,
+                tracked_position,
+                tracked_residual,
+                tracked_velocity,
+                shift,
+                step,
+                max_strand_strain,
+                finite,
+                contact_sum,
+                _pad
+            ),
+        ),
+        (
+            "HoopFrame",
+            size_of::<HoopFrame>(),
+            fields!(
+                HoopFrame,
+                tension,
+                shortening,
+                peak_tension,
+                work,
+                work_compensation,
+                target_length,
+                activation,
+                _pad
+            ),
+        ),
+    ]
+}
+
+#[test]
+fn pod_mirrors_match_naga_layout() {
+    let module = parse("common");
+    let mut layouter = naga::proc::Layouter::default();
+    if let Err(e) = layouter.update(module.to_ctx()) {
+        panic!("naga layouter: {e}");
+    }
+    for (name, rust_size, rust_fields) in rust_layouts() {
+        let (handle, ty) = match module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+        {
+            Some(found) => found,
+            None => panic!("common.wgsl has no struct {name}"),
+        };
+        let naga::TypeInner::Struct { members, span } = &ty.inner else {
+            panic!("{name} is not a struct in common.wgsl");
+        };
+        assert_eq!(
+            *span as usize, rust_size,
+            "{name}: WGSL size {span}, Rust size {rust_size}"
+        );
+        // As an array element the stride is the size rounded to the alignment.
+        let stride = layouter[handle].to_stride() as usize;
+        assert_eq!(stride, rust_size, "{name}: WGSL array stride {stride}");
+        let wgsl: Vec<(&str, usize)> = members
+            .iter()
+            .map(|m| (m.name.as_deref().unwrap_or("?"), m.offset as usize))
+            .collect();
+        assert_eq!(
+            wgsl.len(),
+            rust_fields.len(),
+            "{name}: WGSL fields {wgsl:?}, Rust fields {rust_fields:?}"
+        );
+        for ((wn, wo), (rn, ro)) in wgsl.iter().zip(&rust_fields) {
+            assert_eq!(wn, rn, "{name}: field order differs");
+            assert_eq!(wo, ro, "{name}.{wn}: WGSL offset {wo}, Rust offset {ro}");
+        }
+    }
+}
+
+#[test]
+fn shared_constants_match() {
+    let module = parse("common");
+    let constant = |name: &str| -> u32 {
+        let (_, c) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("common.wgsl has no const {name}"));
+        match module.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref other => panic!("{name}: not a u32 literal: {other:?}"),
+        }
+    };
+    assert_eq!(constant("WORKGROUP_SIZE"), layout::WORKGROUP_SIZE);
+    assert_eq!(constant("MAX_HOOP_PATH"), layout::MAX_HOOP_PATH);
+    assert_eq!(constant("ROBOT_GROUND"), layout::ROBOT_GROUND);
+    assert_eq!(constant("HOOP_CLOSED"), layout::HOOP_CLOSED);
+    assert_eq!(constant("HOOP_FAILED"), layout::HOOP_FAILED);
+    assert_eq!(constant("WAVEFORM_CAM"), layout::WAVEFORM_CAM);
+    assert_eq!(constant("WAVEFORM_SINE"), layout::WAVEFORM_SINE);
+    assert_eq!(constant("WAVEFORM_TABLE"), layout::WAVEFORM_TABLE);
+}
+
+#[test]
+fn imports_resolve_once_in_dependency_order() {
+    let step = assemble("step").unwrap_or_default();
+    for (name, _) in SHADER_FILES {
+        let marker = format!("// ---- {name}.wgsl ----");
+        assert_eq!(step.matches(&marker).count(), 1, "{name} included once");
+    }
+    let at = |n: &str| step.find(&format!("// ---- {n}.wgsl ----")).unwrap_or(0);
+    assert!(at("common") < at("control"));
+    assert!(at("stretch") < at("springs"));
+    assert!(at("metrics") < at("step"));
+    assert!(!step.contains("#import"));
+    assert!(assemble("no_such_shader").is_err());
+}

@@ -1,0 +1,395 @@
+//! Per-stage parity: each solver stage run once on the GPU (its test entry
+//! point) and on the CPU reference (`braidworm::cpu::<stage>`) from the same
+//! perturbed, non-rest state of a two-robot batch of different topology
+//! agrees within named tolerances. Skips loudly without an adapter (fails
+//! with `BRAIDWORM_REQUIRE_GPU=1`).
+
+mod gpu_support;
+
+use braidworm::control::{robot_hoop_targets, Control};
+use braidworm::cpu::{self, robot_views};
+use braidworm::gpu::{GpuBatch, Stage};
+use braidworm::metrics::FrameSample;
+use braidworm::model::Model;
+use braidworm::state::State;
+use gpu_support::*;
+
+/// Positions agree to this fraction of their magnitude (floored at
+/// [`POSITION_FLOOR`]): f32 rounding of the same arithmetic, differently
+/// fused or ordered by the shader compiler.
+const POSITION_RTOL: f32 = 1e-5;
+/// Magnitude floor for the relative position tolerance, m.
+const POSITION_FLOOR: f32 = 0.01;
+/// Velocities agree to this fraction of their magnitude, floored at the
+/// position tolerance divided by h (velocity = displacement / h).
+const VELOCITY_RTOL: f32 = 1e-5;
+/// Cable tensions agree to this fraction of the largest tension (the
+/// tension is a position violation divided by h^2).
+const TENSION_RTOL: f32 = 1e-3;
+/// Frame metrics (centre of mass, tracked point), m.
+const METRIC_ATOL: f64 = 1e-6;
+/// Strand strain, absolute.
+const STRAIN_ATOL: f32 = 1e-6;
+
+/// Hoop targets agree to this many f32 ulps (the GPU evaluates the
+/// waveform in double-f32 and rounds once, as the CPU does from f64).
+const TARGET_ULPS: u32 = 1;
+/// At most this fraction of hoop targets may differ at all (by one ulp,
+/// when the exact value lies within ~1e-14 of a rounding boundary).
+const TARGET_MISMATCH_FRACTION: f64 = 0.01;
+
+const H: f64 = 1.25e-4;
+
+/// Distance of two finite f32 of one sign in units in the last place.
+fn ulps(a: f32, b: f32) -> u32 {
+    if a == b {
+        return 0;
+    }
+    if !(a.is_finite() && b.is_finite()) || a.is_sign_negative() != b.is_sign_negative() {
+        return u32::MAX;
+    }
+    a.to_bits().abs_diff(b.to_bits())
+}
+/// Substep counter of the test state (a phase well into the wave).
+const STEP: u64 = 5_000;
+
+fn batch_model() -> Model {
+    // Two robots of different topology: the prototype and a smaller,
+    // steeper, continuously actuated mesh with a sine wave and damping.
+    let a = model_of(&prototype(&[]));
+    let b = model_of(&continuous(&[
+        ("geometry.strands_per_family", "10"),
+        ("geometry.alpha_deg", "50.0"),
+        ("geometry.length", "0.3"),
+        ("actuation.waveform", "\"sine\""),
+        ("actuation.direction", "\"tail_to_head\""),
+        ("solver.damping", "2.0"),
+    ]));
+    Model::batch(&[a, b])
+}
+
+/// The perturbed state and a control whose targets are those of the
+/// substep before `STEP + 1` (so the hoops' pulled-in length is finite).
+fn start(model: &Model, shift_x: f32) -> (State, Control) {
+    let mut state = perturbed_state(model, 2e-3, 0.05, H as f32);
+    for p in state.position.iter_mut() {
+        p[0] += shift_x;
+    }
+    state.step = STEP;
+    state.origin = (0..model.robots.len())
+        .map(|r| [3.0 + r as f64, -1.0, 0.0])
+        .collect();
+    let control = Control::at_time(model, STEP as f64 * H);
+    (state, control)
+}
+
+/// The CPU side of one stage on every robot; returns the metrics samples
+/// for [`Stage::Metrics`].
+fn cpu_stage(
+    model: &Model,
+    state: &mut State,
+    control: &mut Control,
+    stage: Stage,
+) -> Vec<FrameSample> {
+    let h = H as f32;
+    let step = state.step;
+    let mut samples = Vec::new();
+    let mut views = robot_views(model, state, control);
+    for (robot, view) in model.robots.iter().zip(views.iter_mut()) {
+        let inv_mass = &model.inv_mass[robot.nodes()];
+        match stage {
+            Stage::Predict => cpu::predict::predict(robot, view, inv_mass, h),
+            Stage::Stretch => cpu::stretch::stretch(model, robot, view, inv_mass, h),
+            Stage::Bend => cpu::bend::bend(model, robot, view, inv_mass, h),
+            Stage::Springs => cpu::springs::springs(model, robot, view, inv_mass, h),
+            Stage::Hoops => {
+                // as cpu::substep: previous targets, then targets at the substep's end
+                view.hoop_prev_target.copy_from_slice(view.hoop_target);
+                let t_end = (step + 1) as f64 * H;
+                robot_hoop_targets(model, robot, t_end, view.hoop_target, view.hoop_activation);
+                cpu::hoops::hoops(model, robot, view, inv_mass, h);
+            }
+            Stage::Contact => {
+                cpu::contact::contact(robot, view, inv_mass);
+            }
+            Stage::Finalize => cpu::finalize::finalize(robot, view, h),
+            Stage::Metrics => {
+                cpu::recentre(view);
+                let mut sample = FrameSample::begin(robot, view.hoop_tension.len());
+                sample.finish(model, robot, view, step as f64 * H, 1);
+                samples.push(sample);
+            }
+        }
+    }
+    samples
+}
+
+fn check_nodes(stage: Stage, model: &Model, gpu: &State, cpu: &State) {
+    let mut worst = (0.0f32, 0usize, "");
+    let mut differing = 0usize;
+    let small = POSITION_RTOL * POSITION_FLOOR;
+    for i in 0..model.node_count() {
+        for (what, g, c, rtol, floor) in [
+            (
+                "position",
+                gpu.position[i],
+                cpu.position[i],
+                POSITION_RTOL,
+                POSITION_FLOOR,
+            ),
+            // displacements and residuals are parts of positions: the same
+            // absolute bound as a position near the floor
+            (
+                "displacement",
+                gpu.displacement[i],
+                cpu.displacement[i],
+                0.0,
+                small,
+            ),
+            (
+                "residual",
+                gpu.position_residual[i],
+                cpu.position_residual[i],
+                0.0,
+                small,
+            ),
+            (
+                "velocity",
+                gpu.velocity[i],
+                cpu.velocity[i],
+                VELOCITY_RTOL,
+                small / H as f32 / VELOCITY_RTOL,
+            ),
+        ] {
+            let allowed = if rtol > 0.0 {
+                rtol * norm(c).max(floor)
+            } else {
+                floor
+            };
+            let err = dist(g, c);
+            assert!(
+                err <= allowed,
+                "{}: node {i} {what}: gpu {g:?} cpu {c:?} (|diff| {err:e} > {allowed:e})",
+                stage.name()
+            );
+            if g != c {
+                differing += 1;
+            }
+            if err / allowed > worst.0 {
+                worst = (err / allowed, i, what);
+            }
+        }
+    }
+    if differing == 0 {
+        eprintln!("{}: every node bitwise equal to the CPU", stage.name());
+    } else {
+        eprintln!(
+            "{}: {differing} node fields differ; worst {:.3} of the tolerance (node {}, {})",
+            stage.name(),
+            worst.0,
+            worst.1,
+            worst.2
+        );
+    }
+}
+
+fn run(stage: Stage, shift_x: f32) {
+    let Some((ctx, kernels)) = gpu() else {
+        return;
+    };
+    let model = batch_model();
+    let (state0, control0) = start(&model, shift_x);
+    let mut batch = match GpuBatch::new(ctx, kernels, &model, &state0, H, 1) {
+        Ok(b) => b,
+        Err(e) => panic!("GpuBatch::new: {e}"),
+    };
+    if let Err(e) = batch.upload_state(&model, &state0, Some(&control0)) {
+        panic!("upload: {e}");
+    }
+    let gpu_samples = match batch.run_stage(stage) {
+        Ok(s) => s,
+        Err(e) => panic!("{}: {e}", stage.name()),
+    };
+    let mut gpu_state = state0.clone();
+    if let Err(e) = batch.download_state(&mut gpu_state) {
+        panic!("download: {e}");
+    }
+    let mut cpu_state = state0.clone();
+    let mut cpu_control = control0.clone();
+    let cpu_samples = cpu_stage(&model, &mut cpu_state, &mut cpu_control, stage);
+    assert_ne!(
+        cpu_state,
+        state0,
+        "{}: the stage changed nothing",
+        stage.name()
+    );
+    check_nodes(stage, &model, &gpu_state, &cpu_state);
+    if stage == Stage::Hoops {
+        let peak = cpu_state.hoop_tension.iter().fold(0.0f32, |a, &b| a.max(b));
+        assert!(peak > 0.0, "no hoop pulled");
+        for k in 0..model.hoops.len() {
+            let (g, c) = (gpu_state.hoop_tension[k], cpu_state.hoop_tension[k]);
+            assert!(
+                (g - c).abs() <= TENSION_RTOL * peak,
+                "hoop {k}: tension gpu {g} cpu {c}"
+            );
+            let (g, c) = (gpu_state.hoop_shortening[k], cpu_state.hoop_shortening[k]);
+            assert!(
+                (g - c).abs() <= 1e-6,
+                "hoop {k}: pulled-in length gpu {g} cpu {c}"
+            );
+        }
+        let mut gpu_control = control0.clone();
+        batch.read_control(&model, &mut gpu_control);
+        for k in 0..model.hoops.len() {
+            let (g, c) = (gpu_control.hoop_target[k], cpu_control.hoop_target[k]);
+            assert!(
+                ulps(g, c) <= TARGET_ULPS,
+                "hoop {k}: target gpu {g} cpu {c}"
+            );
+            let (g, c) = (
+                gpu_control.hoop_activation[k],
+                cpu_control.hoop_activation[k],
+            );
+            assert!(
+                (g - c).abs() <= 1e-5,
+                "hoop {k}: activation gpu {g} cpu {c}"
+            );
+        }
+    }
+    if stage == Stage::Metrics {
+        assert_eq!(gpu_state.origin, cpu_state.origin, "re-centred origins");
+        assert_ne!(cpu_state.origin, state0.origin, "the test state re-centres");
+        for (r, (g, c)) in gpu_samples.iter().zip(&cpu_samples).enumerate() {
+            for k in 0..3 {
+                assert!(
+                    (g.com[k] - c.com[k]).abs() <= METRIC_ATOL,
+                    "robot {r}: com gpu {:?} cpu {:?}",
+                    g.com,
+                    c.com
+                );
+                assert!(
+                    (g.tracked_position[k] - c.tracked_position[k]).abs() <= METRIC_ATOL,
+                    "robot {r}: tracked gpu {:?} cpu {:?}",
+                    g.tracked_position,
+                    c.tracked_position
+                );
+                assert!(
+                    (g.tracked_velocity[k] - c.tracked_velocity[k]).abs() <= 1e-6,
+                    "robot {r}: tracked velocity"
+                );
+            }
+            assert!(
+                (g.max_strand_strain - c.max_strand_strain).abs() <= STRAIN_ATOL,
+                "robot {r}: strain gpu {} cpu {}",
+                g.max_strand_strain,
+                c.max_strand_strain
+            );
+            assert_eq!(g.finite, c.finite);
+            assert_eq!(g.time, c.time);
+        }
+    }
+}
+
+#[test]
+fn predict_matches_cpu() {
+    run(Stage::Predict, 0.0);
+}
+
+#[test]
+fn stretch_matches_cpu() {
+    run(Stage::Stretch, 0.0);
+}
+
+#[test]
+fn bend_matches_cpu() {
+    run(Stage::Bend, 0.0);
+}
+
+#[test]
+fn springs_matches_cpu() {
+    run(Stage::Springs, 0.0);
+}
+
+#[test]
+fn hoops_match_cpu() {
+    run(Stage::Hoops, 0.0);
+}
+
+#[test]
+fn contact_matches_cpu() {
+    run(Stage::Contact, 0.0);
+}
+
+#[test]
+fn finalize_matches_cpu() {
+    run(Stage::Finalize, 0.0);
+}
+
+#[test]
+fn metrics_and_recentring_match_cpu() {
+    // shifted past RECENTRE_DISTANCE so the origin moves
+    run(Stage::Metrics, 0.4);
+}
+
+/// The GPU's hoop targets (df64 waveform, fixed-point phase) follow the
+/// CPU's (f64) substep by substep for every waveform, through the
+/// actuation ramp and a whole wave cycle.
+#[test]
+fn hoop_targets_match_cpu_for_every_waveform() {
+    let Some((ctx, kernels)) = gpu() else {
+        return;
+    };
+    // 16 Hz on the 0.3 m wavelength: 500 substeps are one cycle
+    let base = [
+        ("geometry.strands_per_family", "8"),
+        ("geometry.length", "0.2"),
+        ("actuation.wave_speed", "4.8"),
+    ];
+    let waveforms: [&[(&str, &str)]; 3] = [
+        &[
+            ("actuation.waveform", "\"cam\""),
+            ("actuation.cam_arm_ratio", "0.9"),
+        ],
+        &[
+            ("actuation.waveform", "\"sine\""),
+            ("actuation.direction", "\"tail_to_head\""),
+        ],
+        &[
+            ("actuation.waveform", "\"table\""),
+            ("actuation.waveform_table", "[0.0, 0.3, 1.0, 0.7, 0.1]"),
+        ],
+    ];
+    for overrides in waveforms {
+        let all: Vec<(&str, &str)> = base.iter().chain(overrides.iter()).copied().collect();
+        let model = model_of(&prototype(&all));
+        let state = State::at_rest(&model);
+        let mut batch = match GpuBatch::new(ctx.clone(), kernels.clone(), &model, &state, H, 1) {
+            Ok(b) => b,
+            Err(e) => panic!("{e}"),
+        };
+        let mut gpu_control = Control::slack(&model);
+        let (mut evaluated, mut differing) = (0usize, 0usize);
+        for n in 1..=600u64 {
+            if let Err(e) = batch.step_frame() {
+                panic!("{e}");
+            }
+            batch.read_control(&model, &mut gpu_control);
+            let cpu = Control::at_time(&model, n as f64 * H);
+            for k in 0..model.hoops.len() {
+                let (g, c) = (gpu_control.hoop_target[k], cpu.hoop_target[k]);
+                assert!(
+                    ulps(g, c) <= TARGET_ULPS,
+                    "{overrides:?}: substep {n} hoop {k}: target gpu {g} cpu {c}"
+                );
+                evaluated += 1;
+                differing += usize::from(g != c);
+            }
+        }
+        eprintln!("{overrides:?}: {differing} of {evaluated} hoop targets differ by an ulp");
+        assert!(
+            differing as f64 <= TARGET_MISMATCH_FRACTION * evaluated as f64,
+            "{overrides:?}: {differing} of {evaluated} targets differ"
+        );
+    }
+}
