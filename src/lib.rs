@@ -12,6 +12,8 @@
 //!   batch in one dispatch per frame.
 //! - [`metrics`]: per-frame samples and per-variant figures.
 //! - [`sim`]: runs a batch for a duration and collects samples.
+//! - [`sweep`]: sweep files, variants in batches, `results.csv`/`results.json`,
+//!   resume, shards and merge.
 //! - [`plot`]: line charts (PNG) for the figures.
 //! - [`output`]: atomic file writing.
 //!
@@ -35,5 +37,6 @@ pub mod plot;
 pub mod scenario;
 pub mod sim;
 pub mod state;
+pub mod sweep;
 
 pub use error::{Error, Result};

@@ -343,7 +343,13 @@ impl Scenario {
             Error::InvalidScenario {
                 key, value, reason, ..
             } => Error::InvalidScenario {
-                location: format!("{origin}: "),
+                location: value_span(text, &key)
+                    .filter(|_| with_lines)
+                    .map(|span| {
+                        let (line, col) = line_col(text, span.start);
+                        format!("{origin}:{line}:{col}: ")
+                    })
+                    .unwrap_or_else(|| format!("{origin}: ")),
                 key,
                 value,
                 reason,
@@ -381,8 +387,30 @@ impl Scenario {
         }
         let merged =
             toml::to_string(&table).map_err(|e| invalid("(overrides)", "", e.to_string()))?;
-        // Line numbers of the merged text would point nowhere the user wrote.
-        Self::parse(&merged, &format!("{origin} with --set overrides"), false)
+        // Line numbers of the merged text would point nowhere the user wrote:
+        // a range error of a key the file holds (and no override set) points
+        // into the file, one of an overridden key names the overrides.
+        Self::parse(&merged, &format!("{origin} with --set overrides"), false).map_err(
+            |e| match e {
+                Error::InvalidScenario {
+                    location,
+                    key,
+                    value,
+                    reason,
+                } if !overrides.iter().any(|(k, _)| *k == key) => Error::InvalidScenario {
+                    location: value_span(text, &key)
+                        .map(|span| {
+                            let (line, col) = line_col(text, span.start);
+                            format!("{origin}:{line}:{col}: ")
+                        })
+                        .unwrap_or(location),
+                    key,
+                    value,
+                    reason,
+                },
+                other => other,
+            },
+        )
     }
 
     /// Loads a scenario file.
@@ -817,6 +845,27 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, col)
+}
+
+/// Byte range of the value of `dotted_key` (e.g. `geometry.alpha_deg`) in
+/// the TOML document `text`, for `file:line:column` in error messages;
+/// `None` when the text does not parse or does not hold the key. A key whose
+/// value is a table (`[geometry]`) gives the span of its header.
+pub fn value_span(text: &str, dotted_key: &str) -> Option<std::ops::Range<usize>> {
+    let document = toml::de::DeTable::parse(text).ok()?;
+    let mut table = document.get_ref();
+    let mut parts = dotted_key.split('.').peekable();
+    while let Some(part) = parts.next() {
+        let (_, value) = table.iter().find(|(k, _)| k.get_ref().as_ref() == part)?;
+        if parts.peek().is_none() {
+            return Some(value.span());
+        }
+        match value.get_ref() {
+            toml::de::DeValue::Table(inner) => table = inner,
+            _ => return None,
+        }
+    }
+    None
 }
 
 /// Parses a TOML value written on its own (`45`, `"sine"`, `[1, 2]`, `true`);

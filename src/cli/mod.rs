@@ -4,7 +4,9 @@
 pub mod analytic;
 pub mod bench;
 pub mod info;
+pub mod merge;
 pub mod run;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -32,6 +34,11 @@ pub enum Command {
     /// robots (node-substeps per second, robot-seconds per wall-second,
     /// device bytes per node).
     Bench(bench::BenchArgs),
+    /// Run every variant of a sweep file in batches and write results.csv
+    /// and results.json (resumable, shardable for clusters).
+    Sweep(sweep::SweepArgs),
+    /// Join the output folders of a sweep's shards into one results.csv.
+    Merge(merge::MergeArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -43,6 +50,8 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run(args) => run::run(args),
         Command::Info(args) => info::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Sweep(args) => sweep::run(args),
+        Command::Merge(args) => merge::run(args),
     }
 }
 

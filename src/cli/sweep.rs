@@ -1,0 +1,286 @@
+//! `braidworm sweep`: run every variant of a sweep file and write
+//! `results.csv` and `results.json` (see [`braidworm::sweep`]).
+//!
+//! Order: the sweep file is parsed and every variant validated, the shard
+//! resolved and any results already in `--out` checked; only then is the
+//! backend opened and anything written. After each batch both files are
+//! rewritten whole through a temporary file and a rename, so a reader (or
+//! a killed run: Ctrl-C) always leaves valid files holding the finished
+//! variants, and rerunning the same command skips them.
+
+use super::run::BackendArg;
+use super::UsageError;
+use braidworm::output::ensure_dir;
+use braidworm::sweep::results::{
+    read_existing, remove_stale_temporaries, write_results, RESULTS_CSV, RESULTS_JSON,
+};
+use braidworm::sweep::{
+    plot::write_plots, Observer, ResultRow, RunOptions, Runner, Shard, Sweep, SweepError,
+};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Run every variant of a sweep file in batches; write DIR/results.csv and
+/// DIR/results.json.
+///
+/// A sweep file names a base scenario and lists of parameter values
+/// (`[sweep] alpha_deg = [45, 60]`, any scenario key by its dotted name).
+/// Rerunning the same command resumes: variants already in
+/// DIR/results.csv are skipped. For clusters, `--shard K/N` runs every
+/// N-th variant from K (or K from SLURM_ARRAY_TASK_ID / JOB_COMPLETION_INDEX
+/// and N from SLURM_ARRAY_TASK_COUNT / BRAIDWORM_SHARD_COUNT); join the
+/// shard folders with `braidworm merge`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The sweep file (TOML).
+    pub sweep: PathBuf,
+    /// Output folder (created if missing; resumed if it holds this sweep's results).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write DIR/plots/METRIC_vs_PARAMETER.png.
+    #[arg(long)]
+    pub plot: bool,
+    /// Backend: `gpu`, `cpu`, or `auto` (a hardware GPU when one exists; the
+    /// CPU reference instead of a software adapter such as lavapipe).
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
+    /// Run shard K of N (0-based): every N-th variant starting at K. `N`
+    /// alone takes K from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Most variants per batch (default: as many as the GPU's limits allow;
+    /// 32 on the CPU).
+    #[arg(long, value_name = "N")]
+    pub batch_size: Option<usize>,
+    /// Worker threads for the CPU backend (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Stop after N more variants have finished (e.g. to fit a job's time
+    /// limit; rerun to go on).
+    #[arg(long, value_name = "N")]
+    pub max_variants: Option<usize>,
+    /// Only parse and validate the sweep, print its size, write nothing.
+    #[arg(long)]
+    pub check: bool,
+}
+
+/// A sweep error as the CLI reports it: user input exits with code 2.
+pub fn cli_error(e: SweepError) -> anyhow::Error {
+    if e.is_user_input() {
+        UsageError(e.to_string()).into()
+    } else {
+        anyhow::Error::new(e)
+    }
+}
+
+/// Progress on stderr and the results written after every batch.
+struct Progress<'a> {
+    sweep: &'a Sweep,
+    dir: &'a Path,
+    shard: Option<Shard>,
+    rows: BTreeMap<usize, ResultRow>,
+    bar: ProgressBar,
+    total_variants: usize,
+    done_variants: usize,
+    failed: usize,
+    total_seconds: f64,
+    done_seconds: f64,
+    batches: usize,
+    started: Instant,
+}
+
+impl Progress<'_> {
+    fn message(&self) -> String {
+        format!(
+            "{}/{} variants, {:.1}/{:.1} robot-s simulated",
+            self.done_variants, self.total_variants, self.done_seconds, self.total_seconds
+        )
+    }
+
+    fn position(&self) -> u64 {
+        (self.done_seconds * 1000.0).round() as u64
+    }
+}
+
+impl Observer for Progress<'_> {
+    fn batch_started(&mut self, variants: usize) {
+        self.batches += 1;
+        if self.bar.is_hidden() {
+            eprintln!(
+                "sweep: batch {} of {variants} variants ({} done of {})",
+                self.batches, self.done_variants, self.total_variants
+            );
+        }
+    }
+
+    fn simulated(&mut self, robot_seconds: f64) {
+        self.done_seconds += robot_seconds;
+        self.bar.set_position(self.position());
+        self.bar.set_message(self.message());
+    }
+
+    fn batch_done(&mut self, rows: Vec<ResultRow>) -> Result<(), SweepError> {
+        self.done_variants += rows.len();
+        self.failed += rows.iter().filter(|r| r.failure.is_some()).count();
+        for row in rows {
+            self.rows.insert(row.id, row);
+        }
+        let rows: Vec<ResultRow> = self.rows.values().cloned().collect();
+        write_results(self.dir, self.sweep, &rows, self.shard)?;
+        self.bar.set_message(self.message());
+        if self.bar.is_hidden() {
+            let wall = self.started.elapsed().as_secs_f64();
+            let rate = self.done_seconds / wall.max(1e-9);
+            let eta = (self.total_seconds - self.done_seconds).max(0.0) / rate.max(1e-12);
+            eprintln!(
+                "sweep: {} ({} failed), {wall:.1} s wall, ETA {eta:.0} s",
+                self.message(),
+                self.failed
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Runs `braidworm sweep`.
+pub fn run(args: SweepArgs) -> anyhow::Result<()> {
+    let sweep = Sweep::load(&args.sweep).map_err(cli_error)?;
+    let shard =
+        Shard::resolve(args.shard.as_deref(), |k| std::env::var(k).ok()).map_err(cli_error)?;
+    if args.batch_size == Some(0) {
+        return Err(UsageError("--batch-size 0: at least 1 variant per batch".into()).into());
+    }
+    let mine: Vec<usize> = (0..sweep.variants.len())
+        .filter(|&id| shard.is_none_or(|s| s.contains(id)))
+        .collect();
+    let shard_text = shard.map_or(String::new(), |s| format!(" (shard {})", s.label()));
+    if args.check {
+        println!(
+            "sweep {}: {} parameters, {} combinations x repeat {} = {} variants{shard_text}: {} \
+             to run here, {:.1} robot-s; base: {}; fingerprint {}",
+            sweep.name,
+            sweep.parameters.len(),
+            sweep.combinations(),
+            sweep.repeat,
+            sweep.variants.len(),
+            mine.len(),
+            sweep.simulated_seconds(&mine),
+            sweep.base_description(),
+            sweep.fingerprint
+        );
+        return Ok(());
+    }
+    let existing = read_existing(&args.out, &sweep, shard).map_err(cli_error)?;
+    let done: std::collections::BTreeSet<usize> = existing.iter().map(|r| r.id).collect();
+    let mut pending: Vec<usize> = mine
+        .iter()
+        .copied()
+        .filter(|id| !done.contains(id))
+        .collect();
+    if let Some(n) = args.max_variants {
+        pending.truncate(n);
+    }
+    let runner = Runner::open(args.backend.into()).map_err(cli_error)?;
+    if let Some(warning) = runner.fallback_warning() {
+        eprintln!("warning: {warning}");
+    }
+    ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
+    remove_stale_temporaries(&args.out);
+    write_results(&args.out, &sweep, &existing, shard).map_err(cli_error)?;
+    eprintln!(
+        "sweep {}: {} variants{shard_text}, {} already done, {} to run on {} ({})",
+        sweep.name,
+        mine.len(),
+        done.len(),
+        pending.len(),
+        runner.backend_name(),
+        runner.device()
+    );
+    let total_seconds = sweep.simulated_seconds(&pending);
+    let bar = ProgressBar::with_draw_target(
+        Some((total_seconds * 1000.0).round() as u64),
+        ProgressDrawTarget::stderr(),
+    );
+    if let Ok(style) = ProgressStyle::with_template(
+        "{spinner} {elapsed_precise} [{wide_bar}] {msg}, ETA {eta_precise}",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    let mut progress = Progress {
+        sweep: &sweep,
+        dir: &args.out,
+        shard,
+        rows: existing.into_iter().map(|r| (r.id, r)).collect(),
+        bar,
+        total_variants: pending.len(),
+        done_variants: 0,
+        failed: 0,
+        total_seconds,
+        done_seconds: 0.0,
+        batches: 0,
+        started: Instant::now(),
+    };
+    progress.bar.set_message(progress.message());
+    let options = RunOptions {
+        batch_size: args.batch_size,
+        threads: args.threads,
+    };
+    let outcome = runner.run(&sweep, &pending, &options, &mut progress);
+    progress.bar.finish_and_clear();
+    outcome.map_err(cli_error)?;
+    let wall = progress.started.elapsed().as_secs_f64();
+    let all_failed = progress
+        .rows
+        .values()
+        .filter(|r| r.failure.is_some())
+        .count();
+    println!(
+        "sweep {}: ran {} variants ({} failed) in {:.1} s wall on {}: {:.2} variants/s, \
+         {:.2} robot-s per wall-s; {} of {} variants{shard_text} done",
+        sweep.name,
+        progress.done_variants,
+        progress.failed,
+        wall,
+        runner.backend_name(),
+        progress.done_variants as f64 / wall.max(1e-9),
+        progress.done_seconds / wall.max(1e-9),
+        progress.rows.len(),
+        mine.len(),
+    );
+    if all_failed > 0 {
+        for row in progress
+            .rows
+            .values()
+            .filter(|r| r.failure.is_some())
+            .take(10)
+        {
+            if let Some(f) = &row.failure {
+                println!(
+                    "  variant {} ({}) failed: {} at t = {:.3} s: {}",
+                    row.id,
+                    sweep.describe(row.id),
+                    f.check,
+                    f.time,
+                    f.detail
+                );
+            }
+        }
+    }
+    println!(
+        "wrote {}/{RESULTS_CSV} and {RESULTS_JSON}",
+        args.out.display()
+    );
+    if args.plot {
+        let rows: Vec<ResultRow> = progress.rows.into_values().collect();
+        let plots = write_plots(&sweep, &rows, &args.out).map_err(cli_error)?;
+        println!(
+            "wrote {} plots to {}/plots/",
+            plots.len(),
+            args.out.display()
+        );
+    }
+    Ok(())
+}

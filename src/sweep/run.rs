@@ -1,0 +1,376 @@
+//! Runs the variants of a sweep in batches on one backend.
+//!
+//! Variants run together only when they share the substep `h`, the
+//! substeps per frame and the frame count (a batch steps every robot by
+//! the same frames); the pending variants are grouped by those, in id
+//! order, and each group is cut into batches:
+//!
+//! - **GPU**: as large as the device allows. Each variant's device bytes
+//!   are estimated from its model's array sizes and the GPU's struct sizes
+//!   (`crate::gpu::layout`; 64 B per node for positions, displacements,
+//!   residuals and velocities), and a batch grows while every storage
+//!   buffer stays within the device's `max_storage_buffer_binding_size` and
+//!   `max_buffer_size` and the whole within [`GPU_MEMORY_BUDGET`]. A batch
+//!   the device still refuses ([`GpuError::LimitsExceeded`]) is split in
+//!   two and retried.
+//! - **CPU**: [`CPU_BATCH`] variants (the CPU steps robots on all cores, so
+//!   a larger batch is not faster, and a smaller one loses less work when
+//!   a run is stopped).
+//! - Both: the frame samples kept on the host stay within
+//!   [`HOST_SAMPLE_BUDGET`]; `--batch-size` caps the count.
+//!
+//! The GPU device and its compiled kernels are opened once and shared by
+//! every batch ([`Simulation::on_gpu`]); [`Backend::Auto`] falls back to
+//! the CPU as [`Simulation::with_backend`] does, and also when the only
+//! adapter is a software rasterizer (Mesa's lavapipe: on 2 cores, 32
+//! prototype variants of 1 s ran at 0.27 variants/s there and at 1.9 on
+//! the CPU reference; `--backend gpu` still uses it). A robot computes the same
+//! numbers alone or in any batch on one backend, so batching and sharding
+//! do not change results.
+
+use super::results::ResultRow;
+use super::{Sweep, SweepError};
+use crate::builder::build_batch;
+use crate::gpu::{layout, GpuContext, GpuError, GpuKernels};
+use crate::metrics::{summarise, FrameSample};
+use crate::model::Model;
+use crate::sim::{Backend, Simulation};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// Default variants per batch on the CPU.
+pub const CPU_BATCH: usize = 32;
+
+/// Most variants per GPU batch.
+pub const GPU_BATCH_MAX: usize = 16_384;
+
+/// Device memory one GPU batch may use, bytes (wgpu does not report a
+/// device's memory size; this keeps a batch well inside any desktop GPU
+/// and inside lavapipe's host memory).
+pub const GPU_MEMORY_BUDGET: u64 = 1 << 30;
+
+/// Host memory the frame samples of one batch may use, bytes.
+pub const HOST_SAMPLE_BUDGET: u64 = 1 << 30;
+
+/// Frames stepped between progress reports.
+const FRAMES_PER_REPORT: u64 = 10;
+
+/// How to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RunOptions {
+    /// Most variants per batch (`None`: the backend's default).
+    pub batch_size: Option<usize>,
+    /// CPU worker threads (0 = all cores).
+    pub threads: usize,
+}
+
+/// Told about a run as it goes.
+pub trait Observer {
+    /// A batch of `variants` robots starts.
+    fn batch_started(&mut self, _variants: usize) {}
+    /// Robot-seconds simulated since the last report.
+    fn simulated(&mut self, _robot_seconds: f64) {}
+    /// A batch finished: its rows (one per variant, in id order).
+    fn batch_done(&mut self, rows: Vec<ResultRow>) -> Result<(), SweepError>;
+}
+
+/// The backend a sweep runs on.
+pub struct Runner {
+    gpu: Option<(Arc<GpuContext>, Arc<GpuKernels>)>,
+    fallback: Option<String>,
+}
+
+/// Device bytes of one variant, per storage buffer: nodes, distance, bends,
+/// hoops, robots, words, robot frames (+ 2 read-backs), hoop frames (+ 2).
+pub type BufferBytes = [u64; 8];
+
+/// Estimated device bytes of `model` (one robot) on the GPU.
+pub fn device_bytes(model: &Model) -> BufferBytes {
+    use std::mem::size_of;
+    let size = |n: usize, s: usize| (n * s) as u64;
+    let colours: usize = model
+        .robots
+        .iter()
+        .map(|r| r.stretch_colours.len() + r.bend_colours.len() + r.spring_colours.len())
+        .sum();
+    let table: usize = model
+        .robots
+        .iter()
+        .map(|r| match &r.params.wave.waveform {
+            crate::cam::Waveform::Table { samples } => samples.len(),
+            _ => 0,
+        })
+        .sum();
+    let hoops = model.hoops.len();
+    [
+        size(model.node_count(), 64),
+        size(
+            model.stretch.len() + model.springs.len(),
+            size_of::<layout::DistanceConstraint>(),
+        ),
+        size(model.bend.len(), size_of::<layout::BendConstraint>()),
+        size(hoops, size_of::<layout::Hoop>()),
+        size(model.robots.len(), size_of::<layout::RobotTable>()),
+        size(2 * colours + model.hoop_nodes.len() + 2 * table + 8, 4),
+        size(model.robots.len(), size_of::<layout::RobotFrame>()),
+        size(hoops, size_of::<layout::HoopFrame>()),
+    ]
+}
+
+/// Whether a GPU batch needing `bytes` per buffer fits a device whose
+/// storage buffers may hold `per_buffer` bytes each, within `total` bytes in
+/// all (the two read-back buffers each hold both frame buffers).
+pub fn fits_device(bytes: &BufferBytes, per_buffer: u64, total: u64) -> bool {
+    let readback = bytes[6] + bytes[7];
+    bytes.iter().all(|&b| b <= per_buffer)
+        && readback <= per_buffer
+        && bytes.iter().sum::<u64>() + 2 * readback <= total
+}
+
+/// Host bytes of the frame samples of one variant.
+fn sample_bytes(model: &Model, frames: u64) -> u64 {
+    let per_frame = std::mem::size_of::<FrameSample>() + 4 * model.hoops.len() + 16;
+    frames.saturating_mul(per_frame as u64)
+}
+
+impl Runner {
+    /// Opens `backend`: the GPU device and kernels once for every batch.
+    /// [`Backend::Auto`] falls back to the CPU with a warning
+    /// ([`Runner::fallback_warning`]).
+    pub fn open(backend: Backend) -> Result<Self, SweepError> {
+        if backend == Backend::Cpu {
+            return Ok(Runner {
+                gpu: None,
+                fallback: None,
+            });
+        }
+        let context = GpuContext::new();
+        if let (Ok(ctx), Backend::Auto) = (&context, backend) {
+            if ctx.info.device_type == wgpu::DeviceType::Cpu {
+                return Ok(Runner {
+                    gpu: None,
+                    fallback: Some(format!(
+                        "the GPU adapter is {}, a software rasterizer, which steps \
+                         sweeps several times slower than the CPU reference; running on the \
+                         CPU (--backend gpu uses it anyway)",
+                        ctx.describe()
+                    )),
+                });
+            }
+        }
+        let opened = context.and_then(|ctx| {
+            let kernels = GpuKernels::new(&ctx)?;
+            Ok((Arc::new(ctx), Arc::new(kernels)))
+        });
+        match (opened, backend) {
+            (Ok(gpu), _) => Ok(Runner {
+                gpu: Some(gpu),
+                fallback: None,
+            }),
+            (Err(e), Backend::Auto) => Ok(Runner {
+                gpu: None,
+                fallback: Some(format!(
+                    "no usable GPU adapter ({e}); running on the CPU. For a software GPU \
+                     adapter install Mesa's lavapipe (`apt-get install mesa-vulkan-drivers`)"
+                )),
+            }),
+            (Err(e), _) => Err(e.into()),
+        }
+    }
+
+    /// Why [`Backend::Auto`] fell back to the CPU, if it did.
+    pub fn fallback_warning(&self) -> Option<&str> {
+        self.fallback.as_deref()
+    }
+
+    /// `gpu` or `cpu`.
+    pub fn backend_name(&self) -> &'static str {
+        if self.gpu.is_some() {
+            "gpu"
+        } else {
+            "cpu"
+        }
+    }
+
+    /// The device, in words.
+    pub fn device(&self) -> String {
+        match &self.gpu {
+            Some((ctx, _)) => ctx.describe(),
+            None => "CPU reference".to_string(),
+        }
+    }
+
+    /// Per-buffer and total device byte limits of one GPU batch.
+    fn gpu_limits(&self) -> Option<(u64, u64)> {
+        self.gpu.as_ref().map(|(ctx, _)| {
+            let per_buffer = ctx
+                .limits
+                .max_storage_buffer_binding_size
+                .min(ctx.limits.max_buffer_size);
+            (per_buffer, GPU_MEMORY_BUDGET)
+        })
+    }
+
+    fn simulation(&self, model: Model, h: f64, substeps: u32) -> Result<Simulation, GpuError> {
+        match &self.gpu {
+            Some((ctx, kernels)) => {
+                Simulation::on_gpu(model, h, substeps, ctx.clone(), kernels.clone())
+            }
+            None => Simulation::with_backend(model, h, substeps, Backend::Cpu),
+        }
+    }
+
+    /// Runs the variants `ids` of `sweep` (in batches; see the module
+    /// docs), telling `observer` about progress and each finished batch.
+    /// A variant that fails its health check gets a failed row; the others
+    /// go on. Device errors stop the run (finished batches are kept by the
+    /// observer).
+    pub fn run(
+        &self,
+        sweep: &Sweep,
+        ids: &[usize],
+        options: &RunOptions,
+        observer: &mut dyn Observer,
+    ) -> Result<(), SweepError> {
+        let cap = options
+            .batch_size
+            .unwrap_or(if self.gpu.is_some() {
+                GPU_BATCH_MAX
+            } else {
+                CPU_BATCH
+            })
+            .max(1);
+        // Group by (h, substeps per frame, frames), first appearance first.
+        let mut groups: BTreeMap<(u64, u32, u64), (usize, Vec<usize>)> = BTreeMap::new();
+        for (order, &id) in ids.iter().enumerate() {
+            let v = &sweep.variants[id];
+            groups
+                .entry((v.substep.to_bits(), v.substeps_per_frame, v.frames))
+                .or_insert_with(|| (order, Vec::new()))
+                .1
+                .push(id);
+        }
+        let mut ordered: Vec<(usize, Vec<usize>)> = groups.into_values().collect();
+        ordered.sort_by_key(|(first, _)| *first);
+        for (_, mut group) in ordered {
+            group.sort_unstable();
+            let mut pending = group.into_iter().peekable();
+            while pending.peek().is_some() {
+                // Build one batch: models until a limit is reached.
+                let mut chunk: Vec<(usize, Model)> = Vec::new();
+                let mut bytes: BufferBytes = [0; 8];
+                let mut host = 0u64;
+                while let Some(&id) = pending.peek() {
+                    if chunk.len() >= cap {
+                        break;
+                    }
+                    let v = &sweep.variants[id];
+                    let model = build_batch(&[sweep.scenario(id)?.robot_spec()?]);
+                    let own = device_bytes(&model);
+                    let own_host = sample_bytes(&model, v.frames);
+                    if !chunk.is_empty() {
+                        let mut grown = bytes;
+                        for (g, b) in grown.iter_mut().zip(&own) {
+                            *g += b;
+                        }
+                        let over_device = self.gpu_limits().is_some_and(|(per_buffer, total)| {
+                            !fits_device(&grown, per_buffer, total)
+                        });
+                        if over_device || host + own_host > HOST_SAMPLE_BUDGET {
+                            break;
+                        }
+                    }
+                    for (a, b) in bytes.iter_mut().zip(&own) {
+                        *a += b;
+                    }
+                    host += own_host;
+                    chunk.push((id, model));
+                    pending.next();
+                }
+                self.run_chunk(sweep, chunk, options, observer)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs one batch, splitting it in two when the device refuses it.
+    fn run_chunk(
+        &self,
+        sweep: &Sweep,
+        chunk: Vec<(usize, Model)>,
+        options: &RunOptions,
+        observer: &mut dyn Observer,
+    ) -> Result<(), SweepError> {
+        let Some(&(first, _)) = chunk.first() else {
+            return Ok(());
+        };
+        let v0 = &sweep.variants[first];
+        let (h, substeps, frames) = (v0.substep, v0.substeps_per_frame, v0.frames);
+        let mut batch = Model::default();
+        for (_, model) in &chunk {
+            batch.append(model);
+        }
+        let mut sim = match self.simulation(batch, h, substeps) {
+            Ok(sim) => sim,
+            Err(GpuError::LimitsExceeded { .. }) if chunk.len() > 1 => {
+                let mut first_half = chunk;
+                let second_half = first_half.split_off(first_half.len() / 2);
+                self.run_chunk(sweep, first_half, options, observer)?;
+                return self.run_chunk(sweep, second_half, options, observer);
+            }
+            Err(e) => return Err(e.into()),
+        };
+        // The batch holds the robots now; keep only the ids.
+        let chunk: Vec<usize> = chunk.into_iter().map(|(id, _)| id).collect();
+        sim.threads = options.threads;
+        observer.batch_started(chunk.len());
+        let frame_dt = h * substeps as f64;
+        let mut done = 0u64;
+        while done < frames {
+            let step = FRAMES_PER_REPORT.min(frames - done);
+            sim.try_step_frames(step)?;
+            done += step;
+            observer.simulated(step as f64 * frame_dt * chunk.len() as f64);
+        }
+        let backend = sim.backend_name();
+        let rows = chunk
+            .iter()
+            .enumerate()
+            .map(|(r, id)| {
+                let variant = &sweep.variants[*id];
+                let summary =
+                    summarise(&sim.model.robots[r], &sim.samples[r], variant.warmup_cycles);
+                ResultRow::from_summary(variant, &summary, backend)
+            })
+            .collect();
+        observer.batch_done(rows)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn device_bytes_of_the_prototype_and_batch_limits() {
+        let scenario = crate::scenario::Scenario::prototype();
+        let model = build_batch(&[scenario.robot_spec().unwrap()]);
+        let bytes = device_bytes(&model);
+        let per_variant: u64 = bytes.iter().sum::<u64>() + 2 * (bytes[6] + bytes[7]);
+        let nodes = model.node_count() as u64;
+        assert_eq!(bytes[0], 64 * nodes, "4 vec4 per node");
+        // Every constraint kind and frame buffer counts.
+        assert!(bytes.iter().all(|&b| b > 0), "{bytes:?}");
+        println!(
+            "prototype: {nodes} nodes, {per_variant} device bytes ({:.0} per node)",
+            per_variant as f64 / nodes as f64
+        );
+        assert!((100..1000).contains(&(per_variant / nodes)));
+        // A batch fits while every buffer and the total do.
+        let times = |n: u64| bytes.map(|b| b * n);
+        assert!(fits_device(&times(256), 128 << 20, GPU_MEMORY_BUDGET));
+        assert!(!fits_device(&times(256), bytes[0] * 255, GPU_MEMORY_BUDGET));
+        assert!(!fits_device(&times(256), u64::MAX, per_variant * 255));
+        assert!(fits_device(&times(256), u64::MAX, per_variant * 256));
+    }
+}
