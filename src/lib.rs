@@ -15,6 +15,7 @@
 //! - [`sweep`]: sweep files, variants in batches, `results.csv`/`results.json`,
 //!   resume, shards and merge.
 //! - [`plot`]: line charts (PNG) for the figures.
+//! - [`render`]: headless wgpu rendering of the mesh: PNG frames and video.
 //! - [`output`]: atomic file writing.
 //!
 //! All quantities are SI (m, s, kg, N, rad).
@@ -34,6 +35,7 @@ pub mod metrics;
 pub mod model;
 pub mod output;
 pub mod plot;
+pub mod render;
 pub mod scenario;
 pub mod sim;
 pub mod state;

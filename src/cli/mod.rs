@@ -5,6 +5,7 @@ pub mod analytic;
 pub mod bench;
 pub mod info;
 pub mod merge;
+pub mod render;
 pub mod run;
 pub mod sweep;
 
@@ -39,6 +40,9 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Join the output folders of a sweep's shards into one results.csv.
     Merge(merge::MergeArgs),
+    /// Render a scenario headless to PNG frames and a video (MP4 through
+    /// ffmpeg, or GIF) of the peristaltic wave.
+    Render(render::RenderArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -52,6 +56,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Bench(args) => bench::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => merge::run(args),
+        Command::Render(args) => render::run(args),
     }
 }
 

@@ -45,6 +45,10 @@ pub struct RunArgs {
     /// reference and is used by auto only when WGPU_ADAPTER_NAME names it).
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
     pub backend: BackendArg,
+    /// Also save the final frame as a PNG (iso view, 1280 x 720, time and
+    /// speed drawn over it; needs a GPU adapter, lavapipe will do).
+    #[arg(long, value_name = "FILE.png")]
+    pub snapshot: Option<PathBuf>,
 }
 
 /// `--backend` values.
@@ -229,6 +233,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         scenario.solver.duration = d;
     }
     ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
+    if let Some(path) = &args.snapshot {
+        braidworm::render::check_png_path(path)
+            .map_err(|e| UsageError(format!("--snapshot: {e}")))?;
+    }
     let model = build_batch(&[scenario.robot_spec()?]);
     let mut sim = Simulation::with_backend(
         model,
@@ -280,5 +288,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         "wrote {}/summary.json and timeseries.csv",
         args.out.display()
     );
+    if let Some(path) = &args.snapshot {
+        braidworm::render::snapshot_png(&sim, path)?;
+        println!("wrote {}", path.display());
+    }
     Ok(())
 }
