@@ -410,47 +410,7 @@ impl GpuBatch {
         out: &mut [u8],
         offset: u64,
     ) -> Result<(), GpuError> {
-        let done: MapSlot = Arc::new(Mutex::new(None));
-        let sink = done.clone();
-        buffer.map_async(wgpu::MapMode::Read, .., move |result| {
-            if let Ok(mut d) = sink.lock() {
-                *d = Some(result);
-            }
-        });
-        let poll_error = |e: wgpu::PollError| GpuError::ReadBack {
-            what: "device buffer",
-            reason: e.to_string(),
-        };
-        self.ctx
-            .device
-            .poll(wgpu::PollType::Wait {
-                submission_index: Some(index),
-                timeout: None,
-            })
-            .map_err(poll_error)?;
-        let mut result = done.lock().ok().and_then(|mut d| d.take());
-        if result.is_none() {
-            self.ctx
-                .device
-                .poll(wgpu::PollType::wait_indefinitely())
-                .map_err(poll_error)?;
-            result = done.lock().ok().and_then(|mut d| d.take());
-        }
-        match result {
-            Some(Ok(())) => {}
-            Some(Err(e)) => {
-                return Err(GpuError::ReadBack {
-                    what: "device buffer",
-                    reason: e.to_string(),
-                })
-            }
-            None => {
-                return Err(GpuError::ReadBack {
-                    what: "device buffer",
-                    reason: "the mapping never completed".into(),
-                })
-            }
-        }
+        self.ctx.map_read_blocking(buffer, index, "device buffer")?;
         {
             let view = buffer
                 .get_mapped_range(..)

@@ -245,3 +245,52 @@ impl GpuContext {
         }
     }
 }
+
+impl GpuContext {
+    /// Maps `buffer` for reading once submission `index` is done, blocking
+    /// until the mapping completes; `what` names the buffer in errors. The
+    /// caller reads `buffer.get_mapped_range(..)` and then unmaps it.
+    pub fn map_read_blocking(
+        &self,
+        buffer: &wgpu::Buffer,
+        index: wgpu::SubmissionIndex,
+        what: &'static str,
+    ) -> Result<(), GpuError> {
+        let done: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>> =
+            Arc::new(Mutex::new(None));
+        let sink = done.clone();
+        buffer.map_async(wgpu::MapMode::Read, .., move |result| {
+            if let Ok(mut slot) = sink.lock() {
+                *slot = Some(result);
+            }
+        });
+        let poll_error = |e: wgpu::PollError| GpuError::ReadBack {
+            what,
+            reason: e.to_string(),
+        };
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(index),
+                timeout: None,
+            })
+            .map_err(poll_error)?;
+        let mut result = done.lock().ok().and_then(|mut d| d.take());
+        if result.is_none() {
+            self.device
+                .poll(wgpu::PollType::wait_indefinitely())
+                .map_err(poll_error)?;
+            result = done.lock().ok().and_then(|mut d| d.take());
+        }
+        match result {
+            Some(Ok(())) => Ok(()),
+            Some(Err(e)) => Err(GpuError::ReadBack {
+                what,
+                reason: e.to_string(),
+            }),
+            None => Err(GpuError::ReadBack {
+                what,
+                reason: "the mapping never completed".into(),
+            }),
+        }
+    }
+}

@@ -21,7 +21,6 @@
 
 use super::pipeline::{COLOUR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::{GpuContext, GpuError};
-use std::sync::{Arc, Mutex};
 
 /// Bytes of one row of an RGBA8 image `width` pixels wide, padded to wgpu's
 /// copy alignment (256 bytes).
@@ -310,47 +309,7 @@ impl RenderTarget {
         ctx: &GpuContext,
         index: wgpu::SubmissionIndex,
     ) -> Result<Vec<u8>, GpuError> {
-        let done: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>> =
-            Arc::new(Mutex::new(None));
-        let sink = done.clone();
-        self.readback
-            .map_async(wgpu::MapMode::Read, .., move |result| {
-                if let Ok(mut slot) = sink.lock() {
-                    *slot = Some(result);
-                }
-            });
-        let poll_error = |e: wgpu::PollError| GpuError::ReadBack {
-            what: "rendered frame",
-            reason: e.to_string(),
-        };
-        ctx.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: Some(index),
-                timeout: None,
-            })
-            .map_err(poll_error)?;
-        let mut result = done.lock().ok().and_then(|mut d| d.take());
-        if result.is_none() {
-            ctx.device
-                .poll(wgpu::PollType::wait_indefinitely())
-                .map_err(poll_error)?;
-            result = done.lock().ok().and_then(|mut d| d.take());
-        }
-        match result {
-            Some(Ok(())) => {}
-            Some(Err(e)) => {
-                return Err(GpuError::ReadBack {
-                    what: "rendered frame",
-                    reason: e.to_string(),
-                })
-            }
-            None => {
-                return Err(GpuError::ReadBack {
-                    what: "rendered frame",
-                    reason: "the mapping never completed".into(),
-                })
-            }
-        }
+        ctx.map_read_blocking(&self.readback, index, "rendered frame")?;
         let pixels = {
             let view = self
                 .readback
