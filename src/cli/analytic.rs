@@ -551,6 +551,8 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
         })
         .collect();
     let label_q = format!("analytic, Q = {}", show(a.q));
+    // As in the paper's Fig. 13: the ideal (Q = 0) line is red dashed, the
+    // slip-corrected analytic line black dashed.
     let label_ideal = "analytic, Q = 0 (ideal)";
     let describe = match &with_q.wave().waveform {
         Waveform::Cam { arm_ratio } => format!("cam b/a = {}", show(*arm_ratio)),
@@ -575,7 +577,8 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
             label_ideal,
             path_ideal.iter().map(|s| (s.time, s.position)).collect(),
         )
-        .dashed(),
+        .dashed()
+        .color(Rgb::RED),
     )
     .with_series(
         Series::new(
@@ -583,7 +586,7 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
             path_q.iter().map(|s| (s.time, s.position)).collect(),
         )
         .dashed()
-        .color(Rgb::RED),
+        .color(Rgb::BLACK),
     );
     // The point starts fully contracted, at peak velocity: put the legend
     // at the centre, away from the curves (below a peak, above a trough).
@@ -604,7 +607,8 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
             label_ideal,
             path_ideal.iter().map(|s| (s.time, s.velocity)).collect(),
         )
-        .dashed(),
+        .dashed()
+        .color(Rgb::RED),
     )
     .with_series(
         Series::new(
@@ -612,7 +616,7 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
             path_q.iter().map(|s| (s.time, s.velocity)).collect(),
         )
         .dashed()
-        .color(Rgb::RED),
+        .color(Rgb::BLACK),
     );
 
     prepare_out(&a.out)?;
