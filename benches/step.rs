@@ -6,7 +6,7 @@
 //! `BRAIDWORM_BENCH_FRAMES` (default 2), `BRAIDWORM_BENCH_REPEATS` (default 3).
 //! Without a GPU adapter only the CPU cases run.
 
-use braidworm::gpu::bench::{run_bench, BenchConfig};
+use braidworm::gpu::bench::{run_bench, table_header, table_row, BenchConfig};
 use braidworm::gpu::{GpuContext, GpuKernels};
 use std::sync::Arc;
 
@@ -47,23 +47,9 @@ fn main() {
     if let Some((ctx, _)) = &gpu {
         println!("gpu: {}", ctx.describe());
     }
-    println!(
-        "{:<4} {:>8} {:>9} {:>14} {:>12} {:>10} {:>9}",
-        "", "variants", "nodes", "node-substep/s", "robot-s/s", "B/node", "gpu/cpu"
-    );
+    println!("{}", table_header());
     let result = run_bench(&config, gpu.as_ref().map(|(c, k)| (c, k)), |c| {
-        println!(
-            "{:<4} {:>8} {:>9} {:>14.3e} {:>12.2} {:>10} {:>9}",
-            c.backend,
-            c.variants,
-            c.nodes,
-            c.node_substeps_per_s,
-            c.robot_seconds_per_wall_s,
-            c.device_bytes_per_node
-                .map_or("-".to_string(), |b| format!("{b:.1}")),
-            c.gpu_over_cpu
-                .map_or("-".to_string(), |r| format!("{r:.2}")),
-        );
+        println!("{}", table_row(c));
     });
     if let Err(e) = result {
         eprintln!("bench failed: {e}");

@@ -2,7 +2,7 @@
 //! prototype-size robots (see `braidworm::gpu::bench`).
 
 use super::UsageError;
-use braidworm::gpu::bench::{run_bench, BenchCase, BenchConfig};
+use braidworm::gpu::bench::{run_bench, table_header, table_row, BenchCase, BenchConfig};
 use braidworm::gpu::{GpuContext, GpuKernels};
 use braidworm::output::write_atomic;
 use clap::Args;
@@ -35,18 +35,7 @@ pub struct BenchArgs {
 }
 
 fn row(c: &BenchCase) {
-    println!(
-        "  {:<4} {:>8} {:>9} {:>14.3e} {:>12.2} {:>10} {:>9}",
-        c.backend,
-        c.variants,
-        c.nodes,
-        c.node_substeps_per_s,
-        c.robot_seconds_per_wall_s,
-        c.device_bytes_per_node
-            .map_or("-".to_string(), |b| format!("{b:.1}")),
-        c.gpu_over_cpu
-            .map_or("-".to_string(), |r| format!("{r:.2}")),
-    );
+    println!("  {}", table_row(c));
 }
 
 /// Runs `braidworm bench`.
@@ -106,10 +95,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     if cpu {
         println!("  cpu: reference solver on {threads} threads");
     }
-    println!(
-        "  {:<4} {:>8} {:>9} {:>14} {:>12} {:>10} {:>9}",
-        "", "variants", "nodes", "node-substep/s", "robot-s/s", "B/node", "gpu/cpu"
-    );
+    println!("  {}", table_header());
     let cases = run_bench(&config, device.as_ref().map(|(c, k)| (c, k)), row)?;
     if let Some(path) = &args.json {
         let doc = serde_json::json!({

@@ -225,3 +225,27 @@ pub enum BenchError {
     #[error("GPU cases need a device")]
     NoGpu,
 }
+
+/// The header of the results table (`braidworm bench`, `cargo bench`).
+pub fn table_header() -> String {
+    format!(
+        "{:<4} {:>8} {:>9} {:>14} {:>12} {:>10} {:>9}",
+        "", "variants", "nodes", "node-substep/s", "robot-s/s", "B/node", "gpu/cpu"
+    )
+}
+
+/// One row of the results table.
+pub fn table_row(c: &BenchCase) -> String {
+    format!(
+        "{:<4} {:>8} {:>9} {:>14.3e} {:>12.2} {:>10} {:>9}",
+        c.backend,
+        c.variants,
+        c.nodes,
+        c.node_substeps_per_s,
+        c.robot_seconds_per_wall_s,
+        c.device_bytes_per_node
+            .map_or("-".to_string(), |b| format!("{b:.1}")),
+        c.gpu_over_cpu
+            .map_or("-".to_string(), |r| format!("{r:.2}")),
+    )
+}
