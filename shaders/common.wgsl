@@ -20,6 +20,19 @@ const RECENTRE_DISTANCE: f32 = 0.125;
 
 /// Robot flag: the ground plane z = 0 exists.
 const ROBOT_GROUND: u32 = 1u;
+/// Robot flag: the robot is inside a pipe along x.
+const ROBOT_PIPE: u32 = 2u;
+/// Robot flag: direction-dependent (setae) friction.
+const ROBOT_SETAE: u32 = 4u;
+/// Robot flag: push-mode (hydraulic) hoops, `C >= 0`.
+const ROBOT_PUSH: u32 = 8u;
+/// Robot flag: the actuators follow their command with a first-order lag.
+const ROBOT_LAG: u32 = 16u;
+/// Words per volume chamber record: first ring, last ring, rest volume
+/// (f32 bits), compliance (f32 bits).
+const CHAMBER_WORDS: u32 = 4u;
+/// The most rings of a hydrostatic body (src/cpu/volume.rs MAX_VOLUME_RINGS).
+const MAX_VOLUME_RINGS: u32 = 128u;
 /// Hoop flag: the path closes on itself.
 const HOOP_CLOSED: u32 = 1u;
 /// Hoop flag: a failed actuator, always slack.
@@ -81,7 +94,8 @@ struct Hoop {
     rest_perimeter: f32,
     /// Shortening at full activation, m.
     max_shortening: f32,
-    _pad: u32,
+    /// XPBD compliance along the path, m/N (0 = rigid cable).
+    compliance: f32,
     /// Phase offset `s z / lambda` of the hoop, fraction of a cycle in
     /// 64-bit fixed point (lo, hi): cycles * 2^64 mod 2^64.
     phase_offset: vec2<u32>,
@@ -131,6 +145,25 @@ struct RobotTable {
     cam_e: vec2<f32>,
     /// h / actuation ramp (df64); 0 = no ramp.
     ramp_rate: vec2<f32>,
+    /// ROBOT_LAG: the actuators' lag factor 1 - exp(-h / tau).
+    response_lag: f32,
+    /// Word offset in `words` of the volume chamber records
+    /// (CHAMBER_WORDS each) and their count.
+    chamber_start: u32,
+    chamber_count: u32,
+    /// Word offset of the rings' node lists (global node indices,
+    /// `ring_size` per ring, tail to head) and the nodes per ring.
+    ring_start: u32,
+    ring_size: u32,
+    /// ROBOT_PIPE: inner radius (m) and the axis' (y, z) (m).
+    pipe_radius: f32,
+    pipe_axis: vec2<f32>,
+    /// ROBOT_SETAE: coefficients toward -x and across the body (forward
+    /// ones are mu_static, mu_kinetic).
+    mu_static_backward: f32,
+    mu_static_lateral: f32,
+    mu_kinetic_backward: f32,
+    mu_kinetic_lateral: f32,
     _pad: vec2<u32>,
 }
 

@@ -6,6 +6,12 @@
 // the corrections sum to zero (DESIGN.md, "Momentum"). One thread projects
 // one whole hoop, summing the path in the CPU's order; hoops share no node,
 // so they are one colour.
+//
+// Push mode (ROBOT_PUSH, hydraulic hoops): the mirror inequality, projected
+// only when the path is shorter than its target; the tension comes out
+// negative (a compressive push). Actuators with a response time
+// (ROBOT_LAG) step their activation through the first-order lag
+// `w += (w_cmd - w) * response_lag` from the last substep's activation.
 #import common
 #import control
 
@@ -39,8 +45,17 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
     if (hoop.flags & HOOP_FAILED) == 0u {
         // control::robot_hoop_targets
         let w = hoop_activation(robot, k, step);
-        let target_length = hoop_target(k, w);
-        report.activation = w.x;
+        var target_length = 0.0;
+        if (robot.flags & ROBOT_LAG) != 0u {
+            let previous = report.activation;
+            // opaque: no fused multiply-add (the CPU rounds the product)
+            let lagged = previous + opaque((w.x - previous) * robot.response_lag);
+            report.activation = lagged;
+            target_length = hoop.rest_perimeter - opaque(hoop.max_shortening * lagged);
+        } else {
+            target_length = hoop_target(k, w);
+            report.activation = w.x;
+        }
         report.target_length = target_length;
         // cpu::hoops::hoops
         let n = hoop.path_len;
@@ -63,14 +78,18 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
             }
         }
         let violation = perimeter - target_length;
-        if violation > 0.0 && is_finite_f32(violation) {
+        var taut = violation > 0.0;
+        if (robot.flags & ROBOT_PUSH) != 0u {
+            taut = violation < 0.0;
+        }
+        if taut && is_finite_f32(violation) {
             var denominator = 0.0;
             for (var j = 0u; j < n; j++) {
                 let g = hoop_gradient(j, n, closed, &unit);
                 denominator += inv_mass(words[hoop.path_start + j]) * length_squared(g);
             }
             if denominator > 0.0 {
-                let dlambda = -violation / denominator;
+                let dlambda = -violation / (denominator + hoop.compliance / (h * h));
                 for (var j = 0u; j < n; j++) {
                     let i = words[hoop.path_start + j];
                     let g = hoop_gradient(j, n, closed, &unit);
@@ -86,7 +105,10 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
     }
     // Frame accumulators (metrics::FrameSample::accumulate_substep).
     if is_finite_f32(report.tension) {
-        report.peak_tension = max(report.peak_tension, report.tension);
+        // metrics::peak_by_magnitude: a push's peak is its most negative
+        if abs(report.tension) > abs(report.peak_tension) {
+            report.peak_tension = report.tension;
+        }
         let work = max(report.tension * report.shortening, 0.0);
         if is_finite_f32(work) {
             // Kahan summation over the frame's substeps.

@@ -61,7 +61,8 @@ fn end_frame(robot: RobotTable, r: u32, lid: u32, step: vec2<u32>, contacts: u32
         if abs(mean.x) > RECENTRE_DISTANCE {
             quanta.x = i32(round_half_away(mean.x / RECENTRE_QUANTUM));
         }
-        if abs(mean.y) > RECENTRE_DISTANCE {
+        // a robot in a pipe keeps its y (the pipe's axis is fixed in y)
+        if abs(mean.y) > RECENTRE_DISTANCE && (robot.flags & ROBOT_PIPE) == 0u {
             quanta.y = i32(round_half_away(mean.y / RECENTRE_QUANTUM));
         }
         shift_quanta = quanta;

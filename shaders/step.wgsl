@@ -1,12 +1,13 @@
 // step.wgsl: the frame kernel, mirrors `cpu::step_robot_frame`
 // (src/cpu/mod.rs). One workgroup steps one robot by a whole frame:
 // `globals.substeps` substeps of control, predict, stretch, bend, springs,
-// hoops, contact, finalize, then the end-of-frame re-centring and metrics.
+// hoops, volume, contact, pipe, finalize, then the end-of-frame re-centring
+// and metrics.
 //
 // Barriers: every colour ends with `colour_barrier()` (inside the stage
 // functions). The node-parallel stages (predict, contact, finalize) give
-// each thread the same nodes (lid, lid + WG, ...), so contact, finalize and
-// the next substep's predict touch only the thread's own nodes: they run
+// each thread the same nodes (lid, lid + WG, ...), so contact, pipe,
+// finalize and the next substep's predict touch only the thread's own nodes: they run
 // as one pass (`end_substep`) with no barrier between them; a barrier
 // follows predict (the constraints read every node) and the hoops
 // (contact reads what they moved).
@@ -17,21 +18,27 @@
 #import bend
 #import springs
 #import hoops
+#import volume
 #import contact
+#import pipe
 #import finalize
 #import metrics
 
-/// Contact and finalize of substep s, then predict of substep s + 1
+/// Contact (ground, then pipe) and finalize of substep s, then predict of substep s + 1
 /// (`predict_next`), node by node: each touches only its own node, so
 /// they need no barrier between them and one pass over the thread's nodes
 /// does all three (the CPU runs them as three loops; the numbers are the
 /// same). Returns the thread's contact count.
 fn end_substep(robot: RobotTable, lid: u32, h: f32, scale: f32, predict_next: bool) -> u32 {
     let ground = (robot.flags & ROBOT_GROUND) != 0u;
+    let in_pipe = (robot.flags & ROBOT_PIPE) != 0u;
     var count = 0u;
     for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
         let n = robot.node_start + i;
         if ground && contact_node(robot, n) {
+            count += 1u;
+        }
+        if in_pipe && pipe_node(robot, n) {
             count += 1u;
         }
         finalize_node(n, scale);
@@ -64,6 +71,7 @@ fn step_frame(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_in
         bend(robot, lid, h);
         springs(robot, lid, h);
         hoops_stage_fn(robot, lid, step, h);
+        volume(robot, lid, h);
         contacts += end_substep(robot, lid, h, scale, s + 1u < globals.substeps);
     }
     colour_barrier();

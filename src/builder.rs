@@ -20,7 +20,7 @@
 use crate::cam::TravellingWave;
 use crate::model::{
     colour_constraints, BendConstraint, CellGeometry, DistanceConstraint, Hoop, HoopMode, Model,
-    RobotInfo, RobotParams,
+    RobotInfo, RobotParams, VolumeChamber,
 };
 use glam::{DVec3, Vec3};
 use std::f64::consts::PI;
@@ -50,6 +50,11 @@ pub struct Material {
     pub bend_stiffness_scale: f64,
     /// Return-spring stiffness in N/m per spring (0 = none).
     pub spring_stiffness: f64,
+    /// Pre-strain of the return springs: rest length = rest gap / (1 + preload).
+    pub spring_preload: f64,
+    /// Contractile bands between neighbouring crossings of every ring, N/m
+    /// (0 = none); rest length the fully contracted chord `d (1 - c_max)`.
+    pub ring_spring_stiffness: f64,
     /// Hardware mass per hoop actuator, kg (spread over its ring).
     pub hoop_mass: f64,
     /// Head mass (motor and cam), kg, on the head ring.
@@ -95,6 +100,15 @@ pub enum Body {
     Chain(PlanarChain),
 }
 
+/// A hydrostatic skeleton: the enclosed volume of each chamber is held.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VolumeSpec {
+    /// Chambers of equal length (1 = the whole body, fluid flows freely).
+    pub chambers: usize,
+    /// Bulk modulus of the fluid, Pa.
+    pub bulk_modulus: f64,
+}
+
 /// A full robot description.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotSpec {
@@ -106,6 +120,10 @@ pub struct RobotSpec {
     pub actuators: ActuatorLayout,
     /// Indices (0-based, tail to head) of actuators that stay slack.
     pub failed_actuators: Vec<usize>,
+    /// The hydrostatic volume constraint (cylinder only), if any.
+    pub volume: Option<VolumeSpec>,
+    /// Stiffness of each actuator along its path, N/m (0 = rigid).
+    pub hoop_stiffness: f64,
     /// Ground, gravity, wave.
     pub params: RobotParams,
 }
@@ -123,6 +141,8 @@ struct Sketch {
     stretch: Vec<DistanceConstraint>,
     bend: Vec<BendConstraint>,
     springs: Vec<DistanceConstraint>,
+    /// Rest length of each spring as a fraction of its rest distance.
+    spring_rest_factor: Vec<f64>,
     /// Node lists of the strands and their bending stiffness E I.
     strands: Vec<(Vec<u32>, f64)>,
 }
@@ -135,6 +155,7 @@ impl Sketch {
             stretch: Vec::new(),
             bend: Vec::new(),
             springs: Vec::new(),
+            spring_rest_factor: Vec::new(),
             strands: Vec::new(),
         }
     }
@@ -191,14 +212,17 @@ impl Sketch {
         }
     }
 
-    fn add_spring(&mut self, a: u32, b: u32, stiffness: f64) {
+    /// A tension-only spring whose rest length is `rest_factor` times the
+    /// nodes' rest distance.
+    fn add_spring(&mut self, a: u32, b: u32, stiffness: f64, rest_factor: f64) {
         if stiffness > 0.0 {
             self.springs.push(DistanceConstraint {
                 a,
                 b,
-                rest_length: self.distance(a, b) as f32,
+                rest_length: (self.distance(a, b) * rest_factor) as f32,
                 compliance: (1.0 / stiffness) as f32,
             });
+            self.spring_rest_factor.push(rest_factor);
         }
     }
 }
@@ -278,9 +302,28 @@ fn build_cylinder(geo: &BraidedCylinder, spec: &RobotSpec) -> Built {
         }
     }
     // Return springs: same angle, rings i and i + 2.
+    let preload = 1.0 / (1.0 + material.spring_preload);
     for i in 0..ring_count.saturating_sub(2) {
         for j in 0..n {
-            sketch.add_spring(rings[i][j], rings[i + 2][j], material.spring_stiffness);
+            sketch.add_spring(
+                rings[i][j],
+                rings[i + 2][j],
+                material.spring_stiffness,
+                preload,
+            );
+        }
+    }
+    // Contractile bands around every ring (the mesh hydraulic hoops push
+    // against), slack only at full contraction.
+    let contracted = 1.0 - spec.params.c_max_ratio;
+    for ring in &rings {
+        for j in 0..n {
+            sketch.add_spring(
+                ring[j],
+                ring[(j + 1) % n],
+                material.ring_spring_stiffness,
+                contracted,
+            );
         }
     }
     // Actuators.
@@ -382,8 +425,9 @@ fn build_chain(geo: &PlanarChain, spec: &RobotSpec) -> Built {
         }
         sketch.add_strand(&nodes, material);
     }
+    let preload = 1.0 / (1.0 + material.spring_preload);
     for k in 0..cells {
-        sketch.add_spring(shared[k], shared[k + 1], material.spring_stiffness);
+        sketch.add_spring(shared[k], shared[k + 1], material.spring_stiffness, preload);
     }
     let hoops = (0..cells)
         .map(|k| (vec![top[k], bottom[k]], false, 1.0, (k as f64 + 0.5) * e))
@@ -438,8 +482,13 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
         .map(|p| Vec3::new((p.x - x_mid) as f32, p.y as f32, p.z as f32))
         .collect();
     let mut sketch = sketch;
-    for c in sketch.stretch.iter_mut().chain(sketch.springs.iter_mut()) {
+    for c in sketch.stretch.iter_mut() {
         c.rest_length = (rest_f32[c.a as usize] - rest_f32[c.b as usize]).length();
+    }
+    for (c, &f) in sketch.springs.iter_mut().zip(&sketch.spring_rest_factor) {
+        let l = (rest_f32[c.a as usize] - rest_f32[c.b as usize]).length();
+        // factor 1: exactly the f32 rest distance (slack at rest)
+        c.rest_length = if f == 1.0 { l } else { (l as f64 * f) as f32 };
     }
     sketch.add_bends();
     let rest_array: Vec<[f32; 3]> = rest_f32.iter().map(|p| p.to_array()).collect();
@@ -476,8 +525,17 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
             max_shortening: (cells_on_path * c_max) as f32,
             axial_position: *axial as f32,
             failed: spec.failed_actuators.contains(&k),
+            compliance: if spec.hoop_stiffness > 0.0 {
+                (1.0 / spec.hoop_stiffness) as f32
+            } else {
+                0.0
+            },
         });
     }
+    let chambers = match (&spec.volume, planar) {
+        (Some(v), false) => build_chambers(v, &rings, &rest_array),
+        _ => Vec::new(),
+    };
     let total_mass: f64 = sketch.mass.iter().sum();
     let robot = RobotInfo {
         robot_node_start: 0,
@@ -486,6 +544,7 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
         bend_colours,
         spring_colours,
         hoops: 0..hoop_list.len() as u32,
+        chambers: 0..chambers.len() as u32,
         tracked_node,
         cell,
         params: spec.params.clone(),
@@ -506,7 +565,31 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
         springs,
         hoops: hoop_list,
         hoop_nodes,
+        chambers,
     }
+}
+
+/// Splits the rings into `spec.chambers` runs of (nearly) equal length;
+/// neighbouring chambers share their boundary ring. Rest volumes are
+/// computed with the stage's own arithmetic from the f32 rest positions.
+fn build_chambers(spec: &VolumeSpec, rings: &[Vec<u32>], rest: &[[f32; 3]]) -> Vec<VolumeChamber> {
+    let last = rings.len() - 1;
+    let count = spec.chambers.clamp(1, last);
+    let zero = vec![[0.0f32; 3]; rest.len()];
+    (0..count)
+        .map(|k| {
+            let first_ring = (k * last + count / 2) / count;
+            let last_ring = ((k + 1) * last + count / 2) / count;
+            let rest_volume =
+                crate::cpu::volume::chamber_volume(rings, first_ring..=last_ring, 0, rest, &zero);
+            VolumeChamber {
+                first_ring: first_ring as u32,
+                last_ring: last_ring as u32,
+                rest_volume,
+                compliance: (rest_volume as f64 / spec.bulk_modulus) as f32,
+            }
+        })
+        .collect()
 }
 
 /// A single free node of mass `mass` (kg) at `position` (m): a point mass
@@ -521,6 +604,7 @@ pub fn single_node(mass: f64, position: [f32; 3], params: RobotParams) -> Model 
             bend_colours: Vec::new(),
             spring_colours: Vec::new(),
             hoops: 0..0,
+            chambers: 0..0,
             tracked_node: 0,
             cell: CellGeometry {
                 d: 1.0,
@@ -552,10 +636,13 @@ pub fn default_params(wave: TravellingWave, c_max_ratio: f64) -> RobotParams {
         ground: true,
         mu_static: 0.8,
         mu_kinetic: 0.6,
+        friction: None,
+        pipe: None,
         contact_radius: 0.003,
         wave,
         c_max_ratio,
         hoop_mode: HoopMode::Pull,
+        hoop_response_time: 0.0,
         damping: 0.0,
         actuation_ramp: 0.0,
     }

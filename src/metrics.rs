@@ -33,7 +33,8 @@ pub struct FrameSample {
     pub tracked_position: [f64; 3],
     /// Velocity of the tracked node, m/s.
     pub tracked_velocity: [f64; 3],
-    /// Peak cable tension per hoop during the frame, N.
+    /// Peak cable tension per hoop during the frame, N: the largest
+    /// magnitude, signed (negative: a push-mode hoop's compressive push).
     pub hoop_peak_tension: Vec<f32>,
     /// Positive cable work during the frame, J.
     pub actuator_work: f64,
@@ -71,7 +72,7 @@ impl FrameSample {
             .zip(view.hoop_shortening.iter())
             .enumerate()
         {
-            self.hoop_peak_tension[k] = self.hoop_peak_tension[k].max(t);
+            self.hoop_peak_tension[k] = peak_by_magnitude(self.hoop_peak_tension[k], t);
             self.actuator_work += (t as f64 * s as f64).max(0.0);
         }
         self.contact_sum += contacts as u64;
@@ -149,6 +150,18 @@ pub struct Failure {
     pub detail: String,
 }
 
+/// The one of `peak` and `t` of larger magnitude, sign kept: a cable's
+/// peak is its largest pull (positive), a push-mode hoop's its largest
+/// push (negative). `peak` wins ties and non-finite `t`.
+#[inline]
+pub fn peak_by_magnitude(peak: f32, t: f32) -> f32 {
+    if t.abs() > peak.abs() {
+        t
+    } else {
+        peak
+    }
+}
+
 /// Checks a frame sample against the health bounds.
 pub fn health_check(sample: &FrameSample) -> Option<Failure> {
     if !sample.finite || !sample.com.iter().all(|x| x.is_finite()) {
@@ -207,7 +220,8 @@ pub struct Summary {
     pub cost_of_transport: f64,
     /// Positive actuator work over the steady cycles, J.
     pub actuator_work_j: f64,
-    /// Peak cable tension over the run, N.
+    /// Peak cable tension over the run, N (largest magnitude, signed:
+    /// negative for push-mode hoops, whose force is a compressive push).
     pub peak_cable_tension_n: f64,
     /// Mean ground-contact fraction of nodes over the steady cycles.
     pub contact_fraction: f64,
@@ -287,7 +301,7 @@ pub fn summarise(robot: &RobotInfo, samples: &[FrameSample], warmup_cycles: u32)
     summary.peak_cable_tension_n = samples
         .iter()
         .flat_map(|s| s.hoop_peak_tension.iter())
-        .fold(0.0f32, |a, &b| a.max(b)) as f64;
+        .fold(0.0f32, |a, &b| peak_by_magnitude(a, b)) as f64;
     if steady == 0 {
         return summary;
     }

@@ -18,7 +18,11 @@
 //! - return springs: tension-only axial springs, `C = max(0, |x_a - x_b| - l0)`;
 //! - hoop actuators: a cable through a path of nodes whose tension is uniform
 //!   (it slides through guides): `C = sum |x_{j+1} - x_j| - P_target <= 0`;
-//! - ground contact: plane `z = 0`, contact radius = strand radius.
+//! - hydrostatic volume: per chamber (a run of rings), the volume of the
+//!   tube through the crossing rings stays at its rest value (`C = V - V_0`,
+//!   see [`crate::cpu::volume`]);
+//! - ground contact: plane `z = 0`, contact radius = strand radius;
+//! - pipe contact: inside of a straight pipe along x ([`Pipe`]).
 
 use crate::cam::TravellingWave;
 use std::ops::Range;
@@ -70,6 +74,25 @@ pub struct Hoop {
     pub axial_position: f32,
     /// A failed actuator stays slack (cable slipped out of the cam head).
     pub failed: bool,
+    /// XPBD compliance of the actuator along its path, m/N (0 = rigid, a
+    /// cable on a cam; an SMA coil is a spring of stiffness 1 / compliance).
+    pub compliance: f32,
+}
+
+/// A volume chamber: the tube through rings `first_ring..=last_ring` of a
+/// robot (indices into [`RobotInfo::rings`]) holds an incompressible fluid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VolumeChamber {
+    /// First ring of the chamber (tail side).
+    pub first_ring: u32,
+    /// Last ring of the chamber (head side); neighbouring chambers share it.
+    pub last_ring: u32,
+    /// Enclosed volume at rest, m^3 (computed with the stage's arithmetic).
+    pub rest_volume: f32,
+    /// XPBD compliance `V_0 / K`, m^5/N (K the fluid's bulk modulus, Pa):
+    /// the energy is `K (V - V_0)^2 / (2 V_0)`, and the stage's
+    /// `lambda / h^2` is the fluid's gauge pressure, Pa.
+    pub compliance: f32,
 }
 
 /// Which way a hoop acts.
@@ -77,6 +100,63 @@ pub struct Hoop {
 pub enum HoopMode {
     /// A cable: pulls the path shorter, never pushes (`C <= 0`).
     Pull,
+    /// A hydraulic hoop (the paper's section IV.B): pushes the path longer
+    /// against a contractile mesh, never pulls (`C >= 0`). Its tension is
+    /// negative: a compressive push.
+    Push,
+}
+
+/// The inside of a straight pipe along the robot's x axis (robot-local
+/// frame; the robot is never re-centred across y, so the axis stays put).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pipe {
+    /// Inner radius of the pipe wall, m.
+    pub radius: f32,
+    /// The axis' y and z, m.
+    pub axis: [f32; 2],
+}
+
+/// Coulomb coefficients in the body's frame (an earthworm's setae): forward
+/// is the robot's +x (toward the head), lateral anything across it. Equal
+/// coefficients are isotropic Coulomb friction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Friction {
+    /// Static coefficient for motion toward +x.
+    pub static_forward: f32,
+    /// Static coefficient for motion toward -x.
+    pub static_backward: f32,
+    /// Static coefficient across the body.
+    pub static_lateral: f32,
+    /// Kinetic coefficient for motion toward +x.
+    pub kinetic_forward: f32,
+    /// Kinetic coefficient for motion toward -x.
+    pub kinetic_backward: f32,
+    /// Kinetic coefficient across the body.
+    pub kinetic_lateral: f32,
+}
+
+impl Friction {
+    /// The same coefficients in every direction.
+    pub fn isotropic(mu_static: f32, mu_kinetic: f32) -> Self {
+        Friction {
+            static_forward: mu_static,
+            static_backward: mu_static,
+            static_lateral: mu_static,
+            kinetic_forward: mu_kinetic,
+            kinetic_backward: mu_kinetic,
+            kinetic_lateral: mu_kinetic,
+        }
+    }
+
+    /// Whether some direction differs from another.
+    pub fn is_anisotropic(&self) -> bool {
+        let s = self.static_forward;
+        let k = self.kinetic_forward;
+        self.static_backward != s
+            || self.static_lateral != s
+            || self.kinetic_backward != k
+            || self.kinetic_lateral != k
+    }
 }
 
 /// Per-robot parameters of ground, gravity and actuation.
@@ -86,10 +166,16 @@ pub struct RobotParams {
     pub gravity: [f32; 3],
     /// Whether the ground plane `z = 0` exists.
     pub ground: bool,
-    /// Static Coulomb coefficient (-).
+    /// Static Coulomb coefficient (-), forward (isotropic unless `friction`
+    /// says otherwise).
     pub mu_static: f32,
-    /// Kinetic Coulomb coefficient (-).
+    /// Kinetic Coulomb coefficient (-), forward.
     pub mu_kinetic: f32,
+    /// Direction-dependent coefficients (setae); `None` = isotropic
+    /// `mu_static`, `mu_kinetic`. Used by the ground and the pipe wall.
+    pub friction: Option<Friction>,
+    /// The pipe the robot is in, if any.
+    pub pipe: Option<Pipe>,
     /// Contact radius of every node (the strand radius), m.
     pub contact_radius: f32,
     /// The travelling wave driving the hoops.
@@ -98,6 +184,10 @@ pub struct RobotParams {
     pub c_max_ratio: f64,
     /// Hoop mode.
     pub hoop_mode: HoopMode,
+    /// First-order response time of the actuators, s (an SMA coil's
+    /// heating and cooling): the activation follows the command as
+    /// `dw/dt = (w_cmd - w) / tau`; 0 = it follows at once (a cam).
+    pub hoop_response_time: f64,
     /// Velocity damping rate, 1/s (0 = none).
     pub damping: f32,
     /// Time over which the contraction amplitude ramps from 0 to `c_max`
@@ -133,6 +223,9 @@ pub struct RobotInfo {
     pub spring_colours: Vec<Range<u32>>,
     /// This robot's hoops in [`Model::hoops`] (one colour: hoops share no node).
     pub hoops: Range<u32>,
+    /// This robot's volume chambers in [`Model::chambers`] (two colours:
+    /// even and odd chambers, since neighbours share a ring).
+    pub chambers: Range<u32>,
     /// Global index of the tracked node (a bottom crossing at mid length).
     pub tracked_node: u32,
     /// Rest geometry of the cell.
@@ -175,6 +268,8 @@ pub struct Model {
     pub hoops: Vec<Hoop>,
     /// `(total_hoop_path_nodes,)` global node indices of hoop paths.
     pub hoop_nodes: Vec<u32>,
+    /// `(total_chambers,)` hydrostatic volume chambers.
+    pub chambers: Vec<VolumeChamber>,
 }
 
 impl Model {
@@ -191,6 +286,7 @@ impl Model {
         let spring_shift = self.springs.len() as u32;
         let hoop_shift = self.hoops.len() as u32;
         let path_shift = self.hoop_nodes.len() as u32;
+        let chamber_shift = self.chambers.len() as u32;
         let shift_ranges = |r: &[Range<u32>], s: u32| -> Vec<Range<u32>> {
             r.iter().map(|c| c.start + s..c.end + s).collect()
         };
@@ -201,6 +297,8 @@ impl Model {
             robot.bend_colours = shift_ranges(&robot.bend_colours, bend_shift);
             robot.spring_colours = shift_ranges(&robot.spring_colours, spring_shift);
             robot.hoops = robot.hoops.start + hoop_shift..robot.hoops.end + hoop_shift;
+            robot.chambers =
+                robot.chambers.start + chamber_shift..robot.chambers.end + chamber_shift;
             robot.tracked_node += node_shift;
             for ring in &mut robot.rings {
                 for n in ring.iter_mut() {
@@ -230,6 +328,7 @@ impl Model {
         }));
         self.hoop_nodes
             .extend(other.hoop_nodes.iter().map(|n| n + node_shift));
+        self.chambers.extend_from_slice(&other.chambers);
     }
 
     /// A batch holding `models`' robots in order.

@@ -1,5 +1,7 @@
 //! Scenario files (TOML, DESIGN.md section 6): sections `[geometry]`,
-//! `[material]`, `[actuation]`, `[ground]`, `[solver]`. Unknown keys, wrong
+//! `[material]`, `[actuation]`, `[ground]`, `[solver]`, and the optional
+//! `[pipe]` (in-pipe locomotion) and `[volume]` (hydrostatic skeleton).
+//! Unknown keys, wrong
 //! types and out-of-range values are errors that name the key, the value,
 //! the allowed range and the reason. Degrees are only in keys ending `_deg`.
 //!
@@ -7,10 +9,13 @@
 //! cell's circumferential diagonal, `c / d` (eq. 4); `c_max >= 1` would close
 //! the cell completely and lock the mesh.
 
-use crate::builder::{ActuatorLayout, Body, BraidedCylinder, Material, PlanarChain, RobotSpec};
+use crate::builder::{
+    ActuatorLayout, Body, BraidedCylinder, Material, PlanarChain, RobotSpec, VolumeSpec,
+};
 use crate::cam::{TravellingWave, WaveDirection, Waveform};
+use crate::cpu::volume::MAX_VOLUME_RINGS;
 use crate::error::{Error, Result};
-use crate::model::{HoopMode, RobotParams};
+use crate::model::{Friction, HoopMode, Pipe, RobotParams};
 use serde::{Deserialize, Serialize};
 
 /// The embedded default scenario: the paper's 25 cm prototype.
@@ -20,11 +25,21 @@ pub const CONTINUOUS_TOML: &str = include_str!("../assets/scenarios/continuous.t
 /// The paper's 2-D simulation: a planar chain of ten four-bar cells.
 pub const SEGMENTED_2D_TOML: &str = include_str!("../assets/scenarios/segmented_2d.toml");
 
+/// The prototype inside a 30 cm water main.
+pub const WATER_MAIN_TOML: &str = include_str!("../assets/scenarios/water_main.toml");
+/// The 1 cm hydrostatic worm with SMA hoops (section IV.A).
+pub const SMA_1CM_TOML: &str = include_str!("../assets/scenarios/sma_1cm.toml");
+/// Hydraulic hoops pushing against a contractile mesh (section IV.B).
+pub const HYDRAULIC_TOML: &str = include_str!("../assets/scenarios/hydraulic.toml");
+
 /// Shipped scenarios by name.
 pub const EMBEDDED: &[(&str, &str)] = &[
     ("prototype", PROTOTYPE_TOML),
     ("continuous", CONTINUOUS_TOML),
     ("segmented_2d", SEGMENTED_2D_TOML),
+    ("water_main", WATER_MAIN_TOML),
+    ("sma_1cm", SMA_1CM_TOML),
+    ("hydraulic", HYDRAULIC_TOML),
 ];
 
 /// Body kind.
@@ -100,6 +115,17 @@ pub struct MaterialConfig {
     /// Return-spring stiffness per spring, N/m (0 = none).
     #[serde(default)]
     pub spring_stiffness: f64,
+    /// Pre-strain of the return springs: their rest length is the rest gap
+    /// divided by `1 + spring_preload`, so they pull the mesh shorter and
+    /// wider (presses a robot against a pipe wall); 0 = slack at rest.
+    #[serde(default)]
+    pub spring_preload: f64,
+    /// Stiffness of the contractile bands around every ring, N/m per band
+    /// (between neighbouring crossings; tension-only, rest length the fully
+    /// contracted chord `d (1 - c_max)`): the contractile mesh that
+    /// hydraulic hoops push against. 0 = none.
+    #[serde(default)]
+    pub ring_spring_stiffness: f64,
     /// Hardware mass per hoop, kg.
     #[serde(default)]
     pub hoop_mass: f64,
@@ -159,6 +185,21 @@ pub struct Actuation {
     pub waveform_table: Vec<f64>,
     /// Maximum contraction per cell, c / d, in [0, 1).
     pub c_max: f64,
+    /// `pull` (cables, the prototype) or `push` (hydraulic hoops that
+    /// expand against a contractile mesh).
+    #[serde(default = "d_hoop_mode")]
+    pub hoop_mode: String,
+    /// First-order response time of the actuators, s (SMA coils); 0 = none.
+    #[serde(default)]
+    pub response_time: f64,
+    /// Stiffness of each actuator along its path, N/m: an SMA coil is a
+    /// spring; 0 = rigid (a cable on a cam).
+    #[serde(default)]
+    pub hoop_stiffness: f64,
+}
+
+fn d_hoop_mode() -> String {
+    "pull".into()
 }
 
 fn d_direction() -> String {
@@ -188,8 +229,54 @@ pub struct Ground {
     #[serde(default = "d_gravity")]
     pub gravity: f64,
     /// Slope of the ground about the y axis, degrees (positive = uphill toward +x).
+    /// Tilts gravity; a pipe tilts with it.
     #[serde(default)]
     pub incline_deg: f64,
+    /// Static coefficient for motion toward the tail (-x), setae-like
+    /// anisotropic friction; unset = `mu_static` (`mu_static` is forward).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_static_backward: Option<f64>,
+    /// Kinetic coefficient for motion toward the tail; unset = `mu_kinetic`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_kinetic_backward: Option<f64>,
+    /// Static coefficient across the body; unset = `mu_static`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_static_lateral: Option<f64>,
+    /// Kinetic coefficient across the body; unset = `mu_kinetic`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_kinetic_lateral: Option<f64>,
+}
+
+/// `[pipe]`: the robot crawls inside a straight pipe along its axis (x),
+/// whose lowest line is at z = 0. The wall has the ground's friction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PipeConfig {
+    /// Inner radius of the pipe, m.
+    pub radius: f64,
+}
+
+/// `[volume]`: a hydrostatic skeleton. The fluid between the mesh (skin)
+/// and a rigid payload is incompressible, so the volume the mesh encloses
+/// stays at its rest value: over the whole body (`chambers = 1`, fluid
+/// flows freely, squeezing one section expands the others) or per chamber
+/// (septa, as an earthworm's segments).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VolumeConfig {
+    /// Chambers of equal length along the body.
+    #[serde(default = "d_chambers")]
+    pub chambers: usize,
+    /// Bulk modulus of the fluid, Pa (water: 2.2e9).
+    #[serde(default = "d_bulk_modulus")]
+    pub bulk_modulus: f64,
+}
+
+fn d_chambers() -> usize {
+    1
+}
+fn d_bulk_modulus() -> f64 {
+    2.2e9
 }
 
 fn yes() -> bool {
@@ -213,6 +300,10 @@ impl Default for Ground {
             mu_kinetic: d_mu_k(),
             gravity: d_gravity(),
             incline_deg: 0.0,
+            mu_static_backward: None,
+            mu_kinetic_backward: None,
+            mu_static_lateral: None,
+            mu_kinetic_lateral: None,
         }
     }
 }
@@ -293,6 +384,12 @@ pub struct Scenario {
     /// `[solver]`.
     #[serde(default)]
     pub solver: Solver,
+    /// `[pipe]`, if the robot is in a pipe.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pipe: Option<PipeConfig>,
+    /// `[volume]`, if the body is a hydrostat.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub volume: Option<VolumeConfig>,
 }
 
 fn invalid(key: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Error {
@@ -554,6 +651,29 @@ impl Scenario {
             false,
             "N/m, 0 = no return springs",
         )?;
+        check_range(
+            "material.spring_preload",
+            m.spring_preload,
+            0.0,
+            0.5,
+            false,
+            "pre-strain of the return springs (rest gap / (1 + preload))",
+        )?;
+        check_range(
+            "material.ring_spring_stiffness",
+            m.ring_spring_stiffness,
+            0.0,
+            1e9,
+            false,
+            "N/m per contractile band, 0 = none",
+        )?;
+        if m.ring_spring_stiffness > 0.0 && g.kind == BodyKind::PlanarChain {
+            return Err(invalid(
+                "material.ring_spring_stiffness",
+                m.ring_spring_stiffness,
+                "allowed only for a braided_cylinder (a planar chain has no rings)",
+            ));
+        }
         for (k, v) in [
             ("material.hoop_mass", m.hoop_mass),
             ("material.head_mass", m.head_mass),
@@ -637,6 +757,29 @@ impl Scenario {
                 ))
             }
         }
+        if !matches!(a.hoop_mode.as_str(), "pull" | "push") {
+            return Err(invalid(
+                "actuation.hoop_mode",
+                &a.hoop_mode,
+                "one of pull (cables), push (hydraulic hoops)",
+            ));
+        }
+        check_range(
+            "actuation.response_time",
+            a.response_time,
+            0.0,
+            100.0,
+            false,
+            "s, the actuators' first-order time constant (0 = none)",
+        )?;
+        check_range(
+            "actuation.hoop_stiffness",
+            a.hoop_stiffness,
+            0.0,
+            1e9,
+            false,
+            "N/m along the hoop's path, 0 = rigid",
+        )?;
         if let ActuatorCount::Named(s) = &a.actuators {
             if s != "every_ring" {
                 return Err(invalid(
@@ -672,7 +815,90 @@ impl Scenario {
                 format!("must not exceed mu_static = {}", gr.mu_static),
             ));
         }
+        for (dir, st, ki) in [
+            ("backward", gr.mu_static_backward, gr.mu_kinetic_backward),
+            ("lateral", gr.mu_static_lateral, gr.mu_kinetic_lateral),
+        ] {
+            let st_key = format!("ground.mu_static_{dir}");
+            let ki_key = format!("ground.mu_kinetic_{dir}");
+            let st = st.unwrap_or(gr.mu_static);
+            let ki = ki.unwrap_or(gr.mu_kinetic);
+            check_range(&st_key, st, 0.0, 10.0, false, "Coulomb coefficient")?;
+            check_range(&ki_key, ki, 0.0, 10.0, false, "Coulomb coefficient")?;
+            if ki > st {
+                return Err(invalid(
+                    &ki_key,
+                    ki,
+                    format!("must not exceed {st_key} = {st}"),
+                ));
+            }
+        }
         check_range("ground.gravity", gr.gravity, 0.0, 100.0, false, "m/s^2")?;
+        if let Some(pipe) = &self.pipe {
+            check_range(
+                "pipe.radius",
+                pipe.radius,
+                0.0,
+                10.0,
+                true,
+                "the pipe's inner radius in m",
+            )?;
+            if g.kind == BodyKind::PlanarChain {
+                return Err(invalid(
+                    "pipe.radius",
+                    pipe.radius,
+                    "a pipe needs a braided_cylinder (the planar chain has no circumference)",
+                ));
+            }
+            let outer = g.rest_radius + m.strand_radius;
+            if outer > pipe.radius * (1.0 + 1e-9) {
+                return Err(invalid(
+                    "pipe.radius",
+                    pipe.radius,
+                    format!(
+                        "allowed range [{outer}, 10]: the robot (rest radius + strand radius \
+                         = {outer} m) must fit inside the pipe at rest"
+                    ),
+                ));
+            }
+        }
+        if let Some(v) = &self.volume {
+            if g.kind == BodyKind::PlanarChain {
+                return Err(invalid(
+                    "volume.chambers",
+                    v.chambers,
+                    "a volume needs a braided_cylinder (the planar chain encloses none)",
+                ));
+            }
+            let rings = self.ring_count();
+            if v.chambers < 1 || v.chambers > rings - 1 {
+                return Err(invalid(
+                    "volume.chambers",
+                    v.chambers,
+                    format!(
+                        "allowed range 1..={} (one ring spacing at least per chamber)",
+                        rings - 1
+                    ),
+                ));
+            }
+            if rings > MAX_VOLUME_RINGS {
+                return Err(invalid(
+                    "volume.chambers",
+                    v.chambers,
+                    format!(
+                        "a hydrostatic body may have at most {MAX_VOLUME_RINGS} rings; this one has {rings}"
+                    ),
+                ));
+            }
+            check_range(
+                "volume.bulk_modulus",
+                v.bulk_modulus,
+                0.0,
+                1e12,
+                true,
+                "Pa (water 2.2e9)",
+            )?;
+        }
         check_range(
             "ground.incline_deg",
             gr.incline_deg.abs(),
@@ -749,6 +975,22 @@ impl Scenario {
         }
     }
 
+    /// Rings of crossings the braided cylinder will have (the chain's
+    /// cell count for a planar chain).
+    pub fn ring_count(&self) -> usize {
+        let g = &self.geometry;
+        match g.kind {
+            BodyKind::BraidedCylinder => {
+                let d = 2.0
+                    * g.rest_radius
+                    * (std::f64::consts::PI / g.strands_per_family as f64).sin();
+                let dz = 0.5 * d * (g.alpha_deg.to_radians() * 0.5).tan();
+                ((g.length / dz).round() as usize + 1).max(3)
+            }
+            BodyKind::PlanarChain => g.cells,
+        }
+    }
+
     /// Body length the robot will have once built (the wave is spread over it).
     pub fn body_length(&self) -> f64 {
         let g = &self.geometry;
@@ -809,21 +1051,46 @@ impl Scenario {
                 youngs_modulus: m.youngs_modulus,
                 bend_stiffness_scale: m.bend_stiffness_scale,
                 spring_stiffness: m.spring_stiffness,
+                spring_preload: m.spring_preload,
+                ring_spring_stiffness: m.ring_spring_stiffness,
                 hoop_mass: m.hoop_mass,
                 head_mass: m.head_mass,
                 tail_mass: m.tail_mass,
             },
             actuators,
             failed_actuators: a.failed_actuators.clone(),
+            hoop_stiffness: a.hoop_stiffness,
+            volume: self.volume.as_ref().map(|v| VolumeSpec {
+                chambers: v.chambers,
+                bulk_modulus: v.bulk_modulus,
+            }),
             params: RobotParams {
                 gravity,
                 ground: gr.enabled,
                 mu_static: gr.mu_static as f32,
                 mu_kinetic: gr.mu_kinetic as f32,
+                friction: Some(Friction {
+                    static_forward: gr.mu_static as f32,
+                    static_backward: gr.mu_static_backward.unwrap_or(gr.mu_static) as f32,
+                    static_lateral: gr.mu_static_lateral.unwrap_or(gr.mu_static) as f32,
+                    kinetic_forward: gr.mu_kinetic as f32,
+                    kinetic_backward: gr.mu_kinetic_backward.unwrap_or(gr.mu_kinetic) as f32,
+                    kinetic_lateral: gr.mu_kinetic_lateral.unwrap_or(gr.mu_kinetic) as f32,
+                })
+                .filter(Friction::is_anisotropic),
+                pipe: self.pipe.as_ref().map(|p| Pipe {
+                    radius: p.radius as f32,
+                    axis: [0.0, p.radius as f32],
+                }),
                 contact_radius: m.strand_radius as f32,
                 wave: self.wave(self.body_length())?,
                 c_max_ratio: a.c_max,
-                hoop_mode: HoopMode::Pull,
+                hoop_mode: if a.hoop_mode == "push" {
+                    HoopMode::Push
+                } else {
+                    HoopMode::Pull
+                },
+                hoop_response_time: a.response_time,
                 damping: self.solver.damping as f32,
                 actuation_ramp: self.solver.actuation_ramp_cycles
                     * self.wave(self.body_length())?.period(),

@@ -33,7 +33,8 @@
 //!   directly (the paper's scale-invariance claim). The material stays the
 //!   same: `linear_density` (kg/m, a cross-section) scales by `s^2`, the
 //!   lumped `hoop_mass`, `head_mass` and `tail_mass` by `s^3`, and
-//!   `spring_stiffness` (`E A / L` of a latex tube) by `s`. Angles, `c_max`
+//!   `spring_stiffness` (`E A / L` of a latex tube), `ring_spring_stiffness`
+//!   and `hoop_stiffness` by `s`; a `pipe.radius` is a length. Angles, `c_max`
 //!   (a ratio), friction, gravity, Young's modulus and the solver settings
 //!   are unchanged.
 //! - **Expansion.** `cartesian`: every combination, parameters in the order
@@ -86,6 +87,8 @@ pub const SCENARIO_KEYS: &[(&str, &str)] = &[
     ("material.youngs_modulus", "Pa"),
     ("material.bend_stiffness_scale", "-"),
     ("material.spring_stiffness", "N/m"),
+    ("material.spring_preload", "-"),
+    ("material.ring_spring_stiffness", "N/m"),
     ("material.hoop_mass", "kg"),
     ("material.head_mass", "kg"),
     ("material.tail_mass", "kg"),
@@ -100,11 +103,21 @@ pub const SCENARIO_KEYS: &[(&str, &str)] = &[
     ("actuation.cam_arm_ratio", "-"),
     ("actuation.waveform_table", "-"),
     ("actuation.c_max", "c/d"),
+    ("actuation.hoop_mode", "-"),
+    ("actuation.response_time", "s"),
+    ("actuation.hoop_stiffness", "N/m"),
     ("ground.enabled", "-"),
     ("ground.mu_static", "-"),
     ("ground.mu_kinetic", "-"),
     ("ground.gravity", "m/s^2"),
     ("ground.incline_deg", "deg"),
+    ("ground.mu_static_backward", "-"),
+    ("ground.mu_kinetic_backward", "-"),
+    ("ground.mu_static_lateral", "-"),
+    ("ground.mu_kinetic_lateral", "-"),
+    ("pipe.radius", "m"),
+    ("volume.chambers", "-"),
+    ("volume.bulk_modulus", "Pa"),
     ("solver.substep", "s"),
     ("solver.frame_dt", "s"),
     ("solver.duration", "s"),

@@ -116,7 +116,7 @@ fn rust_layouts() -> Vec<RustLayout> {
                 flags,
                 rest_perimeter,
                 max_shortening,
-                _pad,
+                compliance,
                 phase_offset
             ),
         ),
@@ -151,6 +151,17 @@ fn rust_layouts() -> Vec<RustLayout> {
                 cam_d,
                 cam_e,
                 ramp_rate,
+                response_lag,
+                chamber_start,
+                chamber_count,
+                ring_start,
+                ring_size,
+                pipe_radius,
+                pipe_axis,
+                mu_static_backward,
+                mu_static_lateral,
+                mu_kinetic_backward,
+                mu_kinetic_lateral,
                 _pad
             ),
         ),
@@ -249,6 +260,12 @@ fn shared_constants_match() {
     assert_eq!(constant("WORKGROUP_SIZE"), layout::WORKGROUP_SIZE);
     assert_eq!(constant("MAX_HOOP_PATH"), layout::MAX_HOOP_PATH);
     assert_eq!(constant("ROBOT_GROUND"), layout::ROBOT_GROUND);
+    assert_eq!(constant("ROBOT_PIPE"), layout::ROBOT_PIPE);
+    assert_eq!(constant("ROBOT_SETAE"), layout::ROBOT_SETAE);
+    assert_eq!(constant("ROBOT_PUSH"), layout::ROBOT_PUSH);
+    assert_eq!(constant("ROBOT_LAG"), layout::ROBOT_LAG);
+    assert_eq!(constant("CHAMBER_WORDS"), layout::CHAMBER_WORDS);
+    assert_eq!(constant("MAX_VOLUME_RINGS"), layout::MAX_VOLUME_RINGS);
     assert_eq!(constant("HOOP_CLOSED"), layout::HOOP_CLOSED);
     assert_eq!(constant("HOOP_FAILED"), layout::HOOP_FAILED);
     assert_eq!(constant("WAVEFORM_CAM"), layout::WAVEFORM_CAM);

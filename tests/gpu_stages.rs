@@ -106,15 +106,26 @@ fn cpu_stage(
                 // as cpu::substep: previous targets, then targets at the substep's end
                 view.hoop_prev_target.copy_from_slice(view.hoop_target);
                 let t_end = (step + 1) as f64 * H;
-                robot_hoop_targets(model, robot, t_end, view.hoop_target, view.hoop_activation);
+                robot_hoop_targets(
+                    model,
+                    robot,
+                    t_end,
+                    h as f64,
+                    view.hoop_target,
+                    view.hoop_activation,
+                );
                 cpu::hoops::hoops(model, robot, view, inv_mass, h);
             }
+            Stage::Volume => cpu::volume::volume(model, robot, view, inv_mass, h),
             Stage::Contact => {
                 cpu::contact::contact(robot, view, inv_mass);
             }
+            Stage::Pipe => {
+                cpu::pipe::pipe(robot, view, inv_mass);
+            }
             Stage::Finalize => cpu::finalize::finalize(robot, view, h),
             Stage::Metrics => {
-                cpu::recentre(view);
+                cpu::recentre(robot, view);
                 let mut sample = FrameSample::begin(robot, view.hoop_tension.len());
                 sample.finish(model, robot, view, step as f64 * H, 1);
                 samples.push(sample);
@@ -193,11 +204,42 @@ fn check_nodes(stage: Stage, model: &Model, gpu: &State, cpu: &State) {
     }
 }
 
+/// The robots of the paper's other concepts (issue 7), of different
+/// topology: the prototype in a pipe with setae friction and lagging (SMA)
+/// actuators, and a small continuous hydrostat in three chambers with
+/// push-mode (hydraulic) hoops against contractile bands, on setae ground.
+fn concepts_model() -> Model {
+    let a = model_of(&prototype(&[
+        ("pipe.radius", "0.13"),
+        ("ground.enabled", "false"),
+        ("ground.mu_static_backward", "2.0"),
+        ("ground.mu_kinetic_backward", "1.5"),
+        ("ground.mu_static_lateral", "0.4"),
+        ("ground.mu_kinetic_lateral", "0.3"),
+        ("actuation.response_time", "0.2"),
+    ]));
+    let b = model_of(&continuous(&[
+        ("geometry.strands_per_family", "10"),
+        ("geometry.alpha_deg", "80.0"),
+        ("geometry.length", "0.3"),
+        ("volume.chambers", "3"),
+        ("volume.bulk_modulus", "1e6"),
+        ("actuation.hoop_mode", "\"push\""),
+        ("material.ring_spring_stiffness", "50.0"),
+        ("ground.mu_static_backward", "1.6"),
+        ("ground.mu_kinetic_backward", "1.2"),
+    ]));
+    Model::batch(&[a, b])
+}
+
 fn run(stage: Stage, shift_x: f32) {
+    run_on(batch_model(), stage, shift_x)
+}
+
+fn run_on(model: Model, stage: Stage, shift_x: f32) {
     let Some((ctx, kernels)) = gpu() else {
         return;
     };
-    let model = batch_model();
     let (state0, control0) = start(&model, shift_x);
     let mut batch = match GpuBatch::new(ctx, kernels, &model, &state0, H, 1) {
         Ok(b) => b,
@@ -225,8 +267,11 @@ fn run(stage: Stage, shift_x: f32) {
     );
     check_nodes(stage, &model, &gpu_state, &cpu_state);
     if stage == Stage::Hoops {
-        let peak = cpu_state.hoop_tension.iter().fold(0.0f32, |a, &b| a.max(b));
-        assert!(peak > 0.0, "no hoop pulled");
+        let peak = cpu_state
+            .hoop_tension
+            .iter()
+            .fold(0.0f32, |a, &b| a.max(b.abs()));
+        assert!(peak > 0.0, "no hoop pulled or pushed");
         for k in 0..model.hoops.len() {
             let (g, c) = (gpu_state.hoop_tension[k], cpu_state.hoop_tension[k]);
             assert!(
@@ -319,6 +364,31 @@ fn hoops_match_cpu() {
 #[test]
 fn contact_matches_cpu() {
     run(Stage::Contact, 0.0);
+}
+
+#[test]
+fn volume_matches_cpu() {
+    run_on(concepts_model(), Stage::Volume, 0.0);
+}
+
+#[test]
+fn pipe_matches_cpu() {
+    run_on(concepts_model(), Stage::Pipe, 0.0);
+}
+
+#[test]
+fn setae_contact_matches_cpu() {
+    run_on(concepts_model(), Stage::Contact, 0.0);
+}
+
+#[test]
+fn push_and_lagging_hoops_match_cpu() {
+    run_on(concepts_model(), Stage::Hoops, 0.0);
+}
+
+#[test]
+fn pipe_robot_recentres_along_x_only() {
+    run_on(concepts_model(), Stage::Metrics, 0.4);
 }
 
 #[test]

@@ -67,12 +67,16 @@ fn quasi_static_strain_matches_equation_8() {
                     youngs_modulus: 2e9,
                     bend_stiffness_scale: 0.3,
                     spring_stiffness: 0.0,
+                    spring_preload: 0.0,
+                    ring_spring_stiffness: 0.0,
                     hoop_mass: 0.0,
                     head_mass: 0.0,
                     tail_mass: 0.0,
                 },
                 actuators: ActuatorLayout::EveryRing,
                 failed_actuators: vec![],
+                volume: None,
+                hoop_stiffness: 0.0,
                 params,
             });
             cases.push((alpha_deg, c_ratio));

@@ -188,6 +188,8 @@ fn changed(key: &str, v: &toml::Value) -> toml::Value {
         "solver.frame_dt" => return V::Float(0.02),
         "geometry.kind" => return V::String("planar_chain".into()),
         "actuation.direction" => return V::String("tail_to_head".into()),
+        "actuation.hoop_mode" => return V::String("push".into()),
+        "material.spring_preload" => return V::Float(0.1),
         "actuation.waveform" => return V::String("sine".into()),
         "actuation.actuators" => return V::Integer(8),
         "actuation.actuator_rings" => return V::Array(vec![V::Integer(5), V::Integer(20)]),
@@ -226,6 +228,18 @@ fn every_dotted_key_of_the_scenario_is_sweepable() {
     let mut keys = Vec::new();
     flatten(&table, "", &mut keys);
     keys.push(("actuation.frequency".into(), toml::Value::Float(0.25)));
+    // optional keys the prototype leaves out
+    for (key, value) in [
+        ("ground.mu_static_backward", 0.9),
+        ("ground.mu_kinetic_backward", 0.5),
+        ("ground.mu_static_lateral", 0.9),
+        ("ground.mu_kinetic_lateral", 0.5),
+        ("pipe.radius", 0.2),
+        ("volume.bulk_modulus", 1e6),
+    ] {
+        keys.push((key.into(), toml::Value::Float(value)));
+    }
+    keys.push(("volume.chambers".into(), toml::Value::Integer(2)));
     let listed: BTreeSet<&str> = SCENARIO_KEYS.iter().map(|(k, _)| *k).collect();
     let found: BTreeSet<&str> = keys.iter().map(|(k, _)| k.as_str()).collect();
     assert_eq!(

@@ -199,7 +199,14 @@ pub fn print_summary(name: &str, s: &Summary) {
         ("cost of transport", format!("{:.2}", s.cost_of_transport)),
         (
             "peak cable tension",
-            format!("{:.2} N", s.peak_cable_tension_n),
+            if s.peak_cable_tension_n < 0.0 {
+                format!(
+                    "{:.2} N (negative: push-mode hoops push out, {:.2} N of compression)",
+                    s.peak_cable_tension_n, -s.peak_cable_tension_n
+                )
+            } else {
+                format!("{:.2} N", s.peak_cable_tension_n)
+            },
         ),
         (
             "ground contact",

@@ -7,14 +7,22 @@
 //! node a to node b (open paths drop the missing edge). All gradients are
 //! computed from one set of positions before any node moves, so the
 //! corrections sum to zero and the hoop exerts no net force on the robot.
-//! `dlambda = -C / sum_j w_j |grad_j C|^2` (a rigid cable); the cable tension
+//! `dlambda = -C / (sum_j w_j |grad_j C|^2 + compliance / h^2)` (compliance 0:
+//! a rigid cable; an SMA coil is a spring); the cable tension
 //! is `-dlambda / h^2` (N, positive when pulling). While the cable is taut
 //! the cam pulls it in by the change of its target, `P(t - h) - P(t)`; the
 //! actuator work is the tension times that (positive while the cam pulls,
 //! negative while the springs pull the cable back out).
+//!
+//! **Push mode** (hydraulic hoops, [`HoopMode::Push`]): the mirror
+//! inequality, `C >= 0`, projected only when the path is *shorter* than its
+//! target: the hoop pushes the mesh out against its contractile bands. The
+//! same formula then gives `dlambda > 0` and a negative tension: the hoop's
+//! force is a compressive push of `|tension|` N. Its work is positive while
+//! the target grows (the hoop inflates) and it pushes.
 
 use super::{relative, RobotView};
-use crate::model::{Model, RobotInfo};
+use crate::model::{HoopMode, Model, RobotInfo};
 use glam::Vec3;
 
 /// The most nodes one hoop path may have.
@@ -87,6 +95,7 @@ fn gradient(j: usize, n: usize, closed: bool, unit: &[Vec3; MAX_HOOP_PATH]) -> V
 /// `view.hoop_target`, recording tension and shortening in the view.
 pub fn hoops(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) {
     let base = robot.robot_node_start;
+    let push = robot.params.hoop_mode == HoopMode::Push;
     let mut unit = [Vec3::ZERO; MAX_HOOP_PATH];
     for k in robot.hoops.start as usize..robot.hoops.end as usize {
         let local = k - robot.hoops.start as usize;
@@ -105,7 +114,12 @@ pub fn hoops(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &
             &mut unit,
         );
         let violation = perimeter - view.hoop_target[local];
-        if violation <= 0.0 || !violation.is_finite() {
+        let active = if push {
+            violation < 0.0
+        } else {
+            violation > 0.0
+        };
+        if !active || !violation.is_finite() {
             continue;
         }
         let mut denominator = 0.0f32;
@@ -116,7 +130,8 @@ pub fn hoops(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &
         if denominator <= 0.0 {
             continue;
         }
-        let dlambda = -violation / denominator;
+        let alpha = hoop.compliance / (h * h);
+        let dlambda = -violation / (denominator + alpha);
         for (j, &node) in path.iter().enumerate() {
             let i = (node - base) as usize;
             let g = gradient(j, n, hoop.closed, &unit);

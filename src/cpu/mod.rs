@@ -1,6 +1,7 @@
 //! CPU reference of the solver: XPBD with small steps (DESIGN.md section 4),
 //! one function per stage in its own file, named as the GPU shaders are:
-//! `predict`, `stretch`, `bend`, `springs`, `hoops`, `contact`, `finalize`.
+//! `predict`, `stretch`, `bend`, `springs`, `hoops`, `volume`, `contact`,
+//! `pipe`, `finalize`.
 //!
 //! The stages work on the substep's displacement `dx` with the positions at
 //! the substep's start held fixed (see [`crate::state`] for why), so a node
@@ -9,7 +10,7 @@
 //! Per frame of `substeps` substeps of length `h`, each substep runs, for
 //! every robot: control (hoop targets at the substep's end time), predict,
 //! the constraint sets in the fixed colour order (stretch, bend, springs,
-//! hoops, contact), finalize. Within a colour no two constraints share a
+//! hoops, volume chambers, ground contact, pipe contact), finalize. Within a colour no two constraints share a
 //! node, so this serial loop computes what the GPU computes in parallel, up
 //! to float rounding. Robots are independent and are stepped on all cores.
 //! At the end of a frame each robot is re-centred on its local origin
@@ -21,9 +22,11 @@ pub mod contact;
 pub mod distance;
 pub mod finalize;
 pub mod hoops;
+pub mod pipe;
 pub mod predict;
 pub mod springs;
 pub mod stretch;
+pub mod volume;
 
 use crate::control::{robot_hoop_targets, Control};
 use crate::metrics::FrameSample;
@@ -118,23 +121,34 @@ pub fn robot_views<'a>(
     views
 }
 
-/// One substep of one robot; returns the number of nodes in ground contact.
+/// One substep of one robot; returns the number of nodes in contact with
+/// the ground or the pipe wall.
 pub fn substep(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f64, h: f32) -> u32 {
     let inv_mass = &model.inv_mass[robot.nodes()];
     view.hoop_prev_target.copy_from_slice(view.hoop_target);
-    robot_hoop_targets(model, robot, t_end, view.hoop_target, view.hoop_activation);
+    robot_hoop_targets(
+        model,
+        robot,
+        t_end,
+        h as f64,
+        view.hoop_target,
+        view.hoop_activation,
+    );
     predict::predict(robot, view, inv_mass, h);
     stretch::stretch(model, robot, view, inv_mass, h);
     bend::bend(model, robot, view, inv_mass, h);
     springs::springs(model, robot, view, inv_mass, h);
     hoops::hoops(model, robot, view, inv_mass, h);
-    let contacts = contact::contact(robot, view, inv_mass);
+    volume::volume(model, robot, view, inv_mass, h);
+    let contacts = contact::contact(robot, view, inv_mass) + pipe::pipe(robot, view, inv_mass);
     finalize::finalize(robot, view, h);
     contacts
 }
 
-/// Moves the robot's origin by whole quanta toward its centre (exact in f32).
-pub fn recentre(view: &mut RobotView) {
+/// Moves the robot's origin by whole quanta toward its centre (exact in
+/// f32); along x only for a robot in a pipe (whose axis is fixed in y).
+pub fn recentre(robot: &RobotInfo, view: &mut RobotView) {
+    let axes = if robot.params.pipe.is_some() { 1 } else { 2 };
     let n = view.position.len().max(1) as f64;
     let mut centre = [0.0f64; 2];
     for p in view.position.iter() {
@@ -142,7 +156,7 @@ pub fn recentre(view: &mut RobotView) {
         centre[1] += p[1] as f64;
     }
     // (the residuals are untouched: they are not part of the shift)
-    for (axis, c) in centre.iter().enumerate() {
+    for (axis, c) in centre.iter().enumerate().take(axes) {
         let c = c / n;
         if c.abs() > RECENTRE_DISTANCE {
             let shift = (c / RECENTRE_QUANTUM).round() * RECENTRE_QUANTUM;
@@ -172,7 +186,7 @@ pub fn step_robot_frame(
         let contacts = substep(model, robot, view, t_end, hf);
         sample.accumulate_substep(view, contacts);
     }
-    recentre(view);
+    recentre(robot, view);
     sample.finish(
         model,
         robot,

@@ -8,7 +8,7 @@
 //! | 3 | `bends` | `(total_bend,)` [`BendConstraint`] | strand bend constraints |
 //! | 4 | `hoops` | `(total_hoops,)` [`Hoop`] | hoop actuators |
 //! | 5 | `robots` | `(robots,)` [`RobotTable`] | offsets and parameters |
-//! | 6 | `words` | `(total_words,)` u32 | colour ranges (start, end pairs), hoop paths, waveform tables and the trigonometric table (df64 as f32 bits) |
+//! | 6 | `words` | `(total_words,)` u32 | colour ranges (start, end pairs), hoop paths, rings and volume chambers of hydrostatic robots, waveform tables and the trigonometric table (df64 as f32 bits) |
 //! | 7 | `robot_frames` | `(robots,)` [`RobotFrame`] | frame reports and substep counters |
 //! | 8 | `hoop_frames` | `(total_hoops,)` [`HoopFrame`] | hoop reports |
 //!
@@ -20,12 +20,13 @@ use super::context::GpuContext;
 use super::layout::{
     df64, fixed_cycles, trig_table as trig_table_words, BendConstraint, DistanceConstraint,
     Globals, Hoop, HoopFrame, RobotFrame, RobotTable, HOOP_CLOSED, HOOP_FAILED, MAX_HOOP_PATH,
-    ROBOT_GROUND, WAVEFORM_CAM, WAVEFORM_SINE, WAVEFORM_TABLE,
+    MAX_VOLUME_RINGS, ROBOT_GROUND, ROBOT_LAG, ROBOT_PIPE, ROBOT_PUSH, ROBOT_SETAE, WAVEFORM_CAM,
+    WAVEFORM_SINE, WAVEFORM_TABLE,
 };
 use super::GpuError;
 use crate::cam::Waveform;
-use crate::control::Control;
-use crate::model::Model;
+use crate::control::{response_lag, Control};
+use crate::model::{HoopMode, Model};
 use crate::state::State;
 use bytemuck::Pod;
 use std::ops::Range;
@@ -142,11 +143,65 @@ impl PackedBatch {
             } else {
                 [0.0; 2]
             };
+            // the CPU forms the lag from the f32 substep it steps with
+            let lag = response_lag(params.hoop_response_time, h as f32 as f64);
+            let mut flags = 0;
+            for (on, flag) in [
+                (params.ground, ROBOT_GROUND),
+                (params.pipe.is_some(), ROBOT_PIPE),
+                (params.friction.is_some(), ROBOT_SETAE),
+                (params.hoop_mode == HoopMode::Push, ROBOT_PUSH),
+                (lag < 1.0, ROBOT_LAG),
+            ] {
+                if on {
+                    flags |= flag;
+                }
+            }
+            // rings and chambers of a hydrostatic robot
+            let chambers =
+                &model.chambers[robot.chambers.start as usize..robot.chambers.end as usize];
+            let (mut ring_start, mut ring_size) = (0, 0);
+            let (mut chamber_start, chamber_count) = (0, chambers.len() as u32);
+            if !chambers.is_empty() {
+                let size = robot.rings.first().map_or(0, |r| r.len());
+                if robot.rings.iter().any(|ring| ring.len() != size) || size < 3 {
+                    return Err(GpuError::Mismatch(format!(
+                        "robot {r}: a volume needs rings of one size (>= 3 nodes)"
+                    )));
+                }
+                if robot.rings.len() > MAX_VOLUME_RINGS as usize || size > MAX_HOOP_PATH as usize {
+                    return Err(GpuError::LimitsExceeded {
+                        what: format!("rings x nodes per ring of hydrostatic robot {r}"),
+                        needed: (robot.rings.len() * size) as u64,
+                        available: (MAX_VOLUME_RINGS * MAX_HOOP_PATH) as u64,
+                    });
+                }
+                ring_start = words.len() as u32;
+                ring_size = size as u32;
+                for ring in &robot.rings {
+                    words.extend_from_slice(ring);
+                }
+                chamber_start = words.len() as u32;
+                for c in chambers {
+                    words.extend_from_slice(&[
+                        c.first_ring,
+                        c.last_ring,
+                        c.rest_volume.to_bits(),
+                        c.compliance.to_bits(),
+                    ]);
+                }
+            }
+            let (pipe_radius, pipe_axis) =
+                params.pipe.map_or((0.0, [0.0; 2]), |p| (p.radius, p.axis));
+            let friction = params.friction.unwrap_or(crate::model::Friction::isotropic(
+                params.mu_static,
+                params.mu_kinetic,
+            ));
             robots.push(RobotTable {
                 node_start: robot.robot_node_start,
                 node_count: robot.node_count,
                 tracked_node: robot.tracked_node,
-                flags: if params.ground { ROBOT_GROUND } else { 0 },
+                flags,
                 stretch_colours,
                 stretch_colour_count,
                 bend_colours,
@@ -157,8 +212,8 @@ impl PackedBatch {
                 hoop_count: robot.hoops.end - robot.hoops.start,
                 gravity: params.gravity,
                 contact_radius: params.contact_radius,
-                mu_static: params.mu_static,
-                mu_kinetic: params.mu_kinetic,
+                mu_static: friction.static_forward,
+                mu_kinetic: friction.kinetic_forward,
                 damping: params.damping,
                 waveform,
                 table_start: 0,
@@ -169,6 +224,17 @@ impl PackedBatch {
                 cam_d: cam[2],
                 cam_e: cam[3],
                 ramp_rate,
+                response_lag: lag,
+                chamber_start,
+                chamber_count,
+                ring_start,
+                ring_size,
+                pipe_radius,
+                pipe_axis,
+                mu_static_backward: friction.static_backward,
+                mu_static_lateral: friction.static_lateral,
+                mu_kinetic_backward: friction.kinetic_backward,
+                mu_kinetic_lateral: friction.kinetic_lateral,
                 _pad: [0; 2],
             });
         }
@@ -212,7 +278,7 @@ impl PackedBatch {
                         | if hoop.failed { HOOP_FAILED } else { 0 },
                     rest_perimeter: hoop.rest_perimeter,
                     max_shortening: hoop.max_shortening,
-                    _pad: 0,
+                    compliance: hoop.compliance,
                     phase_offset: fixed_cycles(offset),
                 };
             }

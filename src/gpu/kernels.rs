@@ -22,8 +22,12 @@ pub enum Stage {
     Springs,
     /// `hoops_stage` (shaders/hoops.wgsl), at the robot's next substep.
     Hoops,
+    /// `volume_stage` (shaders/volume.wgsl): hydrostatic chambers.
+    Volume,
     /// `contact_stage` (shaders/contact.wgsl).
     Contact,
+    /// `pipe_stage` (shaders/pipe.wgsl).
+    Pipe,
     /// `finalize_stage` (shaders/finalize.wgsl).
     Finalize,
     /// `metrics_stage` (shaders/metrics.wgsl): re-centring and reductions.
@@ -32,13 +36,15 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in the order of a substep (metrics last).
-    pub const ALL: [Stage; 8] = [
+    pub const ALL: [Stage; 10] = [
         Stage::Predict,
         Stage::Stretch,
         Stage::Bend,
         Stage::Springs,
         Stage::Hoops,
+        Stage::Volume,
         Stage::Contact,
+        Stage::Pipe,
         Stage::Finalize,
         Stage::Metrics,
     ];
@@ -51,7 +57,9 @@ impl Stage {
             Stage::Bend => "bend",
             Stage::Springs => "springs",
             Stage::Hoops => "hoops",
+            Stage::Volume => "volume",
             Stage::Contact => "contact",
+            Stage::Pipe => "pipe",
             Stage::Finalize => "finalize",
             Stage::Metrics => "metrics",
         }
@@ -65,7 +73,9 @@ impl Stage {
             Stage::Bend => "bend_stage",
             Stage::Springs => "springs_stage",
             Stage::Hoops => "hoops_stage",
+            Stage::Volume => "volume_stage",
             Stage::Contact => "contact_stage",
+            Stage::Pipe => "pipe_stage",
             Stage::Finalize => "finalize_stage",
             Stage::Metrics => "metrics_stage",
         }
@@ -108,7 +118,7 @@ pub struct GpuKernels {
     module: wgpu::ShaderModule,
     /// The frame kernel `step_frame`.
     pub frame: wgpu::ComputePipeline,
-    stages: [OnceLock<wgpu::ComputePipeline>; 8],
+    stages: [OnceLock<wgpu::ComputePipeline>; 10],
 }
 
 impl std::fmt::Debug for GpuKernels {

@@ -18,6 +18,19 @@ pub const MAX_HOOP_PATH: u32 = crate::cpu::hoops::MAX_HOOP_PATH as u32;
 
 /// Robot flag: the ground plane exists.
 pub const ROBOT_GROUND: u32 = 1;
+/// Robot flag: the robot is inside a pipe.
+pub const ROBOT_PIPE: u32 = 2;
+/// Robot flag: direction-dependent (setae) friction.
+pub const ROBOT_SETAE: u32 = 4;
+/// Robot flag: push-mode (hydraulic) hoops.
+pub const ROBOT_PUSH: u32 = 8;
+/// Robot flag: the actuators follow their command with a first-order lag.
+pub const ROBOT_LAG: u32 = 16;
+/// Words per volume chamber record (first ring, last ring, rest volume
+/// bits, compliance bits).
+pub const CHAMBER_WORDS: u32 = 4;
+/// The most rings of a hydrostatic body ([`crate::cpu::volume::MAX_VOLUME_RINGS`]).
+pub const MAX_VOLUME_RINGS: u32 = crate::cpu::volume::MAX_VOLUME_RINGS as u32;
 /// Hoop flag: the path closes on itself.
 pub const HOOP_CLOSED: u32 = 1;
 /// Hoop flag: a failed actuator.
@@ -96,8 +109,8 @@ pub struct Hoop {
     pub rest_perimeter: f32,
     /// Shortening at full activation, m.
     pub max_shortening: f32,
-    /// Padding.
-    pub _pad: u32,
+    /// XPBD compliance along the path, m/N (0 = rigid).
+    pub compliance: f32,
     /// Phase offset `s z / lambda`, cycles in 64-bit fixed point (lo, hi).
     pub phase_offset: [u32; 2],
 }
@@ -158,6 +171,28 @@ pub struct RobotTable {
     pub cam_e: [f32; 2],
     /// `h / actuation ramp` (df64); 0 = no ramp.
     pub ramp_rate: [f32; 2],
+    /// The actuators' lag factor `1 - e^{-h / tau}` ([`ROBOT_LAG`]).
+    pub response_lag: f32,
+    /// Word offset of the volume chamber records ([`CHAMBER_WORDS`] each).
+    pub chamber_start: u32,
+    /// Volume chambers.
+    pub chamber_count: u32,
+    /// Word offset of the rings' node lists (`ring_size` global indices per ring).
+    pub ring_start: u32,
+    /// Nodes per ring.
+    pub ring_size: u32,
+    /// Inner radius of the pipe, m ([`ROBOT_PIPE`]).
+    pub pipe_radius: f32,
+    /// The pipe axis' (y, z), m.
+    pub pipe_axis: [f32; 2],
+    /// Setae ([`ROBOT_SETAE`]): static coefficient toward -x.
+    pub mu_static_backward: f32,
+    /// Static coefficient across the body.
+    pub mu_static_lateral: f32,
+    /// Kinetic coefficient toward -x.
+    pub mu_kinetic_backward: f32,
+    /// Kinetic coefficient across the body.
+    pub mu_kinetic_lateral: f32,
     /// Padding.
     pub _pad: [u32; 2],
 }

@@ -5,7 +5,7 @@
 //!
 //! Files: `common` (structs, bindings, helpers), one per solver stage with
 //! the names of `src/cpu/` (`predict`, `stretch`, `bend`, `springs`,
-//! `hoops`, `contact`, `finalize`), `control` (hoop targets, mirroring
+//! `hoops`, `volume`, `contact`, `pipe`, `finalize`), `control` (hoop targets, mirroring
 //! `src/control.rs` and `src/cam.rs`), `metrics` (end-of-frame re-centring
 //! and reductions) and `step` (the frame kernel that runs them all). Every
 //! stage file also holds a one-stage entry point (`<stage>_stage`) used by
@@ -22,7 +22,9 @@ pub const SHADER_FILES: &[(&str, &str)] = &[
     ("bend", include_str!("../../shaders/bend.wgsl")),
     ("springs", include_str!("../../shaders/springs.wgsl")),
     ("hoops", include_str!("../../shaders/hoops.wgsl")),
+    ("volume", include_str!("../../shaders/volume.wgsl")),
     ("contact", include_str!("../../shaders/contact.wgsl")),
+    ("pipe", include_str!("../../shaders/pipe.wgsl")),
     ("finalize", include_str!("../../shaders/finalize.wgsl")),
     ("metrics", include_str!("../../shaders/metrics.wgsl")),
     ("step", include_str!("../../shaders/step.wgsl")),

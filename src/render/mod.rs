@@ -581,6 +581,7 @@ mod tests {
             bend_colours: vec![],
             spring_colours: vec![],
             hoops: 0..0,
+            chambers: 0..0,
             tracked_node: 0,
             cell: crate::model::CellGeometry {
                 d: 1.0,

@@ -221,6 +221,11 @@ fn apply_scale(scenario: &mut Scenario, s: f64) {
     m.head_mass *= s * s * s;
     m.tail_mass *= s * s * s;
     m.spring_stiffness *= s;
+    m.ring_spring_stiffness *= s;
+    scenario.actuation.hoop_stiffness *= s;
+    if let Some(p) = scenario.pipe.as_mut() {
+        p.radius *= s;
+    }
     if let Some(v) = scenario.actuation.wave_speed.as_mut() {
         *v *= s;
     }
@@ -253,6 +258,9 @@ const SCALED_KEYS: &[&str] = &[
     "material.head_mass",
     "material.tail_mass",
     "material.spring_stiffness",
+    "material.ring_spring_stiffness",
+    "actuation.hoop_stiffness",
+    "pipe.radius",
     "actuation.wave_speed",
 ];
 

@@ -1,0 +1,79 @@
+// pipe.wgsl: stage 8, mirrors src/cpu/pipe.rs.
+// The inside of a straight pipe along x, radius R around the axis
+// (y_a, z_a): a node of contact radius r farther than R - r from the axis
+// is moved back along the outward normal n by the penetration p; its
+// axial motion d_x and circumferential motion d . e_theta
+// (e_theta = (0, -n_z, n_y)) then stick or slide by the ground's rule
+// (contact.wgsl `friction_keep`), so the wall holds the robot all around.
+#import common
+#import contact
+
+/// Resolves pipe contact of node `n` of `robot` (which is in a pipe);
+/// returns whether it touches the wall.
+fn pipe_node(robot: RobotTable, n: u32) -> bool {
+    if inv_mass(n) == 0.0 {
+        return false;
+    }
+    let limit = robot.pipe_radius - robot.contact_radius;
+    let p = position(n);
+    var d = displacement(n);
+    // offset from the axis, differences first
+    let qy = (p.y - robot.pipe_axis.x) + d.y;
+    let qz = (p.z - robot.pipe_axis.y) + d.z;
+    let rho = sqrt(qy * qy + qz * qz);
+    let penetration = rho - limit;
+    if penetration <= 0.0 || !is_finite_f32(penetration) {
+        return false;
+    }
+    let ny = qy / rho;
+    let nz = qz / rho;
+    // back onto the wall along the normal
+    let dy = d.y - ny * penetration;
+    let dz = d.z - nz * penetration;
+    // radial and circumferential parts of the corrected motion
+    let radial = dy * ny + dz * nz;
+    let around = dz * ny - dy * nz;
+    let keep = friction_keep(robot, d.x, around, penetration);
+    if keep != 1.0 {
+        let kept = around * keep;
+        d.x = d.x * keep;
+        d.y = radial * ny - kept * nz;
+        d.z = radial * nz + kept * ny;
+    } else {
+        d.y = dy;
+        d.z = dz;
+    }
+    set_displacement(n, d);
+    return true;
+}
+
+/// Resolves pipe contact for this thread's nodes of `robot`; returns how
+/// many of them touch the wall.
+fn pipe(robot: RobotTable, lid: u32) -> u32 {
+    if (robot.flags & ROBOT_PIPE) == 0u {
+        return 0u;
+    }
+    var count = 0u;
+    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
+        if pipe_node(robot, robot.node_start + i) {
+            count += 1u;
+        }
+    }
+    return count;
+}
+
+/// Test entry point: one pipe stage of every robot; the contact count goes
+/// to the robot's frame report.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn pipe_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+    let r = wg.x + wg.y * globals.dispatch_width;
+    if r >= globals.robot_count {
+        return;
+    }
+    let count = pipe(robots[r], lid);
+    atomicAdd(&contact_total, count);
+    workgroupBarrier();
+    if lid == 0u {
+        robot_frames[r].contact_sum = atomicLoad(&contact_total);
+    }
+}
