@@ -1,5 +1,6 @@
 //! Whole-scenario parity and determinism of the GPU path:
-//! - 2 s of `prototype.toml` and `continuous.toml` on the GPU and the CPU
+//! - 2 s of `prototype.toml`, `continuous.toml`, `water_main.toml` (pipe)
+//!   and `hydraulic.toml` (push-mode hoops) on the GPU and the CPU
 //!   reference give centre-of-mass trajectories within [`COM_ATOL`] and
 //!   steady speeds within [`SPEED_RTOL`];
 //! - two GPU runs of the same input are bitwise identical.
@@ -124,6 +125,22 @@ fn prototype_matches_cpu_for_two_seconds() {
 #[test]
 fn continuous_matches_cpu_for_two_seconds() {
     compare("continuous", continuous(FAST_WAVE));
+}
+
+#[test]
+fn water_main_matches_cpu_for_two_seconds() {
+    compare(
+        "water_main",
+        scenario(braidworm::scenario::WATER_MAIN_TOML, FAST_WAVE),
+    );
+}
+
+#[test]
+fn hydraulic_matches_cpu_for_two_seconds() {
+    compare(
+        "hydraulic",
+        scenario(braidworm::scenario::HYDRAULIC_TOML, FAST_WAVE),
+    );
 }
 
 #[test]

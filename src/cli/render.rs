@@ -115,6 +115,7 @@ pub struct RenderArgs {
     pub overrides: Vec<String>,
     /// Draw a straight pipe of this inner radius (m) around the robot: its
     /// axis along x at height RADIUS, so its floor is the ground z = 0.
+    /// A scenario with a `[pipe]` (water_main.toml) draws its own.
     #[arg(long, value_name = "RADIUS", allow_negative_numbers = true)]
     pub pipe: Option<f64>,
     /// Backend of the simulation: `gpu` (wgpu compute on the rendering
@@ -305,7 +306,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         }
     };
     sim.threads = args.threads;
-    let pipe = args.pipe.map(|radius| {
+    // --pipe, else the scenario's own pipe (the first variant's)
+    let scenario_pipe = variants
+        .iter()
+        .find_map(|(s, _)| s.pipe.as_ref().map(|p| p.radius));
+    let pipe = args.pipe.or(scenario_pipe).map(|radius| {
         let length = variants
             .iter()
             .map(|(s, _)| s.body_length())
