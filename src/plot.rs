@@ -2,7 +2,7 @@
 //! figures and for sweeps of the simulator.
 //!
 //! A [`LineChart`] has a title, axis labels (with units), and any number of
-//! [`Series`], each drawn solid or dashed in its own colour and named in the
+//! [`Series`], each drawn solid, dashed or as markers in its own colour and named in the
 //! legend. [`LineChart::write_png`] draws one chart; [`write_stacked_png`]
 //! draws several charts one above the other (the paper's Fig. 13 has position
 //! on top of velocity). Text uses the DejaVu Sans font shipped in
@@ -51,6 +51,8 @@ pub enum LineStyle {
     Solid,
     /// A dashed line (dashes of 10 px, gaps of 6 px).
     Dashed,
+    /// Filled circles at the points, no line (measured values over a curve).
+    Markers,
 }
 
 /// An sRGB colour.
@@ -116,6 +118,12 @@ impl Series {
     /// The same series drawn dashed.
     pub fn dashed(mut self) -> Self {
         self.style = LineStyle::Dashed;
+        self
+    }
+
+    /// The same series drawn as filled circles without a line.
+    pub fn markers(mut self) -> Self {
+        self.style = LineStyle::Markers;
         self
     }
 
@@ -370,6 +378,12 @@ fn draw_chart<DB: DrawingBackend>(
                 .legend(move |(x, y)| {
                     DashedPathElement::new(vec![(x, y), (x + 30, y)], 8, 4, style)
                 }),
+            LineStyle::Markers => {
+                let fill = RGBColor(r, g, b).filled();
+                ctx.draw_series(points.map(|p| Circle::new(p, 5, fill)))?
+                    .label(series.name.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 15, y), 5, fill))
+            }
         };
     }
     let position = match chart.legend {
