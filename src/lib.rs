@@ -17,6 +17,8 @@
 //! - [`plot`]: line charts (PNG) for the figures.
 //! - [`render`]: headless wgpu rendering of the mesh: PNG frames and video.
 //! - [`output`]: atomic file writing.
+//! - [`reproduce`]: the paper's figures and claims, each a batch simulation
+//!   decided by an explicit criterion (`braidworm reproduce`).
 //!
 //! All quantities are SI (m, s, kg, N, rad).
 
@@ -36,6 +38,7 @@ pub mod model;
 pub mod output;
 pub mod plot;
 pub mod render;
+pub mod reproduce;
 pub mod scenario;
 pub mod sim;
 pub mod state;

@@ -6,6 +6,7 @@ pub mod bench;
 pub mod info;
 pub mod merge;
 pub mod render;
+pub mod reproduce;
 pub mod run;
 pub mod sweep;
 
@@ -43,6 +44,9 @@ pub enum Command {
     /// Render a scenario headless to PNG frames and a video (MP4 through
     /// ffmpeg, or GIF) of the peristaltic wave.
     Render(render::RenderArgs),
+    /// Reproduce the paper: its figures and each of its claims, measured by
+    /// batch simulation (DIR/report.md, DIR/claims.json, PNGs).
+    Reproduce(reproduce::ReproduceArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -57,6 +61,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => merge::run(args),
         Command::Render(args) => render::run(args),
+        Command::Reproduce(args) => reproduce::run(args),
     }
 }
 

@@ -1,0 +1,144 @@
+//! Reproduces the paper (Boxerbaum, Chiel & Quinn): its figures and each of
+//! its testable claims, measured by batch simulation (`braidworm reproduce`).
+//!
+//! Every claim is one small batch of robots ([`batch`]) whose summaries
+//! ([`crate::metrics::Summary`]) and frame samples give the claim's numbers;
+//! a criterion written in the code (and quoted in the report) turns the
+//! numbers into a verdict. Nothing is forced to hold: a claim the physics
+//! does not bear out is reported as not holding, with its numbers and a
+//! one-line reason.
+//!
+//! - [`batch`]: runs a list of scenarios, grouped by substep, on a backend.
+//! - [`quasi_static`]: the axial strain of a free mesh contracted slowly
+//!   (the simulated points of Fig. 12, compared with eq. 8).
+//! - [`scale`]: a scenario scaled by a geometric factor (claim 8).
+//! - [`claims`]: the nine claims and their criteria.
+//! - [`figures`]: Figs. 11–13 and the sweep plots.
+//! - [`report`]: `report.md` and `claims.json`.
+//!
+//! `Mode::Quick` coarsens the meshes (8 strands per family instead of 16,
+//! twice the substep) and runs one steady cycle after the warm-up;
+//! `Mode::Full` runs the prototype-size robots for three steady cycles.
+
+pub mod batch;
+pub mod claims;
+pub mod figures;
+pub mod quasi_static;
+pub mod report;
+pub mod scale;
+
+use crate::gpu::GpuError;
+use crate::sim::Backend;
+use serde::Serialize;
+use std::path::Path;
+use thiserror::Error;
+
+/// The 1 cm SMA worm of the paper's section IV.A (claim 8), embedded at
+/// compile time.
+pub const SMA_1CM_TOML: &str = include_str!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/assets/scenarios/sma_1cm.toml"
+));
+
+/// Errors of a reproduction run.
+#[derive(Debug, Error)]
+pub enum ReproduceError {
+    /// A scenario of a claim is invalid, or a file could not be written.
+    #[error(transparent)]
+    Library(#[from] crate::Error),
+    /// The GPU failed.
+    #[error("GPU: {0}")]
+    Gpu(#[from] GpuError),
+    /// JSON encoding failed.
+    #[error("claims.json: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// Result alias of this module.
+pub type Result<T> = std::result::Result<T, ReproduceError>;
+
+/// Quick (small meshes, short runs) or full (prototype-size robots).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Small meshes and one steady cycle (the test suite runs it).
+    Quick,
+    /// Prototype-size robots, three steady cycles.
+    Full,
+}
+
+/// Options of a run.
+#[derive(Debug, Clone, Copy)]
+pub struct Options {
+    /// Quick or full.
+    pub mode: Mode,
+    /// Backend of every batch.
+    pub backend: Backend,
+    /// CPU worker threads (0 = all cores).
+    pub threads: usize,
+}
+
+/// One claim of the paper, tested.
+#[derive(Debug, Clone, Serialize)]
+pub struct Claim {
+    /// 1 to 9, as numbered in issue 8.
+    pub id: u32,
+    /// The claim in a few words.
+    pub title: String,
+    /// Scenario(s) the batch is made of.
+    pub scenario: String,
+    /// The swept parameter.
+    pub parameter: String,
+    /// Its values.
+    pub values: String,
+    /// How the numbers are obtained (one or two sentences).
+    pub method: String,
+    /// The criterion that decides the verdict from `numbers`.
+    pub criterion: String,
+    /// The measured numbers (named scalars and arrays, SI units in the names).
+    pub numbers: serde_json::Value,
+    /// The measured numbers in words, for the table.
+    pub headline: String,
+    /// Whether the claim holds by the criterion.
+    pub verdict: bool,
+    /// Why it holds or does not (one line).
+    pub reason: String,
+    /// PNGs of this claim (file names in the report folder).
+    pub figures: Vec<String>,
+}
+
+/// Everything a run produced.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// Quick or full.
+    pub mode: Mode,
+    /// Backend that stepped the batches (`cpu` or `gpu`) and device.
+    pub device: String,
+    /// Wall time of the run, s.
+    pub wall_time_s: f64,
+    /// The claims, in order.
+    pub claims: Vec<Claim>,
+    /// Every figure written (file names).
+    pub figures: Vec<String>,
+    /// Notes on the run (fallbacks, scaled keys), one line each.
+    pub notes: Vec<String>,
+}
+
+/// Runs every claim, draws every figure and writes `out/report.md`,
+/// `out/claims.json` and the PNGs. `progress` receives one line per step.
+pub fn reproduce(out: &Path, options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report> {
+    let start = std::time::Instant::now();
+    crate::output::ensure_dir(out)?;
+    let mut context = claims::Context::new(out, *options);
+    let claims = claims::run_all(&mut context, progress)?;
+    let report = Report {
+        mode: options.mode,
+        device: context.device.clone(),
+        wall_time_s: start.elapsed().as_secs_f64(),
+        claims,
+        figures: context.figures.clone(),
+        notes: context.notes.clone(),
+    };
+    report::write(out, &report)?;
+    Ok(report)
+}

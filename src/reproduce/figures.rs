@@ -1,0 +1,165 @@
+//! The report's figures: Figs. 11–13 of the paper and the claims' sweeps,
+//! drawn with [`crate::plot`].
+
+use super::claims::PointFit;
+use super::quasi_static::StrainPoint;
+use crate::analytic::alpha_sweep_deg;
+use crate::cam::Waveform;
+use crate::error::Result;
+use crate::plot::{write_stacked_png, LegendPosition, LineChart, Rgb, Series};
+use std::path::Path;
+
+/// Fig. 11: the law-of-cosines cam's normalised pull over one cycle for
+/// three arm ratios.
+pub fn fig11(path: &Path) -> Result<()> {
+    let mut chart = LineChart::new(
+        "Fig. 11: cam waveforms (law of cosines)",
+        "phase (cycles; cam angle φ / 360°)",
+        "normalised pull w = p / (2b) (−)",
+    )
+    .with_legend(LegendPosition::UpperRight);
+    chart.y_range = Some((-0.02, 1.5));
+    for (i, ratio) in [0.3, 0.6, 0.9].into_iter().enumerate() {
+        let w = Waveform::cam(ratio)?;
+        chart = chart.with_series(
+            Series::new(
+                format!("b/a = {ratio}"),
+                (0..=400)
+                    .map(|k| {
+                        let p = k as f64 / 400.0;
+                        (p, w.shape(p))
+                    })
+                    .collect(),
+            )
+            .color(Rgb::palette(i)),
+        );
+    }
+    write_stacked_png(path, std::slice::from_ref(&chart))
+}
+
+/// Fig. 12: eq. (8) against the initial angle at fixed `c / d`, with the
+/// quasi-static strain of simulated meshes as points.
+pub fn fig12(path: &Path, points: &[StrainPoint], c_ratio: f64) -> Result<()> {
+    let curve = alpha_sweep_deg(c_ratio, 1.0, 20.0, 100.0, 161)?;
+    let chart = LineChart::new(
+        format!("Fig. 12: axial strain vs initial angle (c / d = {c_ratio})"),
+        "initial vertex angle α (deg)",
+        "axial strain ε = (e' − e) / e (−)",
+    )
+    .with_series(
+        Series::new(
+            "eq. (8)",
+            curve.iter().map(|p| (p.alpha_deg, p.strain)).collect(),
+        )
+        .color(Rgb::BLUE),
+    )
+    .with_series(
+        Series::new(
+            "simulated mesh, quasi-static",
+            points.iter().map(|p| (p.alpha_deg, p.simulated)).collect(),
+        )
+        .markers()
+        .color(Rgb::RED),
+    );
+    write_stacked_png(path, std::slice::from_ref(&chart))
+}
+
+/// Fig. 13: position (top) and velocity (bottom) of one point of the
+/// segmented robot: simulation solid, eq. (12) with the fitted Q black
+/// dashed, Q = 0 red dashed; the continuous mesh's point for comparison.
+pub fn fig13(
+    path: &Path,
+    seg: &PointFit,
+    continuous_position: &[(f64, f64)],
+    continuous_velocity: &[(f64, f64)],
+) -> Result<()> {
+    let zip = |a: &[f64], b: &[f64]| a.iter().copied().zip(b.iter().copied()).collect();
+    let q_label = format!("analytic, fitted Q = {:.3}", seg.q);
+    let mut position = LineChart::new(
+        "Fig. 13 (top): position of a point, segmented 2-D robot",
+        "time since the start of the steady cycles t (s)",
+        "position P (m)",
+    )
+    .with_legend(LegendPosition::UpperLeft)
+    .with_series(
+        Series::new("simulation, segmented", zip(&seg.time, &seg.position)).color(Rgb::BLUE),
+    )
+    .with_series(
+        Series::new(q_label.clone(), zip(&seg.time, &seg.position_fit))
+            .dashed()
+            .color(Rgb::BLACK),
+    )
+    .with_series(
+        Series::new(
+            "analytic, Q = 0 (ideal)",
+            zip(&seg.time, &seg.position_ideal),
+        )
+        .dashed()
+        .color(Rgb::RED),
+    );
+    let mut velocity = LineChart::new(
+        "Fig. 13 (bottom): velocity of the point (centred difference over 0.1 s)",
+        "time since the start of the steady cycles t (s)",
+        "velocity V (m/s)",
+    )
+    .with_legend(LegendPosition::UpperRight)
+    .with_series(
+        Series::new("simulation, segmented", zip(&seg.time, &seg.velocity)).color(Rgb::BLUE),
+    )
+    .with_series(
+        Series::new(q_label, zip(&seg.time, &seg.velocity_fit))
+            .dashed()
+            .color(Rgb::BLACK),
+    )
+    .with_series(
+        Series::new(
+            "analytic, Q = 0 (ideal)",
+            zip(&seg.time, &seg.velocity_ideal),
+        )
+        .dashed()
+        .color(Rgb::RED),
+    );
+    if !continuous_position.is_empty() {
+        position = position.with_series(
+            Series::new("simulation, continuous mesh", continuous_position.to_vec())
+                .color(Rgb::GREEN),
+        );
+        velocity = velocity.with_series(
+            Series::new("simulation, continuous mesh", continuous_velocity.to_vec())
+                .color(Rgb::GREEN),
+        );
+    }
+    write_stacked_png(path, &[position, velocity])
+}
+
+/// One panel of [`xy_stacked`]: y label and `(name, points, dashed)` series.
+pub type Panel = (&'static str, Vec<(String, Vec<(f64, f64)>, bool)>);
+
+/// Charts stacked one above the other sharing the x label; the first
+/// carries `title`, series drawn in palette order (dashed when asked). With
+/// an empty `x_label` each panel's label reads `"Y vs X"` and gives both.
+pub fn xy_stacked(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<()> {
+    let charts: Vec<LineChart> = panels
+        .iter()
+        .enumerate()
+        .map(|(i, (y_label, series))| {
+            let name = if i == 0 {
+                title.to_string()
+            } else {
+                String::new()
+            };
+            let (y, x) = match y_label.split_once(" vs ") {
+                Some((y, x)) if x_label.is_empty() => (y, x),
+                _ => (*y_label, x_label),
+            };
+            let mut chart = LineChart::new(name, x, y).with_legend(LegendPosition::UpperLeft);
+            chart.size = (960, 480);
+            for (k, (n, points, dashed)) in series.iter().enumerate() {
+                let s = Series::new(n.clone(), points.clone()).color(Rgb::palette(k));
+                chart = chart.with_series(if *dashed { s.dashed() } else { s });
+            }
+            chart
+        })
+        .collect();
+    write_stacked_png(path, &charts)
+}

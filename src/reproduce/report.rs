@@ -1,0 +1,94 @@
+//! `report.md` (the claims table, each claim's criterion, the figures) and
+//! `claims.json` (the same, machine-readable), both written atomically.
+
+use super::{Mode, Report, Result};
+use crate::output::write_atomic;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Markdown table cell: no line breaks or pipes.
+fn cell(text: &str) -> String {
+    text.replace('|', "/").replace('\n', " ")
+}
+
+/// The report as Markdown.
+pub fn markdown(report: &Report) -> String {
+    let mut md = String::new();
+    let mode = match report.mode {
+        Mode::Quick => "quick (small meshes, one steady cycle)",
+        Mode::Full => "full (prototype-size robots, three steady cycles)",
+    };
+    let holding = report.claims.iter().filter(|c| c.verdict).count();
+    let _ = writeln!(md, "# Reproducing Boxerbaum, Chiel & Quinn\n");
+    let _ = writeln!(
+        md,
+        "Run: {mode}; device: {}; wall time {:.0} s. {holding} of {} claims hold by their criteria.\n",
+        report.device,
+        report.wall_time_s,
+        report.claims.len()
+    );
+    let _ = writeln!(
+        md,
+        "| # | claim | how tested (scenario; parameter = values) | measured | verdict |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|");
+    for c in &report.claims {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {}; {} = {} | {} | {} |",
+            c.id,
+            cell(&c.title),
+            cell(&c.scenario),
+            cell(&c.parameter),
+            cell(&c.values),
+            cell(&c.headline),
+            if c.verdict {
+                "**holds**"
+            } else {
+                "**does not hold**"
+            }
+        );
+    }
+    let _ = writeln!(md, "\n## Claims\n");
+    for c in &report.claims {
+        let _ = writeln!(md, "### {}. {}\n", c.id, c.title);
+        let _ = writeln!(md, "- Method: {}", c.method);
+        let _ = writeln!(md, "- Criterion: {}", c.criterion);
+        let _ = writeln!(md, "- Measured: {}", c.headline);
+        let _ = writeln!(
+            md,
+            "- Verdict: **{}** — {}",
+            if c.verdict { "holds" } else { "does not hold" },
+            c.reason
+        );
+        for f in &c.figures {
+            let _ = writeln!(md, "\n![{f}]({f})");
+        }
+        let _ = writeln!(md);
+    }
+    let _ = writeln!(md, "## Figures\n");
+    for f in &report.figures {
+        let _ = writeln!(md, "- [{f}]({f})");
+    }
+    if !report.notes.is_empty() {
+        let _ = writeln!(md, "\n## Notes\n");
+        for n in &report.notes {
+            let _ = writeln!(md, "- {n}");
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\nEvery number is in `claims.json` with the criterion that decides its verdict."
+    );
+    md
+}
+
+/// Writes `out/report.md` and `out/claims.json`.
+pub fn write(out: &Path, report: &Report) -> Result<()> {
+    write_atomic(
+        &out.join("claims.json"),
+        serde_json::to_string_pretty(report)?.as_bytes(),
+    )?;
+    write_atomic(&out.join("report.md"), markdown(report).as_bytes())?;
+    Ok(())
+}

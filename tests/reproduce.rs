@@ -1,0 +1,249 @@
+//! `braidworm reproduce --quick`: the report, the figures and claims.json
+//! exist; every claim's verdict follows from its own numbers by its
+//! criterion (recomputed here from the numbers, never read from a string);
+//! bad input exits with code 2 and one line.
+
+use braidworm::reproduce::claims::{
+    EQ12_TOLERANCE, FRICTION_FLAT_FROM, FRICTION_FLAT_TOLERANCE, QUILLIN_OVERESTIMATE,
+    Q_RISE_TOLERANCE, REVERSAL_TOLERANCE, SCALE_TOLERANCE, SETTLING_DIFFERENCE_CYCLES,
+    TENSION_RISE_TOLERANCE, WAVES_SPEEDUP_TOLERANCE,
+};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_braidworm");
+
+/// A fresh folder under the target directory.
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn numbers(v: &Value, key: &str) -> Vec<f64> {
+    v[key]
+        .as_array()
+        .unwrap_or_else(|| panic!("{key} is not an array: {v}"))
+        .iter()
+        .map(|x| {
+            x.as_f64()
+                .unwrap_or_else(|| panic!("{key}: {x} is not a number"))
+        })
+        .collect()
+}
+
+fn healthy(n: &Value) -> bool {
+    n["failed"]
+        .as_array()
+        .expect("failed list")
+        .iter()
+        .all(|f| f == &Value::Bool(false))
+}
+
+fn decreasing(v: &[f64]) -> bool {
+    v.windows(2).all(|w| w[1] < w[0])
+}
+
+fn increasing(v: &[f64]) -> bool {
+    v.windows(2).all(|w| w[1] > w[0])
+}
+
+/// Each claim's criterion, recomputed from its numbers.
+fn expected_verdict(id: u64, n: &Value) -> bool {
+    if !healthy(n) {
+        return false;
+    }
+    match id {
+        1 => {
+            let v = numbers(n, "speed_m_per_s");
+            let travel = numbers(n, "wave_travel_sign_x");
+            v.iter().zip(&travel).all(|(v, t)| v * t < 0.0)
+                && (v[0] + v[1]).abs() <= REVERSAL_TOLERANCE * v[0].abs()
+        }
+        2 => {
+            let mu = numbers(n, "mu_static");
+            let v = numbers(n, "speed_m_per_s");
+            let t = numbers(n, "t_steady_s");
+            let period = n["cycle_time_s"].as_f64().unwrap();
+            let flat: Vec<f64> = mu
+                .iter()
+                .zip(&v)
+                .filter(|(m, _)| **m >= FRICTION_FLAT_FROM)
+                .map(|(_, v)| *v)
+                .collect();
+            let mean = flat.iter().sum::<f64>() / flat.len() as f64;
+            mean > 0.0
+                && flat
+                    .iter()
+                    .all(|x| (x / mean - 1.0).abs() <= FRICTION_FLAT_TOLERANCE)
+                && t[0] - t[t.len() - 1] >= SETTLING_DIFFERENCE_CYCLES * period
+        }
+        3 => {
+            let v = numbers(n, "speed_m_per_s");
+            let stride = numbers(n, "stride_per_cycle_m");
+            decreasing(&stride)
+                && v.iter()
+                    .all(|&x| x <= (1.0 + WAVES_SPEEDUP_TOLERANCE) * v[0])
+        }
+        4 => {
+            increasing(&numbers(n, "speed_vs_wave_speed_m_per_s"))
+                && increasing(&numbers(n, "speed_vs_c_max_m_per_s"))
+        }
+        5 => {
+            let v = numbers(n, "speed_m_per_s");
+            let ideal = numbers(n, "ideal_speed_m_per_s");
+            let q = numbers(n, "fitted_q");
+            let s = n["segmented_index"].as_u64().unwrap() as usize;
+            let l = v.len() - 1;
+            v[l] > v[s]
+                && (1.0 - v[l] / ideal[l]).abs() < (1.0 - v[s] / ideal[s]).abs()
+                && q[l] < q[0]
+                && q.windows(2).all(|w| w[1] <= w[0] + Q_RISE_TOLERANCE)
+        }
+        6 => {
+            let v = numbers(n, "speed_m_per_s");
+            let quillin = numbers(n, "quillin_speed_m_per_s");
+            let eq12 = numbers(n, "eq12_speed_m_per_s");
+            let rms_fit = numbers(n, "rms_eq12_m");
+            let rms_ideal = numbers(n, "rms_q0_m");
+            !v.is_empty()
+                && (0..v.len()).all(|i| {
+                    quillin[i] >= (1.0 + QUILLIN_OVERESTIMATE) * v[i]
+                        && (eq12[i] / v[i] - 1.0).abs() <= EQ12_TOLERANCE
+                        && rms_fit[i] < rms_ideal[i]
+                })
+        }
+        7 => {
+            let v = numbers(n, "speed_m_per_s");
+            v.iter().all(|&x| x > 0.0) && v[1..].iter().all(|&x| x < v[0])
+        }
+        8 => {
+            let bl = numbers(n, "body_lengths_per_cycle");
+            bl.iter().all(|&b| b > 0.0) && (bl[0] / bl[1] - 1.0).abs() <= SCALE_TOLERANCE
+        }
+        9 => {
+            let strain = numbers(n, "strain_simulated");
+            let tension = numbers(n, "peak_tension_n");
+            strain.len() == numbers(n, "alpha_deg").len()
+                && decreasing(&strain)
+                && tension[0] > tension[tension.len() - 1]
+                && tension
+                    .windows(2)
+                    .all(|w| w[1] <= (1.0 + TENSION_RISE_TOLERANCE) * w[0])
+        }
+        other => panic!("unexpected claim id {other}"),
+    }
+}
+
+fn assert_png(path: &Path) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+        "{} is not a PNG",
+        path.display()
+    );
+    assert!(
+        bytes.len() > 10_000,
+        "{} is only {} bytes",
+        path.display(),
+        bytes.len()
+    );
+}
+
+#[test]
+fn quick_reproduction_reports_every_claim_with_verdicts_from_its_numbers() {
+    let out = scratch("reproduce_quick");
+    let result = Command::new(BIN)
+        .args(["reproduce", "--quick", "--backend", "cpu", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run braidworm");
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "failed:\n{stdout}\n{stderr}");
+    println!("{stdout}");
+
+    let report = std::fs::read_to_string(out.join("report.md")).expect("report.md");
+    assert!(report.len() > 2000, "report.md is too short:\n{report}");
+    let claims: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("claims.json")).unwrap())
+            .expect("claims.json parses");
+    let figures: Vec<String> = claims["figures"]
+        .as_array()
+        .expect("figures")
+        .iter()
+        .map(|f| f.as_str().unwrap().to_string())
+        .collect();
+    for required in [
+        "fig11_cam_waveforms.png",
+        "fig12_strain_vs_alpha.png",
+        "fig13_point_kinematics.png",
+        "speed_vs_friction.png",
+        "waves.png",
+        "speed_vs_wave_speed.png",
+        "speed_vs_actuators.png",
+        "speed_vs_failed.png",
+    ] {
+        assert!(figures.iter().any(|f| f == required), "{required} missing");
+    }
+    for f in &figures {
+        assert_png(&out.join(f));
+        assert!(report.contains(f.as_str()), "report.md does not link {f}");
+    }
+
+    let list = claims["claims"].as_array().expect("claims");
+    let ids: Vec<u64> = list.iter().map(|c| c["id"].as_u64().unwrap()).collect();
+    assert_eq!(ids, (1..=9).collect::<Vec<u64>>());
+    for c in list {
+        let id = c["id"].as_u64().unwrap();
+        let verdict = c["verdict"].as_bool().expect("verdict is a bool");
+        let expected = expected_verdict(id, &c["numbers"]);
+        assert_eq!(
+            verdict, expected,
+            "claim {id}: reported {verdict}, its numbers give {expected}: {}",
+            c["numbers"]
+        );
+        // the table states the verdict the numbers give
+        let row = report
+            .lines()
+            .find(|l| l.starts_with(&format!("| {id} |")))
+            .unwrap_or_else(|| panic!("no table row for claim {id}"));
+        let said = if expected {
+            "**holds**"
+        } else {
+            "**does not hold**"
+        };
+        assert!(row.ends_with(&format!("{said} |")), "claim {id} row: {row}");
+        for key in ["criterion", "method", "reason", "headline"] {
+            assert!(
+                !c[key].as_str().unwrap_or("").is_empty(),
+                "claim {id} has no {key}"
+            );
+        }
+    }
+}
+
+fn one_line_exit_2(args: &[&str]) {
+    let result = Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("run braidworm");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(2), "{args:?}: {stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: {stderr}");
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line() {
+    let dir = scratch("reproduce_bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("a_file");
+    std::fs::write(&file, b"not a folder").unwrap();
+    let file = file.to_str().unwrap();
+    one_line_exit_2(&["reproduce", "--quick", "--out", file]);
+    one_line_exit_2(&["reproduce", "--quick", "--out", file, "--no-such-flag"]);
+    one_line_exit_2(&["reproduce", "--quick"]);
+    one_line_exit_2(&["reproduce", "--quick", "--out", "", "--backend", "cpu"]);
+    one_line_exit_2(&["reproduce", "--out", file, "--backend", "tpu"]);
+}
