@@ -77,7 +77,11 @@ fn expected_verdict(id: u64, n: &Value) -> bool {
                 && flat
                     .iter()
                     .all(|x| (x / mean - 1.0).abs() <= FRICTION_FLAT_TOLERANCE)
-                && t[0] - t[t.len() - 1] >= SETTLING_DIFFERENCE_CYCLES * period
+                && mu
+                    .iter()
+                    .zip(&t)
+                    .filter(|(m, _)| **m >= FRICTION_FLAT_FROM)
+                    .all(|(_, t_flat)| t[0] - t_flat >= SETTLING_DIFFERENCE_CYCLES * period)
         }
         3 => {
             let v = numbers(n, "speed_m_per_s");

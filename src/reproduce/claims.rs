@@ -19,8 +19,9 @@ pub const FRICTION_FLAT_FROM: f64 = 0.3;
 /// Claim 2: the steady speeds at `mu_static >= FRICTION_FLAT_FROM` lie within
 /// this fraction of their mean.
 pub const FRICTION_FLAT_TOLERANCE: f64 = 0.05;
-/// Claim 2: the time to steady speed at the lowest friction exceeds that at
-/// the highest by at least this fraction of the cycle time.
+/// Claim 2: the time to steady speed at the lowest friction exceeds every
+/// one at `mu_static >= FRICTION_FLAT_FROM` by at least this fraction of the
+/// cycle time.
 pub const SETTLING_DIFFERENCE_CYCLES: f64 = 0.1;
 /// Claim 2: "steady" = the one-cycle window speed reaches this fraction of
 /// the steady speed.
@@ -376,7 +377,14 @@ fn claim2(ctx: &mut Context) -> Result<Claim> {
         .map(|x| (x / mean - 1.0).abs())
         .fold(0.0, f64::max);
     let speed_flat = mean > 0.0 && spread <= FRICTION_FLAT_TOLERANCE;
-    let settle_gap = t_steady[0] - t_steady[t_steady.len() - 1];
+    // the lowest friction against the slowest-settling robot of the flat range
+    let flat_settle = mu_s
+        .iter()
+        .zip(&t_steady)
+        .filter(|(m, _)| **m >= FRICTION_FLAT_FROM)
+        .map(|(_, t)| *t)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let settle_gap = t_steady[0] - flat_settle;
     let settling_depends = settle_gap >= SETTLING_DIFFERENCE_CYCLES * period;
     let verdict = !failed.iter().any(|&f| f) && speed_flat && settling_depends;
     let labels: Vec<String> = mu_s.iter().map(|m| format!("mu_s = {m}")).collect();
@@ -406,18 +414,15 @@ fn claim2(ctx: &mut Context) -> Result<Claim> {
         };
         let settle_part = if settling_depends {
             format!(
-                "steady {:.2} s later at mu_s = {} than at {}",
-                settle_gap,
-                mu_s[0],
-                mu_s[mu_s.len() - 1]
+                "steady {:.2} s later at mu_s = {} than at any mu_s >= {FRICTION_FLAT_FROM}",
+                settle_gap, mu_s[0]
             )
         } else {
             format!(
-                "the time to steady speed differs by only {:.2} s ({:.2} cycles) between mu_s = {} and {}: even at mu_k = {} the friction-limited acceleration mu_k g reaches the steady speed in {:.3} s, far less than the half-cycle actuation ramp",
+                "the time to steady speed at mu_s = {} exceeds the flat range's by only {:.2} s ({:.2} cycles): even at mu_k = {} the friction-limited acceleration mu_k g reaches the steady speed in {:.3} s, far less than the half-cycle actuation ramp",
+                mu_s[0],
                 settle_gap,
                 settle_gap / period,
-                mu_s[0],
-                mu_s[mu_s.len() - 1],
                 mu_k[0],
                 t_friction
             )
@@ -465,7 +470,7 @@ fn claim2(ctx: &mut Context) -> Result<Claim> {
             100.0 * SETTLED_FRACTION
         ),
         criterion: format!(
-            "all robots healthy; the speeds at mu_s >= {FRICTION_FLAT_FROM} lie within {:.0} % of their mean; the time to steady speed at the lowest mu_s exceeds that at the highest by >= {SETTLING_DIFFERENCE_CYCLES} cycle",
+            "all robots healthy; the speeds at mu_s >= {FRICTION_FLAT_FROM} lie within {:.0} % of their mean; the time to steady speed at the lowest mu_s exceeds every one at mu_s >= {FRICTION_FLAT_FROM} by >= {SETTLING_DIFFERENCE_CYCLES} cycle",
             100.0 * FRICTION_FLAT_TOLERANCE
         ),
         numbers: json!({
