@@ -17,7 +17,7 @@
 //! - [`report`]: `report.md` and `claims.json`.
 //!
 //! `Mode::Quick` coarsens the meshes (8 strands per family instead of 16,
-//! twice the substep) and runs one steady cycle after the warm-up;
+//! twice the substep) and runs two steady cycles after the warm-up;
 //! `Mode::Full` runs the prototype-size robots for three steady cycles.
 
 pub mod batch;
@@ -49,6 +49,9 @@ pub enum ReproduceError {
     /// The GPU failed.
     #[error("GPU: {0}")]
     Gpu(#[from] GpuError),
+    /// The backend could not be opened.
+    #[error(transparent)]
+    Backend(#[from] crate::sweep::SweepError),
     /// JSON encoding failed.
     #[error("claims.json: {0}")]
     Json(#[from] serde_json::Error),
@@ -129,7 +132,10 @@ pub struct Report {
 pub fn reproduce(out: &Path, options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report> {
     let start = std::time::Instant::now();
     crate::output::ensure_dir(out)?;
-    let mut context = claims::Context::new(out, *options);
+    let mut context = claims::Context::new(out, *options)?;
+    if let Some(w) = context.runner.fallback_warning() {
+        progress(&format!("warning: {w}"));
+    }
     let claims = claims::run_all(&mut context, progress)?;
     let report = Report {
         mode: options.mode,

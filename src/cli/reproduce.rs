@@ -16,8 +16,9 @@ pub struct ReproduceArgs {
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
-    /// Small meshes and one steady cycle (about a minute; the test suite
-    /// runs it) instead of prototype-size robots.
+    /// Coarse meshes (8 strands per family, twice the substep) and two
+    /// steady cycles (under a minute; the test suite runs it) instead of
+    /// prototype-size robots and three.
     #[arg(long)]
     pub quick: bool,
     /// Backend: `gpu`, `cpu`, or `auto` (a hardware GPU when one exists;

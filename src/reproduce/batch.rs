@@ -7,7 +7,7 @@ use crate::builder::build_batch;
 use crate::metrics::{summarise, FrameSample, Summary};
 use crate::model::RobotInfo;
 use crate::scenario::Scenario;
-use crate::sim::{Backend, Simulation};
+use crate::sweep::Runner;
 
 /// What one robot of a batch did.
 #[derive(Debug, Clone)]
@@ -35,11 +35,12 @@ pub fn duration_for(scenarios: &[Scenario], cycles: u32) -> Result<f64> {
     Ok(cycles as f64 * longest + 2.0 * frame)
 }
 
-/// Runs every scenario for `duration` s; the outcomes come back in order,
-/// and the name of the device that stepped them.
+/// Runs every scenario for `duration` s on `runner`'s backend; the outcomes
+/// come back in order, and the name of the device that stepped them.
 pub fn run(
     scenarios: &[Scenario],
     duration: f64,
+    runner: &Runner,
     options: &Options,
 ) -> Result<(Vec<Outcome>, String)> {
     // group by (substep, frame interval)
@@ -59,12 +60,7 @@ pub fn run(
             .collect::<crate::Result<Vec<_>>>()?;
         let first = group[0];
         let model = build_batch(&specs);
-        let mut sim = Simulation::with_backend(
-            model,
-            first.solver.substep,
-            first.substeps_per_frame(),
-            options.backend,
-        )?;
+        let mut sim = runner.simulation(model, first.solver.substep, first.substeps_per_frame())?;
         sim.threads = options.threads;
         sim.try_run_for(duration)?;
         let device = format!("{} ({})", sim.backend_name(), sim.device());
@@ -91,25 +87,24 @@ pub fn run(
             .collect();
         Ok((outcomes, device))
     };
-    let results: Vec<Result<(Vec<Outcome>, String)>> =
-        if options.backend == Backend::Cpu || groups.len() == 1 {
-            // CPU groups side by side (each steps its robots on all cores)
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = groups
-                    .iter()
-                    .map(|(_, members)| scope.spawn(|| run_group(members)))
-                    .collect();
-                handles
-                    .into_iter()
-                    .map(|h| h.join().expect("a batch thread panicked"))
-                    .collect()
-            })
-        } else {
-            groups
+    let results: Vec<Result<(Vec<Outcome>, String)>> = if runner.backend_name() == "cpu" {
+        // CPU groups side by side (each steps its robots on all cores)
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = groups
                 .iter()
-                .map(|(_, members)| run_group(members))
+                .map(|(_, members)| scope.spawn(|| run_group(members)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a batch thread panicked"))
                 .collect()
-        };
+        })
+    } else {
+        groups
+            .iter()
+            .map(|(_, members)| run_group(members))
+            .collect()
+    };
     let mut slots: Vec<Option<Outcome>> = vec![None; scenarios.len()];
     let mut device = String::new();
     for ((_, members), result) in groups.iter().zip(results) {

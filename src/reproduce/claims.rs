@@ -9,6 +9,7 @@ use super::scale::{scale_scenario, Similarity};
 use super::{Claim, Mode, Options, Result, SMA_1CM_TOML};
 use crate::analytic::{FourBar, Kinematics};
 use crate::scenario::{Scenario, CONTINUOUS_TOML, PROTOTYPE_TOML, SEGMENTED_2D_TOML};
+use crate::sweep::Runner;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -46,6 +47,9 @@ pub struct Context {
     pub out: PathBuf,
     /// Options.
     pub options: Options,
+    /// The backend, opened once (device and compiled kernels shared by
+    /// every batch).
+    pub runner: Runner,
     /// Device that stepped the last batch.
     pub device: String,
     /// Figures written so far.
@@ -61,18 +65,24 @@ pub struct Context {
 }
 
 impl Context {
-    /// A context writing into `out`.
-    pub fn new(out: &Path, options: Options) -> Self {
-        Context {
+    /// A context writing into `out`, with the backend of `options` opened.
+    pub fn new(out: &Path, options: Options) -> Result<Self> {
+        let runner = Runner::open(options.backend)?;
+        let mut notes = Vec::new();
+        if let Some(w) = runner.fallback_warning() {
+            notes.push(w.to_string());
+        }
+        Ok(Context {
             out: out.to_path_buf(),
             options,
+            runner,
             device: String::new(),
             figures: Vec::new(),
-            notes: Vec::new(),
+            notes,
             strain_points: Vec::new(),
             prototype_run: None,
             segmented_run: None,
-        }
+        })
     }
 
     fn quick(&self) -> bool {
@@ -82,7 +92,7 @@ impl Context {
     /// Steady cycles measured after the one warm-up cycle.
     fn steady_cycles(&self) -> u32 {
         if self.quick() {
-            1
+            2
         } else {
             3
         }
@@ -125,7 +135,7 @@ impl Context {
     }
 
     fn run_for(&mut self, scenarios: &[Scenario], duration: f64) -> Result<Vec<Outcome>> {
-        let (outcomes, device) = batch::run(scenarios, duration, &self.options)?;
+        let (outcomes, device) = batch::run(scenarios, duration, &self.runner, &self.options)?;
         self.device = device;
         Ok(outcomes)
     }
@@ -243,7 +253,13 @@ fn fig12(ctx: &mut Context) -> Result<()> {
             substep: 6.25e-5,
         }
     };
-    ctx.strain_points = measure_strain(FIG12_ALPHAS, FIG12_C_RATIO, &setup, &ctx.options)?;
+    ctx.strain_points = measure_strain(
+        FIG12_ALPHAS,
+        FIG12_C_RATIO,
+        &setup,
+        &ctx.runner,
+        &ctx.options,
+    )?;
     ctx.notes.push(format!(
         "Fig. 12 points: free meshes of {} strands per family, {} m long, R = {} m, contracted to c/d = {} over {} s (substep {} s), no gravity, ground or springs",
         setup.strands_per_family, setup.length, setup.rest_radius, FIG12_C_RATIO, setup.ramp, setup.substep

@@ -12,6 +12,7 @@ use crate::builder::{
 };
 use crate::cam::{TravellingWave, WaveDirection, Waveform};
 use crate::sim::Simulation;
+use crate::sweep::Runner;
 use glam::{DVec3, Vec3};
 use serde::Serialize;
 
@@ -50,6 +51,7 @@ pub fn measure_strain(
     alphas_deg: &[f64],
     c_ratio: f64,
     setup: &QuasiStaticSetup,
+    runner: &Runner,
     options: &Options,
 ) -> Result<Vec<StrainPoint>> {
     let mut specs = Vec::new();
@@ -91,12 +93,7 @@ pub fn measure_strain(
     }
     let frame = 0.01;
     let substeps = (frame / setup.substep).round().max(1.0) as u32;
-    let mut sim = Simulation::with_backend(
-        build_batch(&specs),
-        setup.substep,
-        substeps,
-        options.backend,
-    )?;
+    let mut sim = runner.simulation(build_batch(&specs), setup.substep, substeps)?;
     sim.threads = options.threads;
     let rest: Vec<f64> = (0..specs.len()).map(|r| centroid_length(&sim, r)).collect();
     sim.try_run_for(setup.ramp)?;

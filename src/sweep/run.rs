@@ -211,7 +211,9 @@ impl Runner {
         })
     }
 
-    fn simulation(&self, model: Model, h: f64, substeps: u32) -> Result<Simulation, GpuError> {
+    /// A simulation of `model` on this runner's backend (sharing its device
+    /// and compiled kernels).
+    pub fn simulation(&self, model: Model, h: f64, substeps: u32) -> Result<Simulation, GpuError> {
         match &self.gpu {
             Some((ctx, kernels)) => {
                 Simulation::on_gpu(model, h, substeps, ctx.clone(), kernels.clone())
