@@ -379,6 +379,9 @@ fn claim2(ctx: &mut Context) -> Result<Claim> {
     let outcomes = ctx.run(&scenarios)?;
     let v = speeds(&outcomes);
     let t_steady: Vec<f64> = outcomes.iter().map(settling_time).collect();
+    let travel: Vec<(f64, f64)> = outcomes.iter().map(point_travel).collect();
+    let forward: Vec<f64> = travel.iter().map(|t| t.0).collect();
+    let backward: Vec<f64> = travel.iter().map(|t| t.1).collect();
     let period = outcomes[0].summary.cycle_time_s;
     let failed = failed(&outcomes);
     let flat: Vec<f64> = mu_s
@@ -421,11 +424,14 @@ fn claim2(ctx: &mut Context) -> Result<Claim> {
             )
         } else {
             format!(
-                "speeds at mu_s >= {FRICTION_FLAT_FROM} range {}-{} mm/s, {:.1} % from their mean (more than {:.0} %)",
+                "speeds at mu_s >= {FRICTION_FLAT_FROM} range {}-{} mm/s, {:.1} % from their mean (more than {:.0} %); per cycle the tracked point advances {} mm and slides back {} mm at mu_s {}",
                 mm(flat_min),
                 mm(flat_max),
                 100.0 * spread,
-                100.0 * FRICTION_FLAT_TOLERANCE
+                100.0 * FRICTION_FLAT_TOLERANCE,
+                list(&forward, |x| format!("{:.1}", 1000.0 * x)),
+                list(&backward, |x| format!("{:.1}", 1000.0 * x)),
+                list(&mu_s, |m| m.to_string())
             )
         };
         let settle_part = if settling_depends {
@@ -496,6 +502,8 @@ fn claim2(ctx: &mut Context) -> Result<Claim> {
             "t_steady_s": t_steady,
             "cycle_time_s": period,
             "friction_limited_time_at_lowest_mu_s": t_friction,
+            "point_forward_per_cycle_m": forward,
+            "point_backward_per_cycle_m": backward,
             "failed": failed,
         }),
         headline: format!(
@@ -508,6 +516,32 @@ fn claim2(ctx: &mut Context) -> Result<Claim> {
         reason,
         figures: vec![fig],
     })
+}
+
+/// The tracked point's forward and backward travel along the crawl
+/// direction per steady cycle, m (frame to frame, summed separately).
+fn point_travel(o: &Outcome) -> (f64, f64) {
+    let period = o.summary.cycle_time_s;
+    let t0 = o.summary.warmup_cycles as f64 * period;
+    let t1 = t0 + o.summary.steady_cycles as f64 * period;
+    let sign = o.robot.params.wave.direction.sign();
+    let x: Vec<f64> = o
+        .samples
+        .iter()
+        .filter(|s| s.time >= t0 - 1e-9 && s.time <= t1 + 1e-9)
+        .map(|s| sign * s.tracked_position[0])
+        .collect();
+    let (mut forward, mut backward) = (0.0, 0.0);
+    for w in x.windows(2) {
+        let dx = w[1] - w[0];
+        if dx > 0.0 {
+            forward += dx;
+        } else {
+            backward -= dx;
+        }
+    }
+    let cycles = o.summary.steady_cycles.max(1) as f64;
+    (forward / cycles, backward / cycles)
 }
 
 fn claim3(ctx: &mut Context) -> Result<Claim> {
@@ -528,6 +562,15 @@ fn claim3(ctx: &mut Context) -> Result<Claim> {
         .zip(&waves)
         .map(|(o, w)| (o.robot.hoops.end - o.robot.hoops.start) as f64 / w)
         .collect();
+    // where the stride goes: the tracked point's forward and backward travel
+    // per cycle against the designed (no-slip) stride lambda <eps>
+    let travel: Vec<(f64, f64)> = outcomes.iter().map(point_travel).collect();
+    let forward: Vec<f64> = travel.iter().map(|t| t.0).collect();
+    let backward: Vec<f64> = travel.iter().map(|t| t.1).collect();
+    let designed: Vec<f64> = outcomes
+        .iter()
+        .map(|o| o.summary.ideal_speed_m_per_s * o.summary.cycle_time_s)
+        .collect();
     let failed = failed(&outcomes);
     let shorter = decreasing(&stride);
     let fastest = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
@@ -537,13 +580,15 @@ fn claim3(ctx: &mut Context) -> Result<Claim> {
     let reason = failure_reason(&labels, &outcomes).unwrap_or_else(|| match (shorter, no_speedup) {
         (true, true) => "stride shortens with more waves and the speed does not rise".into(),
         (_, false) => format!(
-            "more waves made the robot faster: {} mm/s with {} waves against {} mm/s with 1 (+{:.0} %); fitted Q {} with {} actuators per wave",
+            "more waves made the robot faster: {} mm/s with {} waves against {} mm/s with 1 (+{:.0} %); fitted Q {} with {} actuators per wave; per cycle the tracked point advances {} % of the designed stride and slides back {} %",
             mm(fastest),
             waves[v.iter().position(|&x| x == fastest).unwrap_or(0)],
             mm(v[0]),
             100.0 * (fastest / v[0] - 1.0),
             list(&q, |x| format!("{x:.3}")),
-            list(&per_wave, |x| format!("{x:.1}"))
+            list(&per_wave, |x| format!("{x:.1}")),
+            list(&forward.iter().zip(&designed).map(|(f, d)| f / d).collect::<Vec<_>>(), |x| format!("{:.0}", 100.0 * x)),
+            list(&backward.iter().zip(&designed).map(|(b, d)| b / d).collect::<Vec<_>>(), |x| format!("{:.0}", 100.0 * x))
         ),
         (false, true) => "the stride did not shorten with every added wave".into(),
     });
@@ -607,6 +652,9 @@ fn claim3(ctx: &mut Context) -> Result<Claim> {
             "stride_per_cycle_m": stride,
             "fitted_q": q,
             "actuators_per_wave": per_wave,
+            "designed_stride_m": designed,
+            "point_forward_per_cycle_m": forward,
+            "point_backward_per_cycle_m": backward,
             "failed": failed,
         }),
         headline: format!(
