@@ -251,3 +251,70 @@ fn bad_input_exits_2_with_one_line() {
     one_line_exit_2(&["reproduce", "--quick", "--out", "", "--backend", "cpu"]);
     one_line_exit_2(&["reproduce", "--out", file, "--backend", "tpu"]);
 }
+
+#[test]
+fn scaling_a_scenario_follows_its_similarity() {
+    use braidworm::reproduce::scale::{scale_scenario, Similarity};
+    use braidworm::scenario::{Scenario, PROTOTYPE_TOML};
+    let base = Scenario::prototype();
+    let close = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-12;
+    let same = scale_scenario(PROTOTYPE_TOML, "prototype", 2.0, Similarity::SameMaterial)
+        .unwrap()
+        .scenario;
+    assert!(close(
+        same.geometry.rest_radius,
+        2.0 * base.geometry.rest_radius
+    ));
+    assert!(close(same.geometry.length, 2.0 * base.geometry.length));
+    assert!(close(
+        same.material.strand_radius,
+        2.0 * base.material.strand_radius
+    ));
+    assert!(close(
+        same.material.linear_density,
+        4.0 * base.material.linear_density
+    ));
+    assert!(close(
+        same.material.hoop_mass,
+        8.0 * base.material.hoop_mass
+    ));
+    assert!(close(
+        same.material.spring_stiffness,
+        2.0 * base.material.spring_stiffness
+    ));
+    assert!(close(
+        same.material.youngs_modulus,
+        base.material.youngs_modulus
+    ));
+    assert!(close(
+        same.actuation.wave_speed.unwrap(),
+        2.0 * base.actuation.wave_speed.unwrap()
+    ));
+    // kept: angle, contraction, friction, cycle time; the substep at most the prototype's
+    assert_eq!(same.geometry.alpha_deg, base.geometry.alpha_deg);
+    assert_eq!(same.actuation.c_max, base.actuation.c_max);
+    assert_eq!(same.ground.mu_static, base.ground.mu_static);
+    let period = |s: &Scenario| s.wave(s.body_length()).unwrap().period();
+    assert!(close(period(&same), period(&base)));
+    assert!(same.solver.substep <= base.solver.substep);
+
+    let small = scale_scenario(PROTOTYPE_TOML, "prototype", 0.04, Similarity::Elastic).unwrap();
+    let s = &small.scenario;
+    assert!(close(
+        s.material.youngs_modulus,
+        0.04 * base.material.youngs_modulus
+    ));
+    assert!(close(
+        s.material.spring_stiffness,
+        0.04 * 0.04 * base.material.spring_stiffness
+    ));
+    // the substep follows sqrt(s) and stays a whole fraction of the frame
+    assert!(close(s.solver.substep, 0.2 * base.solver.substep));
+    let per_frame = s.solver.frame_dt / s.solver.substep;
+    assert!((per_frame - per_frame.round()).abs() < 1e-9);
+    assert!(small
+        .scaled_keys
+        .iter()
+        .any(|(k, e)| k == "material.youngs_modulus" && *e == 1.0));
+    assert!(scale_scenario(PROTOTYPE_TOML, "prototype", 0.0, Similarity::Elastic).is_err());
+}

@@ -1133,7 +1133,7 @@ fn claim6(ctx: &mut Context) -> Result<Claim> {
     let over = (0..runs.len()).all(|i| quillin[i] >= (1.0 + QUILLIN_OVERESTIMATE) * v[i]);
     let fits_speed = (0..runs.len()).all(|i| (eq12[i] / v[i] - 1.0).abs() <= EQ12_TOLERANCE);
     let fits_path = (0..runs.len()).all(|i| rms_fit[i] < rms_ideal[i]);
-    let verdict = !failed.iter().any(|&f| f) && over && fits_speed && fits_path;
+    let verdict = !runs.is_empty() && !failed.iter().any(|&f| f) && over && fits_speed && fits_path;
     let reason = failure_reason(&names, &runs).unwrap_or_else(|| {
         if verdict {
             format!(
