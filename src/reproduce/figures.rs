@@ -138,6 +138,7 @@ pub type Panel = (&'static str, Vec<(String, Vec<(f64, f64)>, bool)>);
 /// Charts stacked one above the other sharing the x label; the first
 /// carries `title`, series drawn in palette order (dashed when asked). With
 /// an empty `x_label` each panel's label reads `"Y vs X"` and gives both.
+/// Panels of amounts (speed, stride, tension, strain) include zero.
 pub fn xy_stacked(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<()> {
     let charts: Vec<LineChart> = panels
         .iter()
@@ -154,6 +155,20 @@ pub fn xy_stacked(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> 
             };
             let mut chart = LineChart::new(name, x, y).with_legend(LegendPosition::UpperLeft);
             chart.size = (960, 480);
+            // amounts (speeds, strides, tensions, strains) drawn from zero,
+            // so that a flat curve looks flat
+            let amount = ["speed (mm/s)", "stride", "tension", "strain"]
+                .iter()
+                .any(|k| y.contains(k));
+            let (lo, hi) = series
+                .iter()
+                .flat_map(|(_, points, _)| points.iter().map(|p| p.1))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(v), b.max(v))
+                });
+            if amount && lo.is_finite() && hi > 0.0 {
+                chart.y_range = Some((lo.min(0.0) - 0.05 * (hi - lo.min(0.0)), 1.15 * hi));
+            }
             for (k, (n, points, dashed)) in series.iter().enumerate() {
                 let s = Series::new(n.clone(), points.clone()).color(Rgb::palette(k));
                 chart = chart.with_series(if *dashed { s.dashed() } else { s });
