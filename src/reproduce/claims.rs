@@ -1243,24 +1243,16 @@ fn claim7(ctx: &mut Context) -> Result<Claim> {
     })
 }
 
-/// Quick-mode shrinking of an arbitrary braided-cylinder scenario: at most
-/// 8 strands per family, twice the substep (when the frame stays a whole
-/// number of substeps), as for the prototype.
+/// Quick-mode coarsening of an arbitrary braided-cylinder scenario: at most
+/// 8 strands per family. The substep is kept: the scaled copy's substep
+/// follows it (x sqrt(s)), and a coarser one would put the two robots at
+/// different resolutions of the same dynamics.
 fn shrink_for_quick(s: &Scenario) -> Vec<(String, String)> {
-    let mut o = Vec::new();
     let strands = s.geometry.strands_per_family.min(8);
-    o.push((
+    vec![(
         "geometry.strands_per_family".to_string(),
         strands.to_string(),
-    ));
-    let ratio = s.solver.frame_dt / (2.0 * s.solver.substep);
-    if (ratio - ratio.round()).abs() < 1e-6 && ratio >= 1.0 {
-        o.push((
-            "solver.substep".to_string(),
-            (2.0 * s.solver.substep).to_string(),
-        ));
-    }
-    o
+    )]
 }
 
 fn claim8(ctx: &mut Context) -> Result<Claim> {
