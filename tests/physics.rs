@@ -4,15 +4,13 @@
 //! direction of the wave, time step).
 
 use braidworm::analytic::strain;
-use braidworm::builder::{
-    build_batch, default_params, single_node, ActuatorLayout, Body, BraidedCylinder, Material,
-    RobotSpec,
-};
+use braidworm::builder::{build_batch, default_params, single_node};
 use braidworm::cam::{TravellingWave, WaveDirection, Waveform};
 use braidworm::model::Model;
+use braidworm::reproduce::quasi_static::{centroid_length, free_mesh_spec, QuasiStaticSetup};
 use braidworm::scenario::{Scenario, CONTINUOUS_TOML, PROTOTYPE_TOML, SEGMENTED_2D_TOML};
 use braidworm::sim::Simulation;
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 
 /// Allowed relative error of the quasi-static strain against eq. (8).
 const QUASI_STATIC_TOLERANCE: f64 = 0.02;
@@ -36,70 +34,25 @@ fn single(scenario: &Scenario) -> Model {
 #[test]
 fn quasi_static_strain_matches_equation_8() {
     let ramp = 4.0; // s from c = 0 to c_max, then held
+    let setup = QuasiStaticSetup {
+        rest_radius: 0.125,
+        length: 0.6,
+        strands_per_family: 16,
+        ramp,
+        substep: 6.25e-5,
+    };
     let mut specs = Vec::new();
     let mut cases = Vec::new();
     for alpha_deg in [40.0f64, 60.0, 90.0] {
         for c_ratio in [0.05, 0.1, 0.2] {
-            // w ramps linearly 0 -> 1 over half the period, then holds; all
-            // rings share one phase (a wavelength much longer than the body)
-            let wave = TravellingWave::from_frequency(
-                Waveform::table(vec![0.0, 0.25, 0.5, 0.75, 1.0, 1.0, 1.0, 1.0]).unwrap(),
-                1e-6,
-                0.6,
-                1.0 / (2.0 * ramp),
-                WaveDirection::HeadToTail,
-            )
-            .unwrap();
-            let mut params = default_params(wave, c_ratio);
-            params.gravity = [0.0; 3];
-            params.ground = false;
-            specs.push(RobotSpec {
-                body: Body::Cylinder(BraidedCylinder {
-                    rest_radius: 0.125,
-                    length: 0.6,
-                    strands_per_family: 16,
-                    alpha: alpha_deg.to_radians(),
-                    segments_per_bar: 2,
-                }),
-                material: Material {
-                    strand_radius: 0.003,
-                    linear_density: 0.04,
-                    youngs_modulus: 2e9,
-                    bend_stiffness_scale: 0.3,
-                    spring_stiffness: 0.0,
-                    spring_preload: 0.0,
-                    ring_spring_stiffness: 0.0,
-                    hoop_mass: 0.0,
-                    head_mass: 0.0,
-                    tail_mass: 0.0,
-                },
-                actuators: ActuatorLayout::EveryRing,
-                failed_actuators: vec![],
-                volume: None,
-                hoop_stiffness: 0.0,
-                params,
-            });
+            specs.push(free_mesh_spec(alpha_deg, c_ratio, &setup).expect("spec"));
             cases.push((alpha_deg, c_ratio));
         }
     }
-    let h = 6.25e-5;
-    let mut sim = Simulation::new(build_batch(&specs), h, 160);
+    let mut sim = Simulation::new(build_batch(&specs), setup.substep, 160);
     // Axial length: arc length through the ring centroids (insensitive to
     // the slow rigid drift a free body may pick up).
-    let length = |sim: &Simulation, r: usize| -> f64 {
-        let robot = &sim.model.robots[r];
-        let centre = |ring: &[u32]| {
-            ring.iter()
-                .map(|&i| Vec3::from_array(sim.state.position[i as usize]).as_dvec3())
-                .sum::<DVec3>()
-                / ring.len() as f64
-        };
-        robot
-            .rings
-            .windows(2)
-            .map(|w| (centre(&w[1]) - centre(&w[0])).length())
-            .sum()
-    };
+    let length = centroid_length;
     let rest: Vec<f64> = (0..cases.len()).map(|r| length(&sim, r)).collect();
     sim.run_for(ramp);
     let mut report = String::new();

@@ -45,6 +45,50 @@ pub struct StrainPoint {
     pub analytic: f64,
 }
 
+/// A free mesh (no gravity, no ground, no return springs, the prototype's
+/// strands) with a hoop on every ring, contracted to `c_ratio` over
+/// `setup.ramp` and then held: the linear ramp of `w` from 0 to 1 over half
+/// the period, every ring at one phase (a wavelength much longer than the
+/// body).
+pub fn free_mesh_spec(alpha_deg: f64, c_ratio: f64, setup: &QuasiStaticSetup) -> Result<RobotSpec> {
+    let wave = TravellingWave::from_frequency(
+        Waveform::table(vec![0.0, 0.25, 0.5, 0.75, 1.0, 1.0, 1.0, 1.0])?,
+        1e-6,
+        setup.length,
+        1.0 / (2.0 * setup.ramp),
+        WaveDirection::HeadToTail,
+    )?;
+    let mut params = default_params(wave, c_ratio);
+    params.gravity = [0.0; 3];
+    params.ground = false;
+    Ok(RobotSpec {
+        body: Body::Cylinder(BraidedCylinder {
+            rest_radius: setup.rest_radius,
+            length: setup.length,
+            strands_per_family: setup.strands_per_family,
+            alpha: alpha_deg.to_radians(),
+            segments_per_bar: 2,
+        }),
+        material: Material {
+            strand_radius: 0.003,
+            linear_density: 0.04,
+            youngs_modulus: 2e9,
+            bend_stiffness_scale: 0.3,
+            spring_stiffness: 0.0,
+            spring_preload: 0.0,
+            ring_spring_stiffness: 0.0,
+            hoop_mass: 0.0,
+            head_mass: 0.0,
+            tail_mass: 0.0,
+        },
+        actuators: ActuatorLayout::EveryRing,
+        failed_actuators: vec![],
+        volume: None,
+        hoop_stiffness: 0.0,
+        params,
+    })
+}
+
 /// Contracts one free mesh per angle in `alphas_deg` to `c_ratio` (one
 /// batch) and measures its axial strain.
 pub fn measure_strain(
@@ -54,47 +98,10 @@ pub fn measure_strain(
     runner: &Runner,
     options: &Options,
 ) -> Result<Vec<StrainPoint>> {
-    let mut specs = Vec::new();
-    for &alpha_deg in alphas_deg {
-        // w ramps linearly 0 -> 1 over half the period, then holds; all rings
-        // share one phase (a wavelength much longer than the body)
-        let wave = TravellingWave::from_frequency(
-            Waveform::table(vec![0.0, 0.25, 0.5, 0.75, 1.0, 1.0, 1.0, 1.0])?,
-            1e-6,
-            setup.length,
-            1.0 / (2.0 * setup.ramp),
-            WaveDirection::HeadToTail,
-        )?;
-        let mut params = default_params(wave, c_ratio);
-        params.gravity = [0.0; 3];
-        params.ground = false;
-        specs.push(RobotSpec {
-            body: Body::Cylinder(BraidedCylinder {
-                rest_radius: setup.rest_radius,
-                length: setup.length,
-                strands_per_family: setup.strands_per_family,
-                alpha: alpha_deg.to_radians(),
-                segments_per_bar: 2,
-            }),
-            material: Material {
-                strand_radius: 0.003,
-                linear_density: 0.04,
-                youngs_modulus: 2e9,
-                bend_stiffness_scale: 0.3,
-                spring_stiffness: 0.0,
-                spring_preload: 0.0,
-                ring_spring_stiffness: 0.0,
-                hoop_mass: 0.0,
-                head_mass: 0.0,
-                tail_mass: 0.0,
-            },
-            actuators: ActuatorLayout::EveryRing,
-            failed_actuators: vec![],
-            volume: None,
-            hoop_stiffness: 0.0,
-            params,
-        });
-    }
+    let specs = alphas_deg
+        .iter()
+        .map(|&alpha_deg| free_mesh_spec(alpha_deg, c_ratio, setup))
+        .collect::<Result<Vec<_>>>()?;
     let frame = 0.01;
     let substeps = (frame / setup.substep).round().max(1.0) as u32;
     let mut sim = runner.simulation(build_batch(&specs), setup.substep, substeps)?;
