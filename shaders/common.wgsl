@@ -18,6 +18,11 @@ const RECENTRE_QUANTUM: f32 = 0.015625;
 /// Re-centre when the mean node is farther than this from the origin (m).
 const RECENTRE_DISTANCE: f32 = 0.125;
 
+/// Chunk flags: the dispatch begins / ends a frame (src/gpu/batch.rs:
+/// a frame may take several dispatches on drivers that bound the loop
+/// iterations of one invocation, as llvmpipe does at 65535).
+const CHUNK_FIRST: u32 = 1u;
+const CHUNK_LAST: u32 = 2u;
 /// Robot flag: the ground plane z = 0 exists.
 const ROBOT_GROUND: u32 = 1u;
 /// Robot flag: the robot is inside a pipe along x.
@@ -31,6 +36,8 @@ const ROBOT_LAG: u32 = 16u;
 /// Words per volume chamber record: first ring, last ring, rest volume
 /// (f32 bits), compliance (f32 bits).
 const CHAMBER_WORDS: u32 = 4u;
+/// Per-node ring table entry of a node that is on no ring.
+const NOT_ON_A_RING: u32 = 0xffffffffu;
 /// The most rings of a hydrostatic body (src/cpu/volume.rs MAX_VOLUME_RINGS).
 const MAX_VOLUME_RINGS: u32 = 128u;
 /// Hoop flag: the path closes on itself.
@@ -62,7 +69,8 @@ struct Globals {
     trig_table: u32,
     /// 0, read at run time so that compilers cannot fold it (control.wgsl `opaque`).
     opaque_zero: u32,
-    _pad0: u32,
+    /// CHUNK_FIRST | CHUNK_LAST: which part of a frame this dispatch is.
+    chunk_flags: u32,
 }
 
 /// A two-node distance constraint (strand stretch, return spring).
@@ -164,7 +172,10 @@ struct RobotTable {
     mu_static_lateral: f32,
     mu_kinetic_backward: f32,
     mu_kinetic_lateral: f32,
-    _pad: vec2<u32>,
+    /// Word offset of the per-node ring table (hydrostatic robots): per
+    /// node `ring << 8 | j`, or NOT_ON_A_RING.
+    node_rings: u32,
+    _pad: u32,
 }
 
 /// What the GPU reports per robot per frame (and the substep counter).

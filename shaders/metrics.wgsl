@@ -46,8 +46,9 @@ fn round_half_away(x: f32) -> f32 {
 
 /// Re-centres the robot and reduces its frame report into
 /// `robot_frames[r]`; `step` is the substep counter at the frame's end and
-/// `contacts` this thread's contact count.
-fn end_frame(robot: RobotTable, r: u32, lid: u32, step: vec2<u32>, contacts: u32) {
+/// `contacts` this thread's contact count; `carried_contacts` those of the frame's
+/// earlier dispatches (chunks).
+fn end_frame(robot: RobotTable, r: u32, lid: u32, step: vec2<u32>, contacts: u32, carried_contacts: u32) {
     // 1. mean node position (x, y)
     var centre = vec2<f32>(0.0);
     for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
@@ -129,7 +130,7 @@ fn end_frame(robot: RobotTable, r: u32, lid: u32, step: vec2<u32>, contacts: u32
         report.step = step;
         report.max_strand_strain = moment_and_strain.w;
         report.finite = select(0u, 1u, atomicLoad(&non_finite_threads) == 0u);
-        report.contact_sum = atomicLoad(&contact_total);
+        report.contact_sum = carried_contacts + atomicLoad(&contact_total);
         report._pad = 0u;
         robot_frames[r] = report;
     }
@@ -143,5 +144,5 @@ fn metrics_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation
     if r >= globals.robot_count {
         return;
     }
-    end_frame(robots[r], r, lid, robot_frames[r].step, 0u);
+    end_frame(robots[r], r, lid, robot_frames[r].step, 0u, 0u);
 }

@@ -60,7 +60,10 @@ fn step_frame(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_in
     let h = globals.h;
     let scale = finalize_scale(robot, h);
     let step0 = robot_frames[r].step;
-    hoops_begin_frame(robot, lid);
+    let first_chunk = (globals.chunk_flags & CHUNK_FIRST) != 0u;
+    if first_chunk {
+        hoops_begin_frame(robot, lid);
+    }
     var contacts = 0u;
     predict(robot, lid, h);
     for (var s = 0u; s < globals.substeps; s++) {
@@ -75,5 +78,21 @@ fn step_frame(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_in
         contacts += end_substep(robot, lid, h, scale, s + 1u < globals.substeps);
     }
     colour_barrier();
-    end_frame(robot, r, lid, add64(step0, vec2<u32>(globals.substeps, 0u)), contacts);
+    let step = add64(step0, vec2<u32>(globals.substeps, 0u));
+    // contacts of the frame's earlier chunks
+    var carried = 0u;
+    if !first_chunk {
+        carried = robot_frames[r].contact_sum;
+    }
+    if (globals.chunk_flags & CHUNK_LAST) != 0u {
+        end_frame(robot, r, lid, step, contacts, carried);
+    } else {
+        // the frame goes on in the next dispatch: keep its clock and contacts
+        atomicAdd(&contact_total, contacts);
+        workgroupBarrier();
+        if lid == 0u {
+            robot_frames[r].step = step;
+            robot_frames[r].contact_sum = carried + atomicLoad(&contact_total);
+        }
+    }
 }

@@ -8,11 +8,15 @@
 // dV/d(y, z)_ij = s_i (z_{j+1} - z_{j-1}, y_{j-1} - y_{j+1}) / 2,
 // s_i = (D_{i-1} + D_i) / 2 (terms outside the chamber dropped).
 //
-// One thread projects one chamber serially, in the CPU's order: areas and
-// gaps are carried in a rolling window and each ring's neighbours'
-// displacements are taken before the ring moves, so every gradient comes
-// from the positions before the chamber's correction, as on the CPU.
-// Neighbouring chambers share a ring: even chambers, barrier, odd chambers.
+// Three passes per colour (neighbouring chambers share a ring: even
+// chambers, then odd ones), so that every node is written only by the
+// thread that owns it (nodes lid, lid + WG, ... as in end_substep):
+// 1. one thread per chamber computes C and sum w |grad|^2 serially, in
+//    the CPU's order, and its dlambda into workgroup memory;
+// 2. each thread computes the correction g w dlambda of its own ring
+//    nodes from the unmoved positions and parks it in the node's velocity
+//    slot (free between predict and finalize: finalize rewrites it);
+// 3. each thread adds the parked correction to its nodes' displacements.
 #import common
 
 /// Global node j of ring `ring` of `robot`.
@@ -68,16 +72,20 @@ fn volume_gradient(p_prev: vec3<f32>, d_prev: vec3<f32>, p_next: vec3<f32>, d_ne
     return vec3<f32>(f.x, f.y * (0.5 * across.z), f.y * (-0.5 * across.y));
 }
 
-/// Projects chamber `c` of `robot` once.
-fn project_chamber(robot: RobotTable, c: u32, h: f32) {
-    let record = robot.chamber_start + c * CHAMBER_WORDS;
-    let first = words[record];
-    let last = words[record + 1u];
-    let rest_volume = bitcast<f32>(words[record + 2u]);
-    let compliance = bitcast<f32>(words[record + 3u]);
-    let count = last - first + 1u;
+/// Chamber record `c` of `robot`: first ring, last ring, rest volume, compliance.
+fn chamber_record(robot: RobotTable, c: u32) -> vec4<u32> {
+    let at = robot.chamber_start + c * CHAMBER_WORDS;
+    return vec4<u32>(words[at], words[at + 1u], words[at + 2u], words[at + 3u]);
+}
+
+/// dlambda of chamber `c` (0 when it cannot be projected): pass 1.
+fn chamber_dlambda(robot: RobotTable, c: u32, h: f32) -> f32 {
+    let record = chamber_record(robot, c);
+    let first = record.x;
+    let count = record.y - first + 1u;
+    let rest_volume = bitcast<f32>(record.z);
+    let compliance = bitcast<f32>(record.w);
     let n = robot.ring_size;
-    // 1. the volume
     var volume = 0.0;
     var area_prev = ring_area(robot, first);
     for (var k = 0u; k + 1u < count; k++) {
@@ -87,7 +95,6 @@ fn project_chamber(robot: RobotTable, c: u32, h: f32) {
         area_prev = area_next;
     }
     let violation = volume - rest_volume;
-    // 2. the denominator
     var denominator = 0.0;
     var a_prev = 0.0;
     var g_prev = 0.0;
@@ -112,52 +119,85 @@ fn project_chamber(robot: RobotTable, c: u32, h: f32) {
     }
     let alpha = compliance / (h * h);
     if !(is_finite_f32(violation) && denominator + alpha > 0.0) {
-        return;
+        return 0.0;
     }
-    let dlambda = -violation / (denominator + alpha);
-    // 3. corrections; a ring's neighbours' displacements before it moved
-    a_prev = 0.0;
-    g_prev = 0.0;
-    a_cur = ring_area(robot, first);
-    for (var k = 0u; k < count; k++) {
-        var a_next = 0.0;
-        var g_cur = 0.0;
-        if k + 1u < count {
-            a_next = ring_area(robot, first + k + 1u);
-            g_cur = ring_gap(robot, first + k, first + k + 1u);
-        }
-        let f = ring_factors(k, count, n, a_prev, a_cur, a_next, g_prev, g_cur);
-        let d_first = displacement(ring_node(robot, first + k, 0u));
-        var d_before = displacement(ring_node(robot, first + k, n - 1u));
-        for (var j = 0u; j < n; j++) {
-            let i = ring_node(robot, first + k, j);
-            let prev = ring_node(robot, first + k, (j + n - 1u) % n);
-            let next = ring_node(robot, first + k, (j + 1u) % n);
-            var d_next = displacement(next);
-            if j + 1u == n {
-                d_next = d_first;
-            }
-            let d_own = displacement(i);
-            let g = volume_gradient(position(prev), d_before, position(next), d_next, f);
-            set_displacement(i, d_own + g * (inv_mass(i) * dlambda));
-            d_before = d_own;
-        }
-        a_prev = a_cur;
-        a_cur = a_next;
-        g_prev = g_cur;
-    }
+    return -violation / (denominator + alpha);
 }
 
-/// Every chamber of `robot`: even ones, barrier, odd ones, barrier.
+/// The correction of node j of ring `ring` by chamber `c` (pass 2).
+fn chamber_correction(robot: RobotTable, c: u32, ring: u32, j: u32, dlambda: f32) -> vec3<f32> {
+    let record = chamber_record(robot, c);
+    let first = record.x;
+    let count = record.y - first + 1u;
+    let n = robot.ring_size;
+    let k = ring - first;
+    var a_prev = 0.0;
+    var g_prev = 0.0;
+    if k > 0u {
+        a_prev = ring_area(robot, ring - 1u);
+        g_prev = ring_gap(robot, ring - 1u, ring);
+    }
+    let a_cur = ring_area(robot, ring);
+    var a_next = 0.0;
+    var g_cur = 0.0;
+    if k + 1u < count {
+        a_next = ring_area(robot, ring + 1u);
+        g_cur = ring_gap(robot, ring, ring + 1u);
+    }
+    let f = ring_factors(k, count, n, a_prev, a_cur, a_next, g_prev, g_cur);
+    let i = ring_node(robot, ring, j);
+    let prev = ring_node(robot, ring, (j + n - 1u) % n);
+    let next = ring_node(robot, ring, (j + 1u) % n);
+    let g = volume_gradient(position(prev), displacement(prev), position(next), displacement(next), f);
+    return g * (inv_mass(i) * dlambda);
+}
+
+/// dlambda of each chamber of the colour being projected.
+var<workgroup> chamber_dlambdas: array<f32, MAX_VOLUME_RINGS>;
+
+/// One colour (chambers of `parity`) of the volume stage.
+fn volume_colour(robot: RobotTable, lid: u32, h: f32, parity: u32) {
+    // 1. dlambda per chamber
+    for (var c = parity + 2u * lid; c < robot.chamber_count; c += 2u * WORKGROUP_SIZE) {
+        chamber_dlambdas[c] = chamber_dlambda(robot, c, h);
+    }
+    colour_barrier();
+    // 2. corrections of this thread's ring nodes, parked in their velocity slots
+    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
+        let n = robot.node_start + i;
+        let entry = words[robot.node_rings + i];
+        var correction = vec3<f32>(0.0);
+        if entry != NOT_ON_A_RING {
+            let ring = entry >> 8u;
+            let j = entry & 0xffu;
+            for (var c = parity; c < robot.chamber_count; c += 2u) {
+                let record = chamber_record(robot, c);
+                if ring >= record.x && ring <= record.y {
+                    correction = chamber_correction(robot, c, ring, j, chamber_dlambdas[c]);
+                }
+            }
+        }
+        set_velocity(n, correction);
+    }
+    colour_barrier();
+    // 3. every thread moves its own nodes
+    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
+        let n = robot.node_start + i;
+        if words[robot.node_rings + i] != NOT_ON_A_RING {
+            set_displacement(n, displacement(n) + velocity(n));
+        }
+    }
+    colour_barrier();
+}
+
+/// Every chamber of `robot`: even ones, then odd ones.
 fn volume(robot: RobotTable, lid: u32, h: f32) {
     if robot.chamber_count == 0u {
         return;
     }
-    for (var parity = 0u; parity < 2u; parity++) {
-        for (var c = parity + 2u * lid; c < robot.chamber_count; c += 2u * WORKGROUP_SIZE) {
-            project_chamber(robot, c, h);
-        }
-        colour_barrier();
+    volume_colour(robot, lid, h, 0u);
+    if robot.chamber_count > 1u {
+        volume_colour(robot, lid, h, 1u);
     }
 }
 

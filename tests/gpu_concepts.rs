@@ -203,3 +203,43 @@ fn push_hoops_push_shrunken_rings_out_with_negative_tension() {
     );
     assert!(pushed >= 5 && slack >= 5, "{pushed} pushed, {slack} slack");
 }
+
+/// A frame longer than llvmpipe's loop-iteration budget (65535 per
+/// invocation) is split into chunks on a software adapter and still ends
+/// where the CPU reference does: 400 substeps of the 1 cm hydrostat in one
+/// frame (unchunked, its loops were cut short and nodes flew off by metres).
+#[test]
+fn long_frames_are_chunked_and_match_the_cpu() {
+    let Some((ctx, kernels)) = gpu() else {
+        return;
+    };
+    let s = scenario(SMA_1CM_TOML, &[]);
+    let model = model_of(&s);
+    let h = s.solver.substep;
+    let substeps = 400;
+    let state = State::at_rest(&model);
+    let software = ctx.info.device_type == wgpu::DeviceType::Cpu;
+    let mut batch = GpuBatch::new(ctx, kernels, &model, &state, h, substeps).expect("batch");
+    batch.step_frame().expect("frame");
+    let mut on_gpu = state.clone();
+    batch.download_state(&mut on_gpu).expect("download");
+    let mut on_cpu = state.clone();
+    let mut control = Control::slack(&model);
+    braidworm::cpu::step_frame(&model, &mut on_cpu, &mut control, substeps, h, 1);
+    let worst = (0..model.node_count())
+        .map(|i| dist(on_gpu.position[i], on_cpu.position[i]))
+        .fold(0.0f32, f32::max);
+    println!(
+        "{substeps} substeps in {} dispatches of <= {} (estimated {} loop iterations per substep): worst node difference {worst:.3e} m",
+        substeps.div_ceil(batch.chunk()),
+        batch.chunk(),
+        braidworm::gpu::batch::loop_iterations_per_substep(&model)
+    );
+    if software {
+        assert!(
+            batch.chunk() < substeps,
+            "not chunked on a software adapter"
+        );
+    }
+    assert!(worst < 1e-5, "nodes differ by {worst} m");
+}

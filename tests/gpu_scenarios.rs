@@ -154,3 +154,66 @@ fn two_gpu_runs_are_bitwise_identical() {
     assert!(!a.is_empty());
     assert_eq!(a, b, "two GPU runs of the same input differ");
 }
+
+/// The 1 cm hydrostat (volume chamber, lagging SMA hoops with a spring
+/// stiffness) for 0.5 s of its ramp-in (its speed is too small for the
+/// steady-speed comparison): the GPU's centre of mass follows the CPU's.
+/// Its 400-substep frames run as chunks on llvmpipe (src/gpu/batch.rs).
+#[test]
+fn sma_1cm_matches_cpu_for_half_a_second() {
+    if gpu().is_none() {
+        return;
+    }
+    let s = scenario(braidworm::scenario::SMA_1CM_TOML, &[]);
+    let model = model_of(&s);
+    let (ctx, kernels) = gpu().unwrap();
+    let mut on_gpu = Simulation::on_gpu(
+        model.clone(),
+        s.solver.substep,
+        s.substeps_per_frame(),
+        ctx,
+        kernels,
+    )
+    .expect("GPU simulation");
+    let mut on_cpu = Simulation::new(model, s.solver.substep, s.substeps_per_frame());
+    on_gpu.try_run_for(0.5).expect("GPU run");
+    on_cpu.run_for(0.5);
+    let mut worst = [0.0f64; 3];
+    for (g, c) in on_gpu.samples[0].iter().zip(&on_cpu.samples[0]) {
+        for (k, w) in worst.iter_mut().enumerate() {
+            *w = w.max((g.com[k] - c.com[k]).abs());
+        }
+    }
+    eprintln!(
+        "final com gpu {:?} cpu {:?}",
+        on_gpu.samples[0].last().unwrap().com,
+        on_cpu.samples[0].last().unwrap().com
+    );
+    let peak = |sim: &Simulation| {
+        sim.samples[0]
+            .iter()
+            .flat_map(|f| f.hoop_peak_tension.iter())
+            .fold(0.0f32, |a, &b| a.max(b))
+    };
+    eprintln!(
+        "sma_1cm: worst com difference {worst:?} m (x, y, z) over 0.5 s; peak hoop tension gpu {:.3e} cpu {:.3e} N",
+        peak(&on_gpu),
+        peak(&on_cpu)
+    );
+    assert!(!on_gpu.failed[0] && !on_cpu.failed[0]);
+    assert!(peak(&on_cpu) > 0.0, "the SMA hoops never pulled");
+    // The worm rolls sideways a little (1.6 mm in 0.5 s on both), a
+    // neutrally stable mode in which ulp-level differences of the volume
+    // stage grow; the bound is 2 % of its 2.4 cm body, where a run whose
+    // loops were cut short (llvmpipe's iteration limit, before frames were
+    // chunked) was off by metres.
+    assert!(
+        worst.iter().all(|&d| d < 5e-4),
+        "centre of mass differs by {worst:?} m"
+    );
+    let (pg, pc) = (peak(&on_gpu), peak(&on_cpu));
+    assert!(
+        (pg / pc - 1.0).abs() < 0.01,
+        "peak tension gpu {pg} cpu {pc}"
+    );
+}

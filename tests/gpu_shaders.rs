@@ -93,7 +93,7 @@ fn rust_layouts() -> Vec<RustLayout> {
                 h,
                 trig_table,
                 opaque_zero,
-                _pad0
+                chunk_flags
             ),
         ),
         (
@@ -162,6 +162,7 @@ fn rust_layouts() -> Vec<RustLayout> {
                 mu_static_lateral,
                 mu_kinetic_backward,
                 mu_kinetic_lateral,
+                node_rings,
                 _pad
             ),
         ),
@@ -265,6 +266,9 @@ fn shared_constants_match() {
     assert_eq!(constant("ROBOT_PUSH"), layout::ROBOT_PUSH);
     assert_eq!(constant("ROBOT_LAG"), layout::ROBOT_LAG);
     assert_eq!(constant("CHAMBER_WORDS"), layout::CHAMBER_WORDS);
+    assert_eq!(constant("CHUNK_FIRST"), layout::CHUNK_FIRST);
+    assert_eq!(constant("CHUNK_LAST"), layout::CHUNK_LAST);
+    assert_eq!(constant("NOT_ON_A_RING"), layout::NOT_ON_A_RING);
     assert_eq!(constant("MAX_VOLUME_RINGS"), layout::MAX_VOLUME_RINGS);
     assert_eq!(constant("HOOP_CLOSED"), layout::HOOP_CLOSED);
     assert_eq!(constant("HOOP_FAILED"), layout::HOOP_FAILED);

@@ -172,6 +172,11 @@ fn check_nodes(stage: Stage, model: &Model, gpu: &State, cpu: &State) {
                 small / H as f32 / VELOCITY_RTOL,
             ),
         ] {
+            // the volume stage parks its corrections in the velocity slots,
+            // which are dead between predict and finalize (volume.wgsl)
+            if stage == Stage::Volume && what == "velocity" {
+                continue;
+            }
             let allowed = if rtol > 0.0 {
                 rtol * norm(c).max(floor)
             } else {

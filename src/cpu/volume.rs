@@ -24,8 +24,10 @@
 //! `alpha~ = compliance / h^2`, and `lambda / h^2` is the fluid's pressure.
 //!
 //! Neighbouring chambers share their boundary ring, so chambers are two
-//! colours: the even ones, then the odd ones. One chamber is one serial
-//! loop (one GPU thread), in the same order on both sides.
+//! colours: the even ones, then the odd ones. A chamber's sums are one
+//! serial loop (one GPU thread) in the same order on both sides; on the GPU
+//! each node's correction is then computed and applied by the thread that
+//! owns the node (shaders/volume.wgsl).
 
 use super::RobotView;
 use crate::model::{Model, RobotInfo, VolumeChamber};

@@ -8,6 +8,16 @@
 //! bind group. Node positions stay on the device; [`GpuBatch::download_state`]
 //! reads them only for snapshots, rendering or tests.
 //!
+//! **Chunks.** llvmpipe (lavapipe) ends every loop of a shader invocation
+//! once the invocation has run 65535 loop iterations in all (gallivm's
+//! `LP_MAX_TGSI_LOOP_ITERATIONS`, shared by every loop of the shader), so a
+//! long frame of a big or hydrostatic robot would silently stop its loops
+//! mid-frame. On a software adapter a frame is therefore split into
+//! chunks of at most [`chunk_substeps`] substeps, one dispatch each
+//! (`Globals::chunk_flags` tell the kernel which one begins and which one
+//! ends the frame, so frame accumulators, the contact count and the report
+//! still cover the whole frame). Hardware adapters run a frame in one dispatch.
+//!
 //! The host keeps each robot's world origin in f64 and adds the whole
 //! quanta of [`RECENTRE_QUANTUM`] that the GPU reports after re-centring,
 //! exactly as `cpu::recentre` moves it.
@@ -15,7 +25,7 @@
 use super::buffers::{pack_hoop_frames, pack_nodes, pack_robot_frames, GpuBuffers, PackedBatch};
 use super::context::GpuContext;
 use super::kernels::{GpuKernels, Stage};
-use super::layout::{HoopFrame, RobotFrame};
+use super::layout::{Globals, HoopFrame, RobotFrame, CHUNK_FIRST, CHUNK_LAST, WORKGROUP_SIZE};
 use super::GpuError;
 use crate::control::Control;
 use crate::metrics::FrameSample;
@@ -42,6 +52,10 @@ pub struct GpuBatch {
     /// Substeps taken.
     step: u64,
     substeps: u32,
+    /// Substeps per dispatch (a frame is `substeps.div_ceil(chunk)` dispatches).
+    chunk: u32,
+    /// The uniform constants as uploaded (rewritten per chunk).
+    globals: Globals,
     h: f64,
     total_nodes: usize,
     total_hoops: usize,
@@ -103,6 +117,11 @@ impl GpuBatch {
                     .sum()
             })
             .collect();
+        let chunk = if ctx.info.device_type == wgpu::DeviceType::Cpu {
+            chunk_substeps(model).min(substeps).max(1)
+        } else {
+            substeps.max(1)
+        };
         Ok(GpuBatch {
             ctx,
             kernels,
@@ -114,6 +133,8 @@ impl GpuBatch {
             origin: state.origin.clone(),
             step: state.step,
             substeps,
+            chunk,
+            globals: packed.globals,
             h,
             total_nodes: model.node_count(),
             total_hoops: model.hoops.len(),
@@ -317,19 +338,48 @@ impl GpuBatch {
     }
 
     /// Submits one frame whose reports go to read-back buffer `slot`, and
-    /// asks for that buffer to be mapped once the frame is done.
+    /// asks for that buffer to be mapped once the frame is done. A frame of
+    /// several chunks is one submission per chunk, each after its own
+    /// constants are written (writes and submissions run in order).
     fn submit_frame(&self, slot: usize) -> wgpu::SubmissionIndex {
-        let mut encoder = self
-            .ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("braidworm:frame:encoder"),
-            });
-        self.encode_frame(&mut encoder, &self.kernels.frame);
-        self.encode_readback(&mut encoder, slot);
-        let index = self.ctx.queue.submit([encoder.finish()]);
-        self.request_map(slot);
-        index
+        let chunk = self.chunk.max(1);
+        let mut done = 0u32;
+        loop {
+            let count = chunk.min(self.substeps - done);
+            let last = done + count >= self.substeps;
+            if chunk < self.substeps {
+                let globals = Globals {
+                    substeps: count,
+                    chunk_flags: if done == 0 { CHUNK_FIRST } else { 0 }
+                        | if last { CHUNK_LAST } else { 0 },
+                    ..self.globals
+                };
+                self.ctx
+                    .queue
+                    .write_buffer(&self.buffers.globals, 0, bytemuck::bytes_of(&globals));
+            }
+            let mut encoder =
+                self.ctx
+                    .device
+                    .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                        label: Some("braidworm:frame:encoder"),
+                    });
+            self.encode_frame(&mut encoder, &self.kernels.frame);
+            if last {
+                self.encode_readback(&mut encoder, slot);
+                let index = self.ctx.queue.submit([encoder.finish()]);
+                self.request_map(slot);
+                return index;
+            }
+            self.ctx.queue.submit([encoder.finish()]);
+            done += count;
+        }
+    }
+
+    /// Substeps per dispatch (a frame takes `substeps / chunk` dispatches,
+    /// rounded up; see the module documentation).
+    pub fn chunk(&self) -> u32 {
+        self.chunk
     }
 
     fn request_map(&self, slot: usize) {
@@ -522,6 +572,64 @@ impl GpuBatch {
             Ok(Vec::new())
         }
     }
+}
+
+/// Loop iterations one invocation may run per dispatch on llvmpipe
+/// before its loops are ended (65535), less a margin for the end-of-frame
+/// reductions and for loops [`loop_iterations_per_substep`] does not count.
+pub const LOOP_ITERATION_BUDGET: u64 = 30_000;
+
+/// An upper bound on the loop iterations the busiest invocation of the
+/// frame kernel runs per substep for `model`: colour loops, hoop paths,
+/// node loops, and the volume stage's serial chamber sums and per-node
+/// gradients (see shaders/*.wgsl).
+pub fn loop_iterations_per_substep(model: &Model) -> u64 {
+    let wg = WORKGROUP_SIZE as u64;
+    let per_thread = |len: u64| len.div_ceil(wg);
+    model
+        .robots
+        .iter()
+        .map(|robot| {
+            let colours = |c: &[std::ops::Range<u32>]| -> u64 {
+                c.iter()
+                    .map(|r| per_thread((r.end - r.start) as u64) + 1)
+                    .sum()
+            };
+            let mut n = colours(&robot.stretch_colours)
+                + colours(&robot.bend_colours)
+                + colours(&robot.spring_colours);
+            let hoops = &model.hoops[robot.hoops.start as usize..robot.hoops.end as usize];
+            let longest = hoops.iter().map(|h| h.path_len as u64).max().unwrap_or(0);
+            // edges, denominator and corrections, plus the waveform's loops
+            n += per_thread(hoops.len() as u64) * (3 * longest + 32);
+            let nodes = per_thread(robot.node_count as u64);
+            n += 2 * nodes + 4;
+            let chambers =
+                &model.chambers[robot.chambers.start as usize..robot.chambers.end as usize];
+            if !chambers.is_empty() {
+                let ring = robot.rings.first().map_or(0, |r| r.len()) as u64;
+                // pass 1 (one thread, every chamber of a colour in the worst
+                // case): areas and gaps twice, the denominator once
+                let rings: u64 = chambers
+                    .iter()
+                    .map(|c| (c.last_ring - c.first_ring + 1) as u64)
+                    .sum();
+                n += rings * (5 * ring + 4);
+                // passes 2 and 3 of both colours: chamber search, three areas
+                // and two gaps per node
+                n += 2 * nodes * (chambers.len() as u64 + 5 * ring + 8);
+            }
+            n
+        })
+        .max()
+        .unwrap_or(1)
+        .max(1)
+}
+
+/// Substeps per dispatch that keep every invocation within
+/// [`LOOP_ITERATION_BUDGET`] on llvmpipe.
+pub fn chunk_substeps(model: &Model) -> u32 {
+    (LOOP_ITERATION_BUDGET / loop_iterations_per_substep(model)).clamp(1, u32::MAX as u64) as u32
 }
 
 fn check_state(model: &Model, state: &State) -> Result<(), GpuError> {

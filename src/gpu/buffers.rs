@@ -162,6 +162,7 @@ impl PackedBatch {
                 &model.chambers[robot.chambers.start as usize..robot.chambers.end as usize];
             let (mut ring_start, mut ring_size) = (0, 0);
             let (mut chamber_start, chamber_count) = (0, chambers.len() as u32);
+            let mut node_rings = 0;
             if !chambers.is_empty() {
                 let size = robot.rings.first().map_or(0, |r| r.len());
                 if robot.rings.iter().any(|ring| ring.len() != size) || size < 3 {
@@ -181,6 +182,15 @@ impl PackedBatch {
                 for ring in &robot.rings {
                     words.extend_from_slice(ring);
                 }
+                node_rings = words.len() as u32;
+                let mut table = vec![super::layout::NOT_ON_A_RING; robot.node_count as usize];
+                for (i, ring) in robot.rings.iter().enumerate() {
+                    for (j, &node) in ring.iter().enumerate() {
+                        table[(node - robot.robot_node_start) as usize] =
+                            (i as u32) << 8 | j as u32;
+                    }
+                }
+                words.extend_from_slice(&table);
                 chamber_start = words.len() as u32;
                 for c in chambers {
                     words.extend_from_slice(&[
@@ -235,7 +245,8 @@ impl PackedBatch {
                 mu_static_lateral: friction.static_lateral,
                 mu_kinetic_backward: friction.kinetic_backward,
                 mu_kinetic_lateral: friction.kinetic_lateral,
-                _pad: [0; 2],
+                node_rings,
+                _pad: 0,
             });
         }
         let paths_base = words.len() as u32;
@@ -308,7 +319,7 @@ impl PackedBatch {
                 h: h as f32,
                 trig_table,
                 opaque_zero: 0,
-                _pad0: 0,
+                chunk_flags: super::layout::CHUNK_FIRST | super::layout::CHUNK_LAST,
             },
             distance,
             bends,

@@ -16,6 +16,10 @@ pub const WORKGROUP_SIZE: u32 = 64;
 /// [`crate::cpu::hoops::MAX_HOOP_PATH`]).
 pub const MAX_HOOP_PATH: u32 = crate::cpu::hoops::MAX_HOOP_PATH as u32;
 
+/// Chunk flag: the dispatch begins a frame (clears the frame accumulators).
+pub const CHUNK_FIRST: u32 = 1;
+/// Chunk flag: the dispatch ends a frame (re-centres and reports).
+pub const CHUNK_LAST: u32 = 2;
 /// Robot flag: the ground plane exists.
 pub const ROBOT_GROUND: u32 = 1;
 /// Robot flag: the robot is inside a pipe.
@@ -26,6 +30,8 @@ pub const ROBOT_SETAE: u32 = 4;
 pub const ROBOT_PUSH: u32 = 8;
 /// Robot flag: the actuators follow their command with a first-order lag.
 pub const ROBOT_LAG: u32 = 16;
+/// Per-node ring table entry of a node that is not a crossing of a ring.
+pub const NOT_ON_A_RING: u32 = u32::MAX;
 /// Words per volume chamber record (first ring, last ring, rest volume
 /// bits, compliance bits).
 pub const CHAMBER_WORDS: u32 = 4;
@@ -50,7 +56,7 @@ pub struct Globals {
     pub total_nodes: u32,
     /// Robots in the batch.
     pub robot_count: u32,
-    /// Substeps per frame.
+    /// Substeps of this dispatch (a frame, or a chunk of one).
     pub substeps: u32,
     /// Workgroups along x of the dispatch grid.
     pub dispatch_width: u32,
@@ -61,8 +67,9 @@ pub struct Globals {
     /// Always 0; the shaders read it to keep compilers from folding
     /// rounding-sensitive arithmetic (control.wgsl `opaque`).
     pub opaque_zero: u32,
-    /// Padding.
-    pub _pad0: u32,
+    /// [`CHUNK_FIRST`] | [`CHUNK_LAST`]: which part of a frame this
+    /// dispatch is (a frame may take several dispatches of `substeps` each).
+    pub chunk_flags: u32,
 }
 
 /// A distance constraint (stretch or spring), global node indices.
@@ -193,8 +200,12 @@ pub struct RobotTable {
     pub mu_kinetic_backward: f32,
     /// Kinetic coefficient across the body.
     pub mu_kinetic_lateral: f32,
+    /// Word offset of the per-node ring table of a hydrostatic robot: for
+    /// each of its nodes `ring << 8 | j` (node j of ring `ring`), or
+    /// [`NOT_ON_A_RING`].
+    pub node_rings: u32,
     /// Padding.
-    pub _pad: [u32; 2],
+    pub _pad: u32,
 }
 
 /// What the GPU reports per robot per frame.
