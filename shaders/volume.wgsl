@@ -8,11 +8,13 @@
 // dV/d(y, z)_ij = s_i (z_{j+1} - z_{j-1}, y_{j-1} - y_{j+1}) / 2,
 // s_i = (D_{i-1} + D_i) / 2 (terms outside the chamber dropped).
 //
-// Three passes per colour (neighbouring chambers share a ring: even
+// Four passes per colour (neighbouring chambers share a ring: even
 // chambers, then odd ones), so that every node is written only by the
 // thread that owns it (nodes lid, lid + WG, ... as in end_substep):
-// 1. one thread per chamber computes C and sum w |grad|^2 serially, in
-//    the CPU's order, and its dlambda into workgroup memory;
+// 0. one thread per ring computes its cross-section and the gap to the
+//    next ring into workgroup memory;
+// 1. one thread per chamber sums C and sum w |grad|^2 serially, in the
+//    CPU's order, and its dlambda into workgroup memory;
 // 2. each thread computes the correction g w dlambda of its own ring
 //    nodes from the unmoved positions and parks it in the node's velocity
 //    slot (free between predict and finalize: finalize rewrites it);
@@ -78,44 +80,59 @@ fn chamber_record(robot: RobotTable, c: u32) -> vec4<u32> {
     return vec4<u32>(words[at], words[at + 1u], words[at + 2u], words[at + 3u]);
 }
 
-/// dlambda of chamber `c` (0 when it cannot be projected): pass 1.
+/// Cross-section area of every ring and the gap to the next one, at the
+/// positions of the colour being projected (pass 0).
+var<workgroup> ring_areas: array<f32, MAX_VOLUME_RINGS>;
+var<workgroup> ring_gaps: array<f32, MAX_VOLUME_RINGS>;
+/// dlambda of each chamber of the colour being projected (pass 1).
+var<workgroup> chamber_dlambdas: array<f32, MAX_VOLUME_RINGS>;
+
+/// dV/dx per node and dV/dA of ring `ring` in the chamber `record`.
+fn chamber_factors(record: vec4<u32>, ring: u32, n: u32) -> vec2<f32> {
+    let first = record.x;
+    let k = ring - first;
+    let count = record.y - first + 1u;
+    var a_prev = 0.0;
+    var g_prev = 0.0;
+    if k > 0u {
+        a_prev = ring_areas[ring - 1u];
+        g_prev = ring_gaps[ring - 1u];
+    }
+    var a_next = 0.0;
+    var g_cur = 0.0;
+    if k + 1u < count {
+        a_next = ring_areas[ring + 1u];
+        g_cur = ring_gaps[ring];
+    }
+    return ring_factors(k, count, n, a_prev, ring_areas[ring], a_next, g_prev, g_cur);
+}
+
+/// The gradient of chamber `record`'s volume at node j of ring `ring`.
+fn chamber_gradient(robot: RobotTable, record: vec4<u32>, ring: u32, j: u32) -> vec3<f32> {
+    let n = robot.ring_size;
+    let prev = ring_node(robot, ring, (j + n - 1u) % n);
+    let next = ring_node(robot, ring, (j + 1u) % n);
+    let f = chamber_factors(record, ring, n);
+    return volume_gradient(position(prev), displacement(prev), position(next), displacement(next), f);
+}
+
+/// dlambda of chamber `c` (0 when it cannot be projected): pass 1, in the
+/// CPU's order.
 fn chamber_dlambda(robot: RobotTable, c: u32, h: f32) -> f32 {
     let record = chamber_record(robot, c);
-    let first = record.x;
-    let count = record.y - first + 1u;
     let rest_volume = bitcast<f32>(record.z);
     let compliance = bitcast<f32>(record.w);
-    let n = robot.ring_size;
     var volume = 0.0;
-    var area_prev = ring_area(robot, first);
-    for (var k = 0u; k + 1u < count; k++) {
-        let area_next = ring_area(robot, first + k + 1u);
-        let gap = ring_gap(robot, first + k, first + k + 1u);
-        volume += 0.5 * (area_prev + area_next) * gap;
-        area_prev = area_next;
+    for (var ring = record.x; ring < record.y; ring++) {
+        volume += 0.5 * (ring_areas[ring] + ring_areas[ring + 1u]) * ring_gaps[ring];
     }
     let violation = volume - rest_volume;
     var denominator = 0.0;
-    var a_prev = 0.0;
-    var g_prev = 0.0;
-    var a_cur = ring_area(robot, first);
-    for (var k = 0u; k < count; k++) {
-        var a_next = 0.0;
-        var g_cur = 0.0;
-        if k + 1u < count {
-            a_next = ring_area(robot, first + k + 1u);
-            g_cur = ring_gap(robot, first + k, first + k + 1u);
+    for (var ring = record.x; ring <= record.y; ring++) {
+        for (var j = 0u; j < robot.ring_size; j++) {
+            let g = chamber_gradient(robot, record, ring, j);
+            denominator += inv_mass(ring_node(robot, ring, j)) * length_squared(g);
         }
-        let f = ring_factors(k, count, n, a_prev, a_cur, a_next, g_prev, g_cur);
-        for (var j = 0u; j < n; j++) {
-            let prev = ring_node(robot, first + k, (j + n - 1u) % n);
-            let next = ring_node(robot, first + k, (j + 1u) % n);
-            let g = volume_gradient(position(prev), displacement(prev), position(next), displacement(next), f);
-            denominator += inv_mass(ring_node(robot, first + k, j)) * length_squared(g);
-        }
-        a_prev = a_cur;
-        a_cur = a_next;
-        g_prev = g_cur;
     }
     let alpha = compliance / (h * h);
     if !(is_finite_f32(violation) && denominator + alpha > 0.0) {
@@ -124,39 +141,17 @@ fn chamber_dlambda(robot: RobotTable, c: u32, h: f32) -> f32 {
     return -violation / (denominator + alpha);
 }
 
-/// The correction of node j of ring `ring` by chamber `c` (pass 2).
-fn chamber_correction(robot: RobotTable, c: u32, ring: u32, j: u32, dlambda: f32) -> vec3<f32> {
-    let record = chamber_record(robot, c);
-    let first = record.x;
-    let count = record.y - first + 1u;
-    let n = robot.ring_size;
-    let k = ring - first;
-    var a_prev = 0.0;
-    var g_prev = 0.0;
-    if k > 0u {
-        a_prev = ring_area(robot, ring - 1u);
-        g_prev = ring_gap(robot, ring - 1u, ring);
-    }
-    let a_cur = ring_area(robot, ring);
-    var a_next = 0.0;
-    var g_cur = 0.0;
-    if k + 1u < count {
-        a_next = ring_area(robot, ring + 1u);
-        g_cur = ring_gap(robot, ring, ring + 1u);
-    }
-    let f = ring_factors(k, count, n, a_prev, a_cur, a_next, g_prev, g_cur);
-    let i = ring_node(robot, ring, j);
-    let prev = ring_node(robot, ring, (j + n - 1u) % n);
-    let next = ring_node(robot, ring, (j + 1u) % n);
-    let g = volume_gradient(position(prev), displacement(prev), position(next), displacement(next), f);
-    return g * (inv_mass(i) * dlambda);
-}
-
-/// dlambda of each chamber of the colour being projected.
-var<workgroup> chamber_dlambdas: array<f32, MAX_VOLUME_RINGS>;
-
 /// One colour (chambers of `parity`) of the volume stage.
 fn volume_colour(robot: RobotTable, lid: u32, h: f32, parity: u32) {
+    // 0. cross-sections and gaps of every ring (chambers cover rings 0 ..= last)
+    let rings = chamber_record(robot, robot.chamber_count - 1u).y + 1u;
+    for (var ring = lid; ring < rings; ring += WORKGROUP_SIZE) {
+        ring_areas[ring] = ring_area(robot, ring);
+        if ring + 1u < rings {
+            ring_gaps[ring] = ring_gap(robot, ring, ring + 1u);
+        }
+    }
+    colour_barrier();
     // 1. dlambda per chamber
     for (var c = parity + 2u * lid; c < robot.chamber_count; c += 2u * WORKGROUP_SIZE) {
         chamber_dlambdas[c] = chamber_dlambda(robot, c, h);
@@ -173,7 +168,8 @@ fn volume_colour(robot: RobotTable, lid: u32, h: f32, parity: u32) {
             for (var c = parity; c < robot.chamber_count; c += 2u) {
                 let record = chamber_record(robot, c);
                 if ring >= record.x && ring <= record.y {
-                    correction = chamber_correction(robot, c, ring, j, chamber_dlambdas[c]);
+                    let g = chamber_gradient(robot, record, ring, j);
+                    correction = g * (inv_mass(n) * chamber_dlambdas[c]);
                 }
             }
         }

@@ -581,10 +581,7 @@ impl Scenario {
                         "allowed range 3..=64 (a hoop path holds at most 64 nodes)",
                     ));
                 }
-                let d = 2.0
-                    * g.rest_radius
-                    * (std::f64::consts::PI / g.strands_per_family as f64).sin();
-                let dz = 0.5 * d * (g.alpha_deg.to_radians() * 0.5).tan();
+                let dz = self.cylinder_ring_spacing();
                 if g.length / dz < 2.0 {
                     return Err(invalid(
                         "geometry.length",
@@ -975,17 +972,21 @@ impl Scenario {
         }
     }
 
+    /// Axial ring spacing `dz = (d / 2) tan(alpha / 2)` of the braided
+    /// cylinder, with `d = 2 R sin(pi / N)` (builder.rs, eq. 7), m.
+    fn cylinder_ring_spacing(&self) -> f64 {
+        let g = &self.geometry;
+        let d = 2.0 * g.rest_radius * (std::f64::consts::PI / g.strands_per_family as f64).sin();
+        0.5 * d * (g.alpha_deg.to_radians() * 0.5).tan()
+    }
+
     /// Rings of crossings the braided cylinder will have (the chain's
     /// cell count for a planar chain).
     pub fn ring_count(&self) -> usize {
         let g = &self.geometry;
         match g.kind {
             BodyKind::BraidedCylinder => {
-                let d = 2.0
-                    * g.rest_radius
-                    * (std::f64::consts::PI / g.strands_per_family as f64).sin();
-                let dz = 0.5 * d * (g.alpha_deg.to_radians() * 0.5).tan();
-                ((g.length / dz).round() as usize + 1).max(3)
+                ((g.length / self.cylinder_ring_spacing()).round() as usize + 1).max(3)
             }
             BodyKind::PlanarChain => g.cells,
         }
@@ -996,12 +997,7 @@ impl Scenario {
         let g = &self.geometry;
         match g.kind {
             BodyKind::BraidedCylinder => {
-                let d = 2.0
-                    * g.rest_radius
-                    * (std::f64::consts::PI / g.strands_per_family as f64).sin();
-                let dz = 0.5 * d * (g.alpha_deg.to_radians() * 0.5).tan();
-                let rings = ((g.length / dz).round() as usize + 1).max(3);
-                (rings - 1) as f64 * dz
+                (self.ring_count() - 1) as f64 * self.cylinder_ring_spacing()
             }
             BodyKind::PlanarChain => g.cells as f64 * g.d * (g.alpha_deg.to_radians() * 0.5).tan(),
         }

@@ -21,8 +21,14 @@ use gpu_support::*;
 
 const H: f64 = 1.25e-4;
 
-/// Runs one stage on the GPU from `state`/`control`; returns the new state.
-fn gpu_stage(model: &Model, state: &State, control: &Control, stage: Stage) -> Option<State> {
+/// Runs one stage on the GPU from `state`/`control`; returns the new state
+/// and the hoop targets the device evaluated.
+fn gpu_stage(
+    model: &Model,
+    state: &State,
+    control: &Control,
+    stage: Stage,
+) -> Option<(State, Control)> {
     let (ctx, kernels) = gpu()?;
     let mut batch = GpuBatch::new(ctx, kernels, model, state, H, 1).expect("batch");
     batch
@@ -31,7 +37,9 @@ fn gpu_stage(model: &Model, state: &State, control: &Control, stage: Stage) -> O
     batch.run_stage(stage).expect("stage");
     let mut out = state.clone();
     batch.download_state(&mut out).expect("download");
-    Some(out)
+    let mut device_control = control.clone();
+    batch.read_control(model, &mut device_control);
+    Some((out, device_control))
 }
 
 #[test]
@@ -67,7 +75,7 @@ fn pipe_kernel_puts_nodes_on_the_wall_with_coulomb_friction() {
     for (i, &(a, pen, axial)) in cases.iter().enumerate() {
         state.displacement[i] = [axial, pen * a.cos(), pen * a.sin()];
     }
-    let Some(out) = gpu_stage(&model, &state, &Control::slack(&model), Stage::Pipe) else {
+    let Some((out, _)) = gpu_stage(&model, &state, &Control::slack(&model), Stage::Pipe) else {
         return;
     };
     for (i, &(a, pen, axial)) in cases.iter().enumerate() {
@@ -119,7 +127,7 @@ fn volume_kernel_restores_the_chamber_volume() {
         &state.position,
         &state.displacement,
     );
-    let Some(out) = gpu_stage(&model, &state, &Control::slack(&model), Stage::Volume) else {
+    let Some((out, _)) = gpu_stage(&model, &state, &Control::slack(&model), Stage::Volume) else {
         return;
     };
     let after = chamber_volume(&robot.rings, range, 0, &out.position, &out.displacement);
@@ -153,18 +161,9 @@ fn push_hoops_push_shrunken_rings_out_with_negative_tension() {
         p[2] = axis_z + 0.95 * (p[2] - axis_z);
     }
     let control = Control::at_time(&model, 0.3);
-    let Some((ctx, kernels)) = gpu() else {
+    let Some((out, gpu_control)) = gpu_stage(&model, &state, &control, Stage::Hoops) else {
         return;
     };
-    let mut batch = GpuBatch::new(ctx, kernels, &model, &state, H, 1).expect("batch");
-    batch
-        .upload_state(&model, &state, Some(&control))
-        .expect("upload");
-    batch.run_stage(Stage::Hoops).expect("hoops");
-    let mut out = state.clone();
-    batch.download_state(&mut out).expect("download");
-    let mut gpu_control = control.clone();
-    batch.read_control(&model, &mut gpu_control);
     let (mut pushed, mut slack) = (0, 0);
     for (k, hoop) in model.hoops.iter().enumerate() {
         let path =

@@ -96,23 +96,6 @@ pub fn chamber_volume(
     volume
 }
 
-/// Volume of every chamber of `robot` at the view's positions, m^3.
-pub fn chamber_volumes(model: &Model, robot: &RobotInfo, position: &[[f32; 3]]) -> Vec<f32> {
-    let zero = vec![[0.0f32; 3]; position.len()];
-    model.chambers[robot.chambers.start as usize..robot.chambers.end as usize]
-        .iter()
-        .map(|c| {
-            chamber_volume(
-                &robot.rings,
-                c.first_ring as usize..=c.last_ring as usize,
-                robot.robot_node_start,
-                position,
-                &zero,
-            )
-        })
-        .collect()
-}
-
 /// Gradient of the chamber volume at node j of a ring, from the ring's
 /// positions `p` and displacements `d` (local arrays of the ring's nodes).
 #[inline]

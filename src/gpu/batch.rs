@@ -608,16 +608,17 @@ pub fn loop_iterations_per_substep(model: &Model) -> u64 {
                 &model.chambers[robot.chambers.start as usize..robot.chambers.end as usize];
             if !chambers.is_empty() {
                 let ring = robot.rings.first().map_or(0, |r| r.len()) as u64;
-                // pass 1 (one thread, every chamber of a colour in the worst
-                // case): areas and gaps twice, the denominator once
                 let rings: u64 = chambers
                     .iter()
                     .map(|c| (c.last_ring - c.first_ring + 1) as u64)
                     .sum();
-                n += rings * (5 * ring + 4);
-                // passes 2 and 3 of both colours: chamber search, three areas
-                // and two gaps per node
-                n += 2 * nodes * (chambers.len() as u64 + 5 * ring + 8);
+                // per colour: pass 0, areas and gaps of the thread's rings;
+                // pass 1, one thread's chamber sums (every chamber in the
+                // worst case); passes 2 and 3, the chamber search per node
+                let colour = per_thread(robot.rings.len() as u64) * (2 * ring + 2)
+                    + rings * (ring + 2)
+                    + nodes * (chambers.len() as u64 + 4);
+                n += 2 * colour;
             }
             n
         })

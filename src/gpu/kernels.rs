@@ -159,12 +159,12 @@ impl GpuKernels {
             ctx.limits.max_compute_invocations_per_workgroup as u64,
         )?;
         // metrics.wgsl: one vec4 per thread for reductions, plus a few
-        // words; volume.wgsl: one f32 per chamber
+        // words; volume.wgsl: an area and a gap per ring, a dlambda per chamber
         GpuContext::check_limit(
             "compute workgroup storage size (bytes)",
             super::layout::WORKGROUP_SIZE as u64 * 16
                 + 64
-                + 4 * super::layout::MAX_VOLUME_RINGS as u64,
+                + 12 * super::layout::MAX_VOLUME_RINGS as u64,
             ctx.limits.max_compute_workgroup_storage_size as u64,
         )?;
         let device = &ctx.device;
