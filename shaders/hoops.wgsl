@@ -3,7 +3,7 @@
 // uniform: `C = sum_j |x_{j+1} - x_j| - P_target`, projected only when
 // `C > 0` (a cable pulls, never pushes). `grad_j C = u_{j-1,j} - u_{j,j+1}`.
 // All gradients come from one set of positions before any node moves, so
-// the corrections sum to zero (DESIGN.md, "Momentum"). One thread projects
+// the corrections sum to zero (docs/physics.md, "Solver", momentum). One thread projects
 // one whole hoop, summing the path in the CPU's order; hoops share no node,
 // so they are one colour.
 //

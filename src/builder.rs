@@ -1,4 +1,4 @@
-//! Builds robots into a [`Model`]: the braided cylinder of DESIGN.md section 3
+//! Builds robots into a [`Model`]: the braided cylinder of docs/physics.md, "Mesh"
 //! and the paper's planar chain of four-bar cells (its 2-D simulation, Fig. 5).
 //!
 //! **Braided cylinder.** Rest radius `R`, `N` strands per helix family,

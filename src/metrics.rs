@@ -1,4 +1,4 @@
-//! Per-frame samples and per-variant figures (DESIGN.md section 5).
+//! Per-frame samples and per-variant figures (docs/physics.md, "Metrics").
 //!
 //! - steady speed: centre-of-mass displacement along +x over whole cycles
 //!   after `warmup_cycles`, divided by their duration (m/s, m/min, body

@@ -8,7 +8,7 @@
 //! (into the batch's node arrays); [`RobotInfo::node_start`] gives the first
 //! node of each robot.
 //!
-//! Constraint kinds (DESIGN.md section 3):
+//! Constraint kinds (docs/physics.md, "Mesh"):
 //! - strand stretch: `C = |x_a - x_b| - l0` (bars between crossings, split in
 //!   `segments_per_bar` pieces), nearly inextensible;
 //! - strand bend: for three consecutive nodes a, b, c along a strand, the

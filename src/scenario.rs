@@ -1,4 +1,4 @@
-//! Scenario files (TOML, DESIGN.md section 6): sections `[geometry]`,
+//! Scenario files (TOML, docs/physics.md, "Scenarios and sweeps"): sections `[geometry]`,
 //! `[material]`, `[actuation]`, `[ground]`, `[solver]`, and the optional
 //! `[pipe]` (in-pipe locomotion) and `[volume]` (hydrostatic skeleton).
 //! Unknown keys, wrong

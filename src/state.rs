@@ -4,7 +4,7 @@
 //! f64. The origin is moved in steps of [`RECENTRE_QUANTUM`] (a power of two,
 //! so the f32 shift is exact) whenever the robot's centre drifts away from
 //! it, so a robot at x = 50 m computes with the same f32 spacing as one at
-//! x = 0 (DESIGN.md section 4, "Precision").
+//! x = 0 (docs/physics.md, "Solver", precision).
 //!
 //! **Displacements are accumulated separately.** A worm moves ~1e-6 m per
 //! substep and `g h^2` is ~1e-7 m, while the f32 spacing of a coordinate

@@ -1,4 +1,4 @@
-//! Sweeps (DESIGN.md section 6): many variants of one base scenario,
+//! Sweeps (docs/physics.md, "Scenarios and sweeps"): many variants of one base scenario,
 //! simulated in batches, with results a researcher can load as they are.
 //!
 //! A sweep file is TOML:

@@ -224,7 +224,7 @@ fn continuous_mesh_crawls_against_its_wave_near_the_analytic_ideal() {
 }
 
 /// The segmented 2-D chain reverses with its wave and its speed converges
-/// as h halves (DESIGN.md warns that such a chain is fragile).
+/// as h halves (docs/physics.md, "Scenarios and sweeps", warns that such a chain is fragile).
 #[test]
 fn segmented_chain_reverses_with_its_wave() {
     let fwd = scenario(SEGMENTED_2D_TOML, &[]);

@@ -1,4 +1,4 @@
-//! CPU reference of the solver: XPBD with small steps (DESIGN.md section 4),
+//! CPU reference of the solver: XPBD with small steps (docs/physics.md, "Solver"),
 //! one function per stage in its own file, named as the GPU shaders are:
 //! `predict`, `stretch`, `bend`, `springs`, `hoops`, `volume`, `contact`,
 //! `pipe`, `finalize`.

@@ -6,7 +6,7 @@
 //! case-insensitive substring of the adapter's name, as
 //! [`wgpu::util::initialize_adapter_from_env`] matches it; an unmatched name
 //! is an error here instead of wgpu's panic). The device is requested with
-//! the adapter's own limits (DESIGN.md: "request the adapter's own
+//! the adapter's own limits (docs/physics.md, "Solver": "request the adapter's own
 //! limits"), and each batch is checked against them
 //! ([`GpuError::LimitsExceeded`]).
 

@@ -1,4 +1,4 @@
-//! The GPU compute path (DESIGN.md section 4, "GPU shape"): WGSL kernels
+//! The GPU compute path (docs/physics.md, "Solver", GPU shape): WGSL kernels
 //! step every robot of a batch in one dispatch per frame, mirroring the CPU
 //! reference in `src/cpu/` stage by stage.
 //!
