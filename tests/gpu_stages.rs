@@ -8,6 +8,7 @@ mod gpu_support;
 
 use braidworm::control::{robot_hoop_targets, Control};
 use braidworm::cpu::{self, robot_views};
+use braidworm::gpu::layout::HoopFrame;
 use braidworm::gpu::{GpuBatch, Stage};
 use braidworm::metrics::FrameSample;
 use braidworm::model::Model;
@@ -125,10 +126,8 @@ fn cpu_stage(
             }
             Stage::Finalize => cpu::finalize::finalize(robot, view, h),
             Stage::Metrics => {
-                cpu::recentre(robot, view);
-                let mut sample = FrameSample::begin(robot, view.hoop_tension.len());
-                sample.finish(model, robot, view, step as f64 * H, 1);
-                samples.push(sample);
+                let hoops = vec![HoopFrame::default(); view.hoop_tension.len()];
+                samples.push(cpu::end_frame(model, robot, view, &hoops, step, 0, 1, H));
             }
         }
     }
@@ -312,8 +311,9 @@ fn run_on(model: Model, stage: Stage, shift_x: f32) {
         assert_ne!(cpu_state.origin, state0.origin, "the test state re-centres");
         for (r, (g, c)) in gpu_samples.iter().zip(&cpu_samples).enumerate() {
             for k in 0..3 {
+                // the CPU reduces in the kernel's order (metrics::reduce)
                 assert!(
-                    (g.com[k] - c.com[k]).abs() <= METRIC_ATOL,
+                    g.com[k] == c.com[k],
                     "robot {r}: com gpu {:?} cpu {:?}",
                     g.com,
                     c.com

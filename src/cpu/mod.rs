@@ -29,9 +29,10 @@ pub mod stretch;
 pub mod volume;
 
 use crate::control::{robot_hoop_targets, Control};
-use crate::metrics::FrameSample;
+use crate::gpu::layout::HoopFrame;
+use crate::metrics::{reduce, FrameSample};
 use crate::model::{Model, RobotInfo};
-use crate::state::{State, RECENTRE_DISTANCE, RECENTRE_QUANTUM};
+use crate::state::{State, RECENTRE_QUANTUM};
 use glam::Vec3;
 
 /// Node `a` minus node `b` during a substep:
@@ -147,26 +148,49 @@ pub fn substep(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f6
 
 /// Moves the robot's origin by whole quanta toward its centre (exact in
 /// f32); along x only for a robot in a pipe (whose axis is fixed in y).
-pub fn recentre(robot: &RobotInfo, view: &mut RobotView) {
-    let axes = if robot.params.pipe.is_some() { 1 } else { 2 };
-    let n = view.position.len().max(1) as f64;
-    let mut centre = [0.0f64; 2];
-    for p in view.position.iter() {
-        centre[0] += p[0] as f64;
-        centre[1] += p[1] as f64;
-    }
+/// Returns the shift in quanta ([`reduce::recentre_quanta`]).
+pub fn recentre(robot: &RobotInfo, view: &mut RobotView) -> [i32; 2] {
+    let quanta = reduce::recentre_quanta(view.position, robot.params.pipe.is_some());
     // (the residuals are untouched: they are not part of the shift)
-    for (axis, c) in centre.iter().enumerate().take(axes) {
-        let c = c / n;
-        if c.abs() > RECENTRE_DISTANCE {
-            let shift = (c / RECENTRE_QUANTUM).round() * RECENTRE_QUANTUM;
-            let s = shift as f32;
-            for p in view.position.iter_mut() {
-                p[axis] -= s;
-            }
-            view.origin[axis] += shift;
-        }
+    reduce::apply_shift(view.position, quanta);
+    for axis in 0..2 {
+        view.origin[axis] += quanta[axis] as f64 * RECENTRE_QUANTUM;
     }
+    quanta
+}
+
+/// The end of a frame: re-centres the robot and reduces its state, its
+/// hoops' frame reports and its `contacts` (node-substeps in contact) into
+/// the frame's sample; `step` is the substep counter at the frame's end.
+#[allow(clippy::too_many_arguments)]
+pub fn end_frame(
+    model: &Model,
+    robot: &RobotInfo,
+    view: &mut RobotView,
+    hoop_frames: &[HoopFrame],
+    step: u64,
+    contacts: u32,
+    substeps: u32,
+    h: f64,
+) -> FrameSample {
+    let quanta = recentre(robot, view);
+    let inv_mass = &model.inv_mass[robot.nodes()];
+    let nodes = reduce::RobotNodes {
+        position: view.position,
+        position_residual: view.position_residual,
+        velocity: view.velocity,
+        inv_mass,
+    };
+    let report = reduce::robot_frame(model, robot, nodes, quanta, step, contacts);
+    FrameSample::from_report(
+        robot,
+        *view.origin,
+        reduce::free_mass(inv_mass),
+        &report,
+        hoop_frames,
+        substeps,
+        h,
+    )
 }
 
 /// Steps one robot by a frame of `substeps` substeps, starting at substep
@@ -180,21 +204,28 @@ pub fn step_robot_frame(
     h: f64,
 ) -> FrameSample {
     let hf = h as f32;
-    let mut sample = FrameSample::begin(robot, view.hoop_tension.len());
+    let mut hoop_frames = vec![HoopFrame::default(); view.hoop_tension.len()];
+    let mut contacts = 0u32;
     for s in 0..substeps {
         let t_end = (step0 + s as u64 + 1) as f64 * h;
-        let contacts = substep(model, robot, view, t_end, hf);
-        sample.accumulate_substep(view, contacts);
+        contacts += substep(model, robot, view, t_end, hf);
+        for (frame, (&t, &l)) in hoop_frames
+            .iter_mut()
+            .zip(view.hoop_tension.iter().zip(view.hoop_shortening.iter()))
+        {
+            reduce::accumulate_hoop(frame, t, l);
+        }
     }
-    recentre(robot, view);
-    sample.finish(
+    end_frame(
         model,
         robot,
         view,
-        (step0 + substeps as u64) as f64 * h,
+        &hoop_frames,
+        step0 + substeps as u64,
+        contacts,
         substeps,
-    );
-    sample
+        h,
+    )
 }
 
 /// Steps the whole batch by one frame on `threads` threads (0 = all cores);

@@ -109,13 +109,7 @@ impl GpuBatch {
         let mass = model
             .robots
             .iter()
-            .map(|robot| {
-                model.inv_mass[robot.nodes()]
-                    .iter()
-                    .filter(|&&w| w > 0.0)
-                    .map(|&w| 1.0 / w as f64)
-                    .sum()
-            })
+            .map(|robot| crate::metrics::reduce::free_mass(&model.inv_mass[robot.nodes()]))
             .collect();
         let chunk = if ctx.info.device_type == wgpu::DeviceType::Cpu {
             chunk_substeps(model).min(substeps).max(1)
@@ -487,29 +481,15 @@ impl GpuBatch {
                 origin[axis] += report.shift[axis] as f64 * RECENTRE_QUANTUM;
             }
             let hoops = robot.hoops.start as usize..robot.hoops.end as usize;
-            let mut sample = FrameSample::begin(robot, hoops.len());
-            let step = report.step[0] as u64 | (report.step[1] as u64) << 32;
-            sample.time = step as f64 * self.h;
-            let mass = self.mass[r].max(f64::MIN_POSITIVE);
-            for k in 0..3 {
-                let moment = report.mass_moment[k] as f64 + report.residual_moment[k] as f64;
-                sample.com[k] = origin[k] + moment / mass;
-                sample.tracked_position[k] = origin[k]
-                    + report.tracked_position[k] as f64
-                    + report.tracked_residual[k] as f64;
-                sample.tracked_velocity[k] = report.tracked_velocity[k] as f64;
-            }
-            let mut work = 0.0f64;
-            for (local, k) in hoops.enumerate() {
-                let h = &self.hoop_reports[k];
-                sample.hoop_peak_tension[local] = h.peak_tension;
-                work += h.work as f64 - h.work_compensation as f64;
-            }
-            sample.actuator_work = work;
-            sample.max_strand_strain = report.max_strand_strain;
-            sample.finite = report.finite == 1;
-            sample.contact_fraction = report.contact_sum as f64
-                / (substeps.max(1) as f64 * robot.node_count.max(1) as f64);
+            let sample = FrameSample::from_report(
+                robot,
+                *origin,
+                self.mass[r],
+                report,
+                &self.hoop_reports[hoops],
+                substeps,
+                self.h,
+            );
             samples.push(sample);
         }
         samples

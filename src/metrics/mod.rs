@@ -14,10 +14,11 @@
 //!   largest strand strain).
 
 use crate::analytic::{FourBar, Kinematics};
-use crate::cpu::RobotView;
-use crate::model::{Model, RobotInfo};
-use glam::Vec3;
+use crate::gpu::layout::{HoopFrame, RobotFrame};
+use crate::model::RobotInfo;
 use serde::Serialize;
+
+pub mod reduce;
 
 /// Strand strain past which a robot is flagged as overstretched.
 pub const OVERSTRETCH_LIMIT: f32 = 0.05;
@@ -44,7 +45,6 @@ pub struct FrameSample {
     pub max_strand_strain: f32,
     /// Every position and velocity is finite.
     pub finite: bool,
-    contact_sum: u64,
 }
 
 impl FrameSample {
@@ -60,82 +60,45 @@ impl FrameSample {
             contact_fraction: 0.0,
             max_strand_strain: 0.0,
             finite: true,
-            contact_sum: 0,
         }
     }
 
-    /// Adds one substep's hoop tensions, work and contact count.
-    pub fn accumulate_substep(&mut self, view: &RobotView, contacts: u32) {
-        for (k, (&t, &s)) in view
-            .hoop_tension
-            .iter()
-            .zip(view.hoop_shortening.iter())
-            .enumerate()
-        {
-            self.hoop_peak_tension[k] = peak_by_magnitude(self.hoop_peak_tension[k], t);
-            self.actuator_work += (t as f64 * s as f64).max(0.0);
-        }
-        self.contact_sum += contacts as u64;
-    }
-
-    /// Reduces the end-of-frame state of the robot into the sample.
-    pub fn finish(
-        &mut self,
-        model: &Model,
+    /// The sample of a robot's frame report (the same for the CPU
+    /// reference, which reduces with [`reduce`], and the GPU, whose kernel
+    /// mirrors it): `origin` is the robot's world origin after the frame's
+    /// re-centring, `mass` its free mass (kg, [`reduce::free_mass`]), `hoops`
+    /// its hoops' reports, `substeps` the frame's substeps of `h` s.
+    pub fn from_report(
         robot: &RobotInfo,
-        view: &RobotView,
-        time: f64,
+        origin: [f64; 3],
+        mass: f64,
+        report: &RobotFrame,
+        hoops: &[HoopFrame],
         substeps: u32,
-    ) {
-        self.time = time;
-        let inv_mass = &model.inv_mass[robot.nodes()];
-        let mut mass_sum = 0.0f64;
-        let mut com = [0.0f64; 3];
-        let mut finite = true;
-        for (i, (p, (&w, v))) in view
-            .position
-            .iter()
-            .zip(inv_mass.iter().zip(view.velocity.iter()))
-            .enumerate()
-        {
-            finite &= p.iter().chain(v.iter()).all(|x| x.is_finite());
-            if w > 0.0 {
-                let m = 1.0 / w as f64;
-                mass_sum += m;
-                let r = view.position_residual[i];
-                for k in 0..3 {
-                    com[k] += m * (p[k] as f64 + r[k] as f64);
-                }
-            }
-        }
-        let o = *view.origin;
+        h: f64,
+    ) -> Self {
+        let mut sample = FrameSample::begin(robot, hoops.len());
+        let step = report.step[0] as u64 | (report.step[1] as u64) << 32;
+        sample.time = step as f64 * h;
+        let mass = mass.max(f64::MIN_POSITIVE);
         for k in 0..3 {
-            self.com[k] = o[k] + com[k] / mass_sum.max(f64::MIN_POSITIVE);
+            let moment = report.mass_moment[k] as f64 + report.residual_moment[k] as f64;
+            sample.com[k] = origin[k] + moment / mass;
+            sample.tracked_position[k] =
+                origin[k] + report.tracked_position[k] as f64 + report.tracked_residual[k] as f64;
+            sample.tracked_velocity[k] = report.tracked_velocity[k] as f64;
         }
-        let t = (robot.tracked_node - robot.robot_node_start) as usize;
-        for k in 0..3 {
-            self.tracked_position[k] =
-                o[k] + view.position[t][k] as f64 + view.position_residual[t][k] as f64;
-            self.tracked_velocity[k] = view.velocity[t][k] as f64;
+        let mut work = 0.0f64;
+        for (local, h) in hoops.iter().enumerate() {
+            sample.hoop_peak_tension[local] = h.peak_tension;
+            work += h.work as f64 - h.work_compensation as f64;
         }
-        let base = robot.robot_node_start;
-        let mut max_strain = 0.0f32;
-        for colour in &robot.stretch_colours {
-            for c in &model.stretch[colour.start as usize..colour.end as usize] {
-                let a = Vec3::from_array(view.position[(c.a - base) as usize]);
-                let b = Vec3::from_array(view.position[(c.b - base) as usize]);
-                let strain = ((a - b).length() - c.rest_length).abs() / c.rest_length;
-                if strain.is_nan() {
-                    finite = false;
-                } else {
-                    max_strain = max_strain.max(strain);
-                }
-            }
-        }
-        self.max_strand_strain = max_strain;
-        self.finite = finite;
-        self.contact_fraction =
-            self.contact_sum as f64 / (substeps.max(1) as f64 * robot.node_count.max(1) as f64);
+        sample.actuator_work = work;
+        sample.max_strand_strain = report.max_strand_strain;
+        sample.finite = report.finite == 1;
+        sample.contact_fraction =
+            report.contact_sum as f64 / (substeps.max(1) as f64 * robot.node_count.max(1) as f64);
+        sample
     }
 }
 
