@@ -46,7 +46,7 @@ fn project_bend(c: BendConstraint, h: f32) {
 }
 
 /// Every bend colour of `robot`, in order, a barrier after each.
-fn bend(robot: RobotTable, lid: u32, h: f32) {
+fn bend_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
     for (var k = 0u; k < robot.bend_colour_count; k++) {
         let first = words[robot.bend_colours + 2u * k];
         let last = words[robot.bend_colours + 2u * k + 1u];
@@ -55,14 +55,4 @@ fn bend(robot: RobotTable, lid: u32, h: f32) {
         }
         colour_barrier();
     }
-}
-
-/// Test entry point: one bend stage of every robot.
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn bend_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let r = wg.x + wg.y * globals.dispatch_width;
-    if r >= globals.robot_count {
-        return;
-    }
-    bend(robots[r], lid, globals.h);
 }

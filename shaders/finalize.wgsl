@@ -22,20 +22,8 @@ fn finalize_node(n: u32, scale: f32) {
     set_position(n, next);
 }
 
-/// Updates the velocity and position of this thread's nodes of `robot`.
-fn finalize(robot: RobotTable, lid: u32, h: f32) {
-    let scale = finalize_scale(robot, h);
-    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
-        finalize_node(robot.node_start + i, scale);
-    }
-}
-
-/// Test entry point: one finalize stage of every robot.
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn finalize_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let r = wg.x + wg.y * globals.dispatch_width;
-    if r >= globals.robot_count {
-        return;
-    }
-    finalize(robots[r], lid, globals.h);
+/// The stage at node `n` (stage table, src/stages.rs).
+fn finalize_at_node(robot: RobotTable, n: u32, h: f32) -> u32 {
+    finalize_node(n, finalize_scale(robot, h));
+    return 0u;
 }

@@ -122,7 +122,7 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
 }
 
 /// Every hoop of `robot` (one colour), strided over the threads.
-fn hoops_stage_fn(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
+fn hoops_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
     for (var k = robot.hoop_start + lid; k < robot.hoop_start + robot.hoop_count; k += WORKGROUP_SIZE) {
         project_hoop(robot, k, step, h);
     }
@@ -136,15 +136,4 @@ fn hoops_begin_frame(robot: RobotTable, lid: u32) {
         hoop_frames[k].work = 0.0;
         hoop_frames[k].work_compensation = 0.0;
     }
-}
-
-/// Test entry point: one hoops stage of every robot at its next substep.
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn hoops_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let r = wg.x + wg.y * globals.dispatch_width;
-    if r >= globals.robot_count {
-        return;
-    }
-    let step = add64(robot_frames[r].step, vec2<u32>(1u, 0u));
-    hoops_stage_fn(robots[r], lid, step, globals.h);
 }

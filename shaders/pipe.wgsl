@@ -47,33 +47,10 @@ fn pipe_node(robot: RobotTable, n: u32) -> bool {
     return true;
 }
 
-/// Resolves pipe contact for this thread's nodes of `robot`; returns how
-/// many of them touch the wall.
-fn pipe(robot: RobotTable, lid: u32) -> u32 {
-    if (robot.flags & ROBOT_PIPE) == 0u {
-        return 0u;
+/// The stage at node `n`: 1 when the node touches (stage table, src/stages.rs).
+fn pipe_at_node(robot: RobotTable, n: u32, h: f32) -> u32 {
+    if (robot.flags & ROBOT_PIPE) != 0u && pipe_node(robot, n) {
+        return 1u;
     }
-    var count = 0u;
-    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
-        if pipe_node(robot, robot.node_start + i) {
-            count += 1u;
-        }
-    }
-    return count;
-}
-
-/// Test entry point: one pipe stage of every robot; the contact count goes
-/// to the robot's frame report.
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn pipe_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let r = wg.x + wg.y * globals.dispatch_width;
-    if r >= globals.robot_count {
-        return;
-    }
-    let count = pipe(robots[r], lid);
-    atomicAdd(&contact_total, count);
-    workgroupBarrier();
-    if lid == 0u {
-        robot_frames[r].contact_sum = atomicLoad(&contact_total);
-    }
+    return 0u;
 }

@@ -16,19 +16,8 @@ fn predict_node(n: u32, g: vec3<f32>, h: f32) {
     set_displacement(n, h * v);
 }
 
-/// Predicts this thread's nodes of `robot` (nodes lid, lid + WG, ...).
-fn predict(robot: RobotTable, lid: u32, h: f32) {
-    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
-        predict_node(robot.node_start + i, robot.gravity, h);
-    }
-}
-
-/// Test entry point: one predict stage of every robot.
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn predict_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let r = wg.x + wg.y * globals.dispatch_width;
-    if r >= globals.robot_count {
-        return;
-    }
-    predict(robots[r], lid, globals.h);
+/// The stage at node `n` (stage table, src/stages.rs).
+fn predict_at_node(robot: RobotTable, n: u32, h: f32) -> u32 {
+    predict_node(n, robot.gravity, h);
+    return 0u;
 }

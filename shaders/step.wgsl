@@ -1,53 +1,20 @@
 // step.wgsl: the frame kernel, mirrors `cpu::step_robot_frame`
 // (src/cpu/mod.rs). One workgroup steps one robot by a whole frame:
-// `globals.substeps` substeps of control, predict, stretch, bend, springs,
-// hoops, volume, contact, pipe, finalize, then the end-of-frame re-centring
-// and metrics.
+// `globals.substeps` substeps of the stage table's stages (src/stages.rs;
+// `substep_open`, `substep_body` and `substep_close` are generated from it
+// into the `stages` module), then the end-of-frame re-centring and metrics.
 //
-// Barriers: every colour ends with `colour_barrier()` (inside the stage
-// functions). The node-parallel stages (predict, contact, finalize) give
-// each thread the same nodes (lid, lid + WG, ...), so contact, pipe,
-// finalize and the next substep's predict touch only the thread's own nodes: they run
-// as one pass (`end_substep`) with no barrier between them; a barrier
-// follows predict (the constraints read every node) and the hoops
-// (contact reads what they moved).
+// Barriers: every colour ends with `colour_barrier()` (inside the colour
+// stages). The node stages give each thread the same nodes (lid, lid + WG,
+// ...), so the node stages that close a substep (contact, pipe, finalize)
+// and those that open the next (predict) touch only the thread's own
+// nodes: they run as one pass (`substep_close`) with no barrier between
+// them; a barrier follows the opening node stages (the constraints read
+// every node). This file does not change when a stage is added.
 #import common
 #import control
-#import predict
-#import stretch
-#import bend
-#import springs
-#import hoops
-#import volume
-#import contact
-#import pipe
-#import finalize
+#import stages
 #import metrics
-
-/// Contact (ground, then pipe) and finalize of substep s, then predict of substep s + 1
-/// (`predict_next`), node by node: each touches only its own node, so
-/// they need no barrier between them and one pass over the thread's nodes
-/// does all three (the CPU runs them as three loops; the numbers are the
-/// same). Returns the thread's contact count.
-fn end_substep(robot: RobotTable, lid: u32, h: f32, scale: f32, predict_next: bool) -> u32 {
-    let ground = (robot.flags & ROBOT_GROUND) != 0u;
-    let in_pipe = (robot.flags & ROBOT_PIPE) != 0u;
-    var count = 0u;
-    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
-        let n = robot.node_start + i;
-        if ground && contact_node(robot, n) {
-            count += 1u;
-        }
-        if in_pipe && pipe_node(robot, n) {
-            count += 1u;
-        }
-        finalize_node(n, scale);
-        if predict_next {
-            predict_node(n, robot.gravity, h);
-        }
-    }
-    return count;
-}
 
 /// Advances every robot of the batch by one frame.
 @compute @workgroup_size(WORKGROUP_SIZE)
@@ -58,24 +25,19 @@ fn step_frame(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_in
     }
     let robot = robots[r];
     let h = globals.h;
-    let scale = finalize_scale(robot, h);
     let step0 = robot_frames[r].step;
     let first_chunk = (globals.chunk_flags & CHUNK_FIRST) != 0u;
     if first_chunk {
         hoops_begin_frame(robot, lid);
     }
     var contacts = 0u;
-    predict(robot, lid, h);
+    contacts += substep_open(robot, lid, h);
     for (var s = 0u; s < globals.substeps; s++) {
         // the substep's end time (s + 1) h sets the hoop targets
         let step = add64(step0, vec2<u32>(s + 1u, 0u));
         colour_barrier();
-        stretch(robot, lid, h);
-        bend(robot, lid, h);
-        springs(robot, lid, h);
-        hoops_stage_fn(robot, lid, step, h);
-        volume(robot, lid, h);
-        contacts += end_substep(robot, lid, h, scale, s + 1u < globals.substeps);
+        contacts += substep_body(robot, lid, step, h);
+        contacts += substep_close(robot, lid, h, s + 1u < globals.substeps);
     }
     colour_barrier();
     let step = add64(step0, vec2<u32>(globals.substeps, 0u));

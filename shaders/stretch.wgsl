@@ -47,21 +47,11 @@ fn project_distance_colour(first: u32, last: u32, lid: u32, h: f32, tension_only
 }
 
 /// Every stretch colour of `robot`, in order, a barrier after each.
-fn stretch(robot: RobotTable, lid: u32, h: f32) {
+fn stretch_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
     for (var k = 0u; k < robot.stretch_colour_count; k++) {
         let first = words[robot.stretch_colours + 2u * k];
         let last = words[robot.stretch_colours + 2u * k + 1u];
         project_distance_colour(first, last, lid, h, false);
         colour_barrier();
     }
-}
-
-/// Test entry point: one stretch stage of every robot.
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn stretch_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let r = wg.x + wg.y * globals.dispatch_width;
-    if r >= globals.robot_count {
-        return;
-    }
-    stretch(robots[r], lid, globals.h);
 }

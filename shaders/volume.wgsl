@@ -187,7 +187,7 @@ fn volume_colour(robot: RobotTable, lid: u32, h: f32, parity: u32) {
 }
 
 /// Every chamber of `robot`: even ones, then odd ones.
-fn volume(robot: RobotTable, lid: u32, h: f32) {
+fn volume_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
     if robot.chamber_count == 0u {
         return;
     }
@@ -195,14 +195,4 @@ fn volume(robot: RobotTable, lid: u32, h: f32) {
     if robot.chamber_count > 1u {
         volume_colour(robot, lid, h, 1u);
     }
-}
-
-/// Test entry point: one volume stage of every robot.
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn volume_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let r = wg.x + wg.y * globals.dispatch_width;
-    if r >= globals.robot_count {
-        return;
-    }
-    volume(robots[r], lid, globals.h);
 }

@@ -7,6 +7,8 @@
 //! - [`scenario`]: TOML scenarios; [`builder`] turns one into a [`model::Model`].
 //! - [`model`], [`state`], [`control`]: immutable model, mutable state,
 //!   per-step actuator targets (as MuJoCo's mjModel/mjData, Warp's Model/State/Control).
+//! - [`stages`]: the solver's stage table, which the CPU substep, the GPU
+//!   frame kernel, the parity tests and the docs all follow.
 //! - [`cpu`]: the CPU reference solver, one file per stage.
 //! - [`gpu`]: the same solver as WGSL compute kernels (wgpu), every robot of a
 //!   batch in one dispatch per frame.
@@ -41,6 +43,7 @@ pub mod render;
 pub mod reproduce;
 pub mod scenario;
 pub mod sim;
+pub mod stages;
 pub mod state;
 pub mod sweep;
 

@@ -13,7 +13,7 @@ use braidworm::cam::{TravellingWave, WaveDirection, Waveform};
 use braidworm::control::Control;
 use braidworm::cpu::hoops::path_length;
 use braidworm::cpu::volume::chamber_volume;
-use braidworm::gpu::{GpuBatch, Stage};
+use braidworm::gpu::GpuBatch;
 use braidworm::model::{Model, Pipe};
 use braidworm::scenario::{HYDRAULIC_TOML, SMA_1CM_TOML};
 use braidworm::state::State;
@@ -27,7 +27,7 @@ fn gpu_stage(
     model: &Model,
     state: &State,
     control: &Control,
-    stage: Stage,
+    stage: &str,
 ) -> Option<(State, Control)> {
     let (ctx, kernels) = gpu()?;
     let mut batch = GpuBatch::new(ctx, kernels, model, state, H, 1).expect("batch");
@@ -75,7 +75,7 @@ fn pipe_kernel_puts_nodes_on_the_wall_with_coulomb_friction() {
     for (i, &(a, pen, axial)) in cases.iter().enumerate() {
         state.displacement[i] = [axial, pen * a.cos(), pen * a.sin()];
     }
-    let Some((out, _)) = gpu_stage(&model, &state, &Control::slack(&model), Stage::Pipe) else {
+    let Some((out, _)) = gpu_stage(&model, &state, &Control::slack(&model), "pipe") else {
         return;
     };
     for (i, &(a, pen, axial)) in cases.iter().enumerate() {
@@ -127,7 +127,7 @@ fn volume_kernel_restores_the_chamber_volume() {
         &state.position,
         &state.displacement,
     );
-    let Some((out, _)) = gpu_stage(&model, &state, &Control::slack(&model), Stage::Volume) else {
+    let Some((out, _)) = gpu_stage(&model, &state, &Control::slack(&model), "volume") else {
         return;
     };
     let after = chamber_volume(&robot.rings, range, 0, &out.position, &out.displacement);
@@ -161,7 +161,7 @@ fn push_hoops_push_shrunken_rings_out_with_negative_tension() {
         p[2] = axis_z + 0.95 * (p[2] - axis_z);
     }
     let control = Control::at_time(&model, 0.3);
-    let Some((out, gpu_control)) = gpu_stage(&model, &state, &control, Stage::Hoops) else {
+    let Some((out, gpu_control)) = gpu_stage(&model, &state, &control, "hoops") else {
         return;
     };
     let (mut pushed, mut slack) = (0, 0);

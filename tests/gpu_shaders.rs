@@ -3,7 +3,8 @@
 //! `braidworm::gpu::layout` have the sizes and field offsets naga lays out.
 
 use braidworm::gpu::layout;
-use braidworm::gpu::shaders::{assemble, SHADER_FILES};
+use braidworm::gpu::shaders::{assemble, file_names};
+use braidworm::stages::{Pass, SUBSTEP_STAGES};
 use std::mem::{offset_of, size_of};
 
 fn parse(name: &str) -> naga::Module {
@@ -22,7 +23,7 @@ fn parse(name: &str) -> naga::Module {
 
 #[test]
 fn every_shader_parses_and_validates() {
-    for (name, _) in SHADER_FILES {
+    for name in file_names() {
         let module = parse(name);
         let mut validator = naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
@@ -42,32 +43,159 @@ fn every_shader_parses_and_validates() {
 fn every_stage_has_its_entry_point_and_the_frame_kernel_all() {
     let frame = parse("step");
     let names: Vec<&str> = frame.entry_points.iter().map(|e| e.name.as_str()).collect();
-    for stage in braidworm::gpu::Stage::ALL {
+    for stage in SUBSTEP_STAGES {
         assert!(
-            names.contains(&stage.entry_point()),
-            "step.wgsl lacks {}; has {names:?}",
+            names.contains(&stage.entry_point().as_str()),
+            "the frame module lacks {}; has {names:?}",
             stage.entry_point()
         );
-        let module = parse(stage.name());
-        assert!(
+    }
+    assert!(names.contains(&"metrics_stage"));
+    assert!(names.contains(&"step_frame"));
+    for e in &frame.entry_points {
+        assert_eq!(
+            e.workgroup_size,
+            [layout::WORKGROUP_SIZE, 1, 1],
+            "{}",
+            e.name
+        );
+    }
+}
+
+/// Every stage file defines the function its pass calls, with the
+/// signature the generated substep calls it with (src/stages.rs).
+#[test]
+fn every_stage_file_defines_its_stage_function() {
+    for stage in SUBSTEP_STAGES {
+        let module = parse(stage.name);
+        let name = stage.wgsl_function();
+        let Some((_, f)) = module
+            .functions
+            .iter()
+            .find(|(_, f)| f.name.as_deref() == Some(name.as_str()))
+        else {
+            panic!("{}.wgsl does not define {name}", stage.name);
+        };
+        let types: Vec<String> = f
+            .arguments
+            .iter()
+            .map(|a| {
+                module.types[a.ty]
+                    .name
+                    .clone()
+                    .unwrap_or_else(|| format!("{:?}", module.types[a.ty].inner))
+            })
+            .collect();
+        let returns_u32 = f.result.as_ref().is_some_and(|r| {
+            matches!(
+                module.types[r.ty].inner,
+                naga::TypeInner::Scalar(naga::Scalar {
+                    kind: naga::ScalarKind::Uint,
+                    width: 4
+                })
+            )
+        });
+        match stage.pass {
+            Pass::Colours => {
+                assert_eq!(
+                    f.arguments.len(),
+                    4,
+                    "{name}(robot, lid, step, h): {types:?}"
+                );
+                assert!(f.result.is_none(), "{name} returns nothing");
+            }
+            Pass::Nodes => {
+                assert_eq!(f.arguments.len(), 3, "{name}(robot, n, h): {types:?}");
+                assert!(returns_u32, "{name} returns its contacts as u32");
+            }
+        }
+        assert_eq!(types[0], "RobotTable", "{name}: first argument");
+    }
+}
+
+/// The callees of every `Call` statement of `function`, in order.
+fn calls(module: &naga::Module, function: &str) -> Vec<String> {
+    fn walk(module: &naga::Module, block: &naga::Block, out: &mut Vec<String>) {
+        for statement in block.iter() {
+            match statement {
+                naga::Statement::Call { function, .. } => {
+                    out.push(module.functions[*function].name.clone().unwrap_or_default())
+                }
+                naga::Statement::Block(b) => walk(module, b, out),
+                naga::Statement::If { accept, reject, .. } => {
+                    walk(module, accept, out);
+                    walk(module, reject, out);
+                }
+                naga::Statement::Loop {
+                    body, continuing, ..
+                } => {
+                    walk(module, body, out);
+                    walk(module, continuing, out);
+                }
+                _ => {}
+            }
+        }
+    }
+    let body = module
+        .functions
+        .iter()
+        .find(|(_, f)| f.name.as_deref() == Some(function))
+        .map(|(_, f)| &f.body)
+        .or_else(|| {
             module
                 .entry_points
                 .iter()
-                .any(|e| e.name == stage.entry_point()),
-            "{}.wgsl lacks its entry point {}",
-            stage.name(),
-            stage.entry_point()
-        );
-        for e in &module.entry_points {
-            assert_eq!(
-                e.workgroup_size,
-                [layout::WORKGROUP_SIZE, 1, 1],
-                "{}",
-                e.name
-            );
-        }
+                .find(|e| e.name == function)
+                .map(|e| &e.function.body)
+        });
+    let mut out = Vec::new();
+    if let Some(body) = body {
+        walk(module, body, &mut out);
     }
-    assert!(names.contains(&"step_frame"));
+    out
+}
+
+/// The frame kernel runs the stages in the table's order: `step_frame`
+/// calls the generated substep functions and no stage directly, and they
+/// call the stage functions in the table's order (node stages that open a
+/// substep run fused at the end of the previous one).
+#[test]
+fn the_frame_kernel_follows_the_stage_table() {
+    let frame = parse("step");
+    let stage_fns: Vec<String> = SUBSTEP_STAGES.iter().map(|s| s.wgsl_function()).collect();
+    let kernel = calls(&frame, "step_frame");
+    for f in &kernel {
+        assert!(
+            !stage_fns.contains(f),
+            "step_frame calls the stage function {f} itself"
+        );
+    }
+    for f in ["substep_open", "substep_body", "substep_close"] {
+        assert!(
+            kernel.iter().any(|k| k == f),
+            "step_frame does not call {f}: {kernel:?}"
+        );
+    }
+    let only_stages = |v: Vec<String>| -> Vec<String> {
+        v.into_iter().filter(|f| stage_fns.contains(f)).collect()
+    };
+    let open = only_stages(calls(&frame, "substep_open"));
+    let body = only_stages(calls(&frame, "substep_body"));
+    let close = only_stages(calls(&frame, "substep_close"));
+    // one substep, as the kernel runs it: open, body, then close without
+    // the next substep's opening stages
+    let mut sequence = open.clone();
+    sequence.extend(body);
+    sequence.extend(close[..close.len() - open.len()].iter().cloned());
+    assert_eq!(
+        sequence, stage_fns,
+        "the kernel's substep against the table"
+    );
+    assert_eq!(
+        close[close.len() - open.len()..],
+        open[..],
+        "the next substep opens as the first"
+    );
 }
 
 /// A struct's name, Rust size and Rust field offsets by name.
@@ -280,13 +408,14 @@ fn shared_constants_match() {
 #[test]
 fn imports_resolve_once_in_dependency_order() {
     let step = assemble("step").unwrap_or_default();
-    for (name, _) in SHADER_FILES {
+    for name in file_names() {
         let marker = format!("// ---- {name}.wgsl ----");
         assert_eq!(step.matches(&marker).count(), 1, "{name} included once");
     }
     let at = |n: &str| step.find(&format!("// ---- {n}.wgsl ----")).unwrap_or(0);
     assert!(at("common") < at("control"));
     assert!(at("stretch") < at("springs"));
+    assert!(at("stretch") < at("stages"));
     assert!(at("metrics") < at("step"));
     assert!(!step.contains("#import"));
     assert!(assemble("no_such_shader").is_err());

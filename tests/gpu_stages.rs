@@ -9,9 +9,10 @@ mod gpu_support;
 use braidworm::control::{robot_hoop_targets, Control};
 use braidworm::cpu::{self, robot_views};
 use braidworm::gpu::layout::HoopFrame;
-use braidworm::gpu::{GpuBatch, Stage};
+use braidworm::gpu::{GpuBatch, METRICS_STAGE};
 use braidworm::metrics::FrameSample;
 use braidworm::model::Model;
+use braidworm::stages::{StageContext, SUBSTEP_STAGES};
 use braidworm::state::State;
 use gpu_support::*;
 
@@ -85,56 +86,53 @@ fn start(model: &Model, shift_x: f32) -> (State, Control) {
 }
 
 /// The CPU side of one stage on every robot; returns the metrics samples
-/// for [`Stage::Metrics`].
+/// for [`METRICS_STAGE`].
 fn cpu_stage(
     model: &Model,
     state: &mut State,
     control: &mut Control,
-    stage: Stage,
+    stage: &str,
 ) -> Vec<FrameSample> {
     let h = H as f32;
     let step = state.step;
     let mut samples = Vec::new();
     let mut views = robot_views(model, state, control);
     for (robot, view) in model.robots.iter().zip(views.iter_mut()) {
-        let inv_mass = &model.inv_mass[robot.nodes()];
-        match stage {
-            Stage::Predict => cpu::predict::predict(robot, view, inv_mass, h),
-            Stage::Stretch => cpu::stretch::stretch(model, robot, view, inv_mass, h),
-            Stage::Bend => cpu::bend::bend(model, robot, view, inv_mass, h),
-            Stage::Springs => cpu::springs::springs(model, robot, view, inv_mass, h),
-            Stage::Hoops => {
-                // as cpu::substep: previous targets, then targets at the substep's end
-                view.hoop_prev_target.copy_from_slice(view.hoop_target);
-                let t_end = (step + 1) as f64 * H;
-                robot_hoop_targets(
-                    model,
-                    robot,
-                    t_end,
-                    h as f64,
-                    view.hoop_target,
-                    view.hoop_activation,
-                );
-                cpu::hoops::hoops(model, robot, view, inv_mass, h);
-            }
-            Stage::Volume => cpu::volume::volume(model, robot, view, inv_mass, h),
-            Stage::Contact => {
-                cpu::contact::contact(robot, view, inv_mass);
-            }
-            Stage::Pipe => {
-                cpu::pipe::pipe(robot, view, inv_mass);
-            }
-            Stage::Finalize => cpu::finalize::finalize(robot, view, h),
-            Stage::Metrics => {
-                let hoops = vec![HoopFrame::default(); view.hoop_tension.len()];
-                samples.push(cpu::end_frame(model, robot, view, &hoops, step, 0, 1, H));
-            }
+        if stage == METRICS_STAGE {
+            let hoops = vec![HoopFrame::default(); view.hoop_tension.len()];
+            samples.push(cpu::end_frame(model, robot, view, &hoops, step, 0, 1, H));
+            continue;
         }
+        let Some(desc) = SUBSTEP_STAGES.iter().find(|s| s.name == stage) else {
+            panic!("no stage `{stage}` in the stage table");
+        };
+        if stage == "hoops" {
+            // control runs before the stages (cpu::substep) and, on the GPU,
+            // inside the hoops stage: previous targets, then the targets at
+            // the substep's end
+            view.hoop_prev_target.copy_from_slice(view.hoop_target);
+            let t_end = (step + 1) as f64 * H;
+            robot_hoop_targets(
+                model,
+                robot,
+                t_end,
+                h as f64,
+                view.hoop_target,
+                view.hoop_activation,
+            );
+        }
+        let ctx = StageContext {
+            model,
+            robot,
+            inv_mass: &model.inv_mass[robot.nodes()],
+            h,
+        };
+        (desc.cpu)(&ctx, view);
     }
     samples
 }
 
-fn check_nodes(stage: Stage, model: &Model, gpu: &State, cpu: &State) {
+fn check_nodes(stage: &str, model: &Model, gpu: &State, cpu: &State) {
     let mut worst = (0.0f32, 0usize, "");
     let mut differing = 0usize;
     let small = POSITION_RTOL * POSITION_FLOOR;
@@ -173,7 +171,7 @@ fn check_nodes(stage: Stage, model: &Model, gpu: &State, cpu: &State) {
         ] {
             // the volume stage parks its corrections in the velocity slots,
             // which are dead between predict and finalize (volume.wgsl)
-            if stage == Stage::Volume && what == "velocity" {
+            if stage == "volume" && what == "velocity" {
                 continue;
             }
             let allowed = if rtol > 0.0 {
@@ -185,7 +183,7 @@ fn check_nodes(stage: Stage, model: &Model, gpu: &State, cpu: &State) {
             assert!(
                 err <= allowed,
                 "{}: node {i} {what}: gpu {g:?} cpu {c:?} (|diff| {err:e} > {allowed:e})",
-                stage.name()
+                stage
             );
             if g != c {
                 differing += 1;
@@ -196,14 +194,11 @@ fn check_nodes(stage: Stage, model: &Model, gpu: &State, cpu: &State) {
         }
     }
     if differing == 0 {
-        eprintln!("{}: every node bitwise equal to the CPU", stage.name());
+        eprintln!("{}: every node bitwise equal to the CPU", stage);
     } else {
         eprintln!(
             "{}: {differing} node fields differ; worst {:.3} of the tolerance (node {}, {})",
-            stage.name(),
-            worst.0,
-            worst.1,
-            worst.2
+            stage, worst.0, worst.1, worst.2
         );
     }
 }
@@ -236,14 +231,26 @@ fn concepts_model() -> Model {
     Model::batch(&[a, b])
 }
 
-fn run(stage: Stage, shift_x: f32) {
+fn run(stage: &str, shift_x: f32) {
     run_on(batch_model(), stage, shift_x)
 }
 
-fn run_on(model: Model, stage: Stage, shift_x: f32) {
-    let Some((ctx, kernels)) = gpu() else {
-        return;
-    };
+fn run_on(model: Model, stage: &str, shift_x: f32) {
+    if let Some(changed) = compare(model, stage, shift_x) {
+        assert!(changed, "{stage}: the stage changed nothing");
+    }
+}
+
+/// Runs the stage both ways where it acts on `model`; whether it did.
+fn run_if_it_acts(model: Model, stage: &str) -> bool {
+    compare(model, stage, 0.0).unwrap_or(true)
+}
+
+/// Runs `stage` on the GPU and the CPU from the same state and checks
+/// that they agree; returns whether the stage changed the state (`None`
+/// without a GPU).
+fn compare(model: Model, stage: &str, shift_x: f32) -> Option<bool> {
+    let (ctx, kernels) = gpu()?;
     let (state0, control0) = start(&model, shift_x);
     let mut batch = match GpuBatch::new(ctx, kernels, &model, &state0, H, 1) {
         Ok(b) => b,
@@ -254,7 +261,7 @@ fn run_on(model: Model, stage: Stage, shift_x: f32) {
     }
     let gpu_samples = match batch.run_stage(stage) {
         Ok(s) => s,
-        Err(e) => panic!("{}: {e}", stage.name()),
+        Err(e) => panic!("{}: {e}", stage),
     };
     let mut gpu_state = state0.clone();
     if let Err(e) = batch.download_state(&mut gpu_state) {
@@ -263,14 +270,9 @@ fn run_on(model: Model, stage: Stage, shift_x: f32) {
     let mut cpu_state = state0.clone();
     let mut cpu_control = control0.clone();
     let cpu_samples = cpu_stage(&model, &mut cpu_state, &mut cpu_control, stage);
-    assert_ne!(
-        cpu_state,
-        state0,
-        "{}: the stage changed nothing",
-        stage.name()
-    );
+    let changed = cpu_state != state0;
     check_nodes(stage, &model, &gpu_state, &cpu_state);
-    if stage == Stage::Hoops {
+    if stage == "hoops" {
         let peak = cpu_state
             .hoop_tension
             .iter()
@@ -306,7 +308,7 @@ fn run_on(model: Model, stage: Stage, shift_x: f32) {
             );
         }
     }
-    if stage == Stage::Metrics {
+    if stage == METRICS_STAGE {
         assert_eq!(gpu_state.origin, cpu_state.origin, "re-centred origins");
         assert_ne!(cpu_state.origin, state0.origin, "the test state re-centres");
         for (r, (g, c)) in gpu_samples.iter().zip(&cpu_samples).enumerate() {
@@ -339,72 +341,92 @@ fn run_on(model: Model, stage: Stage, shift_x: f32) {
             assert_eq!(g.time, c.time);
         }
     }
+    Some(changed)
+}
+
+/// Every stage of the stage table, on both kinds of batch: a stage added
+/// to the table is tested here without another line (stages with nothing
+/// to do on one batch, such as the pipe on the ground robots, are skipped
+/// there by the "changed nothing" rule only where the other batch uses them).
+#[test]
+fn every_stage_of_the_table_matches_cpu() {
+    for stage in SUBSTEP_STAGES {
+        let mut changed = false;
+        for model in [batch_model(), concepts_model()] {
+            changed |= run_if_it_acts(model, stage.name);
+        }
+        assert!(
+            changed,
+            "{}: the stage changed nothing on either batch",
+            stage.name
+        );
+    }
 }
 
 #[test]
 fn predict_matches_cpu() {
-    run(Stage::Predict, 0.0);
+    run("predict", 0.0);
 }
 
 #[test]
 fn stretch_matches_cpu() {
-    run(Stage::Stretch, 0.0);
+    run("stretch", 0.0);
 }
 
 #[test]
 fn bend_matches_cpu() {
-    run(Stage::Bend, 0.0);
+    run("bend", 0.0);
 }
 
 #[test]
 fn springs_matches_cpu() {
-    run(Stage::Springs, 0.0);
+    run("springs", 0.0);
 }
 
 #[test]
 fn hoops_match_cpu() {
-    run(Stage::Hoops, 0.0);
+    run("hoops", 0.0);
 }
 
 #[test]
 fn contact_matches_cpu() {
-    run(Stage::Contact, 0.0);
+    run("contact", 0.0);
 }
 
 #[test]
 fn volume_matches_cpu() {
-    run_on(concepts_model(), Stage::Volume, 0.0);
+    run_on(concepts_model(), "volume", 0.0);
 }
 
 #[test]
 fn pipe_matches_cpu() {
-    run_on(concepts_model(), Stage::Pipe, 0.0);
+    run_on(concepts_model(), "pipe", 0.0);
 }
 
 #[test]
 fn setae_contact_matches_cpu() {
-    run_on(concepts_model(), Stage::Contact, 0.0);
+    run_on(concepts_model(), "contact", 0.0);
 }
 
 #[test]
 fn push_and_lagging_hoops_match_cpu() {
-    run_on(concepts_model(), Stage::Hoops, 0.0);
+    run_on(concepts_model(), "hoops", 0.0);
 }
 
 #[test]
 fn pipe_robot_recentres_along_x_only() {
-    run_on(concepts_model(), Stage::Metrics, 0.4);
+    run_on(concepts_model(), METRICS_STAGE, 0.4);
 }
 
 #[test]
 fn finalize_matches_cpu() {
-    run(Stage::Finalize, 0.0);
+    run("finalize", 0.0);
 }
 
 #[test]
 fn metrics_and_recentring_match_cpu() {
     // shifted past RECENTRE_DISTANCE so the origin moves
-    run(Stage::Metrics, 0.4);
+    run(METRICS_STAGE, 0.4);
 }
 
 /// The GPU's hoop targets (df64 waveform, fixed-point phase) follow the

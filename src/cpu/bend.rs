@@ -1,4 +1,4 @@
-//! Stage 3, strand bend (and ring bend): the sagitta of a node triple keeps
+//! Strand bend (and ring bend): the sagitta of a node triple keeps
 //! its rest length.
 //!
 //! For consecutive nodes a, b, c (along a strand, or around a ring) the

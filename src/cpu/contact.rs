@@ -1,4 +1,4 @@
-//! Stage 7, ground contact with Coulomb friction, as position corrections
+//! Ground contact with Coulomb friction, as position corrections
 //! (Müller et al., "Detailed rigid body simulation with XPBD").
 //!
 //! Plane `z = 0`, contact radius `r`. A node with `z < r` is pushed to

@@ -1,4 +1,4 @@
-//! Stage 7, finalize: velocities from the substep's displacement,
+//! Finalize: velocities from the substep's displacement,
 //! `v = dx / h`, times the damping factor `max(0, 1 - damping h)`
 //! (`damping` in 1/s; 0 in the shipped scenarios). Then the position
 //! advances by `dx` with compensated (Kahan) summation: `y = dx + r`,

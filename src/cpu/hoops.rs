@@ -1,4 +1,4 @@
-//! Stage 5, hoop actuators: a cable through a path of nodes, sliding through
+//! Hoop actuators: a cable through a path of nodes, sliding through
 //! guides so its tension is uniform. One constraint per hoop on the path
 //! length, `C = sum_j |x_{j+1} - x_j| - P_target <= 0` (a cable pulls, never
 //! pushes: projected only when `C > 0`).

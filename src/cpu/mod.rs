@@ -8,9 +8,10 @@
 //! is at `p + dx` and differences are formed as `(p_a - p_b) + (dx_a - dx_b)`.
 //!
 //! Per frame of `substeps` substeps of length `h`, each substep runs, for
-//! every robot: control (hoop targets at the substep's end time), predict,
-//! the constraint sets in the fixed colour order (stretch, bend, springs,
-//! hoops, volume chambers, ground contact, pipe contact), finalize. Within a colour no two constraints share a
+//! every robot: control (hoop targets at the substep's end time), then the
+//! stages of the stage table ([`crate::stages`]) in order: predict, the
+//! constraint sets in their fixed colour order (stretch, bend, springs,
+//! hoops, volume chambers), ground contact, pipe contact, finalize. Within a colour no two constraints share a
 //! node, so this serial loop computes what the GPU computes in parallel, up
 //! to float rounding. Robots are independent and are stepped on all cores.
 //! At the end of a frame each robot is re-centred on its local origin
@@ -32,6 +33,7 @@ use crate::control::{robot_hoop_targets, Control};
 use crate::gpu::layout::HoopFrame;
 use crate::metrics::{reduce, FrameSample};
 use crate::model::{Model, RobotInfo};
+use crate::stages::{StageContext, SUBSTEP_STAGES};
 use crate::state::{State, RECENTRE_QUANTUM};
 use glam::Vec3;
 
@@ -122,10 +124,11 @@ pub fn robot_views<'a>(
     views
 }
 
-/// One substep of one robot; returns the number of nodes in contact with
-/// the ground or the pipe wall.
+/// One substep of one robot: control (the hoop targets at the substep's
+/// end time `t_end`), then every stage of the stage table
+/// ([`crate::stages::SUBSTEP_STAGES`]) in order; returns the number of
+/// nodes in contact with the ground or the pipe wall.
 pub fn substep(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f64, h: f32) -> u32 {
-    let inv_mass = &model.inv_mass[robot.nodes()];
     view.hoop_prev_target.copy_from_slice(view.hoop_target);
     robot_hoop_targets(
         model,
@@ -135,15 +138,16 @@ pub fn substep(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f6
         view.hoop_target,
         view.hoop_activation,
     );
-    predict::predict(robot, view, inv_mass, h);
-    stretch::stretch(model, robot, view, inv_mass, h);
-    bend::bend(model, robot, view, inv_mass, h);
-    springs::springs(model, robot, view, inv_mass, h);
-    hoops::hoops(model, robot, view, inv_mass, h);
-    volume::volume(model, robot, view, inv_mass, h);
-    let contacts = contact::contact(robot, view, inv_mass) + pipe::pipe(robot, view, inv_mass);
-    finalize::finalize(robot, view, h);
-    contacts
+    let ctx = StageContext {
+        model,
+        robot,
+        inv_mass: &model.inv_mass[robot.nodes()],
+        h,
+    };
+    SUBSTEP_STAGES
+        .iter()
+        .map(|stage| (stage.cpu)(&ctx, view))
+        .sum()
 }
 
 /// Moves the robot's origin by whole quanta toward its centre (exact in

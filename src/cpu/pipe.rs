@@ -1,4 +1,4 @@
-//! Stage 8, contact with the inside of a straight pipe along x (the
+//! Contact with the inside of a straight pipe along x (the
 //! prototype "scaled to function in water mains"), with the ground's
 //! Coulomb friction rule ([`super::contact::friction_keep`]).
 //!

@@ -1,4 +1,4 @@
-//! Stage 1, predict: `v += h g; dx = h v` for every free node (the
+//! Predict: `v += h g; dx = h v` for every free node (the
 //! positions stay at the substep's start; the stages correct `dx`).
 
 use super::RobotView;

@@ -1,4 +1,4 @@
-//! Stage 4, return springs: the prototype's latex tubes, tension-only axial
+//! Return springs: the prototype's latex tubes, tension-only axial
 //! springs between nodes of the same angle on rings i and i + 2.
 
 use super::distance::project_distance;

@@ -1,4 +1,4 @@
-//! Stage 2, strand stretch: nearly inextensible segments between strand
+//! Strand stretch: nearly inextensible segments between strand
 //! nodes, projected colour by colour (see [`super::distance`]).
 
 use super::distance::project_distance;

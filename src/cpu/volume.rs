@@ -1,4 +1,4 @@
-//! Stage 6, the hydrostatic skeleton (the paper's section IV.A): an
+//! The hydrostatic skeleton (the paper's section IV.A): an
 //! incompressible fluid between the mesh (skin) and a rigid payload. The
 //! payload's own volume is constant, so holding the fluid's volume is
 //! holding the volume the mesh encloses; one equality constraint per chamber,

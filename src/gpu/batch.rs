@@ -24,8 +24,8 @@
 
 use super::buffers::{pack_hoop_frames, pack_nodes, pack_robot_frames, GpuBuffers, PackedBatch};
 use super::context::GpuContext;
-use super::kernels::{GpuKernels, Stage};
-use super::layout::{Globals, HoopFrame, RobotFrame, CHUNK_FIRST, CHUNK_LAST, WORKGROUP_SIZE};
+use super::kernels::GpuKernels;
+use super::layout::{Globals, HoopFrame, RobotFrame, CHUNK_FIRST, CHUNK_LAST};
 use super::GpuError;
 use crate::control::Control;
 use crate::metrics::FrameSample;
@@ -533,7 +533,7 @@ impl GpuBatch {
     /// evaluates targets at the next substep's end time, as
     /// `cpu::substep` does; the metrics stage re-centres and reduces and
     /// its samples are returned (the substep counter is not advanced).
-    pub fn run_stage(&mut self, stage: Stage) -> Result<Vec<FrameSample>, GpuError> {
+    pub fn run_stage(&mut self, stage: &str) -> Result<Vec<FrameSample>, GpuError> {
         let pipeline = self.kernels.stage(&self.ctx, stage)?.clone();
         let mut encoder = self
             .ctx
@@ -546,7 +546,7 @@ impl GpuBatch {
         let index = self.ctx.queue.submit([encoder.finish()]);
         self.request_map(0);
         self.finish_frame(0, index)?;
-        if stage == Stage::Metrics {
+        if stage == super::kernels::METRICS_STAGE {
             Ok(self.samples_from_reports(1))
         } else {
             Ok(Vec::new())
@@ -564,43 +564,15 @@ pub const LOOP_ITERATION_BUDGET: u64 = 30_000;
 /// node loops, and the volume stage's serial chamber sums and per-node
 /// gradients (see shaders/*.wgsl).
 pub fn loop_iterations_per_substep(model: &Model) -> u64 {
-    let wg = WORKGROUP_SIZE as u64;
-    let per_thread = |len: u64| len.div_ceil(wg);
     model
         .robots
         .iter()
         .map(|robot| {
-            let colours = |c: &[std::ops::Range<u32>]| -> u64 {
-                c.iter()
-                    .map(|r| per_thread((r.end - r.start) as u64) + 1)
-                    .sum()
-            };
-            let mut n = colours(&robot.stretch_colours)
-                + colours(&robot.bend_colours)
-                + colours(&robot.spring_colours);
-            let hoops = &model.hoops[robot.hoops.start as usize..robot.hoops.end as usize];
-            let longest = hoops.iter().map(|h| h.path_len as u64).max().unwrap_or(0);
-            // edges, denominator and corrections, plus the waveform's loops
-            n += per_thread(hoops.len() as u64) * (3 * longest + 32);
-            let nodes = per_thread(robot.node_count as u64);
-            n += 2 * nodes + 4;
-            let chambers =
-                &model.chambers[robot.chambers.start as usize..robot.chambers.end as usize];
-            if !chambers.is_empty() {
-                let ring = robot.rings.first().map_or(0, |r| r.len()) as u64;
-                let rings: u64 = chambers
-                    .iter()
-                    .map(|c| (c.last_ring - c.first_ring + 1) as u64)
-                    .sum();
-                // per colour: pass 0, areas and gaps of the thread's rings;
-                // pass 1, one thread's chamber sums (every chamber in the
-                // worst case); passes 2 and 3, the chamber search per node
-                let colour = per_thread(robot.rings.len() as u64) * (2 * ring + 2)
-                    + rings * (ring + 2)
-                    + nodes * (chambers.len() as u64 + 4);
-                n += 2 * colour;
-            }
-            n
+            crate::stages::SUBSTEP_STAGES
+                .iter()
+                .map(|stage| (stage.loop_cost)(model, robot))
+                .sum::<u64>()
+                + crate::stages::node_pass_cost(robot)
         })
         .max()
         .unwrap_or(1)

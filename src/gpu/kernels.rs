@@ -1,89 +1,31 @@
 //! The compute pipelines: the frame kernel (`step_frame` in
-//! `shaders/step.wgsl`) and one single-stage entry point per solver stage
-//! (for the per-stage parity tests), all from one shader module and one
+//! `shaders/step.wgsl`) and one single-stage entry point per stage of the
+//! stage table (`crate::stages`, for the per-stage parity tests), all from one shader module and one
 //! bind group layout, so one bind group per batch serves every pipeline.
 //! Built once per device and shared by every batch on it; nothing here is
 //! created per frame. The stage pipelines are compiled on first use.
 
 use super::context::GpuContext;
 use super::{shaders, GpuError};
+use crate::stages::SUBSTEP_STAGES;
 use std::sync::OnceLock;
 
-/// A solver stage with its own test entry point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Stage {
-    /// `predict_stage` (shaders/predict.wgsl).
-    Predict,
-    /// `stretch_stage` (shaders/stretch.wgsl).
-    Stretch,
-    /// `bend_stage` (shaders/bend.wgsl).
-    Bend,
-    /// `springs_stage` (shaders/springs.wgsl).
-    Springs,
-    /// `hoops_stage` (shaders/hoops.wgsl), at the robot's next substep.
-    Hoops,
-    /// `volume_stage` (shaders/volume.wgsl): hydrostatic chambers.
-    Volume,
-    /// `contact_stage` (shaders/contact.wgsl).
-    Contact,
-    /// `pipe_stage` (shaders/pipe.wgsl).
-    Pipe,
-    /// `finalize_stage` (shaders/finalize.wgsl).
-    Finalize,
-    /// `metrics_stage` (shaders/metrics.wgsl): re-centring and reductions.
-    Metrics,
+/// The name of the end-of-frame test entry point's stage (`metrics_stage`
+/// in shaders/metrics.wgsl): re-centring and reductions.
+pub const METRICS_STAGE: &str = "metrics";
+
+/// The names of every stage with a one-stage test entry point: the stage
+/// table's, in order, then [`METRICS_STAGE`].
+pub fn stage_names() -> Vec<&'static str> {
+    SUBSTEP_STAGES
+        .iter()
+        .map(|s| s.name)
+        .chain(std::iter::once(METRICS_STAGE))
+        .collect()
 }
 
-impl Stage {
-    /// Every stage, in the order of a substep (metrics last).
-    pub const ALL: [Stage; 10] = [
-        Stage::Predict,
-        Stage::Stretch,
-        Stage::Bend,
-        Stage::Springs,
-        Stage::Hoops,
-        Stage::Volume,
-        Stage::Contact,
-        Stage::Pipe,
-        Stage::Finalize,
-        Stage::Metrics,
-    ];
-
-    /// The stage's name (its shader file).
-    pub fn name(self) -> &'static str {
-        match self {
-            Stage::Predict => "predict",
-            Stage::Stretch => "stretch",
-            Stage::Bend => "bend",
-            Stage::Springs => "springs",
-            Stage::Hoops => "hoops",
-            Stage::Volume => "volume",
-            Stage::Contact => "contact",
-            Stage::Pipe => "pipe",
-            Stage::Finalize => "finalize",
-            Stage::Metrics => "metrics",
-        }
-    }
-
-    /// The WGSL entry point.
-    pub fn entry_point(self) -> &'static str {
-        match self {
-            Stage::Predict => "predict_stage",
-            Stage::Stretch => "stretch_stage",
-            Stage::Bend => "bend_stage",
-            Stage::Springs => "springs_stage",
-            Stage::Hoops => "hoops_stage",
-            Stage::Volume => "volume_stage",
-            Stage::Contact => "contact_stage",
-            Stage::Pipe => "pipe_stage",
-            Stage::Finalize => "finalize_stage",
-            Stage::Metrics => "metrics_stage",
-        }
-    }
-
-    fn index(self) -> usize {
-        Stage::ALL.iter().position(|&s| s == self).unwrap_or(0)
-    }
+fn stage_index(name: &str) -> Option<usize> {
+    stage_names().iter().position(|&n| n == name)
 }
 
 /// Binding numbers of bind group 0 (shaders/common.wgsl).
@@ -118,7 +60,7 @@ pub struct GpuKernels {
     module: wgpu::ShaderModule,
     /// The frame kernel `step_frame`.
     pub frame: wgpu::ComputePipeline,
-    stages: [OnceLock<wgpu::ComputePipeline>; 10],
+    stages: Vec<OnceLock<wgpu::ComputePipeline>>,
 }
 
 impl std::fmt::Debug for GpuKernels {
@@ -212,7 +154,7 @@ impl GpuKernels {
             pipeline_layout,
             module,
             frame,
-            stages: Default::default(),
+            stages: stage_names().iter().map(|_| OnceLock::new()).collect(),
         })
     }
 
@@ -233,23 +175,23 @@ impl GpuKernels {
         })
     }
 
-    /// The single-stage pipeline of `stage`, compiled on first use.
-    pub fn stage(
-        &self,
-        ctx: &GpuContext,
-        stage: Stage,
-    ) -> Result<&wgpu::ComputePipeline, GpuError> {
-        let slot = &self.stages[stage.index()];
+    /// The single-stage pipeline of the stage named `name` (a stage of
+    /// the table, or [`METRICS_STAGE`]), compiled on first use.
+    pub fn stage(&self, ctx: &GpuContext, name: &str) -> Result<&wgpu::ComputePipeline, GpuError> {
+        let index = stage_index(name)
+            .ok_or_else(|| GpuError::Shader(format!("no stage named `{name}`")))?;
+        let slot = &self.stages[index];
         if let Some(p) = slot.get() {
             return Ok(p);
         }
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let entry_point = format!("{name}_stage");
         let pipeline = Self::pipeline(
             &ctx.device,
             &self.pipeline_layout,
             &self.module,
-            stage.entry_point(),
-            stage.name(),
+            &entry_point,
+            name,
         );
         if let Some(error) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Shader(error.to_string()));

@@ -71,7 +71,7 @@ pub mod shaders;
 
 pub use batch::GpuBatch;
 pub use context::{AdapterReport, GpuContext};
-pub use kernels::{GpuKernels, Stage};
+pub use kernels::{stage_names, GpuKernels, METRICS_STAGE};
 
 use thiserror::Error;
 

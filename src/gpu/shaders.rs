@@ -3,94 +3,103 @@
 //! `shader/shared/` convention): each `#import` line is replaced by the
 //! named file, every file is included once, dependencies first.
 //!
-//! Files: `common` (structs, bindings, helpers), one per solver stage with
-//! the names of `src/cpu/` (`predict`, `stretch`, `bend`, `springs`,
-//! `hoops`, `volume`, `contact`, `pipe`, `finalize`), `control` (hoop targets, mirroring
-//! `src/control.rs` and `src/cam.rs`), `metrics` (end-of-frame re-centring
-//! and reductions) and `step` (the frame kernel that runs them all). Every
-//! stage file also holds a one-stage entry point (`<stage>_stage`) used by
-//! the parity tests.
+//! Files: `common` (structs, bindings, helpers), `control` (hoop targets,
+//! mirroring `src/control.rs` and `src/cam.rs`), one per solver stage of
+//! the stage table ([`crate::stages::SUBSTEP_STAGES`], named as in
+//! `src/cpu/`), `stages` (generated from the table: the substep's stage
+//! sequence and every stage's test entry point `<stage>_stage`), `metrics`
+//! (end-of-frame re-centring and reductions) and `step` (the frame kernel).
 
 use super::GpuError;
+use crate::stages::{wgsl_stage_module, SUBSTEP_STAGES};
+use std::borrow::Cow;
 
-/// `(name, source)` of every shader file, in dependency order.
-pub const SHADER_FILES: &[(&str, &str)] = &[
+/// `(name, source)` of the shader files that are not solver stages.
+pub const FIXED_FILES: &[(&str, &str)] = &[
     ("common", include_str!("../../shaders/common.wgsl")),
     ("control", include_str!("../../shaders/control.wgsl")),
-    ("predict", include_str!("../../shaders/predict.wgsl")),
-    ("stretch", include_str!("../../shaders/stretch.wgsl")),
-    ("bend", include_str!("../../shaders/bend.wgsl")),
-    ("springs", include_str!("../../shaders/springs.wgsl")),
-    ("hoops", include_str!("../../shaders/hoops.wgsl")),
-    ("volume", include_str!("../../shaders/volume.wgsl")),
-    ("contact", include_str!("../../shaders/contact.wgsl")),
-    ("pipe", include_str!("../../shaders/pipe.wgsl")),
-    ("finalize", include_str!("../../shaders/finalize.wgsl")),
     ("metrics", include_str!("../../shaders/metrics.wgsl")),
     ("step", include_str!("../../shaders/step.wgsl")),
 ];
 
+/// The generated module of the stage sequence.
+pub const STAGES_MODULE: &str = "stages";
+
 /// The shader file that holds the frame kernel and imports every stage.
 pub const FRAME_MODULE: &str = "step";
 
+/// The names of every shader file: the fixed ones, each stage's, and the
+/// generated `stages`.
+pub fn file_names() -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = FIXED_FILES.iter().map(|(n, _)| *n).collect();
+    names.extend(SUBSTEP_STAGES.iter().map(|s| s.name));
+    names.push(STAGES_MODULE);
+    names
+}
+
 /// The source of shader file `name`, without imports resolved.
-pub fn source(name: &str) -> Option<&'static str> {
-    SHADER_FILES
+pub fn source(name: &str) -> Option<Cow<'static, str>> {
+    if name == STAGES_MODULE {
+        return Some(Cow::Owned(wgsl_stage_module(SUBSTEP_STAGES)));
+    }
+    FIXED_FILES
         .iter()
         .find(|(n, _)| *n == name)
         .map(|(_, s)| *s)
+        .or_else(|| {
+            SUBSTEP_STAGES
+                .iter()
+                .find(|s| s.name == name)
+                .map(|s| s.wgsl)
+        })
+        .map(Cow::Borrowed)
 }
 
 /// The module rooted at shader file `name` with every `#import` resolved.
 pub fn assemble(name: &str) -> Result<String, GpuError> {
     let mut out = String::new();
-    let mut done: Vec<&str> = Vec::new();
-    let mut stack: Vec<&str> = Vec::new();
+    let mut done: Vec<String> = Vec::new();
+    let mut stack: Vec<String> = Vec::new();
     include(name, &mut out, &mut done, &mut stack)?;
     Ok(out)
 }
 
-fn include<'a>(
-    name: &'a str,
+fn include(
+    name: &str,
     out: &mut String,
-    done: &mut Vec<&'a str>,
-    stack: &mut Vec<&'a str>,
+    done: &mut Vec<String>,
+    stack: &mut Vec<String>,
 ) -> Result<(), GpuError> {
-    if done.contains(&name) {
+    if done.iter().any(|d| d == name) {
         return Ok(());
     }
-    if stack.contains(&name) {
+    if stack.iter().any(|d| d == name) {
         return Err(GpuError::Shader(format!(
             "#import cycle: {} -> {name}",
             stack.join(" -> ")
         )));
     }
-    let (file, text) = SHADER_FILES
-        .iter()
-        .find(|(n, _)| *n == name)
-        .copied()
+    let text = source(name)
         .ok_or_else(|| GpuError::Shader(format!("#import {name}: no shader file of that name")))?;
-    stack.push(file);
+    stack.push(name.to_string());
     let mut body = String::new();
     for line in text.lines() {
         if let Some(dep) = line.trim().strip_prefix("#import ") {
             let dep = dep.trim();
-            let dep_name = SHADER_FILES
-                .iter()
-                .find(|(n, _)| *n == dep)
-                .map(|(n, _)| *n)
-                .ok_or_else(|| {
-                    GpuError::Shader(format!("{file}.wgsl: #import {dep}: no such shader file"))
-                })?;
-            include(dep_name, out, done, stack)?;
+            if source(dep).is_none() {
+                return Err(GpuError::Shader(format!(
+                    "{name}.wgsl: #import {dep}: no such shader file"
+                )));
+            }
+            include(dep, out, done, stack)?;
         } else {
             body.push_str(line);
             body.push('\n');
         }
     }
     stack.pop();
-    out.push_str(&format!("// ---- {file}.wgsl ----\n"));
+    out.push_str(&format!("// ---- {name}.wgsl ----\n"));
     out.push_str(&body);
-    done.push(file);
+    done.push(name.to_string());
     Ok(())
 }
