@@ -48,8 +48,8 @@ fn project_bend(c: BendConstraint, h: f32) {
 /// Every bend colour of `robot`, in order, a barrier after each.
 fn bend_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
     for (var k = 0u; k < robot.bend_colour_count; k++) {
-        let first = words[robot.bend_colours + 2u * k];
-        let last = words[robot.bend_colours + 2u * k + 1u];
+        let first = colours[robot.bend_colours + k].x;
+        let last = colours[robot.bend_colours + k].y;
         for (var i = first + lid; i < last; i += WORKGROUP_SIZE) {
             project_bend(bends[i], h);
         }

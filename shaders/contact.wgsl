@@ -27,28 +27,28 @@ fn scaled_slide(forward: f32, lateral: f32, mu_forward: f32, mu_lateral: f32) ->
 /// the body, `penetration` the normal correction (cpu::contact::friction_keep).
 fn friction_keep(robot: RobotTable, forward: f32, lateral: f32, penetration: f32) -> f32 {
     if (robot.flags & ROBOT_SETAE) != 0u {
-        var mu_s = robot.mu_static;
-        var mu_k = robot.mu_kinetic;
+        var mu_s = robot.friction.static_forward;
+        var mu_k = robot.friction.kinetic_forward;
         if forward < 0.0 {
-            mu_s = robot.mu_static_backward;
-            mu_k = robot.mu_kinetic_backward;
+            mu_s = robot.friction.static_backward;
+            mu_k = robot.friction.kinetic_backward;
         }
-        let stick = scaled_slide(forward, lateral, mu_s, robot.mu_static_lateral);
+        let stick = scaled_slide(forward, lateral, mu_s, robot.friction.static_lateral);
         if stick < penetration {
             return 0.0;
         }
-        let slide = scaled_slide(forward, lateral, mu_k, robot.mu_kinetic_lateral);
+        let slide = scaled_slide(forward, lateral, mu_k, robot.friction.kinetic_lateral);
         if slide > 0.0 {
             return max(1.0 - penetration / slide, 0.0);
         }
         return 1.0;
     }
     let slide = sqrt(forward * forward + lateral * lateral);
-    if slide < robot.mu_static * penetration {
+    if slide < robot.friction.static_forward * penetration {
         return 0.0;
     }
     if slide > 0.0 {
-        return max(1.0 - robot.mu_kinetic * penetration / slide, 0.0);
+        return max(1.0 - robot.friction.kinetic_forward * penetration / slide, 0.0);
     }
     return 1.0;
 }

@@ -129,11 +129,6 @@ fn df_clamp01(a: vec2<f32>) -> vec2<f32> {
     return a;
 }
 
-/// A df64 stored as two f32 bit patterns at `words[at]`, `words[at + 1]`.
-fn df_word(at: u32) -> vec2<f32> {
-    return vec2<f32>(bitcast<f32>(words[at]), bitcast<f32>(words[at + 1u]));
-}
-
 /// The top 48 bits of a 64-bit fixed-point fraction as df64, exactly.
 fn fixed_to_df(x: vec2<u32>) -> vec2<f32> {
     let hi = f32(x.y >> 8u) * 5.9604644775390625e-8; // 2^-24
@@ -160,24 +155,24 @@ fn cos_cycles(u: vec2<u32>) -> vec2<f32> {
         df_sub(x, df_mul(df_mul(x, z), DF_SIXTH)),
         vec2<f32>(x.x * zf * zf * (1.0 / 120.0 - zf / 5040.0), 0.0),
     );
-    let at = globals.trig_table + 4u * i;
-    return df_sub(df_mul(df_word(at), cos_x), df_mul(df_word(at + 2u), sin_x));
+    let at = globals.trig_table + 2u * i;
+    return df_sub(df_mul(df64_table[at], cos_x), df_mul(df64_table[at + 1u], sin_x));
 }
 
 // ---- waveforms (cam::Waveform::shape) ----
 
 /// The waveform `w(u)` in [0, 1] at the fixed-point phase `u`.
 fn wave_shape(robot: RobotTable, u: vec2<u32>) -> vec2<f32> {
-    if robot.waveform == WAVEFORM_CAM {
+    if robot.actuation.waveform == WAVEFORM_CAM {
         // l = sqrt(1 + r^2 - 2 r cos phi); w = ((1 + r) - l) / (2 r)
-        let l = df_sqrt(df_sub(robot.cam_a, df_mul(robot.cam_b, cos_cycles(u))));
-        return df_clamp01(df_sub(robot.cam_d, df_mul(robot.cam_e, l)));
+        let l = df_sqrt(df_sub(robot.actuation.cam_a, df_mul(robot.actuation.cam_b, cos_cycles(u))));
+        return df_clamp01(df_sub(robot.actuation.cam_d, df_mul(robot.actuation.cam_e, l)));
     }
-    if robot.waveform == WAVEFORM_SINE {
+    if robot.actuation.waveform == WAVEFORM_SINE {
         return df_add(vec2<f32>(0.5, 0.0), cos_cycles(u) * 0.5);
     }
     // WAVEFORM_TABLE: x = u n, i = floor(x), periodic linear interpolation
-    let n = robot.table_len;
+    let n = robot.actuation.table_len;
     let low = mul_wide(u.x, n);
     let high = mul_wide(u.y, n);
     let frac_lo = low.x;
@@ -185,18 +180,18 @@ fn wave_shape(robot: RobotTable, u: vec2<u32>) -> vec2<f32> {
     let carry = select(0u, 1u, frac_hi < low.y);
     let i = min(high.y + carry, n - 1u);
     let frac = fixed_to_df(vec2<u32>(frac_lo, frac_hi));
-    let a = df_word(robot.table_start + 2u * i);
-    let b = df_word(robot.table_start + 2u * ((i + 1u) % n));
+    let a = df64_table[robot.actuation.table_start + i];
+    let b = df64_table[robot.actuation.table_start + (i + 1u) % n];
     return df_add(a, df_mul(df_sub(b, a), frac));
 }
 
 /// Amplitude at substep counter `step` (time n h): smoothstep over the
 /// actuation ramp, `ramp_rate = h / ramp` (0 = none).
 fn ramp_amplitude(robot: RobotTable, step: vec2<u32>) -> vec2<f32> {
-    if robot.ramp_rate.x <= 0.0 || step.y != 0u {
+    if robot.actuation.ramp_rate.x <= 0.0 || step.y != 0u {
         return vec2<f32>(1.0, 0.0);
     }
-    let q = df_mul(u32_to_df(step.x), robot.ramp_rate);
+    let q = df_mul(u32_to_df(step.x), robot.actuation.ramp_rate);
     if !df_less(q, vec2<f32>(1.0, 0.0)) {
         return vec2<f32>(1.0, 0.0);
     }
@@ -206,7 +201,7 @@ fn ramp_amplitude(robot: RobotTable, step: vec2<u32>) -> vec2<f32> {
 
 /// Activation `w` (df64) of hoop `k` of `robot` at substep counter `step`.
 fn hoop_activation(robot: RobotTable, k: u32, step: vec2<u32>) -> vec2<f32> {
-    let phase = add64(mul64(step, robot.cycles_per_step), hoops[k].phase_offset);
+    let phase = add64(mul64(step, robot.actuation.cycles_per_step), hoops[k].phase_offset);
     return df_mul(ramp_amplitude(robot, step), wave_shape(robot, phase));
 }
 

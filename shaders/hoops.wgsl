@@ -49,7 +49,7 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
         if (robot.flags & ROBOT_LAG) != 0u {
             let previous = report.activation;
             // opaque: no fused multiply-add (the CPU rounds the product)
-            let lagged = previous + opaque((w.x - previous) * robot.response_lag);
+            let lagged = previous + opaque((w.x - previous) * robot.actuation.response_lag);
             report.activation = lagged;
             target_length = hoop.rest_perimeter - opaque(hoop.max_shortening * lagged);
         } else {
@@ -66,8 +66,8 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
         var unit: array<vec3<f32>, MAX_HOOP_PATH>;
         var perimeter = 0.0;
         for (var e = 0u; e < edge_count; e++) {
-            let a = words[hoop.path_start + e];
-            let b = words[hoop.path_start + (e + 1u) % n];
+            let a = node_lists[hoop.path_start + e];
+            let b = node_lists[hoop.path_start + (e + 1u) % n];
             let d = relative(b, a);
             let l = vec_length(d);
             perimeter += l;
@@ -86,12 +86,12 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
             var denominator = 0.0;
             for (var j = 0u; j < n; j++) {
                 let g = hoop_gradient(j, n, closed, &unit);
-                denominator += inv_mass(words[hoop.path_start + j]) * length_squared(g);
+                denominator += inv_mass(node_lists[hoop.path_start + j]) * length_squared(g);
             }
             if denominator > 0.0 {
                 let dlambda = -violation / (denominator + hoop.compliance / (h * h));
                 for (var j = 0u; j < n; j++) {
-                    let i = words[hoop.path_start + j];
+                    let i = node_lists[hoop.path_start + j];
                     let g = hoop_gradient(j, n, closed, &unit);
                     set_displacement(i, displacement(i) + g * (inv_mass(i) * dlambda));
                 }

@@ -96,8 +96,8 @@ fn end_frame(robot: RobotTable, r: u32, lid: u32, step: vec2<u32>, contacts: u32
     }
     var max_strain = 0.0;
     for (var k = 0u; k < robot.stretch_colour_count; k++) {
-        let first = words[robot.stretch_colours + 2u * k];
-        let last = words[robot.stretch_colours + 2u * k + 1u];
+        let first = colours[robot.stretch_colours + k].x;
+        let last = colours[robot.stretch_colours + k].y;
         for (var i = first + lid; i < last; i += WORKGROUP_SIZE) {
             let c = distance[i];
             let strain = abs(vec_length(position(c.a) - position(c.b)) - c.rest_length) / c.rest_length;

@@ -14,12 +14,12 @@ fn pipe_node(robot: RobotTable, n: u32) -> bool {
     if inv_mass(n) == 0.0 {
         return false;
     }
-    let limit = robot.pipe_radius - robot.contact_radius;
+    let limit = robot.pipe.radius - robot.contact_radius;
     let p = position(n);
     var d = displacement(n);
     // offset from the axis, differences first
-    let qy = (p.y - robot.pipe_axis.x) + d.y;
-    let qz = (p.z - robot.pipe_axis.y) + d.z;
+    let qy = (p.y - robot.pipe.axis.x) + d.y;
+    let qz = (p.z - robot.pipe.axis.y) + d.z;
     let rho = sqrt(qy * qy + qz * qz);
     let penetration = rho - limit;
     if penetration <= 0.0 || !is_finite_f32(penetration) {

@@ -7,8 +7,8 @@
 /// Every spring colour of `robot`, in order, a barrier after each.
 fn springs_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
     for (var k = 0u; k < robot.spring_colour_count; k++) {
-        let first = words[robot.spring_colours + 2u * k];
-        let last = words[robot.spring_colours + 2u * k + 1u];
+        let first = colours[robot.spring_colours + k].x;
+        let last = colours[robot.spring_colours + k].y;
         project_distance_colour(first, last, lid, h, true);
         colour_barrier();
     }

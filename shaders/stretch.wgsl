@@ -49,8 +49,8 @@ fn project_distance_colour(first: u32, last: u32, lid: u32, h: f32, tension_only
 /// Every stretch colour of `robot`, in order, a barrier after each.
 fn stretch_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
     for (var k = 0u; k < robot.stretch_colour_count; k++) {
-        let first = words[robot.stretch_colours + 2u * k];
-        let last = words[robot.stretch_colours + 2u * k + 1u];
+        let first = colours[robot.stretch_colours + k].x;
+        let last = colours[robot.stretch_colours + k].y;
         project_distance_colour(first, last, lid, h, false);
         colour_barrier();
     }

@@ -23,7 +23,7 @@
 
 /// Global node j of ring `ring` of `robot`.
 fn ring_node(robot: RobotTable, ring: u32, j: u32) -> u32 {
-    return words[robot.ring_start + ring * robot.ring_size + j];
+    return node_lists[robot.ring_start + ring * robot.ring_size + j];
 }
 
 /// Cross-section area of ring `ring` (shoelace in y-z, relative to its
@@ -75,9 +75,8 @@ fn volume_gradient(p_prev: vec3<f32>, d_prev: vec3<f32>, p_next: vec3<f32>, d_ne
 }
 
 /// Chamber record `c` of `robot`: first ring, last ring, rest volume, compliance.
-fn chamber_record(robot: RobotTable, c: u32) -> vec4<u32> {
-    let at = robot.chamber_start + c * CHAMBER_WORDS;
-    return vec4<u32>(words[at], words[at + 1u], words[at + 2u], words[at + 3u]);
+fn chamber_record(robot: RobotTable, c: u32) -> VolumeChamber {
+    return chambers[robot.chamber_start + c];
 }
 
 /// Cross-section area of every ring and the gap to the next one, at the
@@ -88,10 +87,10 @@ var<workgroup> ring_gaps: array<f32, MAX_VOLUME_RINGS>;
 var<workgroup> chamber_dlambdas: array<f32, MAX_VOLUME_RINGS>;
 
 /// dV/dx per node and dV/dA of ring `ring` in the chamber `record`.
-fn chamber_factors(record: vec4<u32>, ring: u32, n: u32) -> vec2<f32> {
-    let first = record.x;
+fn chamber_factors(record: VolumeChamber, ring: u32, n: u32) -> vec2<f32> {
+    let first = record.first_ring;
     let k = ring - first;
-    let count = record.y - first + 1u;
+    let count = record.last_ring - first + 1u;
     var a_prev = 0.0;
     var g_prev = 0.0;
     if k > 0u {
@@ -108,7 +107,7 @@ fn chamber_factors(record: vec4<u32>, ring: u32, n: u32) -> vec2<f32> {
 }
 
 /// The gradient of chamber `record`'s volume at node j of ring `ring`.
-fn chamber_gradient(robot: RobotTable, record: vec4<u32>, ring: u32, j: u32) -> vec3<f32> {
+fn chamber_gradient(robot: RobotTable, record: VolumeChamber, ring: u32, j: u32) -> vec3<f32> {
     let n = robot.ring_size;
     let prev = ring_node(robot, ring, (j + n - 1u) % n);
     let next = ring_node(robot, ring, (j + 1u) % n);
@@ -120,15 +119,15 @@ fn chamber_gradient(robot: RobotTable, record: vec4<u32>, ring: u32, j: u32) -> 
 /// CPU's order.
 fn chamber_dlambda(robot: RobotTable, c: u32, h: f32) -> f32 {
     let record = chamber_record(robot, c);
-    let rest_volume = bitcast<f32>(record.z);
-    let compliance = bitcast<f32>(record.w);
+    let rest_volume = record.rest_volume;
+    let compliance = record.compliance;
     var volume = 0.0;
-    for (var ring = record.x; ring < record.y; ring++) {
+    for (var ring = record.first_ring; ring < record.last_ring; ring++) {
         volume += 0.5 * (ring_areas[ring] + ring_areas[ring + 1u]) * ring_gaps[ring];
     }
     let violation = volume - rest_volume;
     var denominator = 0.0;
-    for (var ring = record.x; ring <= record.y; ring++) {
+    for (var ring = record.first_ring; ring <= record.last_ring; ring++) {
         for (var j = 0u; j < robot.ring_size; j++) {
             let g = chamber_gradient(robot, record, ring, j);
             denominator += inv_mass(ring_node(robot, ring, j)) * length_squared(g);
@@ -144,7 +143,7 @@ fn chamber_dlambda(robot: RobotTable, c: u32, h: f32) -> f32 {
 /// One colour (chambers of `parity`) of the volume stage.
 fn volume_colour(robot: RobotTable, lid: u32, h: f32, parity: u32) {
     // 0. cross-sections and gaps of every ring (chambers cover rings 0 ..= last)
-    let rings = chamber_record(robot, robot.chamber_count - 1u).y + 1u;
+    let rings = chamber_record(robot, robot.chamber_count - 1u).last_ring + 1u;
     for (var ring = lid; ring < rings; ring += WORKGROUP_SIZE) {
         ring_areas[ring] = ring_area(robot, ring);
         if ring + 1u < rings {
@@ -160,14 +159,14 @@ fn volume_colour(robot: RobotTable, lid: u32, h: f32, parity: u32) {
     // 2. corrections of this thread's ring nodes, parked in their velocity slots
     for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
         let n = robot.node_start + i;
-        let entry = words[robot.node_rings + i];
+        let entry = node_lists[robot.node_rings + i];
         var correction = vec3<f32>(0.0);
         if entry != NOT_ON_A_RING {
             let ring = entry >> 8u;
             let j = entry & 0xffu;
             for (var c = parity; c < robot.chamber_count; c += 2u) {
                 let record = chamber_record(robot, c);
-                if ring >= record.x && ring <= record.y {
+                if ring >= record.first_ring && ring <= record.last_ring {
                     let g = chamber_gradient(robot, record, ring, j);
                     correction = g * (inv_mass(n) * chamber_dlambdas[c]);
                 }
@@ -179,7 +178,7 @@ fn volume_colour(robot: RobotTable, lid: u32, h: f32, parity: u32) {
     // 3. every thread moves its own nodes
     for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
         let n = robot.node_start + i;
-        if words[robot.node_rings + i] != NOT_ON_A_RING {
+        if node_lists[robot.node_rings + i] != NOT_ON_A_RING {
             set_displacement(n, displacement(n) + velocity(n));
         }
     }

@@ -5,6 +5,8 @@
 //! - [`analytic`]: the paper's four-bar strain and kinematics, eqs. (1)–(12).
 //! - [`cam`]: actuator waveforms (law-of-cosines cam, sine, table) and phases.
 //! - [`scenario`]: TOML scenarios; [`builder`] turns one into a [`model::Model`].
+//! - [`layout`]: the GPU-ready types and constants shared by the model, the
+//!   CPU reference and the kernels (their WGSL is generated from them).
 //! - [`model`], [`state`], [`control`]: immutable model, mutable state,
 //!   per-step actuator targets (as MuJoCo's mjModel/mjData, Warp's Model/State/Control).
 //! - [`stages`]: the solver's stage table, which the CPU substep, the GPU
@@ -35,6 +37,7 @@ pub mod control;
 pub mod cpu;
 pub mod error;
 pub mod gpu;
+pub mod layout;
 pub mod metrics;
 pub mod model;
 pub mod output;

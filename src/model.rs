@@ -25,35 +25,10 @@
 //! - pipe contact: inside of a straight pipe along x ([`Pipe`]).
 
 use crate::cam::TravellingWave;
+pub use crate::layout::{
+    BendConstraint, DistanceConstraint, Friction, VolumeChamber, MAX_HOOP_PATH, MAX_VOLUME_RINGS,
+};
 use std::ops::Range;
-
-/// A two-node distance constraint (stretch, bend, spring).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DistanceConstraint {
-    /// Global index of the first node.
-    pub a: u32,
-    /// Global index of the second node.
-    pub b: u32,
-    /// Rest distance `l0` in m.
-    pub rest_length: f32,
-    /// XPBD compliance in m/N (inverse stiffness; 0 = rigid).
-    pub compliance: f32,
-}
-
-/// A bend constraint on the sagitta length of a node triple a, b, c.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BendConstraint {
-    /// Global index of the first outer node.
-    pub a: u32,
-    /// Global index of the middle node.
-    pub b: u32,
-    /// Global index of the second outer node.
-    pub c: u32,
-    /// Rest sagitta length `|s0| = |x_b - (x_a + x_c) / 2|`, m.
-    pub rest_sagitta: f32,
-    /// XPBD compliance in m/N.
-    pub compliance: f32,
-}
 
 /// One hoop actuator: a cable through `node_count` nodes of `hoop_nodes`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,22 +54,6 @@ pub struct Hoop {
     pub compliance: f32,
 }
 
-/// A volume chamber: the tube through rings `first_ring..=last_ring` of a
-/// robot (indices into [`RobotInfo::rings`]) holds an incompressible fluid.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VolumeChamber {
-    /// First ring of the chamber (tail side).
-    pub first_ring: u32,
-    /// Last ring of the chamber (head side); neighbouring chambers share it.
-    pub last_ring: u32,
-    /// Enclosed volume at rest, m^3 (computed with the stage's arithmetic).
-    pub rest_volume: f32,
-    /// XPBD compliance `V_0 / K`, m^5/N (K the fluid's bulk modulus, Pa):
-    /// the energy is `K (V - V_0)^2 / (2 V_0)`, and the stage's
-    /// `lambda / h^2` is the fluid's gauge pressure, Pa.
-    pub compliance: f32,
-}
-
 /// Which way a hoop acts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum HoopMode {
@@ -114,49 +73,6 @@ pub struct Pipe {
     pub radius: f32,
     /// The axis' y and z, m.
     pub axis: [f32; 2],
-}
-
-/// Coulomb coefficients in the body's frame (an earthworm's setae): forward
-/// is the robot's +x (toward the head), lateral anything across it. Equal
-/// coefficients are isotropic Coulomb friction.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Friction {
-    /// Static coefficient for motion toward +x.
-    pub static_forward: f32,
-    /// Static coefficient for motion toward -x.
-    pub static_backward: f32,
-    /// Static coefficient across the body.
-    pub static_lateral: f32,
-    /// Kinetic coefficient for motion toward +x.
-    pub kinetic_forward: f32,
-    /// Kinetic coefficient for motion toward -x.
-    pub kinetic_backward: f32,
-    /// Kinetic coefficient across the body.
-    pub kinetic_lateral: f32,
-}
-
-impl Friction {
-    /// The same coefficients in every direction.
-    pub fn isotropic(mu_static: f32, mu_kinetic: f32) -> Self {
-        Friction {
-            static_forward: mu_static,
-            static_backward: mu_static,
-            static_lateral: mu_static,
-            kinetic_forward: mu_kinetic,
-            kinetic_backward: mu_kinetic,
-            kinetic_lateral: mu_kinetic,
-        }
-    }
-
-    /// Whether some direction differs from another.
-    pub fn is_anisotropic(&self) -> bool {
-        let s = self.static_forward;
-        let k = self.kinetic_forward;
-        self.static_backward != s
-            || self.static_lateral != s
-            || self.kinetic_backward != k
-            || self.kinetic_lateral != k
-    }
 }
 
 /// Per-robot parameters of ground, gravity and actuation.

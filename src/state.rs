@@ -21,11 +21,11 @@
 use crate::model::Model;
 
 /// Origin shifts are whole multiples of this (m): 2^-6 m.
-pub const RECENTRE_QUANTUM: f64 = 1.0 / 64.0;
+pub const RECENTRE_QUANTUM: f64 = crate::layout::RECENTRE_QUANTUM as f64;
 
 /// The robot is re-centred when its centre is farther than this (m) from
 /// its origin horizontally.
-pub const RECENTRE_DISTANCE: f64 = 0.125;
+pub const RECENTRE_DISTANCE: f64 = crate::layout::RECENTRE_DISTANCE as f64;
 
 /// State of every node and hoop of a batch.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,11 +1,11 @@
 //! Shader checks that need no GPU: every WGSL module parses and validates
-//! with naga (all validation flags), and the Rust Pod twins in
-//! `braidworm::gpu::layout` have the sizes and field offsets naga lays out.
+//! with naga (all validation flags), the frame kernel follows the stage
+//! table, and the shared structs of `braidworm::layout` have the sizes and
+//! field offsets naga lays out.
 
 use braidworm::gpu::layout;
 use braidworm::gpu::shaders::{assemble, file_names};
 use braidworm::stages::{Pass, SUBSTEP_STAGES};
-use std::mem::{offset_of, size_of};
 
 fn parse(name: &str) -> naga::Module {
     let source = match assemble(name) {
@@ -198,156 +198,28 @@ fn the_frame_kernel_follows_the_stage_table() {
     );
 }
 
-/// A struct's name, Rust size and Rust field offsets by name.
-type RustLayout = (&'static str, usize, Vec<(&'static str, usize)>);
-
-fn rust_layouts() -> Vec<RustLayout> {
-    use layout::*;
-    macro_rules! fields {
-        ($t:ty, $($f:ident),*) => {
-            vec![$((stringify!($f), offset_of!($t, $f))),*]
-        };
-    }
-    vec![
-        (
-            "Globals",
-            size_of::<Globals>(),
-            fields!(
-                Globals,
-                total_nodes,
-                robot_count,
-                substeps,
-                dispatch_width,
-                h,
-                trig_table,
-                opaque_zero,
-                chunk_flags
-            ),
-        ),
-        (
-            "DistanceConstraint",
-            size_of::<DistanceConstraint>(),
-            fields!(DistanceConstraint, a, b, rest_length, compliance),
-        ),
-        (
-            "BendConstraint",
-            size_of::<BendConstraint>(),
-            fields!(BendConstraint, a, b, c, rest_sagitta, compliance),
-        ),
-        (
-            "Hoop",
-            size_of::<Hoop>(),
-            fields!(
-                Hoop,
-                path_start,
-                path_len,
-                flags,
-                rest_perimeter,
-                max_shortening,
-                compliance,
-                phase_offset
-            ),
-        ),
-        (
-            "RobotTable",
-            size_of::<RobotTable>(),
-            fields!(
-                RobotTable,
-                node_start,
-                node_count,
-                tracked_node,
-                flags,
-                stretch_colours,
-                stretch_colour_count,
-                bend_colours,
-                bend_colour_count,
-                spring_colours,
-                spring_colour_count,
-                hoop_start,
-                hoop_count,
-                gravity,
-                contact_radius,
-                mu_static,
-                mu_kinetic,
-                damping,
-                waveform,
-                table_start,
-                table_len,
-                cycles_per_step,
-                cam_a,
-                cam_b,
-                cam_d,
-                cam_e,
-                ramp_rate,
-                response_lag,
-                chamber_start,
-                chamber_count,
-                ring_start,
-                ring_size,
-                pipe_radius,
-                pipe_axis,
-                mu_static_backward,
-                mu_static_lateral,
-                mu_kinetic_backward,
-                mu_kinetic_lateral,
-                node_rings,
-                _pad
-            ),
-        ),
-        (
-            "RobotFrame",
-            size_of::<RobotFrame>(),
-            fields!(
-                RobotFrame,
-                mass_moment,
-                residual_moment,
-                tracked_position,
-                tracked_residual,
-                tracked_velocity,
-                shift,
-                step,
-                max_strand_strain,
-                finite,
-                contact_sum,
-                _pad
-            ),
-        ),
-        (
-            "HoopFrame",
-            size_of::<HoopFrame>(),
-            fields!(
-                HoopFrame,
-                tension,
-                shortening,
-                peak_tension,
-                work,
-                work_compensation,
-                target_length,
-                activation,
-                _pad
-            ),
-        ),
-    ]
-}
-
+/// Every shared struct (src/layout.rs), found by reflection on both
+/// sides: Rust's fields and offsets come from the struct's definition,
+/// WGSL's from naga's layout of the assembled module.
 #[test]
-fn pod_mirrors_match_naga_layout() {
+fn shared_structs_match_naga_layout() {
     let module = parse("common");
     let mut layouter = naga::proc::Layouter::default();
     if let Err(e) = layouter.update(module.to_ctx()) {
         panic!("naga layouter: {e}");
     }
-    for (name, rust_size, rust_fields) in rust_layouts() {
-        let (handle, ty) = match module
+    let shared = layout::shared_structs();
+    assert!(shared.len() >= 10, "every shared struct is listed");
+    for (name, rust_size, rust_fields) in shared {
+        let Some((handle, ty)) = module
             .types
             .iter()
             .find(|(_, t)| t.name.as_deref() == Some(name))
-        {
-            Some(found) => found,
-            None => panic!("common.wgsl has no struct {name}"),
+        else {
+            panic!("the shaders have no struct {name}");
         };
         let naga::TypeInner::Struct { members, span } = &ty.inner else {
-            panic!("{name} is not a struct in common.wgsl");
+            panic!("{name} is not a struct in WGSL");
         };
         assert_eq!(
             *span as usize, rust_size,
@@ -360,49 +232,45 @@ fn pod_mirrors_match_naga_layout() {
             .iter()
             .map(|m| (m.name.as_deref().unwrap_or("?"), m.offset as usize))
             .collect();
-        assert_eq!(
-            wgsl.len(),
-            rust_fields.len(),
-            "{name}: WGSL fields {wgsl:?}, Rust fields {rust_fields:?}"
-        );
-        for ((wn, wo), (rn, ro)) in wgsl.iter().zip(&rust_fields) {
-            assert_eq!(wn, rn, "{name}: field order differs");
-            assert_eq!(wo, ro, "{name}.{wn}: WGSL offset {wo}, Rust offset {ro}");
-        }
+        let rust: Vec<(&str, usize)> = rust_fields.iter().map(|f| (f.name, f.offset)).collect();
+        assert_eq!(wgsl, rust, "{name}: WGSL (name, offset) against Rust's");
     }
 }
 
+/// Every shared constant reads back from the WGSL with Rust's exact value
+/// (f32 bits included).
 #[test]
 fn shared_constants_match() {
     let module = parse("common");
-    let constant = |name: &str| -> u32 {
-        let (_, c) = module
+    let constants = layout::shared_constants();
+    assert!(constants.len() >= 15);
+    for (name, value, _) in constants {
+        let Some((_, c)) = module
             .constants
             .iter()
             .find(|(_, c)| c.name.as_deref() == Some(name))
-            .unwrap_or_else(|| panic!("common.wgsl has no const {name}"));
-        match module.global_expressions[c.init] {
-            naga::Expression::Literal(naga::Literal::U32(v)) => v,
-            ref other => panic!("{name}: not a u32 literal: {other:?}"),
+        else {
+            panic!("the shaders have no const {name}");
+        };
+        match (&module.global_expressions[c.init], value) {
+            (naga::Expression::Literal(naga::Literal::U32(v)), layout::ConstValue::U32(r)) => {
+                assert_eq!(*v, r, "{name}")
+            }
+            (naga::Expression::Literal(naga::Literal::F32(v)), layout::ConstValue::F32(r)) => {
+                assert_eq!(v.to_bits(), r.to_bits(), "{name}: {v} against {r}")
+            }
+            (other, r) => panic!("{name}: WGSL {other:?}, Rust {r:?}"),
         }
-    };
-    assert_eq!(constant("WORKGROUP_SIZE"), layout::WORKGROUP_SIZE);
-    assert_eq!(constant("MAX_HOOP_PATH"), layout::MAX_HOOP_PATH);
-    assert_eq!(constant("ROBOT_GROUND"), layout::ROBOT_GROUND);
-    assert_eq!(constant("ROBOT_PIPE"), layout::ROBOT_PIPE);
-    assert_eq!(constant("ROBOT_SETAE"), layout::ROBOT_SETAE);
-    assert_eq!(constant("ROBOT_PUSH"), layout::ROBOT_PUSH);
-    assert_eq!(constant("ROBOT_LAG"), layout::ROBOT_LAG);
-    assert_eq!(constant("CHAMBER_WORDS"), layout::CHAMBER_WORDS);
-    assert_eq!(constant("CHUNK_FIRST"), layout::CHUNK_FIRST);
-    assert_eq!(constant("CHUNK_LAST"), layout::CHUNK_LAST);
-    assert_eq!(constant("NOT_ON_A_RING"), layout::NOT_ON_A_RING);
-    assert_eq!(constant("MAX_VOLUME_RINGS"), layout::MAX_VOLUME_RINGS);
-    assert_eq!(constant("HOOP_CLOSED"), layout::HOOP_CLOSED);
-    assert_eq!(constant("HOOP_FAILED"), layout::HOOP_FAILED);
-    assert_eq!(constant("WAVEFORM_CAM"), layout::WAVEFORM_CAM);
-    assert_eq!(constant("WAVEFORM_SINE"), layout::WAVEFORM_SINE);
-    assert_eq!(constant("WAVEFORM_TABLE"), layout::WAVEFORM_TABLE);
+    }
+    // the CPU's limits are the shared ones
+    assert_eq!(
+        braidworm::cpu::hoops::MAX_HOOP_PATH,
+        layout::MAX_HOOP_PATH as usize
+    );
+    assert_eq!(
+        braidworm::state::RECENTRE_QUANTUM,
+        layout::RECENTRE_QUANTUM as f64
+    );
 }
 
 #[test]

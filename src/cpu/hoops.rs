@@ -26,7 +26,7 @@ use crate::model::{HoopMode, Model, RobotInfo};
 use glam::Vec3;
 
 /// The most nodes one hoop path may have.
-pub const MAX_HOOP_PATH: usize = 64;
+pub const MAX_HOOP_PATH: usize = crate::model::MAX_HOOP_PATH as usize;
 
 /// Path length of a hoop and the unit vectors of its edges, with the nodes
 /// at `position + displacement`.

@@ -35,7 +35,7 @@ use glam::Vec3;
 use std::ops::RangeInclusive;
 
 /// The most rings a hydrostatic body may have (per-thread arrays on the GPU).
-pub const MAX_VOLUME_RINGS: usize = 128;
+pub const MAX_VOLUME_RINGS: usize = crate::model::MAX_VOLUME_RINGS as usize;
 /// The most nodes on one ring (`strands_per_family <= 64`).
 pub const MAX_RING_NODES: usize = 64;
 

@@ -4,13 +4,16 @@
 //! |---|---|---|---|
 //! | 0 | `globals` | one [`Globals`] | node count, robots, substeps, h |
 //! | 1 | `nodes` | `(4 * total_nodes,)` vec4 f32 | positions xyz + inverse mass, then the substep's displacements, then the positions' rounding residuals, then velocities (robot-local) |
-//! | 2 | `distance` | `(total_stretch + total_springs,)` [`DistanceConstraint`] | stretch constraints, then return springs |
-//! | 3 | `bends` | `(total_bend,)` [`BendConstraint`] | strand bend constraints |
+//! | 2 | `distance` | `(total_stretch + total_springs,)` [`DistanceConstraint`] | the model's stretch constraints, then its return springs, as they are |
+//! | 3 | `bends` | `(total_bend,)` [`BendConstraint`] | the model's bend constraints, as they are |
 //! | 4 | `hoops` | `(total_hoops,)` [`Hoop`] | hoop actuators |
-//! | 5 | `robots` | `(robots,)` [`RobotTable`] | offsets and parameters |
-//! | 6 | `words` | `(total_words,)` u32 | colour ranges (start, end pairs), hoop paths, rings and volume chambers of hydrostatic robots, waveform tables and the trigonometric table (df64 as f32 bits) |
+//! | 5 | `robots` | `(robots,)` [`RobotTable`] | offsets, then friction, pipe and actuation blocks |
+//! | 6 | `colours` | `(total_colours,)` vec2 u32 | colour ranges (start, end), each robot's stretch, bend and spring colours |
 //! | 7 | `robot_frames` | `(robots,)` [`RobotFrame`] | frame reports and substep counters |
-//! | 8 | `hoop_frames` | `(total_hoops,)` [`HoopFrame`] | hoop reports |
+//! | 8 | `hoop_frames` | `(total_hoops,)` [`HoopFrame`] | hoop state and reports |
+//! | 9 | `node_lists` | `(total_listed,)` u32 | hoop paths, then the rings and per-node ring tables of hydrostatic robots |
+//! | 10 | `chambers` | `(total_chambers,)` [`VolumeChamber`] | the model's volume chambers, as they are |
+//! | 11 | `df64_table` | `(total_df64,)` vec2 f32 | waveform table samples, then the trigonometric table |
 //!
 //! plus two read-back buffers of `robot_frames` + `hoop_frames` (a frame
 //! is read while the next one runs). An empty array is padded to one
@@ -18,10 +21,10 @@
 
 use super::context::GpuContext;
 use super::layout::{
-    df64, fixed_cycles, trig_table as trig_table_words, BendConstraint, DistanceConstraint,
-    Globals, Hoop, HoopFrame, RobotFrame, RobotTable, HOOP_CLOSED, HOOP_FAILED, MAX_HOOP_PATH,
-    MAX_VOLUME_RINGS, ROBOT_GROUND, ROBOT_LAG, ROBOT_PIPE, ROBOT_PUSH, ROBOT_SETAE, WAVEFORM_CAM,
-    WAVEFORM_SINE, WAVEFORM_TABLE,
+    df64, fixed_cycles, trig_table, ActuationBlock, BendConstraint, DistanceConstraint, Friction,
+    Globals, Hoop, HoopFrame, PipeBlock, RobotFrame, RobotTable, VolumeChamber, HOOP_CLOSED,
+    HOOP_FAILED, MAX_HOOP_PATH, MAX_VOLUME_RINGS, NOT_ON_A_RING, ROBOT_GROUND, ROBOT_LAG,
+    ROBOT_PIPE, ROBOT_PUSH, ROBOT_SETAE, WAVEFORM_CAM, WAVEFORM_SINE, WAVEFORM_TABLE,
 };
 use super::GpuError;
 use crate::cam::Waveform;
@@ -45,17 +48,28 @@ pub struct PackedBatch {
     pub hoops: Vec<Hoop>,
     /// `(robots,)`.
     pub robots: Vec<RobotTable>,
-    /// `(total_words,)`.
-    pub words: Vec<u32>,
+    /// `(total_colours,)` (start, end) ranges.
+    pub colours: Vec<[u32; 2]>,
+    /// `(total_listed,)` global node indices.
+    pub node_lists: Vec<u32>,
+    /// `(total_chambers,)`.
+    pub chambers: Vec<VolumeChamber>,
+    /// `(total_df64,)` (hi, lo) pairs.
+    pub df64_table: Vec<[f32; 2]>,
 }
 
-fn push_colours(words: &mut Vec<u32>, colours: &[Range<u32>], shift: u32) -> (u32, u32) {
-    let start = words.len() as u32;
-    for c in colours {
-        words.push(c.start + shift);
-        words.push(c.end + shift);
+fn push_colours(colours: &mut Vec<[u32; 2]>, ranges: &[Range<u32>], shift: u32) -> (u32, u32) {
+    let start = colours.len() as u32;
+    colours.extend(ranges.iter().map(|c| [c.start + shift, c.end + shift]));
+    (start, ranges.len() as u32)
+}
+
+/// `v`, or one default element when it is empty (zero-sized bindings are invalid).
+fn padded<T: Default>(mut v: Vec<T>) -> Vec<T> {
+    if v.is_empty() {
+        v.push(T::default());
     }
-    (start, colours.len() as u32)
+    v
 }
 
 impl PackedBatch {
@@ -81,49 +95,33 @@ impl PackedBatch {
             });
         }
         let stretch_count = model.stretch.len() as u32;
-        let mut distance: Vec<DistanceConstraint> = model
-            .stretch
-            .iter()
-            .chain(&model.springs)
-            .map(|c| DistanceConstraint {
-                a: c.a,
-                b: c.b,
-                rest_length: c.rest_length,
-                compliance: c.compliance,
-            })
-            .collect();
-        let mut bends: Vec<BendConstraint> = model
-            .bend
-            .iter()
-            .map(|c| BendConstraint {
-                a: c.a,
-                b: c.b,
-                c: c.c,
-                rest_sagitta: c.rest_sagitta,
-                compliance: c.compliance,
-            })
-            .collect();
-        let mut words: Vec<u32> = Vec::new();
+        let mut distance = Vec::with_capacity(model.stretch.len() + model.springs.len());
+        distance.extend_from_slice(&model.stretch);
+        distance.extend_from_slice(&model.springs);
+        let mut colours: Vec<[u32; 2]> = Vec::new();
+        // hoop paths first: a hoop's path_start is its model index
+        let mut node_lists: Vec<u32> = model.hoop_nodes.clone();
+        let mut df64_table: Vec<[f32; 2]> = Vec::new();
         let mut robots = Vec::with_capacity(model.robots.len());
-        let mut tables: Vec<(usize, Vec<f64>)> = Vec::new();
         for (r, robot) in model.robots.iter().enumerate() {
             let (stretch_colours, stretch_colour_count) =
-                push_colours(&mut words, &robot.stretch_colours, 0);
+                push_colours(&mut colours, &robot.stretch_colours, 0);
             let (bend_colours, bend_colour_count) =
-                push_colours(&mut words, &robot.bend_colours, 0);
+                push_colours(&mut colours, &robot.bend_colours, 0);
             let (spring_colours, spring_colour_count) =
-                push_colours(&mut words, &robot.spring_colours, stretch_count);
+                push_colours(&mut colours, &robot.spring_colours, stretch_count);
             let params = &robot.params;
-            let mut cam = [[0.0f32; 2]; 4];
-            let waveform = match &params.wave.waveform {
+            let mut actuation = ActuationBlock {
+                cycles_per_step: fixed_cycles(params.wave.frequency * h),
+                ..ActuationBlock::default()
+            };
+            actuation.waveform = match &params.wave.waveform {
                 Waveform::Cam { arm_ratio } => {
                     let r = *arm_ratio;
-                    cam = [
-                        df64(1.0 + r * r),
-                        df64(2.0 * r),
-                        df64((1.0 + r) / (2.0 * r)),
-                        df64(1.0 / (2.0 * r)),
-                    ];
+                    actuation.cam_a = df64(1.0 + r * r);
+                    actuation.cam_b = df64(2.0 * r);
+                    actuation.cam_d = df64((1.0 + r) / (2.0 * r));
+                    actuation.cam_e = df64(1.0 / (2.0 * r));
                     WAVEFORM_CAM
                 }
                 Waveform::Sine => WAVEFORM_SINE,
@@ -134,36 +132,33 @@ impl PackedBatch {
                             samples.len()
                         )));
                     }
-                    tables.push((r, samples.clone()));
+                    actuation.table_start = df64_table.len() as u32;
+                    actuation.table_len = samples.len() as u32;
+                    df64_table.extend(samples.iter().map(|&x| df64(x)));
                     WAVEFORM_TABLE
                 }
             };
-            let ramp_rate = if params.actuation_ramp > 0.0 {
-                df64(h / params.actuation_ramp)
-            } else {
-                [0.0; 2]
-            };
+            if params.actuation_ramp > 0.0 {
+                actuation.ramp_rate = df64(h / params.actuation_ramp);
+            }
             // the CPU forms the lag from the f32 substep it steps with
-            let lag = response_lag(params.hoop_response_time, h as f32 as f64);
+            actuation.response_lag = response_lag(params.hoop_response_time, h as f32 as f64);
             let mut flags = 0;
             for (on, flag) in [
                 (params.ground, ROBOT_GROUND),
                 (params.pipe.is_some(), ROBOT_PIPE),
                 (params.friction.is_some(), ROBOT_SETAE),
                 (params.hoop_mode == HoopMode::Push, ROBOT_PUSH),
-                (lag < 1.0, ROBOT_LAG),
+                (actuation.response_lag < 1.0, ROBOT_LAG),
             ] {
                 if on {
                     flags |= flag;
                 }
             }
-            // rings and chambers of a hydrostatic robot
-            let chambers =
-                &model.chambers[robot.chambers.start as usize..robot.chambers.end as usize];
-            let (mut ring_start, mut ring_size) = (0, 0);
-            let (mut chamber_start, chamber_count) = (0, chambers.len() as u32);
-            let mut node_rings = 0;
-            if !chambers.is_empty() {
+            // rings and per-node ring table of a hydrostatic robot
+            let chamber_count = robot.chambers.end - robot.chambers.start;
+            let (mut ring_start, mut ring_size, mut node_rings) = (0, 0, 0);
+            if chamber_count > 0 {
                 let size = robot.rings.first().map_or(0, |r| r.len());
                 if robot.rings.iter().any(|ring| ring.len() != size) || size < 3 {
                     return Err(GpuError::Mismatch(format!(
@@ -177,36 +172,29 @@ impl PackedBatch {
                         available: (MAX_VOLUME_RINGS * MAX_HOOP_PATH) as u64,
                     });
                 }
-                ring_start = words.len() as u32;
+                ring_start = node_lists.len() as u32;
                 ring_size = size as u32;
                 for ring in &robot.rings {
-                    words.extend_from_slice(ring);
+                    node_lists.extend_from_slice(ring);
                 }
-                node_rings = words.len() as u32;
-                let mut table = vec![super::layout::NOT_ON_A_RING; robot.node_count as usize];
+                node_rings = node_lists.len() as u32;
+                let mut table = vec![NOT_ON_A_RING; robot.node_count as usize];
                 for (i, ring) in robot.rings.iter().enumerate() {
                     for (j, &node) in ring.iter().enumerate() {
                         table[(node - robot.robot_node_start) as usize] =
                             (i as u32) << 8 | j as u32;
                     }
                 }
-                words.extend_from_slice(&table);
-                chamber_start = words.len() as u32;
-                for c in chambers {
-                    words.extend_from_slice(&[
-                        c.first_ring,
-                        c.last_ring,
-                        c.rest_volume.to_bits(),
-                        c.compliance.to_bits(),
-                    ]);
-                }
+                node_lists.extend_from_slice(&table);
             }
-            let (pipe_radius, pipe_axis) =
-                params.pipe.map_or((0.0, [0.0; 2]), |p| (p.radius, p.axis));
-            let friction = params.friction.unwrap_or(crate::model::Friction::isotropic(
-                params.mu_static,
-                params.mu_kinetic,
-            ));
+            let pipe = params.pipe.map_or(PipeBlock::default(), |p| PipeBlock {
+                radius: p.radius,
+                _pad: 0.0,
+                axis: p.axis,
+            });
+            let friction = params
+                .friction
+                .unwrap_or(Friction::isotropic(params.mu_static, params.mu_kinetic));
             robots.push(RobotTable {
                 node_start: robot.robot_node_start,
                 node_count: robot.node_count,
@@ -220,48 +208,22 @@ impl PackedBatch {
                 spring_colour_count,
                 hoop_start: robot.hoops.start,
                 hoop_count: robot.hoops.end - robot.hoops.start,
-                gravity: params.gravity,
-                contact_radius: params.contact_radius,
-                mu_static: friction.static_forward,
-                mu_kinetic: friction.kinetic_forward,
-                damping: params.damping,
-                waveform,
-                table_start: 0,
-                table_len: 0,
-                cycles_per_step: fixed_cycles(params.wave.frequency * h),
-                cam_a: cam[0],
-                cam_b: cam[1],
-                cam_d: cam[2],
-                cam_e: cam[3],
-                ramp_rate,
-                response_lag: lag,
-                chamber_start,
+                chamber_start: robot.chambers.start,
                 chamber_count,
                 ring_start,
                 ring_size,
-                pipe_radius,
-                pipe_axis,
-                mu_static_backward: friction.static_backward,
-                mu_static_lateral: friction.static_lateral,
-                mu_kinetic_backward: friction.kinetic_backward,
-                mu_kinetic_lateral: friction.kinetic_lateral,
                 node_rings,
-                _pad: 0,
+                gravity: params.gravity,
+                contact_radius: params.contact_radius,
+                damping: params.damping,
+                friction,
+                pipe,
+                actuation,
+                ..RobotTable::default()
             });
         }
-        let paths_base = words.len() as u32;
-        words.extend_from_slice(&model.hoop_nodes);
-        for (r, samples) in tables {
-            robots[r].table_start = words.len() as u32;
-            robots[r].table_len = samples.len() as u32;
-            for &sample in &samples {
-                let [hi, lo] = df64(sample);
-                words.push(hi.to_bits());
-                words.push(lo.to_bits());
-            }
-        }
-        let trig_table = words.len() as u32;
-        words.extend(trig_table_words());
+        let trig = df64_table.len() as u32;
+        df64_table.extend(trig_table());
         let mut hoops = vec![Hoop::default(); model.hoops.len()];
         for robot in &model.robots {
             let wave = &robot.params.wave;
@@ -283,7 +245,7 @@ impl PackedBatch {
                 // cam::TravellingWave::phase: s z / lambda, as the CPU evaluates it.
                 let offset = wave.direction.sign() * hoop.axial_position as f64 / wave.wavelength();
                 hoops[k] = Hoop {
-                    path_start: paths_base + hoop.path_start,
+                    path_start: hoop.path_start,
                     path_len: hoop.path_len,
                     flags: if hoop.closed { HOOP_CLOSED } else { 0 }
                         | if hoop.failed { HOOP_FAILED } else { 0 },
@@ -294,22 +256,6 @@ impl PackedBatch {
                 };
             }
         }
-        // zero-sized bindings are invalid: pad empty arrays (never read)
-        if distance.is_empty() {
-            distance.push(DistanceConstraint::default());
-        }
-        if bends.is_empty() {
-            bends.push(BendConstraint::default());
-        }
-        if hoops.is_empty() {
-            hoops.push(Hoop::default());
-        }
-        if words.is_empty() {
-            words.push(0);
-        }
-        if robots.is_empty() {
-            robots.push(RobotTable::default());
-        }
         Ok(PackedBatch {
             globals: Globals {
                 total_nodes: total_nodes as u32,
@@ -317,16 +263,58 @@ impl PackedBatch {
                 substeps,
                 dispatch_width: dispatch_width.max(1),
                 h: h as f32,
-                trig_table,
+                trig_table: trig,
                 opaque_zero: 0,
                 chunk_flags: super::layout::CHUNK_FIRST | super::layout::CHUNK_LAST,
             },
-            distance,
-            bends,
-            hoops,
-            robots,
-            words,
+            distance: padded(distance),
+            bends: padded(model.bend.clone()),
+            hoops: padded(hoops),
+            robots: padded(robots),
+            colours: padded(colours),
+            node_lists: padded(node_lists),
+            chambers: padded(model.chambers.clone()),
+            df64_table,
         })
+    }
+
+    /// Bytes of every storage buffer of this batch, in binding order
+    /// (`nodes` .. `df64_table`; the frame reports without their read-backs).
+    pub fn storage_bytes(&self) -> [(&'static str, u64); 11] {
+        use std::mem::size_of_val;
+        let nodes = 4 * 16 * self.globals.total_nodes.max(1) as u64;
+        let robots = self.globals.robot_count.max(1) as u64;
+        let hoops = size_of_val(self.hoops.as_slice()) as u64;
+        [
+            ("nodes", nodes),
+            ("distance", size_of_val(self.distance.as_slice()) as u64),
+            ("bends", size_of_val(self.bends.as_slice()) as u64),
+            ("hoops", hoops),
+            ("robots", size_of_val(self.robots.as_slice()) as u64),
+            ("colours", size_of_val(self.colours.as_slice()) as u64),
+            (
+                "robot-frames",
+                robots * std::mem::size_of::<RobotFrame>() as u64,
+            ),
+            (
+                "hoop-frames",
+                (self.hoops.len() * std::mem::size_of::<HoopFrame>()) as u64,
+            ),
+            ("node-lists", size_of_val(self.node_lists.as_slice()) as u64),
+            ("chambers", size_of_val(self.chambers.as_slice()) as u64),
+            ("df64-table", size_of_val(self.df64_table.as_slice()) as u64),
+        ]
+    }
+
+    /// Device bytes the batch holds: every buffer, the uniform and the two
+    /// read-backs of the frame reports included (what [`GpuBuffers::new`]
+    /// allocates).
+    pub fn device_bytes(&self) -> u64 {
+        let storage = self.storage_bytes();
+        let reports = storage[6].1 + storage[7].1;
+        storage.iter().map(|(_, b)| b).sum::<u64>()
+            + std::mem::size_of::<Globals>() as u64
+            + 2 * reports
     }
 }
 
@@ -407,12 +395,18 @@ pub struct GpuBuffers {
     pub hoops: wgpu::Buffer,
     /// Binding 5: `(robots,)` robot tables.
     pub robots: wgpu::Buffer,
-    /// Binding 6: `(total_words,)` u32.
-    pub words: wgpu::Buffer,
+    /// Binding 6: `(total_colours,)` colour ranges.
+    pub colours: wgpu::Buffer,
     /// Binding 7: `(robots,)` robot frames.
     pub robot_frames: wgpu::Buffer,
     /// Binding 8: `(total_hoops,)` hoop frames.
     pub hoop_frames: wgpu::Buffer,
+    /// Binding 9: `(total_listed,)` node lists.
+    pub node_lists: wgpu::Buffer,
+    /// Binding 10: `(total_chambers,)` volume chambers.
+    pub chambers: wgpu::Buffer,
+    /// Binding 11: `(total_df64,)` df64 tables.
+    pub df64_table: wgpu::Buffer,
     /// Two read-back buffers, each `robot_frames` then `hoop_frames`.
     pub readback: [wgpu::Buffer; 2],
     /// Bytes of `robot_frames`.
@@ -474,7 +468,11 @@ impl GpuBuffers {
         let bends = storage_init(ctx, "bends", &packed.bends, wgpu::BufferUsages::empty())?;
         let hoops = storage_init(ctx, "hoops", &packed.hoops, wgpu::BufferUsages::empty())?;
         let robots = storage_init(ctx, "robots", &packed.robots, wgpu::BufferUsages::empty())?;
-        let words = storage_init(ctx, "words", &packed.words, wgpu::BufferUsages::empty())?;
+        let none = wgpu::BufferUsages::empty();
+        let colours = storage_init(ctx, "colours", &packed.colours, none)?;
+        let node_lists = storage_init(ctx, "node-lists", &packed.node_lists, none)?;
+        let chambers = storage_init(ctx, "chambers", &packed.chambers, none)?;
+        let df64_table = storage_init(ctx, "df64-table", &packed.df64_table, none)?;
         let robot_frames_buffer = storage_init(ctx, "robot-frames", robot_frames, copy)?;
         let hoop_frames_buffer = storage_init(ctx, "hoop-frames", hoop_frames, copy)?;
         let robot_frames_bytes = std::mem::size_of_val(robot_frames) as u64;
@@ -494,7 +492,10 @@ impl GpuBuffers {
             bends,
             hoops,
             robots,
-            words,
+            colours,
+            node_lists,
+            chambers,
+            df64_table,
             robot_frames: robot_frames_buffer,
             hoop_frames: hoop_frames_buffer,
             readback,
@@ -512,7 +513,10 @@ impl GpuBuffers {
             &self.bends,
             &self.hoops,
             &self.robots,
-            &self.words,
+            &self.colours,
+            &self.node_lists,
+            &self.chambers,
+            &self.df64_table,
             &self.robot_frames,
             &self.hoop_frames,
             &self.readback[0],
@@ -542,7 +546,10 @@ impl GpuBuffers {
                 entry(binding::BENDS, &self.bends),
                 entry(binding::HOOPS, &self.hoops),
                 entry(binding::ROBOTS, &self.robots),
-                entry(binding::WORDS, &self.words),
+                entry(binding::COLOURS, &self.colours),
+                entry(binding::NODE_LISTS, &self.node_lists),
+                entry(binding::CHAMBERS, &self.chambers),
+                entry(binding::DF64_TABLE, &self.df64_table),
                 entry(binding::ROBOT_FRAMES, &self.robot_frames),
                 entry(binding::HOOP_FRAMES, &self.hoop_frames),
             ],

@@ -42,14 +42,20 @@ pub mod binding {
     pub const HOOPS: u32 = 4;
     /// `robots`, read-only storage.
     pub const ROBOTS: u32 = 5;
-    /// `words`, read-only storage.
-    pub const WORDS: u32 = 6;
+    /// `colours`, read-only storage.
+    pub const COLOURS: u32 = 6;
     /// `robot_frames`, read-write storage.
     pub const ROBOT_FRAMES: u32 = 7;
     /// `hoop_frames`, read-write storage.
     pub const HOOP_FRAMES: u32 = 8;
+    /// `node_lists`, read-only storage.
+    pub const NODE_LISTS: u32 = 9;
+    /// `chambers`, read-only storage.
+    pub const CHAMBERS: u32 = 10;
+    /// `df64_table`, read-only storage.
+    pub const DF64_TABLE: u32 = 11;
     /// Storage buffers per shader stage the kernels need.
-    pub const STORAGE_BUFFERS: u32 = 8;
+    pub const STORAGE_BUFFERS: u32 = 11;
 }
 
 /// The pipelines of the GPU path and their layout.
@@ -101,7 +107,7 @@ impl GpuKernels {
             ctx.limits.max_compute_invocations_per_workgroup as u64,
         )?;
         // metrics.wgsl: one vec4 per thread for reductions, plus a few
-        // words; volume.wgsl: an area and a gap per ring, a dlambda per chamber
+        // words of workgroup state; volume.wgsl: an area and a gap per ring, a dlambda per chamber
         GpuContext::check_limit(
             "compute workgroup storage size (bytes)",
             super::layout::WORKGROUP_SIZE as u64 * 16
@@ -134,9 +140,12 @@ impl GpuKernels {
                 storage_entry(binding::BENDS, true),
                 storage_entry(binding::HOOPS, true),
                 storage_entry(binding::ROBOTS, true),
-                storage_entry(binding::WORDS, true),
+                storage_entry(binding::COLOURS, true),
                 storage_entry(binding::ROBOT_FRAMES, false),
                 storage_entry(binding::HOOP_FRAMES, false),
+                storage_entry(binding::NODE_LISTS, true),
+                storage_entry(binding::CHAMBERS, true),
+                storage_entry(binding::DF64_TABLE, true),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -33,15 +33,17 @@
 //! float atomics, no scatter-add, so a run is bitwise reproducible and a
 //! robot computes the same bits alone or in any batch.
 //!
-//! **Buffers** (bind group 0, 8 storage buffers, the WebGPU default limit,
-//! plus one uniform):
-//! `globals` (uniform), `nodes` `(4 * total_nodes,)` vec4 (positions +
-//! inverse mass, the substep's displacements, the positions' rounding
-//! residuals, velocities: the CPU's [`State`](crate::state::State)), `distance`
-//! `(total_stretch + total_springs,)`, `bends` `(total_bend,)`, `hoops`
-//! `(total_hoops,)`, `robots` `(robots,)`, `words` (colour ranges, hoop
-//! paths, waveform tables), `robot_frames` `(robots,)` and `hoop_frames`
-//! `(total_hoops,)`. A frame reads back only the two frame buffers.
+//! **Buffers** (bind group 0, 11 storage buffers of the shared types of
+//! [`crate::layout`], within the adapters' limits: lavapipe 32, llvmpipe
+//! 16, hardware far more; plus one uniform): `globals` (uniform), `nodes`
+//! `(4 * total_nodes,)` vec4 (positions + inverse mass, the substep's
+//! displacements, the positions' rounding residuals, velocities: the CPU's
+//! [`State`](crate::state::State)), `distance` (the model's stretch
+//! constraints then springs), `bends`, `hoops`, `robots` (offsets and
+//! friction, pipe and actuation blocks), `colours`, `robot_frames`,
+//! `hoop_frames`, `node_lists` (hoop paths, rings), `chambers` and
+//! `df64_table` (waveform samples, the trigonometric table); see
+//! [`buffers`]. A frame reads back only the two frame buffers.
 //!
 //! **Precision and time.** f32 as on the CPU, with the CPU's displacement
 //! form (constraints correct the substep's displacement, positions advance

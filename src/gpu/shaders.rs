@@ -3,7 +3,8 @@
 //! `shader/shared/` convention): each `#import` line is replaced by the
 //! named file, every file is included once, dependencies first.
 //!
-//! Files: `common` (structs, bindings, helpers), `control` (hoop targets,
+//! Files: `layout` (generated from src/layout.rs: the shared structs and
+//! constants), `common` (bindings, helpers), `control` (hoop targets,
 //! mirroring `src/control.rs` and `src/cam.rs`), one per solver stage of
 //! the stage table ([`crate::stages::SUBSTEP_STAGES`], named as in
 //! `src/cpu/`), `stages` (generated from the table: the substep's stage
@@ -25,6 +26,9 @@ pub const FIXED_FILES: &[(&str, &str)] = &[
 /// The generated module of the stage sequence.
 pub const STAGES_MODULE: &str = "stages";
 
+/// The generated module of the shared structs and constants (src/layout.rs).
+pub const LAYOUT_MODULE: &str = "layout";
+
 /// The shader file that holds the frame kernel and imports every stage.
 pub const FRAME_MODULE: &str = "step";
 
@@ -34,6 +38,7 @@ pub fn file_names() -> Vec<&'static str> {
     let mut names: Vec<&'static str> = FIXED_FILES.iter().map(|(n, _)| *n).collect();
     names.extend(SUBSTEP_STAGES.iter().map(|s| s.name));
     names.push(STAGES_MODULE);
+    names.push(LAYOUT_MODULE);
     names
 }
 
@@ -41,6 +46,9 @@ pub fn file_names() -> Vec<&'static str> {
 pub fn source(name: &str) -> Option<Cow<'static, str>> {
     if name == STAGES_MODULE {
         return Some(Cow::Owned(wgsl_stage_module(SUBSTEP_STAGES)));
+    }
+    if name == LAYOUT_MODULE {
+        return Some(Cow::Owned(crate::layout::wgsl_module()));
     }
     FIXED_FILES
         .iter()

@@ -31,7 +31,8 @@
 use super::results::ResultRow;
 use super::{Sweep, SweepError};
 use crate::builder::build_batch;
-use crate::gpu::{layout, GpuContext, GpuError, GpuKernels};
+use crate::gpu::buffers::PackedBatch;
+use crate::gpu::{GpuContext, GpuError, GpuKernels};
 use crate::metrics::{summarise, FrameSample};
 use crate::model::Model;
 use crate::sim::{Backend, Simulation};
@@ -80,41 +81,22 @@ pub struct Runner {
     fallback: Option<String>,
 }
 
-/// Device bytes of one variant, per storage buffer: nodes, distance, bends,
-/// hoops, robots, words, robot frames (+ 2 read-backs), hoop frames (+ 2).
-pub type BufferBytes = [u64; 8];
+/// Device bytes of one variant, per storage buffer in binding order
+/// (nodes, distance, bends, hoops, robots, colours, robot frames, hoop
+/// frames, node lists, chambers, df64 tables; the frames' two read-backs
+/// are added by [`fits_device`]).
+pub type BufferBytes = [u64; 11];
 
-/// Estimated device bytes of `model` (one robot) on the GPU.
+/// Device bytes of `model` on the GPU, per storage buffer: the sizes of the
+/// arrays [`PackedBatch::pack`] makes of it (the same packing the batch
+/// uploads; each variant counts the shared trigonometric table once, a
+/// few kB of overestimate). A model the GPU cannot pack counts as 0: its
+/// batch then fails with the packing's own error.
 pub fn device_bytes(model: &Model) -> BufferBytes {
-    use std::mem::size_of;
-    let size = |n: usize, s: usize| (n * s) as u64;
-    let colours: usize = model
-        .robots
-        .iter()
-        .map(|r| r.stretch_colours.len() + r.bend_colours.len() + r.spring_colours.len())
-        .sum();
-    let table: usize = model
-        .robots
-        .iter()
-        .map(|r| match &r.params.wave.waveform {
-            crate::cam::Waveform::Table { samples } => samples.len(),
-            _ => 0,
-        })
-        .sum();
-    let hoops = model.hoops.len();
-    [
-        size(model.node_count(), 64),
-        size(
-            model.stretch.len() + model.springs.len(),
-            size_of::<layout::DistanceConstraint>(),
-        ),
-        size(model.bend.len(), size_of::<layout::BendConstraint>()),
-        size(hoops, size_of::<layout::Hoop>()),
-        size(model.robots.len(), size_of::<layout::RobotTable>()),
-        size(2 * colours + model.hoop_nodes.len() + 2 * table + 8, 4),
-        size(model.robots.len(), size_of::<layout::RobotFrame>()),
-        size(hoops, size_of::<layout::HoopFrame>()),
-    ]
+    match PackedBatch::pack(model, 1.0, 1, 1) {
+        Ok(packed) => packed.storage_bytes().map(|(_, b)| b),
+        Err(_) => [0; 11],
+    }
 }
 
 /// Whether a GPU batch needing `bytes` per buffer fits a device whose
@@ -260,7 +242,7 @@ impl Runner {
             while pending.peek().is_some() {
                 // Build one batch: models until a limit is reached.
                 let mut chunk: Vec<(usize, Model)> = Vec::new();
-                let mut bytes: BufferBytes = [0; 8];
+                let mut bytes: BufferBytes = [0; 11];
                 let mut host = 0u64;
                 while let Some(&id) = pending.peek() {
                     if chunk.len() >= cap {
@@ -363,6 +345,16 @@ mod tests {
         assert_eq!(bytes[0], 64 * nodes, "4 vec4 per node");
         // Every constraint kind and frame buffer counts.
         assert!(bytes.iter().all(|&b| b > 0), "{bytes:?}");
+        // the packing's own sizes
+        let packed = PackedBatch::pack(&model, 1.0, 1, 1).unwrap();
+        assert_eq!(
+            bytes[1],
+            16 * (model.stretch.len() + model.springs.len()) as u64
+        );
+        assert_eq!(
+            per_variant + std::mem::size_of::<crate::gpu::layout::Globals>() as u64,
+            packed.device_bytes()
+        );
         println!(
             "prototype: {nodes} nodes, {per_variant} device bytes ({:.0} per node)",
             per_variant as f64 / nodes as f64
