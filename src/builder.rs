@@ -78,6 +78,25 @@ pub struct BraidedCylinder {
     pub segments_per_bar: usize,
 }
 
+impl BraidedCylinder {
+    /// The cell's hoop diagonal, the chord between ring neighbours,
+    /// `d = 2 R sin(pi / N)`, m.
+    pub fn hoop_diagonal(&self) -> f64 {
+        2.0 * self.rest_radius * (PI / self.strands_per_family as f64).sin()
+    }
+
+    /// Axial ring spacing `dz = (d / 2) tan(alpha / 2)` (eq. 7), m: the
+    /// e-diagonal of a cell spans two ring spacings.
+    pub fn ring_spacing(&self) -> f64 {
+        0.5 * self.hoop_diagonal() * (0.5 * self.alpha).tan()
+    }
+
+    /// Rings of crossings, `round(length / dz) + 1`, at least 3.
+    pub fn ring_count(&self) -> usize {
+        ((self.length / self.ring_spacing()).round() as usize + 1).max(3)
+    }
+}
+
 /// Geometry of the planar chain of four-bar cells (the paper's 2-D model).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanarChain {
@@ -241,9 +260,9 @@ fn build_cylinder(geo: &BraidedCylinder, spec: &RobotSpec) -> Built {
     let material = &spec.material;
     let n = geo.strands_per_family;
     let r = geo.rest_radius;
-    let d = 2.0 * r * (PI / n as f64).sin();
-    let dz = 0.5 * d * (0.5 * geo.alpha).tan();
-    let ring_count = ((geo.length / dz).round() as usize + 1).max(3);
+    let d = geo.hoop_diagonal();
+    let dz = geo.ring_spacing();
+    let ring_count = geo.ring_count();
     let lift = r + material.strand_radius;
     let surface = |x: f64, theta: f64| DVec3::new(x, r * theta.cos(), lift + r * theta.sin());
     let theta = |i: usize, j: f64| 2.0 * PI * (j + (i % 2) as f64 * 0.5) / n as f64;
