@@ -43,5 +43,6 @@ pub mod scenario;
 pub mod sim;
 pub mod state;
 pub mod sweep;
+pub mod toml_keys;
 
 pub use error::{Error, Result};

@@ -66,65 +66,21 @@ pub use file::{Mode, Parameter, Sweep, Variant};
 pub use results::{merge, Merged, ResultRow, Shard, METRICS};
 pub use run::{Observer, RunOptions, Runner};
 
+use std::sync::LazyLock;
 use thiserror::Error;
 
-/// Every key of a scenario, dotted, with its unit (`-` for none). Each can
-/// be set (`[set]`) or swept (`[sweep]`) by this name or by its last
-/// component.
-pub const SCENARIO_KEYS: &[(&str, &str)] = &[
-    ("name", "-"),
-    ("description", "-"),
-    ("geometry.kind", "-"),
-    ("geometry.rest_radius", "m"),
-    ("geometry.length", "m"),
-    ("geometry.strands_per_family", "-"),
-    ("geometry.alpha_deg", "deg"),
-    ("geometry.segments_per_bar", "-"),
-    ("geometry.cells", "-"),
-    ("geometry.d", "m"),
-    ("material.strand_radius", "m"),
-    ("material.linear_density", "kg/m"),
-    ("material.youngs_modulus", "Pa"),
-    ("material.bend_stiffness_scale", "-"),
-    ("material.spring_stiffness", "N/m"),
-    ("material.spring_preload", "-"),
-    ("material.ring_spring_stiffness", "N/m"),
-    ("material.hoop_mass", "kg"),
-    ("material.head_mass", "kg"),
-    ("material.tail_mass", "kg"),
-    ("actuation.actuators", "-"),
-    ("actuation.actuator_rings", "-"),
-    ("actuation.failed_actuators", "-"),
-    ("actuation.waves", "-"),
-    ("actuation.wave_speed", "m/s"),
-    ("actuation.frequency", "Hz"),
-    ("actuation.direction", "-"),
-    ("actuation.waveform", "-"),
-    ("actuation.cam_arm_ratio", "-"),
-    ("actuation.waveform_table", "-"),
-    ("actuation.c_max", "c/d"),
-    ("actuation.hoop_mode", "-"),
-    ("actuation.response_time", "s"),
-    ("actuation.hoop_stiffness", "N/m"),
-    ("ground.enabled", "-"),
-    ("ground.mu_static", "-"),
-    ("ground.mu_kinetic", "-"),
-    ("ground.gravity", "m/s^2"),
-    ("ground.incline_deg", "deg"),
-    ("ground.mu_static_backward", "-"),
-    ("ground.mu_kinetic_backward", "-"),
-    ("ground.mu_static_lateral", "-"),
-    ("ground.mu_kinetic_lateral", "-"),
-    ("pipe.radius", "m"),
-    ("volume.chambers", "-"),
-    ("volume.bulk_modulus", "Pa"),
-    ("solver.substep", "s"),
-    ("solver.frame_dt", "s"),
-    ("solver.duration", "s"),
-    ("solver.warmup_cycles", "-"),
-    ("solver.damping", "1/s"),
-    ("solver.actuation_ramp_cycles", "cycles"),
-];
+/// Every key of a scenario, dotted, with its unit (`-` for none): the keys
+/// of [`crate::scenario::KEYS`], each once, in its order. Each can be set
+/// (`[set]`) or swept (`[sweep]`) by this name or by its last component.
+pub static SCENARIO_KEYS: LazyLock<Vec<(&'static str, &'static str)>> = LazyLock::new(|| {
+    let mut keys: Vec<(&'static str, &'static str)> = Vec::new();
+    for e in crate::scenario::KEYS {
+        if !keys.iter().any(|(k, _)| *k == e.key) {
+            keys.push((e.key, e.unit));
+        }
+    }
+    keys
+});
 
 /// The geometric scale factor pseudo-key (see the module documentation).
 pub const SCALE: &str = "scale";

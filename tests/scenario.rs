@@ -1,7 +1,7 @@
 //! Scenario files: the shipped ones load; unknown keys, wrong types and
 //! out-of-range values are errors that name the key, the value, the range.
 
-use braidworm::scenario::{Scenario, EMBEDDED};
+use braidworm::scenario::{Scenario, WaveformKind, EMBEDDED};
 use braidworm::Error;
 
 #[test]
@@ -92,7 +92,26 @@ fn every_dotted_key_can_be_overridden() {
     )
     .unwrap();
     assert_eq!(s.geometry.alpha_deg, 45.0);
-    assert_eq!(s.actuation.waveform, "sine");
+    assert_eq!(s.actuation.waveform, WaveformKind::Sine);
     assert_eq!(s.actuation.failed_actuators, vec![0, 9]);
     assert!(!s.ground.enabled);
+}
+
+/// `docs/scenario-keys.md` is what the key table renders; run with
+/// `BRAIDWORM_BLESS=1` to rewrite it after changing the table.
+#[test]
+fn docs_key_list_is_rendered_from_the_table() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scenario-keys.md");
+    let rendered = braidworm::scenario::render_markdown();
+    if std::env::var_os("BRAIDWORM_BLESS").is_some_and(|v| v == "1") {
+        std::fs::write(&path, &rendered).unwrap();
+        return;
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        committed == rendered,
+        "{} differs from scenario::render_markdown(); rewrite it with \
+         BRAIDWORM_BLESS=1 cargo test --test scenario",
+        path.display()
+    );
 }

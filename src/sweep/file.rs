@@ -4,7 +4,9 @@
 
 use super::{canonical_key, closest_key, fingerprint, SweepError, MAX_REPEAT, MAX_VARIANTS, SCALE};
 use crate::error::Error;
-use crate::scenario::{line_col, set_dotted, value_span, Scenario, EMBEDDED};
+use crate::scenario::ranges::choice_error;
+use crate::scenario::{Scenario, EMBEDDED};
+use crate::toml_keys::{error_key, location, set_dotted, value_span};
 use serde::Deserialize;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -136,8 +138,7 @@ fn invalid(location: String, message: impl Into<String>) -> SweepError {
 
 /// `origin:line:col: ` of a byte offset of `text`.
 fn at(origin: &str, text: &str, offset: usize) -> String {
-    let (line, col) = line_col(text, offset);
-    format!("{origin}:{line}:{col}: ")
+    location(origin, text, offset)
 }
 
 /// A TOML parse error of `text` with its location.
@@ -278,14 +279,14 @@ fn scenario_error_key(e: &Error) -> (Option<String>, String) {
 
 /// The dotted key a serde error of a scenario table is about: toml's
 /// message ends `in `path``; unknown and missing fields add the field.
+/// A spelling outside a closed set is the error of its key, as a range
+/// error is.
 fn structural_error(e: &toml::de::Error) -> (Option<String>, String) {
-    let text = e.to_string();
+    if let Some(choice) = choice_error(e) {
+        return scenario_error_key(&choice);
+    }
     let message = e.message().trim().to_string();
-    let path = text
-        .lines()
-        .rev()
-        .find_map(|l| l.strip_prefix("in `").and_then(|l| l.strip_suffix('`')))
-        .map(str::to_string);
+    let path = error_key(e);
     let field = ["unknown field `", "missing field `"]
         .iter()
         .find_map(|p| message.strip_prefix(p))

@@ -1,0 +1,124 @@
+//! The closed sets of values of a scenario, as serde enums: each spelling a
+//! file may use is the variant's `snake_case` name. A spelling outside the
+//! set is reported with the key, the value, the allowed spellings and why
+//! (the row of the key in [`super::KEYS`]).
+
+use crate::cam::WaveDirection;
+use crate::model::HoopMode;
+use serde::{Deserialize, Serialize};
+
+/// `geometry.kind`: which body is built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyKind {
+    /// `braided_cylinder`: the braided cylinder.
+    BraidedCylinder,
+    /// `planar_chain`: the planar chain of four-bar cells (2-D model).
+    PlanarChain,
+}
+
+/// `actuation.direction`: which way the contraction wave travels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    /// `head_to_tail`: the wave runs toward the tail, the robot crawls
+    /// forward (+x).
+    #[default]
+    HeadToTail,
+    /// `tail_to_head`: the wave runs toward the head, the robot backs up.
+    TailToHead,
+}
+
+impl From<Direction> for WaveDirection {
+    fn from(d: Direction) -> Self {
+        match d {
+            Direction::HeadToTail => WaveDirection::HeadToTail,
+            Direction::TailToHead => WaveDirection::TailToHead,
+        }
+    }
+}
+
+/// `actuation.waveform`: the shape of each actuator's contraction over one
+/// cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WaveformKind {
+    /// `cam`: the prototype's law-of-cosines cam (`actuation.cam_arm_ratio`).
+    #[default]
+    Cam,
+    /// `sine`: `w = (1 + cos(2 pi phase)) / 2`.
+    Sine,
+    /// `table`: the samples of `actuation.waveform_table`.
+    Table,
+}
+
+/// `actuation.hoop_mode`: how a hoop actuator acts on its ring.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HoopModeKind {
+    /// `pull`: cables that pull the ring in (the prototype).
+    #[default]
+    Pull,
+    /// `push`: hydraulic hoops that expand against a contractile mesh.
+    Push,
+}
+
+impl From<HoopModeKind> for HoopMode {
+    fn from(m: HoopModeKind) -> Self {
+        match m {
+            HoopModeKind::Pull => HoopMode::Pull,
+            HoopModeKind::Push => HoopMode::Push,
+        }
+    }
+}
+
+/// `actuation.actuators`: a count of hoop actuators or `"every_ring"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActuatorCount {
+    /// This many, evenly spread.
+    Count(usize),
+    /// `"every_ring"`: one actuator on every ring (the continuous mesh).
+    EveryRing,
+}
+
+/// The spelling of [`ActuatorCount::EveryRing`].
+pub const EVERY_RING: &str = "every_ring";
+
+impl Serialize for ActuatorCount {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            ActuatorCount::Count(n) => serializer.serialize_u64(*n as u64),
+            ActuatorCount::EveryRing => serializer.serialize_str(EVERY_RING),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for ActuatorCount {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = ActuatorCount;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(f, "a count of actuators or \"{EVERY_RING}\"")
+            }
+            fn visit_u64<E: serde::de::Error>(self, n: u64) -> Result<ActuatorCount, E> {
+                usize::try_from(n)
+                    .map(ActuatorCount::Count)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Unsigned(n), &self))
+            }
+            fn visit_i64<E: serde::de::Error>(self, n: i64) -> Result<ActuatorCount, E> {
+                u64::try_from(n)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(n), &self))
+                    .and_then(|n| self.visit_u64(n))
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<ActuatorCount, E> {
+                if s == EVERY_RING {
+                    Ok(ActuatorCount::EveryRing)
+                } else {
+                    Err(E::unknown_variant(s, &[EVERY_RING]))
+                }
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}

@@ -1,0 +1,347 @@
+//! Scenario files (TOML, docs/physics.md, "Scenarios and sweeps"): sections `[geometry]`,
+//! `[material]`, `[actuation]`, `[ground]`, `[solver]`, and the optional
+//! `[pipe]` (in-pipe locomotion) and `[volume]` (hydrostatic skeleton).
+//! Unknown keys, wrong
+//! types and out-of-range values are errors that name the key, the value,
+//! the allowed range and the reason. Degrees are only in keys ending `_deg`.
+//!
+//! `c_max` is the maximum hoop contraction per cell as a fraction of the
+//! cell's circumferential diagonal, `c / d` (eq. 4); `c_max >= 1` would close
+//! the cell completely and lock the mesh.
+//!
+//! Submodules: [`sections`] (the section structs and their defaults),
+//! [`choices`] (the closed sets of values as enums), [`keys`] (the table of
+//! every key: unit, default, allowed range, reason), [`ranges`] (the table's
+//! types: ranges, rows, their checks and messages), `docs`
+//! (`docs/scenario-keys.md` rendered from the table: [`render_markdown`]),
+//! `validate` (the checks: the table's rows, then the relations between
+//! keys). The generic TOML helpers are in [`crate::toml_keys`] and
+//! re-exported here.
+
+#![warn(missing_docs)]
+
+pub mod choices;
+mod docs;
+pub mod keys;
+pub mod ranges;
+pub mod sections;
+mod validate;
+
+pub use crate::toml_keys::{line_col, parse_value, set_dotted, value_span};
+pub use choices::{ActuatorCount, BodyKind, Direction, HoopModeKind, WaveformKind, EVERY_RING};
+pub use docs::render_markdown;
+pub use keys::KEYS;
+pub use ranges::{Allowed, Bound, DefaultValue, Entry, Range};
+pub use sections::{Actuation, Geometry, Ground, MaterialConfig, PipeConfig, Solver, VolumeConfig};
+
+use crate::builder::{
+    ActuatorLayout, Body, BraidedCylinder, Material, PlanarChain, RobotSpec, VolumeSpec,
+};
+use crate::cam::{TravellingWave, Waveform};
+use crate::error::{Error, Result};
+use crate::model::{Friction, Pipe, RobotParams};
+use crate::toml_keys::{apply_overrides, location};
+use serde::{Deserialize, Serialize};
+
+/// The embedded default scenario: the paper's 25 cm prototype.
+pub const PROTOTYPE_TOML: &str = include_str!("../../assets/scenarios/prototype.toml");
+/// Every ring actuated: the continuous mesh.
+pub const CONTINUOUS_TOML: &str = include_str!("../../assets/scenarios/continuous.toml");
+/// The paper's 2-D simulation: a planar chain of ten four-bar cells.
+pub const SEGMENTED_2D_TOML: &str = include_str!("../../assets/scenarios/segmented_2d.toml");
+
+/// The prototype inside a 30 cm water main.
+pub const WATER_MAIN_TOML: &str = include_str!("../../assets/scenarios/water_main.toml");
+/// The 1 cm hydrostatic worm with SMA hoops (section IV.A).
+pub const SMA_1CM_TOML: &str = include_str!("../../assets/scenarios/sma_1cm.toml");
+/// Hydraulic hoops pushing against a contractile mesh (section IV.B).
+pub const HYDRAULIC_TOML: &str = include_str!("../../assets/scenarios/hydraulic.toml");
+
+/// Shipped scenarios by name.
+pub const EMBEDDED: &[(&str, &str)] = &[
+    ("prototype", PROTOTYPE_TOML),
+    ("continuous", CONTINUOUS_TOML),
+    ("segmented_2d", SEGMENTED_2D_TOML),
+    ("water_main", WATER_MAIN_TOML),
+    ("sma_1cm", SMA_1CM_TOML),
+    ("hydraulic", HYDRAULIC_TOML),
+];
+
+/// One robot scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name.
+    #[serde(default)]
+    pub name: String,
+    /// One-line description.
+    #[serde(default)]
+    pub description: String,
+    /// `[geometry]`.
+    pub geometry: Geometry,
+    /// `[material]`.
+    pub material: MaterialConfig,
+    /// `[actuation]`.
+    pub actuation: Actuation,
+    /// `[ground]`.
+    #[serde(default)]
+    pub ground: Ground,
+    /// `[solver]`.
+    #[serde(default)]
+    pub solver: Solver,
+    /// `[pipe]`, if the robot is in a pipe.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pipe: Option<PipeConfig>,
+    /// `[volume]`, if the body is a hydrostat.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub volume: Option<VolumeConfig>,
+}
+
+impl Scenario {
+    /// Parses and validates a scenario; `origin` names the file in errors.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
+        Self::parse(text, origin, true)
+    }
+
+    fn parse(text: &str, origin: &str, with_lines: bool) -> Result<Self> {
+        let at_key = |key: &str| {
+            value_span(text, key)
+                .filter(|_| with_lines)
+                .map(|span| location(origin, text, span.start))
+                .unwrap_or_else(|| format!("{origin}: "))
+        };
+        let scenario: Scenario = toml::from_str(text).map_err(|e| {
+            if let Some(choice) = ranges::choice_error(&e) {
+                return relocate(choice, at_key);
+            }
+            let location = e
+                .span()
+                .filter(|_| with_lines)
+                .map(|span| location(origin, text, span.start))
+                .unwrap_or_else(|| format!("{origin}: "));
+            Error::ScenarioSyntax {
+                location,
+                message: e.message().trim().to_string(),
+            }
+        })?;
+        scenario.validate().map_err(|e| relocate(e, at_key))?;
+        Ok(scenario)
+    }
+
+    /// Parses a scenario with `overrides` (dotted key, TOML value text, e.g.
+    /// `("geometry.alpha_deg", "45")`) applied on top of the file.
+    pub fn from_toml_with_overrides(
+        text: &str,
+        origin: &str,
+        overrides: &[(String, String)],
+    ) -> Result<Self> {
+        if overrides.is_empty() {
+            return Self::from_toml_str(text, origin);
+        }
+        let merged = apply_overrides(text, origin, overrides)?;
+        // Line numbers of the merged text would point nowhere the user wrote:
+        // a range error of a key the file holds (and no override set) points
+        // into the file, one of an overridden key names the overrides.
+        Self::parse(&merged, &format!("{origin} with --set overrides"), false).map_err(
+            |e| match e {
+                Error::InvalidScenario {
+                    location: merged_location,
+                    key,
+                    value,
+                    reason,
+                } if !overrides.iter().any(|(k, _)| *k == key) => Error::InvalidScenario {
+                    location: value_span(text, &key)
+                        .map(|span| location(origin, text, span.start))
+                        .unwrap_or(merged_location),
+                    key,
+                    value,
+                    reason,
+                },
+                other => other,
+            },
+        )
+    }
+
+    /// Loads a scenario file.
+    pub fn load(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            source: e,
+        })?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// The embedded prototype.
+    pub fn prototype() -> Self {
+        Self::from_toml_str(PROTOTYPE_TOML, "prototype.toml").expect("embedded scenario is valid")
+    }
+
+    /// An embedded scenario by name (`prototype`, `continuous`, `segmented_2d`).
+    pub fn embedded(name: &str) -> Option<Self> {
+        EMBEDDED.iter().find(|(n, _)| *n == name).map(|(n, text)| {
+            Self::from_toml_str(text, &format!("{n}.toml")).expect("embedded scenario is valid")
+        })
+    }
+
+    /// The wave of this scenario for a body of length `body_length`.
+    pub fn wave(&self, body_length: f64) -> Result<TravellingWave> {
+        let a = &self.actuation;
+        let waveform = match a.waveform {
+            WaveformKind::Cam => Waveform::cam(a.cam_arm_ratio)?,
+            WaveformKind::Sine => Waveform::Sine,
+            WaveformKind::Table => Waveform::table(a.waveform_table.clone())?,
+        };
+        let direction = a.direction.into();
+        match (a.wave_speed, a.frequency) {
+            (Some(v), _) => {
+                TravellingWave::from_wave_speed(waveform, a.waves, body_length, v, direction)
+            }
+            (None, Some(f)) => {
+                TravellingWave::from_frequency(waveform, a.waves, body_length, f, direction)
+            }
+            (None, None) => Err(Error::InvalidScenario {
+                location: String::new(),
+                key: "actuation.wave_speed".into(),
+                value: "(missing)".into(),
+                reason: "give wave_speed or frequency".into(),
+            }),
+        }
+    }
+
+    /// The braided cylinder of `[geometry]` (alpha in rad), whatever the
+    /// kind: its ring spacing and count ([`BraidedCylinder::ring_spacing`]).
+    fn cylinder(&self) -> BraidedCylinder {
+        let g = &self.geometry;
+        BraidedCylinder {
+            rest_radius: g.rest_radius,
+            length: g.length,
+            strands_per_family: g.strands_per_family,
+            alpha: g.alpha_deg.to_radians(),
+            segments_per_bar: g.segments_per_bar,
+        }
+    }
+
+    /// Rings of crossings the braided cylinder will have (the chain's
+    /// cell count for a planar chain).
+    pub fn ring_count(&self) -> usize {
+        match self.geometry.kind {
+            BodyKind::BraidedCylinder => self.cylinder().ring_count(),
+            BodyKind::PlanarChain => self.geometry.cells,
+        }
+    }
+
+    /// Body length the robot will have once built (the wave is spread over
+    /// it), m.
+    pub fn body_length(&self) -> f64 {
+        let g = &self.geometry;
+        match g.kind {
+            BodyKind::BraidedCylinder => {
+                let cylinder = self.cylinder();
+                (cylinder.ring_count() - 1) as f64 * cylinder.ring_spacing()
+            }
+            BodyKind::PlanarChain => g.cells as f64 * g.d * (g.alpha_deg.to_radians() * 0.5).tan(),
+        }
+    }
+
+    /// The robot to build.
+    pub fn robot_spec(&self) -> Result<RobotSpec> {
+        let g = &self.geometry;
+        let body = match g.kind {
+            BodyKind::BraidedCylinder => Body::Cylinder(self.cylinder()),
+            BodyKind::PlanarChain => Body::Chain(PlanarChain {
+                cells: g.cells,
+                d: g.d,
+                alpha: g.alpha_deg.to_radians(),
+                segments_per_bar: g.segments_per_bar,
+            }),
+        };
+        let m = &self.material;
+        let a = &self.actuation;
+        let actuators = if !a.actuator_rings.is_empty() {
+            ActuatorLayout::Rings(a.actuator_rings.clone())
+        } else {
+            match &a.actuators {
+                ActuatorCount::Count(n) => ActuatorLayout::Count(*n),
+                ActuatorCount::EveryRing => ActuatorLayout::EveryRing,
+            }
+        };
+        let gr = &self.ground;
+        let incline = gr.incline_deg.to_radians();
+        let gravity = [
+            (-gr.gravity * incline.sin()) as f32,
+            0.0,
+            (-gr.gravity * incline.cos()) as f32,
+        ];
+        Ok(RobotSpec {
+            body,
+            material: Material {
+                strand_radius: m.strand_radius,
+                linear_density: m.linear_density,
+                youngs_modulus: m.youngs_modulus,
+                bend_stiffness_scale: m.bend_stiffness_scale,
+                spring_stiffness: m.spring_stiffness,
+                spring_preload: m.spring_preload,
+                ring_spring_stiffness: m.ring_spring_stiffness,
+                hoop_mass: m.hoop_mass,
+                head_mass: m.head_mass,
+                tail_mass: m.tail_mass,
+            },
+            actuators,
+            failed_actuators: a.failed_actuators.clone(),
+            hoop_stiffness: a.hoop_stiffness,
+            volume: self.volume.as_ref().map(|v| VolumeSpec {
+                chambers: v.chambers,
+                bulk_modulus: v.bulk_modulus,
+            }),
+            params: RobotParams {
+                gravity,
+                ground: gr.enabled,
+                mu_static: gr.mu_static as f32,
+                mu_kinetic: gr.mu_kinetic as f32,
+                friction: Some(Friction {
+                    static_forward: gr.mu_static as f32,
+                    static_backward: gr.mu_static_backward.unwrap_or(gr.mu_static) as f32,
+                    static_lateral: gr.mu_static_lateral.unwrap_or(gr.mu_static) as f32,
+                    kinetic_forward: gr.mu_kinetic as f32,
+                    kinetic_backward: gr.mu_kinetic_backward.unwrap_or(gr.mu_kinetic) as f32,
+                    kinetic_lateral: gr.mu_kinetic_lateral.unwrap_or(gr.mu_kinetic) as f32,
+                })
+                .filter(Friction::is_anisotropic),
+                pipe: self.pipe.as_ref().map(|p| Pipe {
+                    radius: p.radius as f32,
+                    axis: [0.0, p.radius as f32],
+                }),
+                contact_radius: m.strand_radius as f32,
+                wave: self.wave(self.body_length())?,
+                c_max_ratio: a.c_max,
+                hoop_mode: a.hoop_mode.into(),
+                hoop_response_time: a.response_time,
+                damping: self.solver.damping as f32,
+                actuation_ramp: self.solver.actuation_ramp_cycles
+                    * self.wave(self.body_length())?.period(),
+            },
+        })
+    }
+
+    /// Substeps per frame.
+    pub fn substeps_per_frame(&self) -> u32 {
+        (self.solver.frame_dt / self.solver.substep)
+            .round()
+            .max(1.0) as u32
+    }
+}
+
+/// `e` with the location `at_key(key)` when it is about one key.
+fn relocate(e: Error, at_key: impl Fn(&str) -> String) -> Error {
+    match e {
+        Error::InvalidScenario {
+            key, value, reason, ..
+        } => Error::InvalidScenario {
+            location: at_key(&key),
+            key,
+            value,
+            reason,
+        },
+        other => other,
+    }
+}

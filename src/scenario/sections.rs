@@ -1,0 +1,295 @@
+//! The sections of a scenario file, `[geometry]` to `[solver]`, with their
+//! defaults. Ranges and reasons of every key are in [`super::keys::KEYS`].
+
+use super::choices::{ActuatorCount, BodyKind, Direction, HoopModeKind, WaveformKind};
+use serde::{Deserialize, Serialize};
+
+/// `[geometry]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Geometry {
+    /// `braided_cylinder` or `planar_chain`.
+    pub kind: BodyKind,
+    /// Rest (maximum) radius, m (cylinder).
+    #[serde(default = "d_rest_radius")]
+    pub rest_radius: f64,
+    /// Body length, m (cylinder).
+    #[serde(default = "d_length")]
+    pub length: f64,
+    /// Strands per helix family (cylinder).
+    #[serde(default = "d_strands")]
+    pub strands_per_family: usize,
+    /// Vertex angle alpha at the ends of d, degrees.
+    pub alpha_deg: f64,
+    /// Pieces each bar between crossings is split into.
+    #[serde(default = "d_segments")]
+    pub segments_per_bar: usize,
+    /// Cells in the chain (planar chain).
+    #[serde(default = "d_cells")]
+    pub cells: usize,
+    /// Actuated diagonal of a chain cell, m (planar chain).
+    #[serde(default = "d_chain_d")]
+    pub d: f64,
+}
+
+fn d_rest_radius() -> f64 {
+    0.125
+}
+fn d_length() -> f64 {
+    0.6
+}
+fn d_strands() -> usize {
+    16
+}
+fn d_segments() -> usize {
+    2
+}
+fn d_cells() -> usize {
+    10
+}
+fn d_chain_d() -> f64 {
+    0.25
+}
+
+/// `[material]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialConfig {
+    /// Strand radius, m (also the contact radius).
+    pub strand_radius: f64,
+    /// Strand linear density, kg/m.
+    pub linear_density: f64,
+    /// Young's modulus of the strands, Pa.
+    pub youngs_modulus: f64,
+    /// Factor on the strand bending stiffness E I.
+    #[serde(default = "one")]
+    pub bend_stiffness_scale: f64,
+    /// Return-spring stiffness per spring, N/m (0 = none).
+    #[serde(default)]
+    pub spring_stiffness: f64,
+    /// Pre-strain of the return springs: their rest length is the rest gap
+    /// divided by `1 + spring_preload`, so they pull the mesh shorter and
+    /// wider (presses a robot against a pipe wall); 0 = slack at rest.
+    #[serde(default)]
+    pub spring_preload: f64,
+    /// Stiffness of the contractile bands around every ring, N/m per band
+    /// (between neighbouring crossings; tension-only, rest length the fully
+    /// contracted chord `d (1 - c_max)`): the contractile mesh that
+    /// hydraulic hoops push against. 0 = none.
+    #[serde(default)]
+    pub ring_spring_stiffness: f64,
+    /// Hardware mass per hoop, kg.
+    #[serde(default)]
+    pub hoop_mass: f64,
+    /// Head mass, kg.
+    #[serde(default)]
+    pub head_mass: f64,
+    /// Tail mass, kg.
+    #[serde(default)]
+    pub tail_mass: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// `[actuation]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Actuation {
+    /// Number of hoop actuators, or `"every_ring"`.
+    pub actuators: ActuatorCount,
+    /// Explicit actuator rings (tail = 0); overrides `actuators` when set.
+    #[serde(default)]
+    pub actuator_rings: Vec<usize>,
+    /// Actuators (0-based, tail to head) that stay slack.
+    #[serde(default)]
+    pub failed_actuators: Vec<usize>,
+    /// Waves on the body.
+    pub waves: f64,
+    /// Wave speed, m/s (give this or `frequency`).
+    #[serde(default)]
+    pub wave_speed: Option<f64>,
+    /// Wave frequency, Hz (give this or `wave_speed`).
+    #[serde(default)]
+    pub frequency: Option<f64>,
+    /// `head_to_tail` (robot crawls forward, +x) or `tail_to_head`.
+    #[serde(default)]
+    pub direction: Direction,
+    /// `cam`, `sine` or `table`.
+    #[serde(default)]
+    pub waveform: WaveformKind,
+    /// Cam arm ratio b / a in (0, 1).
+    #[serde(default = "d_arm_ratio")]
+    pub cam_arm_ratio: f64,
+    /// Samples of a `table` waveform over one cycle, each in [0, 1].
+    #[serde(default)]
+    pub waveform_table: Vec<f64>,
+    /// Maximum contraction per cell, c / d, in [0, 1).
+    pub c_max: f64,
+    /// `pull` (cables, the prototype) or `push` (hydraulic hoops that
+    /// expand against a contractile mesh).
+    #[serde(default)]
+    pub hoop_mode: HoopModeKind,
+    /// First-order response time of the actuators, s (SMA coils); 0 = none.
+    #[serde(default)]
+    pub response_time: f64,
+    /// Stiffness of each actuator along its path, N/m: an SMA coil is a
+    /// spring; 0 = rigid (a cable on a cam).
+    #[serde(default)]
+    pub hoop_stiffness: f64,
+}
+
+fn d_arm_ratio() -> f64 {
+    0.6
+}
+
+/// `[ground]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ground {
+    /// Whether the plane z = 0 exists.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Static friction coefficient.
+    #[serde(default = "d_mu_s")]
+    pub mu_static: f64,
+    /// Kinetic friction coefficient.
+    #[serde(default = "d_mu_k")]
+    pub mu_kinetic: f64,
+    /// Gravitational acceleration, m/s^2 (0 = none).
+    #[serde(default = "d_gravity")]
+    pub gravity: f64,
+    /// Slope of the ground about the y axis, degrees (positive = uphill toward +x).
+    /// Tilts gravity; a pipe tilts with it.
+    #[serde(default)]
+    pub incline_deg: f64,
+    /// Static coefficient for motion toward the tail (-x), setae-like
+    /// anisotropic friction; unset = `mu_static` (`mu_static` is forward).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_static_backward: Option<f64>,
+    /// Kinetic coefficient for motion toward the tail; unset = `mu_kinetic`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_kinetic_backward: Option<f64>,
+    /// Static coefficient across the body; unset = `mu_static`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_static_lateral: Option<f64>,
+    /// Kinetic coefficient across the body; unset = `mu_kinetic`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_kinetic_lateral: Option<f64>,
+}
+
+/// `[pipe]`: the robot crawls inside a straight pipe along its axis (x),
+/// whose lowest line is at z = 0. The wall has the ground's friction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PipeConfig {
+    /// Inner radius of the pipe, m.
+    pub radius: f64,
+}
+
+/// `[volume]`: a hydrostatic skeleton. The fluid between the mesh (skin)
+/// and a rigid payload is incompressible, so the volume the mesh encloses
+/// stays at its rest value: over the whole body (`chambers = 1`, fluid
+/// flows freely, squeezing one section expands the others) or per chamber
+/// (septa, as an earthworm's segments).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VolumeConfig {
+    /// Chambers of equal length along the body.
+    #[serde(default = "d_chambers")]
+    pub chambers: usize,
+    /// Bulk modulus of the fluid, Pa (water: 2.2e9).
+    #[serde(default = "d_bulk_modulus")]
+    pub bulk_modulus: f64,
+}
+
+fn d_chambers() -> usize {
+    1
+}
+fn d_bulk_modulus() -> f64 {
+    2.2e9
+}
+
+fn yes() -> bool {
+    true
+}
+fn d_mu_s() -> f64 {
+    0.8
+}
+fn d_mu_k() -> f64 {
+    0.6
+}
+fn d_gravity() -> f64 {
+    9.81
+}
+
+impl Default for Ground {
+    fn default() -> Self {
+        Ground {
+            enabled: true,
+            mu_static: d_mu_s(),
+            mu_kinetic: d_mu_k(),
+            gravity: d_gravity(),
+            incline_deg: 0.0,
+            mu_static_backward: None,
+            mu_kinetic_backward: None,
+            mu_static_lateral: None,
+            mu_kinetic_lateral: None,
+        }
+    }
+}
+
+/// `[solver]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solver {
+    /// Substep h, s.
+    #[serde(default = "d_substep")]
+    pub substep: f64,
+    /// Frame (sample) interval, s; a whole number of substeps.
+    #[serde(default = "d_frame")]
+    pub frame_dt: f64,
+    /// Simulated duration, s.
+    #[serde(default = "d_duration")]
+    pub duration: f64,
+    /// Cycles skipped before steady-state metrics.
+    #[serde(default = "d_warmup")]
+    pub warmup_cycles: u32,
+    /// Velocity damping rate, 1/s (0 = none).
+    #[serde(default)]
+    pub damping: f64,
+    /// Cycles over which the contraction ramps in at the start.
+    #[serde(default = "d_ramp")]
+    pub actuation_ramp_cycles: f64,
+}
+
+fn d_ramp() -> f64 {
+    0.5
+}
+
+fn d_substep() -> f64 {
+    1.25e-4
+}
+fn d_frame() -> f64 {
+    0.01
+}
+fn d_duration() -> f64 {
+    6.0
+}
+fn d_warmup() -> u32 {
+    1
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Solver {
+            substep: d_substep(),
+            frame_dt: d_frame(),
+            duration: d_duration(),
+            warmup_cycles: d_warmup(),
+            damping: 0.0,
+            actuation_ramp_cycles: d_ramp(),
+        }
+    }
+}

@@ -1,0 +1,219 @@
+//! [`Scenario::validate`]: every row of [`KEYS`] (one key's range each),
+//! then the checks that relate keys to each other. Each error names the
+//! key, the value, the allowed range and the reason.
+
+use super::choices::{BodyKind, WaveformKind};
+use super::keys::KEYS;
+use super::ranges::Range;
+use super::Scenario;
+use crate::cam::Waveform;
+use crate::cpu::volume::MAX_VOLUME_RINGS;
+use crate::error::{Error, Result};
+
+fn invalid(key: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Error {
+    Error::InvalidScenario {
+        location: String::new(),
+        key: key.into(),
+        value: value.to_string(),
+        reason: reason.into(),
+    }
+}
+
+/// A range that depends on other keys: `allowed range [lo, hi]; why`.
+fn check_range(key: &str, v: f64, range: Range, why: &str) -> Result<()> {
+    if range.contains(v) {
+        Ok(())
+    } else {
+        Err(invalid(
+            key,
+            v,
+            format!("allowed range {}; {why}", range.real()),
+        ))
+    }
+}
+
+impl Scenario {
+    /// Checks every value: each row of [`KEYS`] (a numeric key's range,
+    /// where the row applies), then the relations between keys (body
+    /// length and ring spacing, friction pairs, the pipe and the volume
+    /// against the body, frame and substep, wave speed or frequency).
+    pub fn validate(&self) -> Result<()> {
+        for entry in KEYS {
+            entry.check(self)?;
+        }
+        self.check_geometry()?;
+        self.check_actuation()?;
+        self.check_ground()?;
+        self.check_pipe_and_volume()?;
+        self.check_solver()
+    }
+
+    fn check_geometry(&self) -> Result<()> {
+        let g = &self.geometry;
+        if g.kind == BodyKind::BraidedCylinder {
+            let dz = self.cylinder().ring_spacing();
+            if g.length / dz < 2.0 {
+                return Err(invalid(
+                    "geometry.length",
+                    g.length,
+                    format!(
+                        "allowed range [{:.4}, 100]; must be at least two ring spacings \
+                         ({:.4} m) long",
+                        2.0 * dz,
+                        2.0 * dz
+                    ),
+                ));
+            }
+        }
+        let m = &self.material;
+        if m.ring_spring_stiffness > 0.0 && g.kind == BodyKind::PlanarChain {
+            return Err(invalid(
+                "material.ring_spring_stiffness",
+                m.ring_spring_stiffness,
+                "allowed range [0, 0] for a planar_chain; allowed only for a braided_cylinder \
+                 (a planar chain has no rings)",
+            ));
+        }
+        Ok(())
+    }
+
+    fn check_actuation(&self) -> Result<()> {
+        let a = &self.actuation;
+        match (a.wave_speed, a.frequency) {
+            (Some(_), Some(f)) => {
+                return Err(invalid(
+                    "actuation.frequency",
+                    f,
+                    "allowed only without wave_speed; give either wave_speed or frequency, \
+                     not both (each sets the wave)",
+                ))
+            }
+            (None, None) => {
+                return Err(invalid(
+                    "actuation.wave_speed",
+                    "(missing)",
+                    "allowed range (0, 100]; give wave_speed (m/s) or frequency (Hz), the \
+                     wave needs one",
+                ))
+            }
+            _ => {}
+        }
+        if a.waveform == WaveformKind::Table {
+            Waveform::table(a.waveform_table.clone()).map_err(|e| {
+                invalid(
+                    "actuation.waveform_table",
+                    format!("{:?}", a.waveform_table),
+                    e.to_string(),
+                )
+            })?;
+        }
+        Ok(())
+    }
+
+    fn check_ground(&self) -> Result<()> {
+        let gr = &self.ground;
+        let pairs = [
+            ("", Some(gr.mu_static), Some(gr.mu_kinetic)),
+            ("_backward", gr.mu_static_backward, gr.mu_kinetic_backward),
+            ("_lateral", gr.mu_static_lateral, gr.mu_kinetic_lateral),
+        ];
+        for (dir, st, ki) in pairs {
+            let st_key = format!("ground.mu_static{dir}");
+            let ki_key = format!("ground.mu_kinetic{dir}");
+            let st = st.unwrap_or(gr.mu_static);
+            let ki = ki.unwrap_or(gr.mu_kinetic);
+            if ki > st {
+                let st_name = st_key.trim_start_matches("ground.");
+                return Err(invalid(
+                    &ki_key,
+                    ki,
+                    format!(
+                        "allowed range [0, {st}]; must not exceed {st_name} = {st} (kinetic \
+                         friction is at most static friction)"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn check_pipe_and_volume(&self) -> Result<()> {
+        let g = &self.geometry;
+        if let Some(pipe) = &self.pipe {
+            if g.kind == BodyKind::PlanarChain {
+                return Err(invalid(
+                    "pipe.radius",
+                    pipe.radius,
+                    "allowed only with a braided_cylinder; a pipe needs a braided_cylinder \
+                     (the planar chain has no circumference)",
+                ));
+            }
+            let outer = g.rest_radius + self.material.strand_radius;
+            if outer > pipe.radius * (1.0 + 1e-9) {
+                return Err(invalid(
+                    "pipe.radius",
+                    pipe.radius,
+                    format!(
+                        "allowed range [{outer}, 10]: the robot (rest radius + strand radius \
+                         = {outer} m) must fit inside the pipe at rest"
+                    ),
+                ));
+            }
+        }
+        if let Some(v) = &self.volume {
+            if g.kind == BodyKind::PlanarChain {
+                return Err(invalid(
+                    "volume.chambers",
+                    v.chambers,
+                    "allowed only with a braided_cylinder; a volume needs a braided_cylinder \
+                     (the planar chain encloses none)",
+                ));
+            }
+            let rings = self.ring_count();
+            if v.chambers < 1 || v.chambers > rings - 1 {
+                return Err(invalid(
+                    "volume.chambers",
+                    v.chambers,
+                    format!(
+                        "allowed range 1..={} (one ring spacing at least per chamber)",
+                        rings - 1
+                    ),
+                ));
+            }
+            if rings > MAX_VOLUME_RINGS {
+                return Err(invalid(
+                    "volume.chambers",
+                    v.chambers,
+                    format!(
+                        "allowed for at most {MAX_VOLUME_RINGS} rings; a hydrostatic body may \
+                         have at most {MAX_VOLUME_RINGS} rings; this one has {rings}"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn check_solver(&self) -> Result<()> {
+        let s = &self.solver;
+        check_range(
+            "solver.frame_dt",
+            s.frame_dt,
+            Range::closed(s.substep, 10.0),
+            "s, at least one substep",
+        )?;
+        let ratio = s.frame_dt / s.substep;
+        if (ratio - ratio.round()).abs() > 1e-6 * ratio {
+            return Err(invalid(
+                "solver.frame_dt",
+                s.frame_dt,
+                format!(
+                    "allowed: a whole number of substeps (substep = {}); each frame ends on a \
+                     substep",
+                    s.substep
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
