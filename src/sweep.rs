@@ -31,7 +31,8 @@
 //!   kept), so the cycle time and the wave's shape in body lengths are the
 //!   same at every scale and speeds in body lengths per cycle compare
 //!   directly (the paper's scale-invariance claim). The material stays the
-//!   same: `linear_density` (kg/m, a cross-section) scales by `s^2`, the
+//!   same (the rules are [`crate::scenario::scaling::SCALE_RULES`]):
+//!   `linear_density` (kg/m, a cross-section) scales by `s^2`, the
 //!   lumped `hoop_mass`, `head_mass` and `tail_mass` by `s^3`, and
 //!   `spring_stiffness` (`E A / L` of a latex tube), `ring_spring_stiffness`
 //!   and `hoop_stiffness` by `s`; a `pipe.radius` is a length. Angles, `c_max`

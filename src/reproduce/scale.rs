@@ -22,49 +22,34 @@
 //! rounded so that `frame_dt` stays a whole number of substeps and at most
 //! the larger of the original substep and [`MAX_SUBSTEP`].
 //!
-//! Keys by name: the known ones of the schema, then any other numeric key
-//! ending in `radius` or `length` (a length), `_mass` or `volume` (`s^3`),
-//! `area` (`s^2`), `_modulus` (a modulus) or `stiffness` (a spring).
+//! Keys by name: the known ones of the schema (the table shared with a
+//! sweep's `scale`, [`crate::scenario::scaling::SCALE_RULES`]), then any
+//! other numeric key ending in `radius` or `length` (a length), `_mass` or
+//! `volume` (`s^3`), `area` (`s^2`), `_modulus` (a modulus) or `stiffness`
+//! (a spring).
 //! Everything else (angles, `c_max`, friction, gravity, counts, times,
 //! names) is kept.
 
 use crate::error::{Error, Result};
+use crate::scenario::scaling::scale_rule;
 use crate::scenario::Scenario;
 
 /// Largest substep a scaled scenario is given, s (the prototype's), unless
 /// the original was larger.
 pub const MAX_SUBSTEP: f64 = 1.25e-4;
 
-/// How the material follows the size.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Similarity {
-    /// The same material at every size.
-    SameMaterial,
-    /// Moduli scaled with size, so elastic forces keep their ratio to weight.
-    Elastic,
-}
+pub use crate::scenario::scaling::Similarity;
 
-/// Exponent of `s` for a key: known keys first, then by name.
+/// Exponent of `s` for a key: the keys of the table
+/// ([`crate::scenario::scaling::SCALE_RULES`]) first, then by name.
 fn exponent(key: &str, similarity: Similarity) -> Option<i32> {
+    if let Some(rule) = scale_rule(key) {
+        return Some(rule.exponent(similarity));
+    }
     let modulus = match similarity {
         Similarity::SameMaterial => 0,
         Similarity::Elastic => 1,
     };
-    let known = match key {
-        "geometry.rest_radius" | "geometry.length" | "geometry.d" | "material.strand_radius" => {
-            Some(1)
-        }
-        "material.linear_density" => Some(2),
-        "material.hoop_mass" | "material.head_mass" | "material.tail_mass" => Some(3),
-        "material.youngs_modulus" => Some(modulus),
-        "material.spring_stiffness" => Some(1 + modulus),
-        "actuation.wave_speed" => Some(1),
-        "geometry.alpha_deg" | "geometry.strands_per_family" | "geometry.segments_per_bar" => None,
-        _ => Some(-99),
-    };
-    if known != Some(-99) {
-        return known;
-    }
     let leaf = key.rsplit('.').next().unwrap_or(key);
     if leaf.ends_with("radius") || leaf.ends_with("length") {
         Some(1)

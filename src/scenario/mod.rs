@@ -15,7 +15,7 @@
 //! types: ranges, rows, their checks and messages), `docs`
 //! (`docs/scenario-keys.md` rendered from the table: [`render_markdown`]),
 //! `validate` (the checks: the table's rows, then the relations between
-//! keys). The generic TOML helpers are in [`crate::toml_keys`] and
+//! keys), [`scaling`] (how each key follows a geometric scale factor). The generic TOML helpers are in [`crate::toml_keys`] and
 //! re-exported here.
 
 #![warn(missing_docs)]
@@ -24,6 +24,7 @@ pub mod choices;
 mod docs;
 pub mod keys;
 pub mod ranges;
+pub mod scaling;
 pub mod sections;
 mod validate;
 

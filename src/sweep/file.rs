@@ -5,6 +5,7 @@
 use super::{canonical_key, closest_key, fingerprint, SweepError, MAX_REPEAT, MAX_VARIANTS, SCALE};
 use crate::error::Error;
 use crate::scenario::ranges::choice_error;
+use crate::scenario::scaling::{is_scaled, scale_in_place, Similarity};
 use crate::scenario::{Scenario, EMBEDDED};
 use crate::toml_keys::{error_key, location, set_dotted, value_span};
 use serde::Deserialize;
@@ -209,27 +210,10 @@ fn apply(table: &mut toml::Table, key: &str, value: toml::Value) -> crate::Resul
     set_dotted(table, key, value)
 }
 
-/// Multiplies every length of `scenario` by `s` (see the module docs).
+/// Multiplies every length of `scenario` by `s`, the same material (see
+/// the module docs and [`crate::scenario::scaling`]).
 fn apply_scale(scenario: &mut Scenario, s: f64) {
-    let g = &mut scenario.geometry;
-    g.rest_radius *= s;
-    g.length *= s;
-    g.d *= s;
-    let m = &mut scenario.material;
-    m.strand_radius *= s;
-    m.linear_density *= s * s;
-    m.hoop_mass *= s * s * s;
-    m.head_mass *= s * s * s;
-    m.tail_mass *= s * s * s;
-    m.spring_stiffness *= s;
-    m.ring_spring_stiffness *= s;
-    scenario.actuation.hoop_stiffness *= s;
-    if let Some(p) = scenario.pipe.as_mut() {
-        p.radius *= s;
-    }
-    if let Some(v) = scenario.actuation.wave_speed.as_mut() {
-        *v *= s;
-    }
+    scale_in_place(scenario, s, Similarity::SameMaterial);
 }
 
 /// Checks a scale factor.
@@ -247,23 +231,6 @@ fn scale_factor(value: &toml::Value) -> std::result::Result<f64, String> {
         ))
     }
 }
-
-/// Keys that `scale` changes.
-const SCALED_KEYS: &[&str] = &[
-    "geometry.rest_radius",
-    "geometry.length",
-    "geometry.d",
-    "material.strand_radius",
-    "material.linear_density",
-    "material.hoop_mass",
-    "material.head_mass",
-    "material.tail_mass",
-    "material.spring_stiffness",
-    "material.ring_spring_stiffness",
-    "actuation.hoop_stiffness",
-    "pipe.radius",
-    "actuation.wave_speed",
-];
 
 /// A scenario error: the dotted key it is about (if known) and its text
 /// without location.
@@ -768,7 +735,7 @@ impl Sweep {
         if let Some((_, span)) = self.set_spans.iter().find(|(k, _)| k == key) {
             return in_sweep(span);
         }
-        if SCALED_KEYS.contains(&key) {
+        if is_scaled(key, Similarity::SameMaterial) {
             if let Some((p, &i)) = self
                 .parameters
                 .iter()
