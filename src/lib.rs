@@ -49,5 +49,6 @@ pub mod sim;
 pub mod stages;
 pub mod state;
 pub mod sweep;
+pub mod toml_keys;
 
 pub use error::{Error, Result};

@@ -4,7 +4,10 @@
 
 use super::{canonical_key, closest_key, fingerprint, SweepError, MAX_REPEAT, MAX_VARIANTS, SCALE};
 use crate::error::Error;
-use crate::scenario::{line_col, set_dotted, value_span, Scenario, EMBEDDED};
+use crate::scenario::ranges::choice_error;
+use crate::scenario::scaling::{is_scaled, scale_in_place, Similarity};
+use crate::scenario::{Scenario, EMBEDDED};
+use crate::toml_keys::{error_key, location, set_dotted, value_span};
 use serde::Deserialize;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -136,8 +139,7 @@ fn invalid(location: String, message: impl Into<String>) -> SweepError {
 
 /// `origin:line:col: ` of a byte offset of `text`.
 fn at(origin: &str, text: &str, offset: usize) -> String {
-    let (line, col) = line_col(text, offset);
-    format!("{origin}:{line}:{col}: ")
+    location(origin, text, offset)
 }
 
 /// A TOML parse error of `text` with its location.
@@ -208,27 +210,10 @@ fn apply(table: &mut toml::Table, key: &str, value: toml::Value) -> crate::Resul
     set_dotted(table, key, value)
 }
 
-/// Multiplies every length of `scenario` by `s` (see the module docs).
+/// Multiplies every length of `scenario` by `s`, the same material (see
+/// the module docs and [`crate::scenario::scaling`]).
 fn apply_scale(scenario: &mut Scenario, s: f64) {
-    let g = &mut scenario.geometry;
-    g.rest_radius *= s;
-    g.length *= s;
-    g.d *= s;
-    let m = &mut scenario.material;
-    m.strand_radius *= s;
-    m.linear_density *= s * s;
-    m.hoop_mass *= s * s * s;
-    m.head_mass *= s * s * s;
-    m.tail_mass *= s * s * s;
-    m.spring_stiffness *= s;
-    m.ring_spring_stiffness *= s;
-    scenario.actuation.hoop_stiffness *= s;
-    if let Some(p) = scenario.pipe.as_mut() {
-        p.radius *= s;
-    }
-    if let Some(v) = scenario.actuation.wave_speed.as_mut() {
-        *v *= s;
-    }
+    scale_in_place(scenario, s, Similarity::SameMaterial);
 }
 
 /// Checks a scale factor.
@@ -247,23 +232,6 @@ fn scale_factor(value: &toml::Value) -> std::result::Result<f64, String> {
     }
 }
 
-/// Keys that `scale` changes.
-const SCALED_KEYS: &[&str] = &[
-    "geometry.rest_radius",
-    "geometry.length",
-    "geometry.d",
-    "material.strand_radius",
-    "material.linear_density",
-    "material.hoop_mass",
-    "material.head_mass",
-    "material.tail_mass",
-    "material.spring_stiffness",
-    "material.ring_spring_stiffness",
-    "actuation.hoop_stiffness",
-    "pipe.radius",
-    "actuation.wave_speed",
-];
-
 /// A scenario error: the dotted key it is about (if known) and its text
 /// without location.
 fn scenario_error_key(e: &Error) -> (Option<String>, String) {
@@ -278,14 +246,14 @@ fn scenario_error_key(e: &Error) -> (Option<String>, String) {
 
 /// The dotted key a serde error of a scenario table is about: toml's
 /// message ends `in `path``; unknown and missing fields add the field.
+/// A spelling outside a closed set is the error of its key, as a range
+/// error is.
 fn structural_error(e: &toml::de::Error) -> (Option<String>, String) {
-    let text = e.to_string();
+    if let Some(choice) = choice_error(e) {
+        return scenario_error_key(&choice);
+    }
     let message = e.message().trim().to_string();
-    let path = text
-        .lines()
-        .rev()
-        .find_map(|l| l.strip_prefix("in `").and_then(|l| l.strip_suffix('`')))
-        .map(str::to_string);
+    let path = error_key(e);
     let field = ["unknown field `", "missing field `"]
         .iter()
         .find_map(|p| message.strip_prefix(p))
@@ -767,7 +735,7 @@ impl Sweep {
         if let Some((_, span)) = self.set_spans.iter().find(|(k, _)| k == key) {
             return in_sweep(span);
         }
-        if SCALED_KEYS.contains(&key) {
+        if is_scaled(key, Similarity::SameMaterial) {
             if let Some((p, &i)) = self
                 .parameters
                 .iter()
