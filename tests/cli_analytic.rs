@@ -1,114 +1,30 @@
 //! End-to-end tests of `braidworm analytic ...`: the CSV and PNG files of
 //! Figs. 11–13, and the one-line, exit-code-2 answer to bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod support;
+
+use std::path::Path;
+use support::cli::run_args;
+use support::files::{column, files_in, png_size, read_csv_numbers as read_csv, temp_dir};
 
 /// Size of a single chart, px.
 const CHART_SIZE: (u32, u32) = (960, 600);
 
-fn braidworm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_braidworm"))
-        .args(args)
-        .output()
-        .expect("the braidworm binary runs")
-}
-
-/// A fresh, not yet existing folder under the system's temporary folder.
-fn temp_out(name: &str) -> PathBuf {
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_nanos())
-        .unwrap_or(0);
-    let dir = std::env::temp_dir().join(format!(
-        "braidworm-cli-{name}-{}-{nanos}-{}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    assert!(!dir.exists());
-    dir
-}
-
-fn ok(output: &Output) -> String {
-    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
-    assert!(
-        output.status.success(),
-        "exit {:?}\nstdout:\n{stdout}\nstderr:\n{}",
-        output.status.code(),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    stdout
-}
-
-/// Header and rows of a CSV file of numbers.
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).expect("the CSV exists");
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .expect("a header")
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|line| {
-            let row: Vec<f64> = line
-                .split(',')
-                .map(|v| {
-                    v.parse::<f64>()
-                        .unwrap_or_else(|_| panic!("{path:?}: {v:?} is not a number"))
-                })
-                .collect();
-            assert_eq!(row.len(), header.len(), "{path:?}: row {line:?}");
-            row
-        })
-        .collect();
-    (header, rows)
-}
-
-/// Width and height from the IHDR chunk of a PNG file, after checking the signature.
-fn png_size(path: &Path) -> (u32, u32) {
-    let bytes = std::fs::read(path).expect("the PNG exists");
-    assert!(bytes.len() > 33, "{path:?} is too short for a PNG");
-    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{path:?}: PNG signature");
-    assert_eq!(&bytes[12..16], b"IHDR", "{path:?}: first chunk");
-    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
-    (be(16), be(20))
-}
-
-fn column(header: &[String], name: &str) -> usize {
-    header
-        .iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
-}
-
-/// Files left in `dir` (none if it does not exist).
-fn files_in(dir: &Path) -> Vec<String> {
-    match std::fs::read_dir(dir) {
-        Ok(entries) => entries
-            .filter_map(|e| e.ok())
-            .map(|e| e.file_name().to_string_lossy().into_owned())
-            .collect(),
-        Err(_) => Vec::new(),
-    }
-}
-
 #[test]
 fn strain_prints_the_reference_value() {
-    let stdout = ok(&braidworm(&[
+    let stdout = run_args(&[
         "analytic",
         "strain",
         "--alpha-deg",
         "60",
         "--contraction",
         "0.1",
-    ]));
+    ])
+    .ok()
+    .stdout;
     assert!(stdout.contains("0.252996"), "{stdout}");
     assert!(stdout.contains("0.723418"), "e' missing: {stdout}");
-    let stdout = ok(&braidworm(&[
+    let stdout = run_args(&[
         "analytic",
         "strain",
         "--alpha-deg",
@@ -117,14 +33,16 @@ fn strain_prints_the_reference_value() {
         "0.4",
         "--d",
         "2",
-    ]));
+    ])
+    .ok()
+    .stdout;
     assert!(stdout.contains("0.166190"), "{stdout}");
 }
 
 #[test]
 fn alpha_sweep_writes_fig12() {
-    let out = temp_out("alpha-sweep");
-    let stdout = ok(&braidworm(&[
+    let out = temp_dir("alpha-sweep");
+    let stdout = run_args(&[
         "analytic",
         "alpha-sweep",
         "--contraction",
@@ -133,7 +51,9 @@ fn alpha_sweep_writes_fig12() {
         "1",
         "--out",
         out.to_str().unwrap(),
-    ]));
+    ])
+    .ok()
+    .stdout;
     assert!(stdout.contains("fig12_strain_vs_alpha.csv"));
     let (header, rows) = read_csv(&out.join("fig12_strain_vs_alpha.csv"));
     assert_eq!(
@@ -158,10 +78,8 @@ fn alpha_sweep_writes_fig12() {
         "strain must fall with alpha"
     );
     assert_eq!(png_size(&out.join("fig12_strain_vs_alpha.png")), CHART_SIZE);
-    let mut files = files_in(&out);
-    files.sort();
     assert_eq!(
-        files,
+        files_in(&out),
         ["fig12_strain_vs_alpha.csv", "fig12_strain_vs_alpha.png"],
         "no temporaries left"
     );
@@ -170,8 +88,8 @@ fn alpha_sweep_writes_fig12() {
 
 #[test]
 fn alpha_sweep_honours_range_and_steps() {
-    let out = temp_out("alpha-sweep-range");
-    ok(&braidworm(&[
+    let out = temp_dir("alpha-sweep-range");
+    run_args(&[
         "analytic",
         "alpha-sweep",
         "--contraction",
@@ -184,7 +102,8 @@ fn alpha_sweep_honours_range_and_steps() {
         "7",
         "--out",
         out.to_str().unwrap(),
-    ]));
+    ])
+    .ok();
     let (_, rows) = read_csv(&out.join("fig12_strain_vs_alpha.csv"));
     let alphas: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     assert_eq!(alphas, [30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0]);
@@ -198,15 +117,17 @@ fn alpha_sweep_honours_range_and_steps() {
 
 #[test]
 fn cam_writes_fig11() {
-    let out = temp_out("cam");
-    let stdout = ok(&braidworm(&[
+    let out = temp_dir("cam");
+    let stdout = run_args(&[
         "analytic",
         "cam",
         "--arm-ratios",
         "0.3,0.6,0.9",
         "--out",
         out.to_str().unwrap(),
-    ]));
+    ])
+    .ok()
+    .stdout;
     let (header, rows) = read_csv(&out.join("fig11_cam_waveforms.csv"));
     assert_eq!(
         header,
@@ -272,8 +193,8 @@ fn printed(stdout: &str, label: &str) -> Vec<f64> {
 
 #[test]
 fn kinematics_writes_fig13() {
-    let out = temp_out("kinematics");
-    let stdout = ok(&braidworm(&[
+    let out = temp_dir("kinematics");
+    let stdout = run_args(&[
         "analytic",
         "kinematics",
         "--alpha-deg",
@@ -288,7 +209,9 @@ fn kinematics_writes_fig13() {
         "0.05",
         "--out",
         out.to_str().unwrap(),
-    ]));
+    ])
+    .ok()
+    .stdout;
     let (header, rows) = read_csv(&out.join("fig13_kinematics.csv"));
     assert_eq!(
         header,
@@ -356,8 +279,8 @@ fn kinematics_writes_fig13() {
 
 #[test]
 fn kinematics_with_sine_waveform() {
-    let out = temp_out("kinematics-sine");
-    let stdout = ok(&braidworm(&[
+    let out = temp_dir("kinematics-sine");
+    let stdout = run_args(&[
         "analytic",
         "kinematics",
         "--alpha-deg",
@@ -380,7 +303,9 @@ fn kinematics_with_sine_waveform() {
         "1",
         "--out",
         out.to_str().unwrap(),
-    ]));
+    ])
+    .ok()
+    .stdout;
     let (header, rows) = read_csv(&out.join("fig13_kinematics.csv"));
     let eps = column(&header, "strain");
     assert!((rows[0][eps] - 0.16619).abs() < 1e-5);
@@ -395,39 +320,31 @@ fn kinematics_with_sine_waveform() {
 
 #[test]
 fn help_explains_units_and_figures() {
-    let stdout = ok(&braidworm(&["analytic", "kinematics", "--help"]));
+    let stdout = run_args(&["analytic", "kinematics", "--help"]).ok().stdout;
     for word in ["m/s", "Fig. 13", "--wave-speed", "--arm-ratio", "degrees"] {
         assert!(
             stdout.contains(word),
             "kinematics --help lacks {word:?}:\n{stdout}"
         );
     }
-    let stdout = ok(&braidworm(&["analytic", "alpha-sweep", "--help"]));
+    let stdout = run_args(&["analytic", "alpha-sweep", "--help"]).ok().stdout;
     assert!(stdout.contains("Fig. 12") && stdout.contains("fig12_strain_vs_alpha.csv"));
-    let stdout = ok(&braidworm(&["analytic", "cam", "--help"]));
+    let stdout = run_args(&["analytic", "cam", "--help"]).ok().stdout;
     assert!(stdout.contains("Fig. 11") && stdout.contains("b/a"));
 }
 
 /// Runs a command that must be refused; checks exit code 2, one stderr line
 /// naming `option` and `value`, and no files in `out`.
 fn refused(args: &[&str], out: &Path, option: &str, value: &str) {
-    let output = braidworm(args);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(2), "{args:?}: stderr {stderr}");
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(
-        lines.len(),
-        1,
-        "{args:?}: stderr must be one line, got {stderr:?}"
-    );
-    assert!(!lines[0].trim().is_empty());
+    let result = run_args(args);
+    let line = result.refused();
     assert!(
-        lines[0].contains(option),
-        "{args:?}: {stderr:?} does not name {option}"
+        line.contains(option),
+        "{args:?}: {line:?} does not name {option}"
     );
     assert!(
-        lines[0].contains(value),
-        "{args:?}: {stderr:?} does not show {value}"
+        line.contains(value),
+        "{args:?}: {line:?} does not show {value}"
     );
     assert!(
         files_in(out).is_empty(),
@@ -485,7 +402,7 @@ fn bad_kinematics_input_is_refused_before_writing() {
         ("--cycles", "0"),
         ("--samples-per-cycle", "1"),
     ] {
-        let out = temp_out("bad-kinematics");
+        let out = temp_dir("bad-kinematics");
         let args = kinematics_with(&out, option, value);
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         refused(&args, &out, option, value);
@@ -529,7 +446,7 @@ fn bad_sweep_and_cam_input_is_refused_before_writing() {
     for (args, option, value) in cases {
         // Once into a missing folder, once into an existing empty one.
         for precreate in [false, true] {
-            let out = temp_out("bad-input");
+            let out = temp_dir("bad-input");
             if precreate {
                 std::fs::create_dir_all(&out).unwrap();
             }
@@ -541,7 +458,7 @@ fn bad_sweep_and_cam_input_is_refused_before_writing() {
             let _ = std::fs::remove_dir_all(&out);
         }
     }
-    let output = braidworm(&[
+    let result = run_args(&[
         "analytic",
         "strain",
         "--alpha-deg",
@@ -549,25 +466,22 @@ fn bad_sweep_and_cam_input_is_refused_before_writing() {
         "--contraction",
         "0.1",
     ]);
-    assert_eq!(output.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    let line = result.refused();
     assert!(
-        stderr.contains("--alpha-deg")
-            && stderr.contains("180")
-            && stderr.contains("between 0 and 180")
+        line.contains("--alpha-deg") && line.contains("180") && line.contains("between 0 and 180"),
+        "{line}"
     );
 }
 
 #[test]
 fn unwritable_out_is_refused() {
-    let base = temp_out("unwritable");
+    let base = temp_dir("unwritable");
     std::fs::create_dir_all(&base).unwrap();
     let file = base.join("a-file");
     std::fs::write(&file, b"not a folder").unwrap();
     for out in [file.join("sub"), file.clone()] {
         let out_text = out.to_str().unwrap().to_string();
-        let output = braidworm(&[
+        let result = run_args(&[
             "analytic",
             "alpha-sweep",
             "--contraction",
@@ -575,13 +489,8 @@ fn unwritable_out_is_refused() {
             "--out",
             &out_text,
         ]);
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert_eq!(output.status.code(), Some(2), "{stderr}");
-        assert_eq!(stderr.lines().count(), 1, "{stderr:?}");
-        assert!(
-            stderr.contains("--out") && stderr.contains(&out_text),
-            "{stderr}"
-        );
+        let line = result.refused();
+        assert!(line.contains("--out") && line.contains(&out_text), "{line}");
     }
     assert_eq!(files_in(&base), ["a-file"]);
     assert_eq!(std::fs::read(&file).unwrap(), b"not a folder");

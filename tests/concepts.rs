@@ -3,31 +3,18 @@
 //! lag), hydraulic push-mode hoops and setae (anisotropic) friction.
 //! (Per-stage CPU/GPU parity of the new stages is in tests/gpu_stages.rs.)
 
-use braidworm::builder::{build_batch, default_params, single_node};
+mod support;
+
+use braidworm::builder::{default_params, single_node};
 use braidworm::cam::{TravellingWave, WaveDirection, Waveform};
 use braidworm::control::{robot_hoop_targets, Control};
 use braidworm::cpu::volume::chamber_volume;
-use braidworm::model::{Friction, Model, Pipe};
+use braidworm::model::{Friction, Pipe};
 use braidworm::scenario::{
     Scenario, HYDRAULIC_TOML, PROTOTYPE_TOML, SEGMENTED_2D_TOML, SMA_1CM_TOML, WATER_MAIN_TOML,
 };
 use braidworm::sim::Simulation;
-
-fn scenario(text: &str, overrides: &[(&str, &str)]) -> Scenario {
-    let overrides: Vec<(String, String)> = overrides
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    Scenario::from_toml_with_overrides(text, "test", &overrides).expect("valid scenario")
-}
-
-fn models(scenarios: &[Scenario]) -> Model {
-    let specs: Vec<_> = scenarios
-        .iter()
-        .map(|s| s.robot_spec().expect("spec"))
-        .collect();
-    build_batch(&specs)
-}
+use support::scenarios::{models, scenario};
 
 /// Simulation of several variants of one scenario (same substep) side by side.
 fn batch(scenarios: &[Scenario]) -> Simulation {

@@ -3,7 +3,7 @@
 //! fails (non-finite state, overstretched strands) is flagged while the
 //! others go on unaffected.
 
-mod gpu_support;
+mod support;
 
 use braidworm::builder::build_batch;
 use braidworm::gpu::GpuBatch;
@@ -12,7 +12,8 @@ use braidworm::model::Model;
 use braidworm::scenario::Scenario;
 use braidworm::sim::Simulation;
 use braidworm::state::State;
-use gpu_support::*;
+use support::gpu::{gpu, GpuPair};
+use support::scenarios::{model_of, prototype};
 
 /// Frames and substeps per frame of the batch tests (short: 64 robots).
 const FRAMES: u64 = 3;

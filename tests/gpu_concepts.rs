@@ -6,7 +6,7 @@
 //! with a negative (compressive) tension. Skips without an adapter (fails
 //! with `BRAIDWORM_REQUIRE_GPU=1`).
 
-mod gpu_support;
+mod support;
 
 use braidworm::builder::{default_params, single_node};
 use braidworm::cam::{TravellingWave, WaveDirection, Waveform};
@@ -17,7 +17,9 @@ use braidworm::gpu::{GpuBatch, Stage};
 use braidworm::model::{Model, Pipe};
 use braidworm::scenario::{HYDRAULIC_TOML, SMA_1CM_TOML};
 use braidworm::state::State;
-use gpu_support::*;
+use support::gpu::gpu;
+use support::scenarios::{model_of, scenario};
+use support::state::{dist, perturbed_state};
 
 const H: f64 = 1.25e-4;
 

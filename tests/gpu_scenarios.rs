@@ -8,12 +8,13 @@
 //! The wave runs at 0.6 m/s (2 Hz on the 0.6 m body) so 2 s hold whole
 //! cycles: one warm-up cycle and three steady ones.
 
-mod gpu_support;
+mod support;
 
 use braidworm::metrics::{summarise, FrameSample};
 use braidworm::scenario::Scenario;
 use braidworm::sim::Simulation;
-use gpu_support::*;
+use support::gpu::gpu;
+use support::scenarios::{continuous, model_of, prototype, scenario};
 
 /// Centre-of-mass trajectories agree to this, m.
 const COM_ATOL: f64 = 1e-3;

@@ -2,46 +2,39 @@
 //! with naga (all validation flags), and the Rust Pod twins in
 //! `braidworm::gpu::layout` have the sizes and field offsets naga lays out.
 
+mod support;
+
 use braidworm::gpu::layout;
 use braidworm::gpu::shaders::{assemble, SHADER_FILES};
 use std::mem::{offset_of, size_of};
+use support::wgsl;
 
-fn parse(name: &str) -> naga::Module {
-    let source = match assemble(name) {
+/// The assembled source of `shaders/NAME.wgsl`.
+fn source(name: &str) -> String {
+    match assemble(name) {
         Ok(s) => s,
         Err(e) => panic!("{name}.wgsl: {e}"),
-    };
-    match naga::front::wgsl::parse_str(&source) {
-        Ok(module) => module,
-        Err(e) => panic!(
-            "{name}.wgsl does not parse:\n{}",
-            e.emit_to_string_with_path(&source, &format!("{name}.wgsl (assembled)"))
-        ),
     }
+}
+
+fn parse(name: &str) -> naga::Module {
+    wgsl::parse(&format!("{name}.wgsl"), &source(name))
 }
 
 #[test]
 fn every_shader_parses_and_validates() {
     for (name, _) in SHADER_FILES {
-        let module = parse(name);
-        let mut validator = naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
-        );
-        if let Err(e) = validator.validate(&module) {
-            let source = assemble(name).unwrap_or_default();
-            panic!(
-                "{name}.wgsl does not validate:\n{}",
-                e.emit_to_string_with_path(&source, &format!("{name}.wgsl (assembled)"))
-            );
-        }
+        let source = source(name);
+        let label = format!("{name}.wgsl");
+        let module = wgsl::parse(&label, &source);
+        wgsl::validate(&label, &source, &module);
     }
 }
 
 #[test]
 fn every_stage_has_its_entry_point_and_the_frame_kernel_all() {
     let frame = parse("step");
-    let names: Vec<&str> = frame.entry_points.iter().map(|e| e.name.as_str()).collect();
+    let names = wgsl::entry_points(&frame);
     for stage in braidworm::gpu::Stage::ALL {
         assert!(
             names.contains(&stage.entry_point()),
@@ -205,59 +198,15 @@ fn rust_layouts() -> Vec<RustLayout> {
 #[test]
 fn pod_mirrors_match_naga_layout() {
     let module = parse("common");
-    let mut layouter = naga::proc::Layouter::default();
-    if let Err(e) = layouter.update(module.to_ctx()) {
-        panic!("naga layouter: {e}");
-    }
     for (name, rust_size, rust_fields) in rust_layouts() {
-        let (handle, ty) = match module
-            .types
-            .iter()
-            .find(|(_, t)| t.name.as_deref() == Some(name))
-        {
-            Some(found) => found,
-            None => panic!("common.wgsl has no struct {name}"),
-        };
-        let naga::TypeInner::Struct { members, span } = &ty.inner else {
-            panic!("{name} is not a struct in common.wgsl");
-        };
-        assert_eq!(
-            *span as usize, rust_size,
-            "{name}: WGSL size {span}, Rust size {rust_size}"
-        );
-        // As an array element the stride is the size rounded to the alignment.
-        let stride = layouter[handle].to_stride() as usize;
-        assert_eq!(stride, rust_size, "{name}: WGSL array stride {stride}");
-        let wgsl: Vec<(&str, usize)> = members
-            .iter()
-            .map(|m| (m.name.as_deref().unwrap_or("?"), m.offset as usize))
-            .collect();
-        assert_eq!(
-            wgsl.len(),
-            rust_fields.len(),
-            "{name}: WGSL fields {wgsl:?}, Rust fields {rust_fields:?}"
-        );
-        for ((wn, wo), (rn, ro)) in wgsl.iter().zip(&rust_fields) {
-            assert_eq!(wn, rn, "{name}: field order differs");
-            assert_eq!(wo, ro, "{name}.{wn}: WGSL offset {wo}, Rust offset {ro}");
-        }
+        wgsl::assert_struct_layout("common.wgsl", &module, name, rust_size, &rust_fields);
     }
 }
 
 #[test]
 fn shared_constants_match() {
     let module = parse("common");
-    let constant = |name: &str| -> u32 {
-        let (_, c) = module
-            .constants
-            .iter()
-            .find(|(_, c)| c.name.as_deref() == Some(name))
-            .unwrap_or_else(|| panic!("common.wgsl has no const {name}"));
-        match module.global_expressions[c.init] {
-            naga::Expression::Literal(naga::Literal::U32(v)) => v,
-            ref other => panic!("{name}: not a u32 literal: {other:?}"),
-        }
-    };
+    let constant = |name: &str| wgsl::u32_constant("common.wgsl", &module, name);
     assert_eq!(constant("WORKGROUP_SIZE"), layout::WORKGROUP_SIZE);
     assert_eq!(constant("MAX_HOOP_PATH"), layout::MAX_HOOP_PATH);
     assert_eq!(constant("ROBOT_GROUND"), layout::ROBOT_GROUND);

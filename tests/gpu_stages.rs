@@ -4,7 +4,7 @@
 //! agrees within named tolerances. Skips loudly without an adapter (fails
 //! with `BRAIDWORM_REQUIRE_GPU=1`).
 
-mod gpu_support;
+mod support;
 
 use braidworm::control::{robot_hoop_targets, Control};
 use braidworm::cpu::{self, robot_views};
@@ -12,7 +12,9 @@ use braidworm::gpu::{GpuBatch, Stage};
 use braidworm::metrics::FrameSample;
 use braidworm::model::Model;
 use braidworm::state::State;
-use gpu_support::*;
+use support::gpu::gpu;
+use support::scenarios::{continuous, model_of, prototype};
+use support::state::{dist, norm, perturbed_state};
 
 /// Positions agree to this fraction of their magnitude (floored at
 /// [`POSITION_FLOOR`]): f32 rounding of the same arithmetic, differently

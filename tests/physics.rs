@@ -3,31 +3,21 @@
 //! the analytic ideal speed, and invariances (translation, batching,
 //! direction of the wave, time step).
 
+mod support;
+
 use braidworm::analytic::strain;
 use braidworm::builder::{build_batch, default_params, single_node};
 use braidworm::cam::{TravellingWave, WaveDirection, Waveform};
-use braidworm::model::Model;
 use braidworm::reproduce::quasi_static::{centroid_length, free_mesh_spec, QuasiStaticSetup};
-use braidworm::scenario::{Scenario, CONTINUOUS_TOML, PROTOTYPE_TOML, SEGMENTED_2D_TOML};
+use braidworm::scenario::{CONTINUOUS_TOML, PROTOTYPE_TOML, SEGMENTED_2D_TOML};
 use braidworm::sim::Simulation;
 use glam::DVec3;
+use support::scenarios::{model_of, scenario};
 
 /// Allowed relative error of the quasi-static strain against eq. (8).
 const QUASI_STATIC_TOLERANCE: f64 = 0.02;
 /// Allowed relative error of the sliding acceleration on an incline.
 const FRICTION_TOLERANCE: f64 = 0.02;
-
-fn scenario(text: &str, overrides: &[(&str, &str)]) -> Scenario {
-    let overrides: Vec<(String, String)> = overrides
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    Scenario::from_toml_with_overrides(text, "test", &overrides).expect("valid scenario")
-}
-
-fn single(scenario: &Scenario) -> Model {
-    build_batch(&[scenario.robot_spec().expect("spec")])
-}
 
 /// A free braided mesh (no gravity, no ground, no springs) whose every ring
 /// is contracted slowly by c gives the axial strain of eq. (8).
@@ -129,7 +119,7 @@ fn friction_on_an_incline_follows_coulomb() {
 #[test]
 fn prototype_at_rest_does_not_creep() {
     let s = scenario(PROTOTYPE_TOML, &[("actuation.c_max", "0.0")]);
-    let mut sim = Simulation::new(single(&s), s.solver.substep, s.substeps_per_frame());
+    let mut sim = Simulation::new(model_of(&s), s.solver.substep, s.substeps_per_frame());
     sim.run_for(5.0); // settle: it drops onto the ground and tips onto a stable contact line
     let before = sim.samples[0].last().unwrap().com;
     sim.run_for(10.0);
@@ -148,7 +138,7 @@ fn free_robot_keeps_its_centre_of_mass() {
         CONTINUOUS_TOML,
         &[("ground.gravity", "0.0"), ("ground.enabled", "false")],
     );
-    let mut sim = Simulation::new(single(&s), s.solver.substep, s.substeps_per_frame());
+    let mut sim = Simulation::new(model_of(&s), s.solver.substep, s.substeps_per_frame());
     sim.run_for(0.01);
     let start = sim.samples[0][0].com;
     sim.run_for(2.0);
@@ -197,7 +187,7 @@ fn continuous_mesh_crawls_against_its_wave_near_the_analytic_ideal() {
     assert!((ratio - 1.0).abs() < 0.25, "speed / ideal = {ratio:.3}");
 
     let seg = scenario(SEGMENTED_2D_TOML, &[]);
-    let mut seg_sim = Simulation::new(single(&seg), seg.solver.substep, seg.substeps_per_frame());
+    let mut seg_sim = Simulation::new(model_of(&seg), seg.solver.substep, seg.substeps_per_frame());
     seg_sim.run_for(seg.solver.duration);
     let sg = &summaries(&seg_sim, seg.solver.warmup_cycles)[0];
     // Fig. 13: does the tracked point slide backward around touchdown?
@@ -246,7 +236,7 @@ fn segmented_chain_reverses_with_its_wave() {
     // and its speed converges in h
     let half = scenario(SEGMENTED_2D_TOML, &[("solver.substep", "6.25e-5")]);
     let mut fine = Simulation::new(
-        single(&half),
+        model_of(&half),
         half.solver.substep,
         half.substeps_per_frame(),
     );
@@ -269,7 +259,7 @@ fn continuous_speed_converges_as_the_substep_halves() {
     let mut speeds = Vec::new();
     for h in ["1.25e-4", "6.25e-5"] {
         let s = scenario(CONTINUOUS_TOML, &[("solver.substep", h)]);
-        let mut sim = Simulation::new(single(&s), s.solver.substep, s.substeps_per_frame());
+        let mut sim = Simulation::new(model_of(&s), s.solver.substep, s.substeps_per_frame());
         sim.run_for(s.solver.duration);
         speeds.push(summaries(&sim, s.solver.warmup_cycles)[0].speed_m_per_s);
     }

@@ -7,33 +7,18 @@
 //! The MP4 test needs ffmpeg and ffprobe on PATH (`.ci/run` installs them);
 //! without them it prints "skipped: no ffmpeg" and passes.
 
+mod support;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::time::Instant;
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("braidworm-render-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn braidworm() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_braidworm"))
-}
+use support::cli::{braidworm, run, run_ok};
+use support::files::{assert_no_hidden_files, files_in, fresh_dir, temp_dir};
 
 /// True when a GPU adapter opens; else prints the skip line (or panics
 /// under BRAIDWORM_REQUIRE_GPU=1).
 fn have_gpu() -> bool {
-    match braidworm::gpu::GpuContext::new() {
-        Ok(_) => true,
-        Err(e) => {
-            if std::env::var("BRAIDWORM_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("BRAIDWORM_REQUIRE_GPU=1 but no usable GPU adapter: {e}");
-            }
-            println!("skipped: no GPU adapter ({e})");
-            false
-        }
-    }
+    support::gpu::context().is_some()
 }
 
 fn tool_runs(name: &str) -> bool {
@@ -43,34 +28,17 @@ fn tool_runs(name: &str) -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
-fn check(output: &Output) {
-    assert!(
-        output.status.success(),
-        "stdout: {}\nstderr: {}",
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    );
-}
-
+/// The frame files `frame_*.png` in `dir`, sorted.
 fn frames_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .map(|entries| {
-            entries
-                .filter_map(|e| e.ok())
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .filter(|n| n.starts_with("frame_") && n.ends_with(".png"))
-                .collect()
-        })
-        .unwrap_or_default();
-    names.sort();
-    names
+    files_in(dir)
+        .into_iter()
+        .filter(|n| n.starts_with("frame_") && n.ends_with(".png"))
+        .collect()
 }
 
 /// A folder with nothing in it, to stand for a PATH without ffmpeg.
 fn empty_path(name: &str) -> PathBuf {
-    let dir = temp_dir(&format!("{name}-empty-path"));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    fresh_dir(&format!("{name}-empty-path"))
 }
 
 #[test]
@@ -85,19 +53,17 @@ fn four_seconds_at_15_fps_give_60_frames_and_a_playable_mp4() {
     let out = temp_dir("mp4");
     let video = out.join("wave.mp4");
     let started = Instant::now();
-    let result = braidworm()
+    let result = run(braidworm()
         .args(["render", "--duration", "4", "--fps", "15", "--out"])
         .arg(&out)
         .arg("--video")
-        .arg(&video)
-        .output()
-        .unwrap();
+        .arg(&video));
     println!(
         "{}(wall {:.1} s)",
-        String::from_utf8_lossy(&result.stdout),
+        result.stdout,
         started.elapsed().as_secs_f64()
     );
-    check(&result);
+    result.ok();
     let frames = frames_in(&out);
     assert_eq!(frames.len(), 60, "{frames:?}");
     assert_eq!(frames[0], "frame_00000.png");
@@ -129,10 +95,7 @@ fn four_seconds_at_15_fps_give_60_frames_and_a_playable_mp4() {
     assert!(report.contains("nb_read_frames=60"), "{report}");
     assert!(report.contains("width=1280") && report.contains("height=720"));
     // nothing half-written is left behind
-    for entry in std::fs::read_dir(&out).unwrap() {
-        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
-        assert!(!name.starts_with('.'), "left {name}");
-    }
+    assert_no_hidden_files(&out);
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -141,28 +104,21 @@ fn without_ffmpeg_a_gif_is_written_and_an_mp4_is_refused() {
     let path = empty_path("gif");
     // MP4 without ffmpeg: a clear error, code 2, before anything runs
     let out = temp_dir("no-ffmpeg");
-    let refused = braidworm()
+    let refused = run(braidworm()
         .env("PATH", &path)
         .args(["render", "--duration", "1", "--out"])
         .arg(&out)
         .arg("--video")
-        .arg(out.join("wave.mp4"))
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&refused.stderr);
-    assert_eq!(refused.status.code(), Some(2), "stderr: {stderr}");
-    assert!(
-        stderr.contains("ffmpeg") && stderr.contains(".gif"),
-        "{stderr}"
-    );
-    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+        .arg(out.join("wave.mp4")));
+    let line = refused.refused();
+    assert!(line.contains("ffmpeg") && line.contains(".gif"), "{line}");
     assert!(frames_in(&out).is_empty());
     if !have_gpu() {
         return;
     }
     let out = temp_dir("gif");
     let gif = out.join("wave.gif");
-    let result = braidworm()
+    let result = run(braidworm()
         .env("PATH", &path)
         .args([
             "render",
@@ -181,11 +137,9 @@ fn without_ffmpeg_a_gif_is_written_and_an_mp4_is_refused() {
         ])
         .arg(&out)
         .arg("--video")
-        .arg(&gif)
-        .output()
-        .unwrap();
-    println!("{}", String::from_utf8_lossy(&result.stdout));
-    check(&result);
+        .arg(&gif));
+    println!("{}", result.stdout);
+    result.ok();
     assert_eq!(frames_in(&out).len(), 10);
     use image::AnimationDecoder;
     let file = std::io::BufReader::new(std::fs::File::open(&gif).unwrap());
@@ -202,8 +156,7 @@ fn without_ffmpeg_a_gif_is_written_and_an_mp4_is_refused() {
 
 #[test]
 fn bad_arguments_exit_with_code_2_and_one_line_before_simulating() {
-    let base = temp_dir("bad");
-    std::fs::create_dir_all(&base).unwrap();
+    let base = fresh_dir("bad");
     let file = base.join("a-file");
     std::fs::write(&file, b"not a folder").unwrap();
     let out = base.join("out");
@@ -234,16 +187,9 @@ fn bad_arguments_exit_with_code_2_and_one_line_before_simulating() {
     ];
     for (args, expected) in cases {
         let started = Instant::now();
-        let result = braidworm().arg("render").args(&args).output().unwrap();
-        let stderr = String::from_utf8_lossy(&result.stderr);
-        assert_eq!(
-            result.status.code(),
-            Some(2),
-            "{args:?}: stdout {} stderr {stderr}",
-            String::from_utf8_lossy(&result.stdout)
-        );
-        assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: {stderr}");
-        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        let result = run(braidworm().arg("render").args(&args));
+        let line = result.refused();
+        assert!(line.contains(expected), "{args:?}: {line}");
         // refused before the simulation: quick, and no frame written
         assert!(
             started.elapsed().as_secs_f64() < 20.0,
@@ -261,31 +207,30 @@ fn the_grid_renders_the_built_in_comparison() {
         return;
     }
     let out = temp_dir("grid");
-    let result = braidworm()
-        .args([
-            "render",
-            "--grid",
-            "--duration",
-            "0.2",
-            "--fps",
-            "10",
-            "--width",
-            "480",
-            "--height",
-            "270",
-            "--camera",
-            "side",
-            "--overlay",
-            "--backend",
-            "cpu",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&result.stdout);
+    let result = run_ok(
+        braidworm()
+            .args([
+                "render",
+                "--grid",
+                "--duration",
+                "0.2",
+                "--fps",
+                "10",
+                "--width",
+                "480",
+                "--height",
+                "270",
+                "--camera",
+                "side",
+                "--overlay",
+                "--backend",
+                "cpu",
+                "--out",
+            ])
+            .arg(&out),
+    );
+    let stdout = &result.stdout;
     println!("{stdout}");
-    check(&result);
     assert!(stdout.contains("3 variants"), "{stdout}");
     assert_eq!(frames_in(&out).len(), 2);
     let _ = std::fs::remove_dir_all(&out);
@@ -295,7 +240,7 @@ fn the_grid_renders_the_built_in_comparison() {
 fn run_snapshot_saves_the_final_frame() {
     let out = temp_dir("snapshot");
     // a bad snapshot name is refused first
-    let refused = braidworm()
+    let refused = run(braidworm()
         .args([
             "run",
             "--duration",
@@ -304,24 +249,20 @@ fn run_snapshot_saves_the_final_frame() {
             "final.jpg",
             "--out",
         ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&refused.stderr);
-    assert_eq!(refused.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains(".png"), "{stderr}");
+        .arg(&out));
+    let line = refused.refused();
+    assert!(line.contains(".png"), "{line}");
     if !have_gpu() {
         return;
     }
     let snapshot = out.join("final.png");
-    let result = braidworm()
-        .args(["run", "--duration", "0.2", "--backend", "cpu", "--out"])
-        .arg(&out)
-        .arg("--snapshot")
-        .arg(&snapshot)
-        .output()
-        .unwrap();
-    check(&result);
+    run_ok(
+        braidworm()
+            .args(["run", "--duration", "0.2", "--backend", "cpu", "--out"])
+            .arg(&out)
+            .arg("--snapshot")
+            .arg(&snapshot),
+    );
     let img = image::open(&snapshot).unwrap();
     assert_eq!((img.width(), img.height()), (1280, 720));
     let _ = std::fs::remove_dir_all(&out);

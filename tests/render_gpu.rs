@@ -10,8 +10,7 @@
 //! mismatch `tests/golden/NAME-actual.png` and `NAME-difference.png` are
 //! written next to it.
 
-#[path = "gpu_support/mod.rs"]
-mod gpu_support;
+mod support;
 
 use braidworm::builder::build_batch;
 use braidworm::control::Control;
@@ -29,6 +28,8 @@ use braidworm::state::State;
 use glam::DVec3;
 use std::path::PathBuf;
 use std::sync::Arc;
+use support::gpu::{context, gpu};
+use support::scenarios::{model_of, prototype};
 
 /// Mean absolute difference per channel (of 255) a golden may differ by.
 const GOLDEN_MEAN_TOLERANCE: f64 = 1.5;
@@ -36,23 +37,15 @@ const GOLDEN_MEAN_TOLERANCE: f64 = 1.5;
 /// Sum of |RGB| differences above which a pixel counts as changed.
 const CHANGED: i32 = 30;
 
-fn context() -> Option<Arc<GpuContext>> {
-    gpu_support::gpu().map(|(ctx, _)| ctx)
-}
-
 /// A small braided mesh: 8 strands per family, 12 cm across, 16 rings, 3 hoops.
 fn small_mesh() -> Scenario {
-    gpu_support::prototype(&[
+    prototype(&[
         ("geometry.rest_radius", "0.06"),
         ("geometry.length", "0.2"),
         ("geometry.strands_per_family", "8"),
         ("actuation.actuators", "3"),
         ("material.strand_radius", "0.002"),
     ])
-}
-
-fn model(s: &Scenario) -> Model {
-    gpu_support::model_of(s)
 }
 
 /// A fixed pose: the rest positions with a waist squeezed around the
@@ -232,7 +225,7 @@ fn check_golden(name: &str, pixels: &[u8], width: u32, height: u32) {
 #[test]
 fn golden_image_of_a_fixed_pose_of_a_small_mesh() {
     let Some(ctx) = context() else { return };
-    let m = model(&small_mesh());
+    let m = model_of(&small_mesh());
     let (w, h) = (320, 200);
     let mut r = renderer(&ctx, &m, w, h);
     let pose = squeezed_pose(&m);
@@ -252,7 +245,7 @@ fn golden_image_of_a_fixed_pose_of_a_small_mesh() {
 #[test]
 fn a_frame_is_not_blank_the_robot_covers_a_plausible_fraction() {
     let Some(ctx) = context() else { return };
-    let m = model(&gpu_support::prototype(&[]));
+    let m = model_of(&prototype(&[]));
     let (w, h) = (320, 180);
     let mut r = renderer(&ctx, &m, w, h);
     let hoops = vec![HoopState::Slack; m.hoops.len()];
@@ -291,7 +284,7 @@ fn a_frame_is_not_blank_the_robot_covers_a_plausible_fraction() {
 #[test]
 fn hoop_colours_follow_contraction_and_expansion() {
     let Some(ctx) = context() else { return };
-    let m = model(&small_mesh());
+    let m = model_of(&small_mesh());
     let (w, h) = (320, 200);
     let mut r = renderer(&ctx, &m, w, h);
     let com = rest_centre_of_mass(&m, 0, [0.0; 3]);
@@ -378,7 +371,7 @@ fn hoop_colours_follow_contraction_and_expansion() {
 #[test]
 fn the_follow_camera_keeps_the_robot_centred() {
     let Some(ctx) = context() else { return };
-    let m = model(&gpu_support::prototype(&[]));
+    let m = model_of(&prototype(&[]));
     let (w, h) = (320, 180);
     let mut r = renderer(&ctx, &m, w, h);
     let hoops = vec![HoopState::Slack; m.hoops.len()];
@@ -437,11 +430,11 @@ fn the_follow_camera_keeps_the_robot_centred() {
 
 #[test]
 fn the_simulations_node_buffer_draws_like_a_host_upload() {
-    let Some((ctx, kernels)) = gpu_support::gpu() else {
+    let Some((ctx, kernels)) = gpu() else {
         return;
     };
     let s = small_mesh();
-    let m = model(&s);
+    let m = model_of(&s);
     let mut sim = match Simulation::on_gpu(
         m.clone(),
         s.solver.substep,
@@ -506,7 +499,7 @@ fn the_simulations_node_buffer_draws_like_a_host_upload() {
 #[test]
 fn a_pipe_is_drawn_around_the_robot() {
     let Some(ctx) = context() else { return };
-    let m = model(&gpu_support::prototype(&[]));
+    let m = model_of(&prototype(&[]));
     let (w, h) = (320, 180);
     let mut r = renderer(&ctx, &m, w, h);
     let hoops = vec![HoopState::Slack; m.hoops.len()];
@@ -535,13 +528,13 @@ fn a_pipe_is_drawn_around_the_robot() {
 
 #[test]
 fn a_grid_of_variants_draws_each_robot_in_its_own_tile() {
-    let Some((ctx, _)) = gpu_support::gpu() else {
+    let Some((ctx, _)) = gpu() else {
         return;
     };
     let specs: Vec<_> = ["45", "60", "75"]
         .iter()
         .map(
-            |a| match gpu_support::prototype(&[("geometry.alpha_deg", a)]).robot_spec() {
+            |a| match prototype(&[("geometry.alpha_deg", a)]).robot_spec() {
                 Ok(s) => s,
                 Err(e) => panic!("{e}"),
             },

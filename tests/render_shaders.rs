@@ -3,22 +3,23 @@
 //! and the Rust Pod twins (`ViewUniform`, `TubeInstance`, `Style`) have the
 //! sizes and field offsets naga lays out.
 
+mod support;
+
 use braidworm::render::pipeline::{assemble, ViewUniform, SHADER_FILES};
 use braidworm::render::scene::{Style, TubeInstance};
 use std::mem::{offset_of, size_of};
+use support::wgsl;
 
-fn parse(name: &str) -> naga::Module {
-    let source = match assemble(name) {
+/// The assembled source of `shaders/render/NAME.wgsl`.
+fn source(name: &str) -> String {
+    match assemble(name) {
         Ok(s) => s,
         Err(e) => panic!("render/{name}.wgsl: {e}"),
-    };
-    match naga::front::wgsl::parse_str(&source) {
-        Ok(module) => module,
-        Err(e) => panic!(
-            "render/{name}.wgsl does not parse:\n{}",
-            e.emit_to_string_with_path(&source, &format!("render/{name}.wgsl (assembled)"))
-        ),
     }
+}
+
+fn parse(name: &str) -> naga::Module {
+    wgsl::parse(&format!("render/{name}.wgsl"), &source(name))
 }
 
 #[test]
@@ -27,18 +28,10 @@ fn every_render_shader_parses_and_validates() {
         if *name == "common" {
             continue; // prepended to the others
         }
-        let module = parse(name);
-        let mut validator = naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
-        );
-        if let Err(e) = validator.validate(&module) {
-            let source = assemble(name).unwrap_or_default();
-            panic!(
-                "render/{name}.wgsl does not validate:\n{}",
-                e.emit_to_string_with_path(&source, &format!("render/{name}.wgsl (assembled)"))
-            );
-        }
+        let source = source(name);
+        let label = format!("render/{name}.wgsl");
+        let module = wgsl::parse(&label, &source);
+        wgsl::validate(&label, &source, &module);
     }
 }
 
@@ -52,11 +45,7 @@ fn every_pipeline_finds_its_entry_points() {
     ];
     for (name, entries) in expect {
         let module = parse(name);
-        let names: Vec<&str> = module
-            .entry_points
-            .iter()
-            .map(|e| e.name.as_str())
-            .collect();
+        let names = wgsl::entry_points(&module);
         for e in entries {
             assert!(
                 names.contains(&e),
@@ -115,51 +104,26 @@ fn pod_mirrors_match_naga_layout() {
     ];
     for (file, name, rust_size, rust_fields) in layouts {
         let module = parse(file);
-        let mut layouter = naga::proc::Layouter::default();
-        if let Err(e) = layouter.update(module.to_ctx()) {
-            panic!("naga layouter: {e}");
-        }
-        let Some((handle, ty)) = module
-            .types
-            .iter()
-            .find(|(_, t)| t.name.as_deref() == Some(name))
-        else {
-            panic!("render/{file}.wgsl has no struct {name}");
-        };
-        let naga::TypeInner::Struct { members, span } = &ty.inner else {
-            panic!("{name} is not a struct");
-        };
-        assert_eq!(
-            *span as usize, rust_size,
-            "{name}: WGSL size {span}, Rust {rust_size}"
-        );
-        let stride = layouter[handle].to_stride() as usize;
-        assert_eq!(stride, rust_size, "{name}: WGSL array stride {stride}");
-        let wgsl: Vec<(&str, usize)> = members
-            .iter()
-            .map(|m| (m.name.as_deref().unwrap_or("?"), m.offset as usize))
-            .collect();
         // Rust names may carry a leading underscore (padding)
         let rust: Vec<(&str, usize)> = rust_fields
             .iter()
             .map(|(n, o)| (n.trim_start_matches('_'), *o))
             .collect();
-        assert_eq!(wgsl, rust, "{name}: WGSL {wgsl:?} vs Rust {rust:?}");
+        wgsl::assert_struct_layout(
+            &format!("render/{file}.wgsl"),
+            &module,
+            name,
+            rust_size,
+            &rust,
+        );
     }
 }
 
 #[test]
 fn the_unit_index_split_matches_the_host() {
     let module = parse("tubes");
-    let (_, c) = module
-        .constants
-        .iter()
-        .find(|(_, c)| c.name.as_deref() == Some("UNIT_INDEX_SHIFT"))
-        .expect("tubes.wgsl is assembled with UNIT_INDEX_SHIFT");
-    match module.global_expressions[c.init] {
-        naga::Expression::Literal(naga::Literal::U32(v)) => {
-            assert_eq!(v, braidworm::render::mesh::UNIT_INDEX_SHIFT)
-        }
-        ref other => panic!("UNIT_INDEX_SHIFT: not a u32 literal: {other:?}"),
-    }
+    assert_eq!(
+        wgsl::u32_constant("render/tubes.wgsl", &module, "UNIT_INDEX_SHIFT"),
+        braidworm::render::mesh::UNIT_INDEX_SHIFT
+    );
 }

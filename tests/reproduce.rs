@@ -3,23 +3,17 @@
 //! criterion (recomputed here from the numbers, never read from a string);
 //! bad input exits with code 2 and one line.
 
+mod support;
+
 use braidworm::reproduce::claims::{
     EQ12_TOLERANCE, FRICTION_FLAT_FROM, FRICTION_FLAT_TOLERANCE, QUILLIN_OVERESTIMATE,
     Q_RISE_TOLERANCE, REVERSAL_TOLERANCE, SCALE_TOLERANCE, SETTLING_DIFFERENCE_CYCLES,
     TENSION_RISE_TOLERANCE, WAVES_SPEEDUP_TOLERANCE,
 };
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_braidworm");
-
-/// A fresh folder under the target directory.
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
+use std::path::Path;
+use support::cli::{braidworm, run, run_args};
+use support::files::{fresh_dir, read_json, read_text, temp_dir};
 
 fn numbers(v: &Value, key: &str) -> Vec<f64> {
     v[key]
@@ -157,22 +151,16 @@ fn assert_png(path: &Path) {
 
 #[test]
 fn quick_reproduction_reports_every_claim_with_verdicts_from_its_numbers() {
-    let out = scratch("reproduce_quick");
-    let result = Command::new(BIN)
+    let out = temp_dir("reproduce_quick");
+    let result = run(braidworm()
         .args(["reproduce", "--quick", "--backend", "cpu", "--out"])
-        .arg(&out)
-        .output()
-        .expect("run braidworm");
-    let stdout = String::from_utf8_lossy(&result.stdout);
-    let stderr = String::from_utf8_lossy(&result.stderr);
-    assert!(result.status.success(), "failed:\n{stdout}\n{stderr}");
-    println!("{stdout}");
+        .arg(&out))
+    .ok();
+    println!("{}", result.stdout);
 
-    let report = std::fs::read_to_string(out.join("report.md")).expect("report.md");
+    let report = read_text(&out.join("report.md"));
     assert!(report.len() > 2000, "report.md is too short:\n{report}");
-    let claims: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("claims.json")).unwrap())
-            .expect("claims.json parses");
+    let claims = read_json(&out.join("claims.json"));
     let figures: Vec<String> = claims["figures"]
         .as_array()
         .expect("figures")
@@ -229,19 +217,12 @@ fn quick_reproduction_reports_every_claim_with_verdicts_from_its_numbers() {
 }
 
 fn one_line_exit_2(args: &[&str]) {
-    let result = Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("run braidworm");
-    let stderr = String::from_utf8_lossy(&result.stderr);
-    assert_eq!(result.status.code(), Some(2), "{args:?}: {stderr}");
-    assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: {stderr}");
+    run_args(args).refused();
 }
 
 #[test]
 fn bad_input_exits_2_with_one_line() {
-    let dir = scratch("reproduce_bad");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = fresh_dir("reproduce_bad");
     let file = dir.join("a_file");
     std::fs::write(&file, b"not a folder").unwrap();
     let file = file.to_str().unwrap();

@@ -4,72 +4,17 @@
 //! second of simulated time) on the CPU backend: failed variants, shards
 //! and merge, resume after an interruption.
 
+mod support;
+
 use braidworm::scenario::{Scenario, EMBEDDED, PROTOTYPE_TOML};
-use braidworm::sweep::results::parse_csv;
 use braidworm::sweep::{Mode, Sweep, SweepError, SCENARIO_KEYS};
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("braidworm-sweep-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::path::Path;
+use support::cli::{braidworm, run, run_ok, sweep_cmd};
+use support::files::{column, fresh_dir, read_csv_fields as read_csv, read_json, read_text};
 
 fn sweep_of(text: &str) -> Result<Sweep, SweepError> {
     Sweep::from_toml_str(text, "test.toml", Path::new("."))
-}
-
-fn braidworm() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_braidworm"));
-    for var in [
-        "SLURM_ARRAY_TASK_ID",
-        "SLURM_ARRAY_TASK_MIN",
-        "SLURM_ARRAY_TASK_COUNT",
-        "JOB_COMPLETION_INDEX",
-        "BRAIDWORM_SHARD_COUNT",
-    ] {
-        c.env_remove(var);
-    }
-    c
-}
-
-fn run_ok(cmd: &mut Command) -> Output {
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{cmd:?} failed: {}\n{}",
-        String::from_utf8_lossy(&out.stderr),
-        String::from_utf8_lossy(&out.stdout)
-    );
-    out
-}
-
-fn sweep_cmd(file: &Path, out: &Path) -> Command {
-    let mut c = braidworm();
-    c.arg("sweep").arg(file).arg("--out").arg(out);
-    c.args(["--backend", "cpu"]);
-    c
-}
-
-/// Reads a results.csv: header and rows.
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut records = parse_csv(&text).unwrap();
-    let header = records.remove(0);
-    for r in &records {
-        assert_eq!(r.len(), header.len(), "every row fills every column");
-    }
-    (header, records)
-}
-
-fn column(header: &[String], name: &str) -> usize {
-    header
-        .iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
 }
 
 /// A tiny sweep of the planar chain: `combos` of alpha x waves, 0.5 s.
@@ -443,7 +388,7 @@ fn errors_point_at_the_value_with_range_and_reason() {
         "{e}"
     );
     // A bad value in a base file points into that file.
-    let dir = temp_dir("base-file");
+    let dir = fresh_dir("base-file");
     let base = EMBEDDED[2]
         .1
         .replace("alpha_deg = 60.0", "alpha_deg = 190.0");
@@ -497,7 +442,7 @@ fn scenario_range_errors_carry_file_line_and_column() {
 
 #[test]
 fn bad_sweep_files_exit_2_and_write_nothing() {
-    let dir = temp_dir("bad-cli");
+    let dir = fresh_dir("bad-cli");
     let cases = [
         (
             "base = \"segmented_2d\"\n[sweep]\nalpha_deg = [50, 200]\n",
@@ -517,16 +462,18 @@ fn bad_sweep_files_exit_2_and_write_nothing() {
         let file = dir.join("bad.toml");
         std::fs::write(&file, text).unwrap();
         let out = dir.join("out");
-        let result = braidworm()
-            .current_dir(&dir)
-            .args(["sweep", "bad.toml", "--out", "out", "--backend", "cpu"])
-            .output()
-            .unwrap();
-        let stderr = String::from_utf8_lossy(&result.stderr);
-        assert_eq!(result.status.code(), Some(2), "{text}: {stderr}");
+        let result = run(braidworm().current_dir(&dir).args([
+            "sweep",
+            "bad.toml",
+            "--out",
+            "out",
+            "--backend",
+            "cpu",
+        ]));
+        let line = result.refused();
         assert!(
-            stderr.starts_with(&format!("error: {location}")) && stderr.lines().count() == 1,
-            "{text}: {stderr}"
+            line.starts_with(&format!("error: {location}")),
+            "{text}: {line}"
         );
         assert!(!out.exists(), "{text}: nothing may be written");
     }
@@ -537,13 +484,11 @@ fn bad_sweep_files_exit_2_and_write_nothing() {
         vec!["--shard", "x"],
         vec!["--batch-size", "0"],
     ] {
-        let result = braidworm()
+        let result = run(braidworm()
             .current_dir(&dir)
             .args(["sweep", "ok.toml", "--out", "out", "--backend", "cpu"])
-            .args(&args)
-            .output()
-            .unwrap();
-        assert_eq!(result.status.code(), Some(2), "{args:?}");
+            .args(&args));
+        assert_eq!(result.code(), Some(2), "{args:?}: {}", result.stderr);
         assert!(!dir.join("out").exists(), "{args:?}");
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -551,7 +496,7 @@ fn bad_sweep_files_exit_2_and_write_nothing() {
 
 #[test]
 fn an_unstable_variant_fails_and_the_others_succeed() {
-    let dir = temp_dir("unstable");
+    let dir = fresh_dir("unstable");
     // A strand of rubber-band stiffness (E = 1 kPa) stretches far past the
     // 5 % bound under its own weight; the shipped chain's E = 2 GPa does not.
     let file = dir.join("unstable.toml");
@@ -563,7 +508,7 @@ fn an_unstable_variant_fails_and_the_others_succeed() {
     .unwrap();
     let out = dir.join("out");
     let result = run_ok(&mut sweep_cmd(&file, &out));
-    let stdout = String::from_utf8_lossy(&result.stdout);
+    let stdout = &result.stdout;
     assert!(stdout.contains("1 failed"), "{stdout}");
     let (header, rows) = read_csv(&out.join("results.csv"));
     assert_eq!(rows.len(), 3);
@@ -589,8 +534,7 @@ fn an_unstable_variant_fails_and_the_others_succeed() {
         assert_eq!(ok[check], "");
         assert!(ok[speed].parse::<f64>().unwrap().is_finite());
     }
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let json = read_json(&out.join("results.json"));
     let variants = json["variants"].as_array().unwrap();
     assert_eq!(variants[1]["status"], "failed");
     assert!(variants[1]["failure"]["reason"].is_string());
@@ -601,7 +545,7 @@ fn an_unstable_variant_fails_and_the_others_succeed() {
 
 #[test]
 fn results_csv_has_units_and_quotes_lists() {
-    let dir = temp_dir("csv");
+    let dir = fresh_dir("csv");
     let file = dir.join("lists.toml");
     std::fs::write(
         &file,
@@ -611,7 +555,7 @@ fn results_csv_has_units_and_quotes_lists() {
     .unwrap();
     let out = dir.join("out");
     run_ok(sweep_cmd(&file, &out).arg("--plot"));
-    let text = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let text = read_text(&out.join("results.csv"));
     let header_line = text.lines().next().unwrap();
     assert!(header_line.starts_with("id,repeat,failed_actuators,waveform,speed_m_per_s,"));
     for col in [

@@ -4,67 +4,18 @@
 //! the same file as an uninterrupted one; a folder holding another sweep is
 //! refused. Tiny robots (the planar chain) on the CPU backend.
 
-use braidworm::sweep::results::parse_csv;
+mod support;
+
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 use std::time::{Duration, Instant};
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("braidworm-sweep-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn braidworm() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_braidworm"));
-    for var in [
-        "SLURM_ARRAY_TASK_ID",
-        "SLURM_ARRAY_TASK_MIN",
-        "SLURM_ARRAY_TASK_COUNT",
-        "JOB_COMPLETION_INDEX",
-        "BRAIDWORM_SHARD_COUNT",
-    ] {
-        c.env_remove(var);
-    }
-    c
-}
-
-fn sweep_cmd(file: &Path, out: &Path) -> Command {
-    let mut c = braidworm();
-    c.arg("sweep").arg(file).arg("--out").arg(out);
-    c.args(["--backend", "cpu"]);
-    c
-}
-
-fn run_ok(cmd: &mut Command) -> Output {
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{cmd:?} failed: {}\n{}",
-        String::from_utf8_lossy(&out.stderr),
-        String::from_utf8_lossy(&out.stdout)
-    );
-    out
-}
-
-fn read(path: &Path) -> String {
-    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
+use support::cli::{braidworm, run, run_ok, sweep_cmd};
+use support::files::{fresh_dir, read_csv_fields, read_json, read_text as read};
 
 /// Ids of the rows of a results.csv (checking every row is complete).
 fn ids(csv: &Path) -> Vec<usize> {
-    let records = parse_csv(&read(csv)).unwrap();
-    let width = records[0].len();
-    records[1..]
-        .iter()
-        .map(|r| {
-            assert_eq!(r.len(), width, "a complete row");
-            r[0].parse().unwrap()
-        })
-        .collect()
+    let (_, rows) = read_csv_fields(csv);
+    rows.iter().map(|r| r[0].parse().unwrap()).collect()
 }
 
 /// 3 x 3 x repeat 2 = 18 variants of the planar chain, 0.5 s each; one
@@ -82,7 +33,7 @@ youngs_modulus = [2.0e9, 1.0e3, 5.0e8]
 
 #[test]
 fn shards_cover_every_variant_once_and_merge_reproduces_the_unsharded_file() {
-    let dir = temp_dir("shards");
+    let dir = fresh_dir("shards");
     let file = dir.join("sharded.toml");
     std::fs::write(&file, SHARDED).unwrap();
     let whole = dir.join("whole");
@@ -123,8 +74,7 @@ fn shards_cover_every_variant_once_and_merge_reproduces_the_unsharded_file() {
         for id in mine {
             assert!(seen.insert(id), "variant {id} in two shards");
         }
-        let json: serde_json::Value =
-            serde_json::from_str(&read(&out.join("results.json"))).unwrap();
+        let json = read_json(&out.join("results.json"));
         assert_eq!(json["sweep"]["shard"]["index"], k);
         assert_eq!(json["sweep"]["shard"]["count"], n);
         shard_dirs.push(out);
@@ -135,7 +85,7 @@ fn shards_cover_every_variant_once_and_merge_reproduces_the_unsharded_file() {
     let mut cmd = braidworm();
     cmd.arg("merge").args(&shard_dirs).arg("--out").arg(&merged);
     let out = run_ok(&mut cmd);
-    assert!(String::from_utf8_lossy(&out.stdout).contains("merged 18 variants"));
+    assert!(out.stdout.contains("merged 18 variants"));
     assert_eq!(
         read(&merged.join("results.csv")),
         read(&whole.join("results.csv")),
@@ -154,9 +104,9 @@ fn shards_cover_every_variant_once_and_merge_reproduces_the_unsharded_file() {
         .args(&shard_dirs[..3])
         .arg("--out")
         .arg(&partial);
-    let out = cmd.output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let out = run(&mut cmd);
+    let stderr = &out.stderr;
+    assert_eq!(out.code(), Some(2), "{stderr}");
     assert!(
         stderr.contains("variants 3, 7, 11, 15 of 18 are missing"),
         "{stderr}"
@@ -169,9 +119,9 @@ fn shards_cover_every_variant_once_and_merge_reproduces_the_unsharded_file() {
         .arg(&shard_dirs[1])
         .arg("--out")
         .arg(&partial);
-    let out = cmd.output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let out = run(&mut cmd);
+    let stderr = &out.stderr;
+    assert_eq!(out.code(), Some(2), "{stderr}");
     assert!(
         stderr.contains("variants 1, 5, 9, 13, 17 appear more than once"),
         "{stderr}"
@@ -188,22 +138,19 @@ fn shards_cover_every_variant_once_and_merge_reproduces_the_unsharded_file() {
         .args(&shard_dirs[1..])
         .arg("--out")
         .arg(&partial);
-    let out = cmd.output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("different sweeps"));
+    let out = run(&mut cmd);
+    assert_eq!(out.code(), Some(2));
+    assert!(out.stderr.contains("different sweeps"));
     // A shard folder rerun as another shard is refused.
-    let out = sweep_cmd(&file, &shard_dirs[0])
-        .args(["--shard", "1/4"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("own --out folder"));
+    let out = run(sweep_cmd(&file, &shard_dirs[0]).args(["--shard", "1/4"]));
+    assert_eq!(out.code(), Some(2));
+    assert!(out.stderr.contains("own --out folder"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn resuming_an_interrupted_run_gives_the_uninterrupted_file() {
-    let dir = temp_dir("resume");
+    let dir = fresh_dir("resume");
     let file = dir.join("sharded.toml");
     std::fs::write(&file, SHARDED).unwrap();
     let whole = dir.join("whole");
@@ -217,9 +164,9 @@ fn resuming_an_interrupted_run_gives_the_uninterrupted_file() {
     std::fs::write(part.join(".results.csv.tmp-999999"), "half a file").unwrap();
     let out = run_ok(sweep_cmd(&file, &part).args(["--batch-size", "4"]));
     assert!(
-        String::from_utf8_lossy(&out.stderr).contains("7 already done, 11 to run"),
+        out.stderr.contains("7 already done, 11 to run"),
         "{}",
-        String::from_utf8_lossy(&out.stderr)
+        out.stderr
     );
     assert_eq!(
         read(&part.join("results.csv")),
@@ -232,7 +179,7 @@ fn resuming_an_interrupted_run_gives_the_uninterrupted_file() {
     assert!(!part.join(".results.csv.tmp-999999").exists());
     // Rerunning a finished sweep runs nothing and changes nothing.
     let out = run_ok(&mut sweep_cmd(&file, &part));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("18 already done, 0 to run"));
+    assert!(out.stderr.contains("18 already done, 0 to run"));
     assert_eq!(
         read(&part.join("results.csv")),
         read(&whole.join("results.csv"))
@@ -246,9 +193,9 @@ fn resuming_an_interrupted_run_gives_the_uninterrupted_file() {
     )
     .unwrap();
     let before = read(&part.join("results.csv"));
-    let out = sweep_cmd(&changed, &part).output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let out = run(&mut sweep_cmd(&changed, &part));
+    let stderr = &out.stderr;
+    assert_eq!(out.code(), Some(2), "{stderr}");
     assert!(stderr.contains("different sweep"), "{stderr}");
     assert_eq!(read(&part.join("results.csv")), before);
     // So is a results.csv whose rows belong to another sweep, even without
@@ -260,15 +207,15 @@ fn resuming_an_interrupted_run_gives_the_uninterrupted_file() {
         read(&whole.join("results.csv")).replacen(",cpu,", ",cpu,0", 1),
     )
     .unwrap();
-    let out = sweep_cmd(&file, &forged).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("fingerprint"));
+    let out = run(&mut sweep_cmd(&file, &forged));
+    assert_eq!(out.code(), Some(2));
+    assert!(out.stderr.contains("fingerprint"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn killing_a_run_leaves_a_valid_file_that_resumes() {
-    let dir = temp_dir("kill");
+    let dir = fresh_dir("kill");
     let file = dir.join("kill.toml");
     // 24 variants of ~0.1 s of wall time each, one per batch.
     std::fs::write(
@@ -306,8 +253,7 @@ fn killing_a_run_leaves_a_valid_file_that_resumes() {
     let done = ids(&killed.join("results.csv"));
     assert!(!done.is_empty());
     assert_eq!(done, (0..done.len()).collect::<Vec<_>>());
-    let json: serde_json::Value =
-        serde_json::from_str(&read(&killed.join("results.json"))).unwrap();
+    let json = read_json(&killed.join("results.json"));
     assert!(json["variants"].as_array().unwrap().len() >= done.len());
     run_ok(&mut sweep_cmd(&file, &killed));
     assert_eq!(
@@ -323,11 +269,11 @@ fn killing_a_run_leaves_a_valid_file_that_resumes() {
 
 #[test]
 fn check_validates_without_writing() {
-    let dir = temp_dir("check");
+    let dir = fresh_dir("check");
     let file = dir.join("s.toml");
     std::fs::write(&file, SHARDED).unwrap();
     let out = run_ok(sweep_cmd(&file, &dir.join("out")).args(["--check", "--shard", "1/4"]));
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stdout = out.stdout;
     assert!(
         stdout.contains("9 combinations x repeat 2 = 18 variants (shard 1/4): 5 to run here"),
         "{stdout}"
