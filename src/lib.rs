@@ -25,6 +25,8 @@
 // The solver stages are written as index loops on purpose: they mirror the
 // WGSL kernels line by line (vello's cpu/ convention).
 #![allow(clippy::needless_range_loop)]
+// Every public item says what it is, with units for physical quantities.
+#![warn(missing_docs)]
 
 pub mod analytic;
 pub mod builder;

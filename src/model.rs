@@ -5,7 +5,7 @@
 //! A batch is flat arrays with per-robot offsets, never a fixed stride: robots
 //! of different topology (alpha changes the ring spacing and so the ring
 //! count) sit side by side. Node indices inside constraints are *global*
-//! (into the batch's node arrays); [`RobotInfo::node_start`] gives the first
+//! (into the batch's node arrays); [`RobotInfo::robot_node_start`] gives the first
 //! node of each robot.
 //!
 //! Constraint kinds (docs/physics.md, "Mesh"):

@@ -53,7 +53,7 @@
 //!   resumed only where id and fingerprint match, and a folder holding
 //!   another sweep's results is refused.
 //!
-//! Submodules: [`file`] (parsing and expansion), [`results`] (rows,
+//! Submodules: [`file`](mod@file) (parsing and expansion), [`results`] (rows,
 //! `results.csv`/`results.json`, resume, merge), [`run`] (batching on a
 //! backend), [`plot`] (PNGs of each metric against each parameter).
 

@@ -9,7 +9,7 @@
 //! - [`buffers`]: the batch's device buffers, packed from a [`Model`](crate::model::Model).
 //! - [`kernels`]: the pipelines (one frame kernel, one entry point per
 //!   stage for the parity tests) and their bind group layout.
-//! - [`bench`]: throughput of both backends (`braidworm bench`, `cargo bench`).
+//! - [`bench`](mod@bench): throughput of both backends (`braidworm bench`, `cargo bench`).
 //! - [`batch`]: [`GpuBatch`], which steps frames and turns the small
 //!   per-frame read-back into [`FrameSample`](crate::metrics::FrameSample)s.
 //!

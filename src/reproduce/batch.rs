@@ -1,5 +1,5 @@
 //! Runs a list of scenarios as batches: scenarios with the same substep and
-//! frame interval share one [`Simulation`] (robots stepped on all cores, or
+//! frame interval share one [`Simulation`](crate::sim::Simulation) (robots stepped on all cores, or
 //! in one GPU dispatch); different groups run side by side on the CPU.
 
 use super::{Options, Result};

@@ -6,7 +6,7 @@
 //!
 //! Columns of `results.csv`: `id`, `repeat`, every swept parameter by the
 //! name written in the sweep file, every metric of
-//! [`Summary`](crate::metrics::Summary) ([`METRICS`], units in the names),
+//! [`Summary`] ([`METRICS`], units in the names),
 //! `status` (`ok` or `failed`), `failure_check`, `failure_time_s`,
 //! `failure_reason`, `backend` and `fingerprint`. The measured metrics of a
 //! failed variant (speed, slip, work, ...) are empty: its state was not
