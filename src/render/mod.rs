@@ -41,6 +41,7 @@
 //! the video ([`video`]: MP4 through `ffmpeg`'s stdin, or an animated GIF).
 
 pub mod camera;
+mod frame;
 pub mod mesh;
 pub mod overlay;
 pub mod pipeline;
@@ -52,7 +53,8 @@ pub mod target;
 pub mod video;
 
 pub use camera::{Camera, CameraKind, CameraRig, Viewport};
-pub use renderer::{grid_spacing, FrameInput, NodeSource, Pipe, Renderer, TileView};
+pub use frame::{FrameInput, NodeSource, Pipe, TileView};
+pub use renderer::{grid_spacing, Renderer};
 pub use scene::HoopState;
 
 use crate::control::Control;
