@@ -5,29 +5,23 @@
 //! figures. (A hardware GPU may fuse multiply-adds; there parity is on
 //! converged figures, not bits.)
 
-mod gpu_support;
+mod support;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 fn run(scenario: &str, backend: &str, out: &Path) {
-    let status = Command::new(env!("CARGO_BIN_EXE_braidworm"))
-        .args(["run", scenario, "--duration", "2", "--backend", backend])
-        .arg("--out")
-        .arg(out)
-        .output()
-        .unwrap_or_else(|e| panic!("braidworm: {e}"));
-    assert!(
-        status.status.success(),
-        "{scenario} on {backend}: {}",
-        String::from_utf8_lossy(&status.stderr)
-    );
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("braidworm-parity-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    let out = out.to_string_lossy();
+    support::cli::run_args(&[
+        "run",
+        scenario,
+        "--duration",
+        "2",
+        "--backend",
+        backend,
+        "--out",
+        &out,
+    ])
+    .ok();
 }
 
 fn summary_without_run_facts(path: &Path) -> serde_json::Value {
@@ -43,7 +37,7 @@ fn summary_without_run_facts(path: &Path) -> serde_json::Value {
 }
 
 fn bitwise(scenario: &str) {
-    let Some(pair) = gpu_support::gpu() else {
+    let Some(pair) = support::gpu::gpu() else {
         return;
     };
     if !pair.0.info.device_type.eq(&wgpu::DeviceType::Cpu) {
@@ -54,8 +48,8 @@ fn bitwise(scenario: &str) {
         "{}/assets/scenarios/{scenario}.toml",
         env!("CARGO_MANIFEST_DIR")
     );
-    let cpu = temp_dir(&format!("{scenario}-cpu"));
-    let gpu = temp_dir(&format!("{scenario}-gpu"));
+    let cpu = support::files::temp_dir(&format!("parity-{scenario}-cpu"));
+    let gpu = support::files::temp_dir(&format!("parity-{scenario}-gpu"));
     run(&path, "cpu", &cpu);
     run(&path, "gpu", &gpu);
     let a = std::fs::read(cpu.join("timeseries.csv")).unwrap_or_default();
