@@ -399,8 +399,8 @@ shared_struct! {
         /// First entry in `node_lists` of the per-node ring table of a
         /// hydrostatic robot: per node `ring << 8 | j`, or NOT_ON_A_RING.
         pub node_rings: u32,
-        /// Padding.
-        pub _pad0: u32,
+        /// Viscous drag rate of the ground on a touching node, 1/s.
+        pub ground_drag: f32,
         /// Padding (gravity is 16-byte aligned in WGSL).
         pub _pad1: [u32; 2],
         /// Gravity, m/s^2.

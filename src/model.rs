@@ -106,6 +106,10 @@ pub struct RobotParams {
     pub hoop_response_time: f64,
     /// Velocity damping rate, 1/s (0 = none).
     pub damping: f32,
+    /// Viscous drag rate of the ground on a node touching it, 1/s: a
+    /// tangential force `-m b v_t` (a wet or muddy substrate); 0 = none
+    /// ([`crate::cpu::drag`]).
+    pub ground_drag: f32,
     /// Time over which the contraction amplitude ramps from 0 to `c_max`
     /// at the start of a run (smoothstep), s; 0 = none.
     pub actuation_ramp: f64,

@@ -296,6 +296,17 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         loop_cost: no_cost,
     },
     StageDesc {
+        name: "drag",
+        summary: "viscous ground drag on touching nodes, v_t / (1 + b h)",
+        pass: Pass::Nodes,
+        cpu: |c, v| cpu::drag::drag(c.robot, v, c.inv_mass, c.h),
+        wgsl: include_str!("../shaders/drag.wgsl"),
+        reads: &[Buffer::Nodes],
+        writes: &[Buffer::Nodes],
+        colour_sets: one_set,
+        loop_cost: no_cost,
+    },
+    StageDesc {
         name: "pipe",
         summary: "inside of a straight pipe along x, same friction rule",
         pass: Pass::Nodes,

@@ -59,7 +59,8 @@ const STEP: u64 = 5_000;
 
 fn batch_model() -> Model {
     // Two robots of different topology: the prototype and a smaller,
-    // steeper, continuously actuated mesh with a sine wave and damping.
+    // steeper, continuously actuated mesh with a sine wave, damping and
+    // viscous ground drag.
     let a = model_of(&prototype(&[]));
     let b = model_of(&continuous(&[
         ("geometry.strands_per_family", "10"),
@@ -68,6 +69,7 @@ fn batch_model() -> Model {
         ("actuation.waveform", "\"sine\""),
         ("actuation.direction", "\"tail_to_head\""),
         ("solver.damping", "2.0"),
+        ("ground.viscous_drag", "40.0"),
     ]));
     Model::batch(&[a, b])
 }
@@ -363,6 +365,11 @@ fn every_stage_of_the_table_matches_cpu() {
             stage.name
         );
     }
+}
+
+#[test]
+fn drag_matches_cpu() {
+    run("drag", 0.0);
 }
 
 #[test]

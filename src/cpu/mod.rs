@@ -11,7 +11,8 @@
 //! every robot: control (hoop targets at the substep's end time), then the
 //! stages of the stage table ([`crate::stages`]) in order: predict, the
 //! constraint sets in their fixed colour order (stretch, bend, springs,
-//! hoops, volume chambers), ground contact, pipe contact, finalize. Within a colour no two constraints share a
+//! hoops, volume chambers), ground contact, ground drag, pipe contact,
+//! finalize. Within a colour no two constraints share a
 //! node, so this serial loop computes what the GPU computes in parallel, up
 //! to float rounding. Robots are independent and are stepped on all cores.
 //! At the end of a frame each robot is re-centred on its local origin
@@ -21,6 +22,7 @@
 pub mod bend;
 pub mod contact;
 pub mod distance;
+pub mod drag;
 pub mod finalize;
 pub mod hoops;
 pub mod pipe;

@@ -216,6 +216,7 @@ impl PackedBatch {
                 gravity: params.gravity,
                 contact_radius: params.contact_radius,
                 damping: params.damping,
+                ground_drag: params.ground_drag,
                 friction,
                 pipe,
                 actuation,

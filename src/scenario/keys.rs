@@ -359,6 +359,14 @@ pub static KEYS: &[Entry] = &[
         |s| Some(s.ground.incline_deg),
     ),
     row(
+        "ground.viscous_drag",
+        "1/s",
+        Schema,
+        Real(Range::closed(0.0, 1.0e4)),
+        "drag rate b of the ground on a touching node (force -m b v_t); 0 = none",
+        |s| Some(s.ground.viscous_drag),
+    ),
+    row(
         "ground.mu_static_backward",
         "-",
         Unset("= mu_static"),

@@ -177,6 +177,10 @@ pub struct Ground {
     /// Kinetic coefficient across the body; unset = `mu_kinetic`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mu_kinetic_lateral: Option<f64>,
+    /// Viscous drag rate of the ground on a node touching it, 1/s (a wet
+    /// or muddy substrate: tangential force `-m b v`); 0 = none.
+    #[serde(default)]
+    pub viscous_drag: f64,
 }
 
 /// `[pipe]`: the robot crawls inside a straight pipe along its axis (x),
@@ -236,6 +240,7 @@ impl Default for Ground {
             mu_kinetic_backward: None,
             mu_static_lateral: None,
             mu_kinetic_lateral: None,
+            viscous_drag: 0.0,
         }
     }
 }
