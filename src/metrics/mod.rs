@@ -13,6 +13,7 @@
 //! - peak cable tension, mean ground-contact fraction, health (finite state,
 //!   largest strand strain).
 
+pub mod trajectory;
 use crate::analytic::{FourBar, Kinematics};
 use crate::cpu::RobotView;
 use crate::model::{Model, RobotInfo};

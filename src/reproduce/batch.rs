@@ -4,6 +4,7 @@
 
 use super::{Options, Result};
 use crate::builder::build_batch;
+use crate::metrics::trajectory::{self, PointFit};
 use crate::metrics::{summarise, FrameSample, Summary};
 use crate::model::RobotInfo;
 use crate::scenario::Scenario;
@@ -21,6 +22,41 @@ pub struct Outcome {
     /// Rest axial position of the tracked node, m from the tail (the `z`
     /// of its wave phase).
     pub tracked_z: f64,
+}
+
+impl Outcome {
+    /// Start and end of the steady cycles (after the warm-up), s.
+    pub fn steady_window(&self) -> (f64, f64) {
+        let period = self.summary.cycle_time_s;
+        let t0 = self.summary.warmup_cycles as f64 * period;
+        (t0, t0 + self.summary.steady_cycles as f64 * period)
+    }
+
+    /// The tracked point's forward and backward travel per steady cycle
+    /// along the crawl direction, m ([`trajectory::point_travel`]).
+    pub fn point_travel(&self) -> (f64, f64) {
+        let (t0, t1) = self.steady_window();
+        trajectory::point_travel(
+            &self.samples,
+            t0,
+            t1,
+            self.summary.steady_cycles,
+            self.robot.params.wave.direction.sign(),
+        )
+    }
+
+    /// Eq. (12) fitted to the tracked point over the steady cycles
+    /// ([`trajectory::point_fit`]).
+    pub fn point_fit(&self) -> Result<PointFit> {
+        let (t0, t1) = self.steady_window();
+        Ok(trajectory::point_fit(
+            &self.robot,
+            self.tracked_z,
+            &self.samples,
+            t0,
+            t1,
+        )?)
+    }
 }
 
 /// The simulated time that holds `cycles` whole cycles of the slowest
@@ -121,32 +157,4 @@ pub fn run(
             .collect(),
         device,
     ))
-}
-
-/// Steady-state speed over sliding one-cycle windows: `(x(t) - x(t - T)) / T`
-/// of the centre of mass, at every frame from `t = T`.
-pub fn cycle_window_speed(samples: &[FrameSample], period: f64) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    let mut j = 0usize;
-    for s in samples {
-        if s.time < period - 1e-9 {
-            continue;
-        }
-        let t0 = s.time - period;
-        while j + 1 < samples.len() && samples[j + 1].time <= t0 + 1e-12 {
-            j += 1;
-        }
-        // x at t0 (t = 0 is the rest position: the first sample is after one frame)
-        let x0 = if samples[j].time > t0 {
-            samples[0].com[0]
-        } else if j + 1 < samples.len() {
-            let (a, b) = (&samples[j], &samples[j + 1]);
-            let f = ((t0 - a.time) / (b.time - a.time)).clamp(0.0, 1.0);
-            a.com[0] + f * (b.com[0] - a.com[0])
-        } else {
-            samples[j].com[0]
-        };
-        out.push((s.time, (s.com[0] - x0) / period));
-    }
-    out
 }

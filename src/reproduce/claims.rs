@@ -2,12 +2,12 @@
 //! explicit criterion on its numbers. The tolerance constants below are the
 //! criteria's; the report quotes each criterion in words.
 
-use super::batch::{self, cycle_window_speed, duration_for, Outcome};
+use super::batch::{self, duration_for, Outcome};
 use super::figures;
 use super::quasi_static::{measure_strain, QuasiStaticSetup, StrainPoint};
 use super::scale::{scale_scenario, Similarity};
 use super::{Claim, Mode, Options, Result, SMA_1CM_TOML};
-use crate::analytic::{FourBar, Kinematics};
+use crate::metrics::trajectory::{self, smoothed_velocity, VELOCITY_WINDOW};
 use crate::scenario::{Scenario, CONTINUOUS_TOML, PROTOTYPE_TOML, SEGMENTED_2D_TOML};
 use crate::sweep::Runner;
 use serde_json::json;
@@ -349,18 +349,14 @@ fn claim1(ctx: &mut Context) -> Result<Claim> {
 }
 
 /// First frame time at which the one-cycle window speed reaches
-/// [`SETTLED_FRACTION`] of `steady` (the end of the run if never).
+/// [`SETTLED_FRACTION`] of the steady speed (the end of the run if never).
 fn settling_time(o: &Outcome) -> f64 {
-    let period = o.summary.cycle_time_s;
-    let steady = o.summary.speed_m_per_s;
-    let end = o.samples.last().map_or(0.0, |s| s.time);
-    if steady <= 0.0 {
-        return end;
-    }
-    cycle_window_speed(&o.samples, period)
-        .into_iter()
-        .find(|&(_, v)| v >= SETTLED_FRACTION * steady)
-        .map_or(end, |(t, _)| t)
+    trajectory::settling_time(
+        &o.samples,
+        o.summary.cycle_time_s,
+        o.summary.speed_m_per_s,
+        SETTLED_FRACTION,
+    )
 }
 
 fn claim2(ctx: &mut Context) -> Result<Claim> {
@@ -379,7 +375,7 @@ fn claim2(ctx: &mut Context) -> Result<Claim> {
     let outcomes = ctx.run(&scenarios)?;
     let v = speeds(&outcomes);
     let t_steady: Vec<f64> = outcomes.iter().map(settling_time).collect();
-    let travel: Vec<(f64, f64)> = outcomes.iter().map(point_travel).collect();
+    let travel: Vec<(f64, f64)> = outcomes.iter().map(Outcome::point_travel).collect();
     let forward: Vec<f64> = travel.iter().map(|t| t.0).collect();
     let backward: Vec<f64> = travel.iter().map(|t| t.1).collect();
     let period = outcomes[0].summary.cycle_time_s;
@@ -518,32 +514,6 @@ fn claim2(ctx: &mut Context) -> Result<Claim> {
     })
 }
 
-/// The tracked point's forward and backward travel along the crawl
-/// direction per steady cycle, m (frame to frame, summed separately).
-fn point_travel(o: &Outcome) -> (f64, f64) {
-    let period = o.summary.cycle_time_s;
-    let t0 = o.summary.warmup_cycles as f64 * period;
-    let t1 = t0 + o.summary.steady_cycles as f64 * period;
-    let sign = o.robot.params.wave.direction.sign();
-    let x: Vec<f64> = o
-        .samples
-        .iter()
-        .filter(|s| s.time >= t0 - 1e-9 && s.time <= t1 + 1e-9)
-        .map(|s| sign * s.tracked_position[0])
-        .collect();
-    let (mut forward, mut backward) = (0.0, 0.0);
-    for w in x.windows(2) {
-        let dx = w[1] - w[0];
-        if dx > 0.0 {
-            forward += dx;
-        } else {
-            backward -= dx;
-        }
-    }
-    let cycles = o.summary.steady_cycles.max(1) as f64;
-    (forward / cycles, backward / cycles)
-}
-
 fn claim3(ctx: &mut Context) -> Result<Claim> {
     let waves = [1.0, 2.0, 3.0];
     let scenarios = waves
@@ -564,7 +534,7 @@ fn claim3(ctx: &mut Context) -> Result<Claim> {
         .collect();
     // where the stride goes: the tracked point's forward and backward travel
     // per cycle against the designed (no-slip) stride lambda <eps>
-    let travel: Vec<(f64, f64)> = outcomes.iter().map(point_travel).collect();
+    let travel: Vec<(f64, f64)> = outcomes.iter().map(Outcome::point_travel).collect();
     let forward: Vec<f64> = travel.iter().map(|t| t.0).collect();
     let backward: Vec<f64> = travel.iter().map(|t| t.1).collect();
     let designed: Vec<f64> = outcomes
@@ -925,134 +895,6 @@ fn claim5(ctx: &mut Context) -> Result<Claim> {
     })
 }
 
-/// The tracked point over the steady window against eq. (12).
-pub struct PointFit {
-    /// Times since the start of the steady window, s.
-    pub time: Vec<f64>,
-    /// Simulated position (from its value at the window's start), m.
-    pub position: Vec<f64>,
-    /// Simulated velocity, m/s.
-    pub velocity: Vec<f64>,
-    /// Eq. (12) with the fitted Q, position (best offset), m.
-    pub position_fit: Vec<f64>,
-    /// Eq. (12) with the fitted Q, velocity, m/s.
-    pub velocity_fit: Vec<f64>,
-    /// Q = 0, position (best offset), m.
-    pub position_ideal: Vec<f64>,
-    /// Q = 0, velocity, m/s.
-    pub velocity_ideal: Vec<f64>,
-    /// Fitted Q.
-    pub q: f64,
-    /// RMS residual of eq. (12) with the fitted Q, m.
-    pub rms_fit: f64,
-    /// RMS residual of Q = 0 (best offset), m.
-    pub rms_ideal: f64,
-    /// Mean speed of eq. (12) with the fitted Q, m/s.
-    pub eq12_speed: f64,
-    /// Quillin's speed from the designed (no-slip) stride, m/s.
-    pub quillin_speed: f64,
-}
-
-/// Width of the centred difference that gives a point's velocity in
-/// Fig. 13, s (a node's own velocity jitters with contact and vibration).
-pub const VELOCITY_WINDOW: f64 = 0.1;
-
-/// Velocity by centred differences of `positions` over `window` s
-/// (one-sided at the ends).
-pub fn smoothed_velocity(times: &[f64], positions: &[f64], window: f64) -> Vec<f64> {
-    let n = times.len();
-    (0..n)
-        .map(|i| {
-            let lo = times
-                .partition_point(|&t| t < times[i] - 0.5 * window)
-                .min(i);
-            let hi = (times
-                .partition_point(|&t| t <= times[i] + 0.5 * window)
-                .max(i + 1)
-                - 1)
-            .min(n - 1);
-            if hi > lo {
-                (positions[hi] - positions[lo]) / (times[hi] - times[lo])
-            } else {
-                0.0
-            }
-        })
-        .collect()
-}
-
-/// Fits eq. (12) to the tracked point of `o` over its steady cycles.
-pub fn point_fit(o: &Outcome) -> Result<PointFit> {
-    let robot = &o.robot;
-    let cell = FourBar::new(robot.cell.d, robot.cell.alpha)?;
-    let ideal = Kinematics::new(
-        cell,
-        robot.params.c_max_ratio * robot.cell.d,
-        robot.params.wave.clone(),
-        0.0,
-    )?
-    .with_point(o.tracked_z)?;
-    let sign = robot.params.wave.direction.sign();
-    let t0 = o.summary.warmup_cycles as f64 * o.summary.cycle_time_s;
-    let t1 = t0 + o.summary.steady_cycles as f64 * o.summary.cycle_time_s;
-    let window: Vec<_> = o
-        .samples
-        .iter()
-        .filter(|s| s.time >= t0 - 1e-9 && s.time <= t1 + 1e-9)
-        .collect();
-    let times: Vec<f64> = window.iter().map(|s| s.time).collect();
-    let x0 = window.first().map_or(0.0, |s| s.tracked_position[0]);
-    let positions: Vec<f64> = window
-        .iter()
-        .map(|s| sign * (s.tracked_position[0] - x0))
-        .collect();
-    let fit = ideal.fit_q(&times, &positions)?;
-    let v = ideal.wave_speed();
-    let p_ideal: Vec<f64> = times
-        .iter()
-        .map(|&t| ideal.position(t))
-        .collect::<crate::Result<_>>()?;
-    let p_fit: Vec<f64> = p_ideal
-        .iter()
-        .zip(&times)
-        .map(|(p, t)| p - v * fit.q * t + fit.offset)
-        .collect();
-    // Q = 0 with its own best offset
-    let mean_gap = positions
-        .iter()
-        .zip(&p_ideal)
-        .map(|(p, i)| p - i)
-        .sum::<f64>()
-        / positions.len().max(1) as f64;
-    let p_ideal: Vec<f64> = p_ideal.iter().map(|p| p + mean_gap).collect();
-    let rms = |a: &[f64], b: &[f64]| {
-        (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len().max(1) as f64).sqrt()
-    };
-    let velocity_ideal: Vec<f64> = times
-        .iter()
-        .map(|&t| ideal.velocity(t))
-        .collect::<crate::Result<_>>()?;
-    let velocity = smoothed_velocity(&times, &positions, VELOCITY_WINDOW);
-    Ok(PointFit {
-        time: times.iter().map(|t| t - t0).collect(),
-        velocity,
-        velocity_fit: velocity_ideal.iter().map(|u| u - v * fit.q).collect(),
-        rms_fit: rms(&positions, &p_fit),
-        rms_ideal: rms(&positions, &p_ideal),
-        eq12_speed: ideal.mean_speed() - v * fit.q,
-        // Quillin (eq. 1): speed = stride / cycle time, the stride being the
-        // mechanism's designed (no-slip) one, lambda <eps>
-        quillin_speed: crate::analytic::quillin_speed(
-            ideal.wavelength() * ideal.mean_strain(),
-            ideal.cycle_time(),
-        )?,
-        position: positions,
-        position_fit: p_fit,
-        position_ideal: p_ideal,
-        velocity_ideal,
-        q: fit.q,
-    })
-}
-
 fn fig13(ctx: &mut Context) -> Result<()> {
     let segmented = Scenario::from_toml_with_overrides(
         SEGMENTED_2D_TOML,
@@ -1073,7 +915,7 @@ fn fig13(ctx: &mut Context) -> Result<()> {
     };
     let duration = duration_for(std::slice::from_ref(&segmented), 1 + ctx.steady_cycles())?;
     let outcomes = ctx.run_for(&[segmented, continuous], duration)?;
-    let seg = point_fit(&outcomes[0])?;
+    let seg = outcomes[0].point_fit()?;
     // the continuous mesh's point over the same time span
     let cont = &outcomes[1];
     let t0 = outcomes[0].summary.warmup_cycles as f64 * outcomes[0].summary.cycle_time_s;
@@ -1122,7 +964,10 @@ fn claim6(ctx: &mut Context) -> Result<Claim> {
         runs.push(o);
         names.push(format!("prototype ({} actuators)", ctx.base_actuators()));
     }
-    let fits = runs.iter().map(point_fit).collect::<Result<Vec<_>>>()?;
+    let fits = runs
+        .iter()
+        .map(Outcome::point_fit)
+        .collect::<Result<Vec<_>>>()?;
     let v = speeds(&runs);
     let quillin: Vec<f64> = fits.iter().map(|f| f.quillin_speed).collect();
     let eq12: Vec<f64> = fits.iter().map(|f| f.eq12_speed).collect();

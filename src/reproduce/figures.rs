@@ -1,11 +1,11 @@
 //! The report's figures: Figs. 11–13 of the paper and the claims' sweeps,
 //! drawn with [`crate::plot`].
 
-use super::claims::PointFit;
 use super::quasi_static::StrainPoint;
 use crate::analytic::alpha_sweep_deg;
 use crate::cam::Waveform;
 use crate::error::Result;
+use crate::metrics::trajectory::PointFit;
 use crate::plot::{write_stacked_png, LegendPosition, LineChart, Rgb, Series};
 use std::path::Path;
 
