@@ -2,17 +2,20 @@
 //! its testable claims, measured by batch simulation (`braidworm reproduce`).
 //!
 //! Every claim is one small batch of robots ([`batch`]) whose summaries
-//! ([`crate::metrics::Summary`]) and frame samples give the claim's numbers;
-//! a criterion written in the code (and quoted in the report) turns the
-//! numbers into a verdict. Nothing is forced to hold: a claim the physics
-//! does not bear out is reported as not holding, with its numbers and a
-//! one-line reason.
+//! ([`crate::metrics::Summary`]) and frame samples give the claim's typed
+//! numbers; a criterion written in the code (a pure function of those
+//! numbers, quoted in the report) turns them into a verdict, and
+//! `claims.json` keeps the numbers beside it so that a run can be judged
+//! again offline ([`claims::judge_value`]). Nothing is forced to hold: a
+//! claim the physics does not bear out is reported as not holding, with its
+//! numbers and a one-line reason.
 //!
 //! - [`batch`]: runs a list of scenarios, grouped by substep, on a backend.
 //! - [`quasi_static`]: the axial strain of a free mesh contracted slowly
 //!   (the simulated points of Fig. 12, compared with eq. 8).
 //! - [`scale`]: a scenario scaled by a geometric factor (claim 8).
-//! - [`claims`]: the nine claims and their criteria.
+//! - [`claims`]: the nine claims (one file each: measure, judge, describe,
+//!   plot) and the runs of Figs. 12 and 13.
 //! - [`figures`]: Figs. 11–13 and the sweep plots.
 //! - [`report`]: `report.md` and `claims.json`.
 //!
@@ -29,7 +32,7 @@ pub mod scale;
 
 use crate::gpu::GpuError;
 use crate::sim::Backend;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 use thiserror::Error;
 
@@ -52,16 +55,19 @@ pub enum ReproduceError {
     /// The backend could not be opened.
     #[error(transparent)]
     Backend(#[from] crate::sweep::SweepError),
-    /// JSON encoding failed.
+    /// JSON encoding or decoding failed.
     #[error("claims.json: {0}")]
     Json(#[from] serde_json::Error),
+    /// A claim number outside 1 to 9.
+    #[error("there is no claim {0} (the claims are numbered 1 to 9)")]
+    UnknownClaim(u32),
 }
 
 /// Result alias of this module.
 pub type Result<T> = std::result::Result<T, ReproduceError>;
 
 /// Quick (small meshes, short runs) or full (prototype-size robots).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// Small meshes and one steady cycle (the test suite runs it).
@@ -81,8 +87,8 @@ pub struct Options {
     pub threads: usize,
 }
 
-/// One claim of the paper, tested.
-#[derive(Debug, Clone, Serialize)]
+/// One claim of the paper, tested (an entry of `claims.json`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Claim {
     /// 1 to 9, as numbered in issue 8.
     pub id: u32,
@@ -98,20 +104,25 @@ pub struct Claim {
     pub method: String,
     /// The criterion that decides the verdict from `numbers`.
     pub criterion: String,
-    /// The measured numbers (named scalars and arrays, SI units in the names).
+    /// The measured numbers: the claim's `Numbers` (e.g.
+    /// [`claims::claim1::Numbers`]; named scalars and arrays, SI units in
+    /// the names).
     pub numbers: serde_json::Value,
     /// The measured numbers in words, for the table.
     pub headline: String,
     /// Whether the claim holds by the criterion.
     pub verdict: bool,
+    /// The parts of the criterion, each passed or not, with the numbers
+    /// they compare.
+    pub checks: Vec<claims::Check>,
     /// Why it holds or does not (one line).
     pub reason: String,
     /// PNGs of this claim (file names in the report folder).
     pub figures: Vec<String>,
 }
 
-/// Everything a run produced.
-#[derive(Debug, Clone, Serialize)]
+/// Everything a run produced (`claims.json`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Report {
     /// Quick or full.
     pub mode: Mode,

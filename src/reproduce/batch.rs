@@ -1,6 +1,7 @@
 //! Runs a list of scenarios as batches: scenarios with the same substep and
-//! frame interval share one [`Simulation`] (robots stepped on all cores, or
-//! in one GPU dispatch); different groups run side by side on the CPU.
+//! frame interval share one [`Simulation`](crate::sim::Simulation) (robots
+//! stepped on all cores, or in one GPU dispatch); different groups run side
+//! by side on the CPU.
 
 use super::{Options, Result};
 use crate::builder::build_batch;

@@ -1,0 +1,158 @@
+//! Claim 9: small initial angles give more strain but need more hoop
+//! tension. The strain is Fig. 12's (a free mesh, quasi-static), the
+//! tension the crawling prototype's.
+
+use super::fig12::FIG12;
+use super::{
+    decreasing, failed, failure_reason, failures, healthy, list, Check, ClaimSpec, Context,
+    Description, HealthFailure, Verdict,
+};
+use crate::reproduce::quasi_static::StrainPoint;
+use crate::reproduce::{figures, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The peak tension may rise by at most this fraction from one angle to the next wider one.
+pub const TENSION_RISE_TOLERANCE: f64 = 0.05;
+
+/// The prototype at five initial angles, and Fig. 12's strain at them.
+pub struct Claim9;
+
+/// What claim 9 measured, one entry per angle (rising).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Numbers {
+    /// Initial vertex angle `geometry.alpha_deg`, degrees.
+    pub alpha_deg: Vec<f64>,
+    /// Quasi-static axial strain of a free mesh contracted to c/d = 0.15
+    /// (Fig. 12's points at these angles), -.
+    pub strain_simulated: Vec<f64>,
+    /// Eq. (8) at the same angles and contraction, -.
+    pub strain_eq8: Vec<f64>,
+    /// Peak cable tension of the crawling prototype over its run, N.
+    pub peak_tension_n: Vec<f64>,
+    /// Whether each crawling robot failed its health check.
+    pub failed: Vec<bool>,
+    /// Each crawling robot's failed health check (`None` where healthy).
+    #[serde(default)]
+    pub failures: Vec<Option<HealthFailure>>,
+}
+
+impl ClaimSpec for Claim9 {
+    const ID: u32 = 9;
+    const STEP: &'static str = "initial angle, strain and tension";
+    type Numbers = Numbers;
+
+    fn measure(ctx: &mut Context) -> Result<Numbers> {
+        let alphas = [40.0, 50.0, 60.0, 70.0, 80.0];
+        let scenarios = alphas
+            .iter()
+            .map(|a| ctx.prototype(&[("geometry.alpha_deg", a.to_string())]))
+            .collect::<Result<Vec<_>>>()?;
+        let outcomes = ctx.run(&scenarios)?;
+        let pick = |a: f64| ctx.strain_points.iter().find(|p| p.alpha_deg == a).copied();
+        let points: Vec<StrainPoint> = alphas.iter().filter_map(|&a| pick(a)).collect();
+        Ok(Numbers {
+            alpha_deg: alphas.to_vec(),
+            strain_simulated: points.iter().map(|p| p.simulated).collect(),
+            strain_eq8: points.iter().map(|p| p.analytic).collect(),
+            peak_tension_n: outcomes
+                .iter()
+                .map(|o| o.summary.peak_cable_tension_n)
+                .collect(),
+            failed: failed(&outcomes),
+            failures: failures(&outcomes),
+        })
+    }
+
+    fn judge(n: &Numbers) -> Verdict {
+        let strain = &n.strain_simulated;
+        let tension = &n.peak_tension_n;
+        let strain_falls = strain.len() == n.alpha_deg.len() && decreasing(strain);
+        let tension_falls = match (tension.first(), tension.last()) {
+            (Some(narrow), Some(wide)) => {
+                narrow > wide
+                    && tension
+                        .windows(2)
+                        .all(|w| w[1] <= (1.0 + TENSION_RISE_TOLERANCE) * w[0])
+            }
+            _ => false,
+        };
+        Verdict::from_checks(vec![
+            healthy(&n.failed),
+            Check::flag("strain_falls", strain_falls),
+            Check::flag("tension_falls", tension_falls),
+        ])
+    }
+
+    fn describe(n: &Numbers, verdict: &Verdict) -> Description {
+        let (alphas, strain_sim, tension) = (&n.alpha_deg, &n.strain_simulated, &n.peak_tension_n);
+        let labels: Vec<String> = alphas.iter().map(|a| format!("alpha {a} deg")).collect();
+        let falls = (
+            verdict.passed("strain_falls"),
+            verdict.passed("tension_falls"),
+        );
+        let reason =
+            failure_reason(&labels, &n.failed, &n.failures).unwrap_or_else(|| match falls {
+                (true, true) => format!(
+                    "alpha {} -> {} deg: strain {:.3} -> {:.3}, peak tension {:.1} -> {:.1} N",
+                    alphas[0], alphas[4], strain_sim[0], strain_sim[4], tension[0], tension[4]
+                ),
+                (false, _) => "the simulated strain did not fall with every wider angle".into(),
+                (true, false) => format!(
+                    "strain falls with alpha but the peak cable tension does not ({} N)",
+                    list(tension, |t| format!("{t:.1}"))
+                ),
+            });
+        Description {
+            title: "Small initial angles give more strain but need more hoop tension".into(),
+            scenario: "prototype (tension); free mesh at c/d = 0.15 (strain, Fig. 12)".into(),
+            parameter: "geometry.alpha_deg".into(),
+            values: list(alphas, |a| a.to_string()),
+            method: "quasi-static strain of a free mesh contracted to c/d = 0.15 (Fig. 12's points) and the peak cable tension of the crawling prototype at each angle".into(),
+            criterion: format!(
+                "all robots healthy; simulated strain strictly decreasing in alpha; peak tension at the smallest angle > at the widest, never rising by more than {:.0} % from one angle to the next",
+                100.0 * TENSION_RISE_TOLERANCE
+            ),
+            headline: format!(
+                "alpha {} deg: strain {}; peak tension {} N",
+                list(alphas, |a| a.to_string()),
+                list(strain_sim, |s| format!("{s:.3}")),
+                list(tension, |t| format!("{t:.1}"))
+            ),
+            reason,
+            figures: vec![FIG12.into()],
+            notes: vec![],
+        }
+    }
+
+    fn plot(n: &Numbers, out: &Path) -> Result<Vec<String>> {
+        let fig = "tension_vs_alpha.png";
+        let alphas = &n.alpha_deg;
+        let pair = |y: &[f64]| -> Vec<(f64, f64)> {
+            alphas.iter().zip(y).map(|(a, s)| (*a, *s)).collect()
+        };
+        figures::xy_stacked(
+            &out.join(fig),
+            "Claim 9: initial angle α — strain and cable tension",
+            "initial vertex angle α (deg)",
+            &[
+                (
+                    "axial strain at c/d = 0.15 (−)",
+                    vec![
+                        (
+                            "simulated mesh (quasi-static)".into(),
+                            pair(&n.strain_simulated),
+                            false,
+                        ),
+                        ("eq. (8)".into(), pair(&n.strain_eq8), true),
+                    ],
+                ),
+                (
+                    "peak cable tension, crawling (N)",
+                    vec![("simulation".into(), pair(&n.peak_tension_n), false)],
+                ),
+            ],
+        )?;
+        Ok(vec![fig.into()])
+    }
+}
