@@ -1,14 +1,17 @@
 //! `braidworm reproduce --quick`: the report, the figures and claims.json
-//! exist; every claim's verdict follows from its own numbers by its
-//! criterion (recomputed here from the numbers, never read from a string);
-//! bad input exits with code 2 and one line.
+//! exist; every claim's verdict is the one its own criterion (`judge`,
+//! run again here on the numbers read back from claims.json, never on a
+//! string) gives; each criterion, on hand-made numbers just inside and just
+//! outside it, holds and fails where it should; bad input exits with code 2
+//! and one line.
 
 use braidworm::reproduce::claims::{
-    EQ12_TOLERANCE, FRICTION_FLAT_FROM, FRICTION_FLAT_TOLERANCE, QUILLIN_OVERESTIMATE,
-    Q_RISE_TOLERANCE, REVERSAL_TOLERANCE, SCALE_TOLERANCE, SETTLING_DIFFERENCE_CYCLES,
-    TENSION_RISE_TOLERANCE, WAVES_SPEEDUP_TOLERANCE,
+    self, judge_value, Check, ClaimSpec, HealthFailure, Verdict, EQ12_TOLERANCE,
+    FRICTION_FLAT_FROM, FRICTION_FLAT_TOLERANCE, QUILLIN_OVERESTIMATE, Q_RISE_TOLERANCE,
+    REVERSAL_TOLERANCE, SCALE_TOLERANCE, SETTLING_DIFFERENCE_CYCLES, TENSION_RISE_TOLERANCE,
+    WAVES_SPEEDUP_TOLERANCE,
 };
-use serde_json::Value;
+use braidworm::reproduce::Report;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -21,122 +24,27 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-fn numbers(v: &Value, key: &str) -> Vec<f64> {
-    v[key]
-        .as_array()
-        .unwrap_or_else(|| panic!("{key} is not an array: {v}"))
-        .iter()
-        .map(|x| {
-            x.as_f64()
-                .unwrap_or_else(|| panic!("{key}: {x} is not a number"))
-        })
-        .collect()
-}
-
-fn healthy(n: &Value) -> bool {
-    n["failed"]
-        .as_array()
-        .expect("failed list")
-        .iter()
-        .all(|f| f == &Value::Bool(false))
-}
-
-fn decreasing(v: &[f64]) -> bool {
-    v.windows(2).all(|w| w[1] < w[0])
-}
-
-fn increasing(v: &[f64]) -> bool {
-    v.windows(2).all(|w| w[1] > w[0])
-}
-
-/// Each claim's criterion, recomputed from its numbers.
-fn expected_verdict(id: u64, n: &Value) -> bool {
-    if !healthy(n) {
-        return false;
+/// `a` and `b` agree to a few ulps (claims.json holds shortest round-trip
+/// decimals; NaN is written as null).
+fn same_number(a: Option<f64>, b: Option<f64>) -> bool {
+    match (a.filter(|x| !x.is_nan()), b.filter(|x| !x.is_nan())) {
+        (Some(a), Some(b)) => a == b || (a - b).abs() <= 1e-12 * a.abs().max(b.abs()),
+        (None, None) => true,
+        _ => false,
     }
-    match id {
-        1 => {
-            let v = numbers(n, "speed_m_per_s");
-            let travel = numbers(n, "wave_travel_sign_x");
-            v.iter().zip(&travel).all(|(v, t)| v * t < 0.0)
-                && (v[0] + v[1]).abs() <= REVERSAL_TOLERANCE * v[0].abs()
-        }
-        2 => {
-            let mu = numbers(n, "mu_static");
-            let v = numbers(n, "speed_m_per_s");
-            let t = numbers(n, "t_steady_s");
-            let period = n["cycle_time_s"].as_f64().unwrap();
-            let flat: Vec<f64> = mu
-                .iter()
-                .zip(&v)
-                .filter(|(m, _)| **m >= FRICTION_FLAT_FROM)
-                .map(|(_, v)| *v)
-                .collect();
-            let mean = flat.iter().sum::<f64>() / flat.len() as f64;
-            mean > 0.0
-                && flat
-                    .iter()
-                    .all(|x| (x / mean - 1.0).abs() <= FRICTION_FLAT_TOLERANCE)
-                && mu
-                    .iter()
-                    .zip(&t)
-                    .filter(|(m, _)| **m >= FRICTION_FLAT_FROM)
-                    .all(|(_, t_flat)| t[0] - t_flat >= SETTLING_DIFFERENCE_CYCLES * period)
-        }
-        3 => {
-            let v = numbers(n, "speed_m_per_s");
-            let stride = numbers(n, "stride_per_cycle_m");
-            decreasing(&stride)
-                && v.iter()
-                    .all(|&x| x <= (1.0 + WAVES_SPEEDUP_TOLERANCE) * v[0])
-        }
-        4 => {
-            increasing(&numbers(n, "speed_vs_wave_speed_m_per_s"))
-                && increasing(&numbers(n, "speed_vs_c_max_m_per_s"))
-        }
-        5 => {
-            let v = numbers(n, "speed_m_per_s");
-            let ideal = numbers(n, "ideal_speed_m_per_s");
-            let q = numbers(n, "fitted_q");
-            let s = n["segmented_index"].as_u64().unwrap() as usize;
-            let l = v.len() - 1;
-            v[l] > v[s]
-                && (1.0 - v[l] / ideal[l]).abs() < (1.0 - v[s] / ideal[s]).abs()
-                && q[l] < q[0]
-                && q.windows(2).all(|w| w[1] <= w[0] + Q_RISE_TOLERANCE)
-        }
-        6 => {
-            let v = numbers(n, "speed_m_per_s");
-            let quillin = numbers(n, "quillin_speed_m_per_s");
-            let eq12 = numbers(n, "eq12_speed_m_per_s");
-            let rms_fit = numbers(n, "rms_eq12_m");
-            let rms_ideal = numbers(n, "rms_q0_m");
-            !v.is_empty()
-                && (0..v.len()).all(|i| {
-                    quillin[i] >= (1.0 + QUILLIN_OVERESTIMATE) * v[i]
-                        && (eq12[i] / v[i] - 1.0).abs() <= EQ12_TOLERANCE
-                        && rms_fit[i] < rms_ideal[i]
-                })
-        }
-        7 => {
-            let v = numbers(n, "speed_m_per_s");
-            v.iter().all(|&x| x > 0.0) && v[1..].iter().all(|&x| x < v[0])
-        }
-        8 => {
-            let bl = numbers(n, "body_lengths_per_cycle");
-            bl.iter().all(|&b| b > 0.0) && (bl[0] / bl[1] - 1.0).abs() <= SCALE_TOLERANCE
-        }
-        9 => {
-            let strain = numbers(n, "strain_simulated");
-            let tension = numbers(n, "peak_tension_n");
-            strain.len() == numbers(n, "alpha_deg").len()
-                && decreasing(&strain)
-                && tension[0] > tension[tension.len() - 1]
-                && tension
-                    .windows(2)
-                    .all(|w| w[1] <= (1.0 + TENSION_RISE_TOLERANCE) * w[0])
-        }
-        other => panic!("unexpected claim id {other}"),
+}
+
+/// The checks of a verdict judged again agree with the reported ones.
+fn same_checks(id: u32, reported: &[Check], judged: &[Check]) {
+    let names = |c: &[Check]| c.iter().map(|c| c.name.clone()).collect::<Vec<_>>();
+    assert_eq!(names(reported), names(judged), "claim {id}: check names");
+    for (r, j) in reported.iter().zip(judged) {
+        assert_eq!(r.passed, j.passed, "claim {id}: check {}", r.name);
+        assert!(
+            same_number(r.value, j.value) && same_number(r.bound, j.bound),
+            "claim {id}: check {}: reported {r:?}, judged again {j:?}",
+            r.name
+        );
     }
 }
 
@@ -170,15 +78,10 @@ fn quick_reproduction_reports_every_claim_with_verdicts_from_its_numbers() {
 
     let report = std::fs::read_to_string(out.join("report.md")).expect("report.md");
     assert!(report.len() > 2000, "report.md is too short:\n{report}");
-    let claims: Value =
+    let report_json: Report =
         serde_json::from_str(&std::fs::read_to_string(out.join("claims.json")).unwrap())
-            .expect("claims.json parses");
-    let figures: Vec<String> = claims["figures"]
-        .as_array()
-        .expect("figures")
-        .iter()
-        .map(|f| f.as_str().unwrap().to_string())
-        .collect();
+            .expect("claims.json parses as a report");
+    let figures = &report_json.figures;
     for required in [
         "fig11_cam_waveforms.png",
         "fig12_strain_vs_alpha.png",
@@ -188,44 +91,62 @@ fn quick_reproduction_reports_every_claim_with_verdicts_from_its_numbers() {
         "speed_vs_wave_speed.png",
         "speed_vs_actuators.png",
         "speed_vs_failed.png",
+        "tension_vs_alpha.png",
     ] {
         assert!(figures.iter().any(|f| f == required), "{required} missing");
     }
-    for f in &figures {
+    for f in figures {
         assert_png(&out.join(f));
         assert!(report.contains(f.as_str()), "report.md does not link {f}");
     }
 
-    let list = claims["claims"].as_array().expect("claims");
-    let ids: Vec<u64> = list.iter().map(|c| c["id"].as_u64().unwrap()).collect();
-    assert_eq!(ids, (1..=9).collect::<Vec<u64>>());
+    let list = &report_json.claims;
+    let ids: Vec<u32> = list.iter().map(|c| c.id).collect();
+    assert_eq!(ids, (1..=9).collect::<Vec<u32>>());
     for c in list {
-        let id = c["id"].as_u64().unwrap();
-        let verdict = c["verdict"].as_bool().expect("verdict is a bool");
-        let expected = expected_verdict(id, &c["numbers"]);
+        let id = c.id;
+        // the criterion, run again on the numbers as claims.json has them
+        let judged = judge_value(id, &c.numbers)
+            .unwrap_or_else(|e| panic!("claim {id}: numbers do not read back: {e}"));
         assert_eq!(
-            verdict, expected,
-            "claim {id}: reported {verdict}, its numbers give {expected}: {}",
-            c["numbers"]
+            c.verdict, judged.holds,
+            "claim {id}: reported {}, its numbers give {}: {}",
+            c.verdict, judged.holds, c.numbers
         );
+        assert!(!judged.checks.is_empty(), "claim {id} has no checks");
+        assert_eq!(
+            judged.holds,
+            judged.checks.iter().all(|k| k.passed),
+            "claim {id}: {judged:?}"
+        );
+        same_checks(id, &c.checks, &judged.checks);
+        // every robot's health is in the numbers, and no claim holds with a failed robot
+        let failed = c.numbers["failed"].as_array().expect("failed list");
+        assert!(!failed.is_empty(), "claim {id}: empty failed list");
+        if failed.iter().any(|f| f != &serde_json::Value::Bool(false)) {
+            assert!(!judged.holds, "claim {id} holds with a failed robot");
+        }
         // the table states the verdict the numbers give
         let row = report
             .lines()
             .find(|l| l.starts_with(&format!("| {id} |")))
             .unwrap_or_else(|| panic!("no table row for claim {id}"));
-        let said = if expected {
+        let said = if judged.holds {
             "**holds**"
         } else {
             "**does not hold**"
         };
         assert!(row.ends_with(&format!("{said} |")), "claim {id} row: {row}");
-        for key in ["criterion", "method", "reason", "headline"] {
-            assert!(
-                !c[key].as_str().unwrap_or("").is_empty(),
-                "claim {id} has no {key}"
-            );
+        for (key, text) in [
+            ("criterion", &c.criterion),
+            ("method", &c.method),
+            ("reason", &c.reason),
+            ("headline", &c.headline),
+        ] {
+            assert!(!text.is_empty(), "claim {id} has no {key}");
         }
     }
+    assert!(judge_value(10, &list[0].numbers).is_err());
 }
 
 fn one_line_exit_2(args: &[&str]) {
@@ -317,4 +238,449 @@ fn scaling_a_scenario_follows_its_similarity() {
         .iter()
         .any(|(k, e)| k == "material.youngs_modulus" && *e == 1.0));
     assert!(scale_scenario(PROTOTYPE_TOML, "prototype", 0.0, Similarity::Elastic).is_err());
+}
+
+// ---------------------------------------------------------------------------
+// Each criterion on hand-made numbers: just inside it the claim holds; just
+// outside one part of it, that part (and only that one) fails.
+
+/// Every check passed.
+fn assert_holds(v: &Verdict) {
+    assert!(v.holds && v.checks.iter().all(|c| c.passed), "{v:?}");
+}
+
+/// The claim does not hold, and `name` is the one check that failed.
+fn assert_fails_only(v: &Verdict, name: &str) {
+    assert!(!v.holds, "holds although {name} should fail: {v:?}");
+    assert!(v.checks.iter().any(|c| c.name == name), "no check {name}");
+    for c in &v.checks {
+        assert_eq!(c.passed, c.name != name, "{name}: check {c:?} in {v:?}");
+    }
+}
+
+fn healthy_robots(n: usize) -> (Vec<bool>, Vec<Option<HealthFailure>>) {
+    (vec![false; n], vec![None; n])
+}
+
+/// Robot `i` of `n` failed its overstretch check at 1.5 s.
+fn one_failed(n: usize, i: usize) -> (Vec<bool>, Vec<Option<HealthFailure>>) {
+    let (mut failed, mut failures) = healthy_robots(n);
+    failed[i] = true;
+    failures[i] = Some(HealthFailure {
+        check: "overstretch".into(),
+        time_s: 1.5,
+    });
+    (failed, failures)
+}
+
+fn claim1_numbers(reversed: f64) -> claims::claim1::Numbers {
+    let (failed, failures) = healthy_robots(2);
+    claims::claim1::Numbers {
+        direction: vec!["head_to_tail".into(), "tail_to_head".into()],
+        wave_travel_sign_x: vec![-1.0, 1.0],
+        speed_m_per_s: vec![0.01, reversed],
+        failed,
+        failures,
+        substep_s: 2.5e-4,
+        half_substep_speed_m_per_s: 0.011,
+    }
+}
+
+#[test]
+fn claim1_criterion_both_ways() {
+    use claims::Claim1 as C;
+    let inside = claim1_numbers(-(1.0 - 0.99 * REVERSAL_TOLERANCE) * 0.01);
+    assert_holds(&C::judge(&inside));
+    assert_holds(&C::judge(&claim1_numbers(
+        -(1.0 + 0.99 * REVERSAL_TOLERANCE) * 0.01,
+    )));
+    let v = C::judge(&claim1_numbers(-(1.0 - 1.01 * REVERSAL_TOLERANCE) * 0.01));
+    assert_fails_only(&v, "mirror");
+    assert!(C::describe(
+        &claim1_numbers(-0.0089),
+        &C::judge(&claim1_numbers(-0.0089))
+    )
+    .reason
+    .contains("differs from the mirror image by 11.0 %"));
+    assert_fails_only(
+        &C::judge(&claim1_numbers(-(1.0 + 1.01 * REVERSAL_TOLERANCE) * 0.01)),
+        "mirror",
+    );
+    // both robots with their waves: mirrored, but not against the wave
+    let mut with_wave = claim1_numbers(0.01);
+    with_wave.speed_m_per_s = vec![-0.01, 0.01];
+    assert_fails_only(&C::judge(&with_wave), "opposite");
+    let mut sick = inside.clone();
+    (sick.failed, sick.failures) = one_failed(2, 1);
+    let v = C::judge(&sick);
+    assert_fails_only(&v, "healthy");
+    assert_eq!(
+        C::describe(&sick, &v).reason,
+        "tail_to_head failed its health check (overstretch) at t = 1.50 s"
+    );
+}
+
+fn claim2_numbers(flat: [f64; 4], t_flat_slowest: f64) -> claims::claim2::Numbers {
+    let (failed, failures) = healthy_robots(8);
+    let m = 0.014;
+    claims::claim2::Numbers {
+        mu_static: vec![0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.8, 1.2],
+        mu_kinetic: vec![0.015, 0.04, 0.08, 0.15, 0.25, 0.4, 0.6, 1.0],
+        // below FRICTION_FLAT_FROM the speed may be anything
+        speed_m_per_s: [0.002, 0.01, 0.02, 0.013]
+            .into_iter()
+            .chain(flat.iter().map(|f| f * m))
+            .collect(),
+        t_steady_s: vec![2.0, 1.5, 1.2, 1.0, t_flat_slowest, 1.5, 1.2, 1.0],
+        cycle_time_s: 1.0,
+        friction_limited_time_at_lowest_mu_s: 0.01,
+        point_forward_per_cycle_m: vec![0.04; 8],
+        point_backward_per_cycle_m: vec![0.01; 8],
+        failed,
+        failures,
+    }
+}
+
+#[test]
+fn claim2_criterion_both_ways() {
+    use claims::Claim2 as C;
+    // the hand-made sweep has four frictions at and above the flat range's start
+    const { assert!(FRICTION_FLAT_FROM > 0.2 && FRICTION_FLAT_FROM <= 0.3) };
+    let t = FRICTION_FLAT_TOLERANCE;
+    let (lo, hi) = (1.0 - 0.98 * t, 1.0 + 0.98 * t);
+    let gap = SETTLING_DIFFERENCE_CYCLES;
+    let inside = claim2_numbers([hi, lo, 1.0, 1.0], 2.0 - 1.1 * gap);
+    assert_holds(&C::judge(&inside));
+    let (lo, hi) = (1.0 - 1.02 * t, 1.0 + 1.02 * t);
+    let v = C::judge(&claim2_numbers([hi, lo, 1.0, 1.0], 2.0 - 1.1 * gap));
+    assert_fails_only(&v, "speed_flat");
+    assert!((v.check("speed_flat").value.unwrap() - 1.02 * t).abs() < 1e-9);
+    assert_fails_only(
+        &C::judge(&claim2_numbers([-1.0, -1.0, -1.0, -1.0], 2.0 - 1.1 * gap)),
+        "speed_flat",
+    );
+    let mut late = claim2_numbers([1.0; 4], 2.0 - 0.9 * gap);
+    assert_fails_only(&C::judge(&late), "settling_depends");
+    // a slower cycle asks for a larger gap
+    late.cycle_time_s = 0.5;
+    assert_holds(&C::judge(&late));
+    let mut sick = inside;
+    (sick.failed, sick.failures) = one_failed(8, 7);
+    assert_fails_only(&C::judge(&sick), "healthy");
+}
+
+fn claim3_numbers(speed: [f64; 3], stride: [f64; 3]) -> claims::claim3::Numbers {
+    let (failed, failures) = healthy_robots(3);
+    claims::claim3::Numbers {
+        waves: vec![1.0, 2.0, 3.0],
+        speed_m_per_s: speed.to_vec(),
+        stride_per_cycle_m: stride.to_vec(),
+        fitted_q: vec![0.1, 0.12, 0.14],
+        actuators_per_wave: vec![10.0, 5.0, 3.3],
+        ideal_speed_m_per_s: vec![0.024; 3],
+        designed_stride_m: vec![0.04, 0.02, 0.013],
+        point_forward_per_cycle_m: vec![0.03, 0.016, 0.01],
+        point_backward_per_cycle_m: vec![0.01, 0.006, 0.004],
+        failed,
+        failures,
+    }
+}
+
+#[test]
+fn claim3_criterion_both_ways() {
+    use claims::Claim3 as C;
+    let stride = [0.04, 0.02, 0.013];
+    let t = WAVES_SPEEDUP_TOLERANCE;
+    let inside = claim3_numbers([0.01, (1.0 + 0.98 * t) * 0.01, 0.0099], stride);
+    assert_holds(&C::judge(&inside));
+    let faster = claim3_numbers([0.01, (1.0 + 1.02 * t) * 0.01, 0.0099], stride);
+    let v = C::judge(&faster);
+    assert_fails_only(&v, "no_speedup");
+    assert!(C::describe(&faster, &v)
+        .reason
+        .starts_with("more waves made the robot faster: 10.51 mm/s with 2 waves"));
+    assert_fails_only(
+        &C::judge(&claim3_numbers([0.01, 0.0101, 0.0099], [0.04, 0.04, 0.013])),
+        "stride_shorter",
+    );
+    let mut sick = inside;
+    (sick.failed, sick.failures) = one_failed(3, 0);
+    assert_fails_only(&C::judge(&sick), "healthy");
+}
+
+fn claim4_numbers(by_speed: [f64; 3], by_c: [f64; 3]) -> claims::claim4::Numbers {
+    let (failed, failures) = healthy_robots(5);
+    claims::claim4::Numbers {
+        wave_speed_m_per_s: vec![0.075, 0.15, 0.3],
+        speed_vs_wave_speed_m_per_s: by_speed.to_vec(),
+        ideal_vs_wave_speed_m_per_s: vec![0.012, 0.024, 0.048],
+        c_max: vec![0.1, 0.15, 0.2],
+        speed_vs_c_max_m_per_s: by_c.to_vec(),
+        ideal_vs_c_max_m_per_s: vec![0.016, 0.024, 0.032],
+        failed,
+        failures,
+    }
+}
+
+#[test]
+fn claim4_criterion_both_ways() {
+    use claims::Claim4 as C;
+    let by_c = [0.009, 0.0137, 0.0179];
+    assert_holds(&C::judge(&claim4_numbers([0.0066, 0.0137, 0.027], by_c)));
+    // strictly: a tie is no rise
+    assert_fails_only(
+        &C::judge(&claim4_numbers([0.0066, 0.0137, 0.0137], by_c)),
+        "grows_with_wave_speed",
+    );
+    assert_fails_only(
+        &C::judge(&claim4_numbers(
+            [0.0066, 0.0137, 0.027],
+            [0.009, 0.0137, 0.0136],
+        )),
+        "grows_with_c_max",
+    );
+    let mut sick = claim4_numbers([0.0066, 0.0137, 0.027], by_c);
+    (sick.failed, sick.failures) = one_failed(5, 4);
+    let v = C::judge(&sick);
+    assert_fails_only(&v, "healthy");
+    assert!(C::describe(&sick, &v)
+        .reason
+        .starts_with("c_max 0.2 failed"));
+}
+
+fn claim5_numbers() -> claims::claim5::Numbers {
+    let (failed, failures) = healthy_robots(5);
+    claims::claim5::Numbers {
+        actuators: ["4", "6", "10", "14", "every_ring"]
+            .map(String::from)
+            .to_vec(),
+        hoops: vec![4.0, 6.0, 10.0, 14.0, 24.0],
+        segmented_index: 2,
+        speed_m_per_s: vec![0.010, 0.012, 0.014, 0.016, 0.020],
+        ideal_speed_m_per_s: vec![0.024; 5],
+        fitted_q: vec![0.15, 0.12, 0.10, 0.06, 0.03],
+        failed,
+        failures,
+    }
+}
+
+#[test]
+fn claim5_criterion_both_ways() {
+    use claims::Claim5 as C;
+    let base = claim5_numbers();
+    assert_holds(&C::judge(&base));
+    // slower than the segmented robot, though closer to its own ideal
+    let mut n = base.clone();
+    n.speed_m_per_s[4] = 0.0139;
+    n.ideal_speed_m_per_s[4] = 0.0145;
+    assert_fails_only(&C::judge(&n), "faster");
+    // faster, but farther from its ideal
+    let mut n = base.clone();
+    n.ideal_speed_m_per_s[4] = 0.05;
+    assert_fails_only(&C::judge(&n), "closer");
+    // Q may rise a little from one count to the next, not more
+    let mut n = base.clone();
+    n.fitted_q[2] = 0.12 + 0.9 * Q_RISE_TOLERANCE;
+    assert_holds(&C::judge(&n));
+    n.fitted_q[2] = 0.12 + 1.1 * Q_RISE_TOLERANCE;
+    assert_fails_only(&C::judge(&n), "q_falls");
+    // ... and must end below where it started
+    let mut n = base.clone();
+    n.fitted_q = vec![0.15, 0.15, 0.15, 0.15, 0.15];
+    assert_fails_only(&C::judge(&n), "q_falls");
+    let mut sick = base;
+    (sick.failed, sick.failures) = one_failed(5, 4);
+    assert_fails_only(&C::judge(&sick), "healthy");
+}
+
+fn claim6_numbers() -> claims::claim6::Numbers {
+    let (failed, failures) = healthy_robots(2);
+    claims::claim6::Numbers {
+        robot: vec!["segmented_2d".into(), "prototype (10 actuators)".into()],
+        speed_m_per_s: vec![0.017, 0.014],
+        quillin_speed_m_per_s: vec![0.024, 0.024],
+        eq12_speed_m_per_s: vec![0.0172, 0.0143],
+        fitted_q: vec![0.045, 0.09],
+        rms_eq12_m: vec![1e-3, 2e-3],
+        rms_q0_m: vec![3e-3, 4e-3],
+        failed,
+        failures,
+    }
+}
+
+#[test]
+fn claim6_criterion_both_ways() {
+    use claims::Claim6 as C;
+    let base = claim6_numbers();
+    assert_holds(&C::judge(&base));
+    let mut n = base.clone();
+    n.quillin_speed_m_per_s[1] = (1.0 + 1.01 * QUILLIN_OVERESTIMATE) * 0.014;
+    assert_holds(&C::judge(&n));
+    n.quillin_speed_m_per_s[1] = (1.0 + 0.99 * QUILLIN_OVERESTIMATE) * 0.014;
+    assert_fails_only(&C::judge(&n), "quillin_overestimates");
+    let mut n = base.clone();
+    n.eq12_speed_m_per_s[1] = (1.0 - 0.99 * EQ12_TOLERANCE) * 0.014;
+    assert_holds(&C::judge(&n));
+    n.eq12_speed_m_per_s[1] = (1.0 + 1.01 * EQ12_TOLERANCE) * 0.014;
+    assert_fails_only(&C::judge(&n), "eq12_speed");
+    n.eq12_speed_m_per_s[1] = (1.0 - 1.01 * EQ12_TOLERANCE) * 0.014;
+    assert_fails_only(&C::judge(&n), "eq12_speed");
+    let mut n = base.clone();
+    n.rms_eq12_m[0] = n.rms_q0_m[0];
+    assert_fails_only(&C::judge(&n), "eq12_path");
+    // nothing to compare is no evidence
+    let empty = claims::claim6::Numbers {
+        robot: vec![],
+        speed_m_per_s: vec![],
+        quillin_speed_m_per_s: vec![],
+        eq12_speed_m_per_s: vec![],
+        fitted_q: vec![],
+        rms_eq12_m: vec![],
+        rms_q0_m: vec![],
+        failed: vec![],
+        failures: vec![],
+    };
+    assert_fails_only(&C::judge(&empty), "robots");
+    let mut sick = base;
+    (sick.failed, sick.failures) = one_failed(2, 0);
+    assert_fails_only(&C::judge(&sick), "healthy");
+}
+
+fn claim7_numbers(speed: [f64; 4]) -> claims::claim7::Numbers {
+    let (failed, failures) = healthy_robots(4);
+    claims::claim7::Numbers {
+        actuators: 10,
+        failed_actuators: vec![vec![], vec![9], vec![8, 9], vec![7, 8, 9]],
+        speed_m_per_s: speed.to_vec(),
+        failed,
+        failures,
+    }
+}
+
+#[test]
+fn claim7_criterion_both_ways() {
+    use claims::Claim7 as C;
+    let inside = claim7_numbers([0.0139, 0.0129, 0.0099, 1e-6]);
+    assert_holds(&C::judge(&inside));
+    assert_fails_only(
+        &C::judge(&claim7_numbers([0.0139, 0.0129, 0.0099, 0.0])),
+        "forward",
+    );
+    assert_fails_only(
+        &C::judge(&claim7_numbers([0.0139, 0.0139, 0.0099, 0.0037])),
+        "slower",
+    );
+    let mut sick = inside;
+    (sick.failed, sick.failures) = one_failed(4, 3);
+    assert_fails_only(&C::judge(&sick), "healthy");
+}
+
+fn claim8_numbers(small: f64, large: f64) -> claims::claim8::Numbers {
+    let (failed, failures) = healthy_robots(2);
+    claims::claim8::Numbers {
+        diameter_m: vec![0.01, 0.25],
+        scale_factor: 25.0,
+        body_lengths_per_cycle: vec![small, large],
+        speed_m_per_s: vec![1e-4, 2.5e-3],
+        contact_fraction: vec![0.3, 0.3],
+        failed,
+        failures,
+        same_material_body_lengths_per_cycle: 0.0,
+        same_material_contact_fraction: 0.2,
+        same_material_failed: false,
+        same_material_failure: None,
+        substep_s: vec![1e-5, 5e-5, 2.5e-4],
+    }
+}
+
+#[test]
+fn claim8_criterion_both_ways() {
+    use claims::Claim8 as C;
+    let t = SCALE_TOLERANCE;
+    for ratio in [1.0 + 0.99 * t, 1.0 - 0.99 * t] {
+        assert_holds(&C::judge(&claim8_numbers(ratio * 0.0075, 0.0075)));
+    }
+    for ratio in [1.0 + 1.01 * t, 1.0 - 1.01 * t] {
+        assert_fails_only(&C::judge(&claim8_numbers(ratio * 0.0075, 0.0075)), "agree");
+    }
+    // the same distance backward is not crawling
+    assert_fails_only(&C::judge(&claim8_numbers(-0.0075, -0.0075)), "moving");
+    // the same-material copy is reported beside the claim, not judged
+    let mut n = claim8_numbers(0.0075, 0.0076);
+    n.same_material_failed = true;
+    n.same_material_failure = Some(HealthFailure {
+        check: "non-finite".into(),
+        time_s: 0.5,
+    });
+    let v = C::judge(&n);
+    assert_holds(&v);
+    assert!(C::describe(&n, &v)
+        .reason
+        .ends_with("the same-material 25 cm copy failed its health check (non-finite)"));
+    let mut sick = claim8_numbers(0.0075, 0.0076);
+    (sick.failed, sick.failures) = one_failed(2, 1);
+    assert_fails_only(&C::judge(&sick), "healthy");
+}
+
+fn claim9_numbers(strain: &[f64], tension: [f64; 5]) -> claims::claim9::Numbers {
+    let (failed, failures) = healthy_robots(5);
+    claims::claim9::Numbers {
+        alpha_deg: vec![40.0, 50.0, 60.0, 70.0, 80.0],
+        strain_simulated: strain.to_vec(),
+        strain_eq8: vec![0.74, 0.5, 0.35, 0.25, 0.17],
+        peak_tension_n: tension.to_vec(),
+        failed,
+        failures,
+    }
+}
+
+#[test]
+fn claim9_criterion_both_ways() {
+    use claims::Claim9 as C;
+    let strain = [0.735, 0.5, 0.35, 0.25, 0.171];
+    let r = TENSION_RISE_TOLERANCE;
+    let inside = claim9_numbers(&strain, [17.6, 12.0, (1.0 + 0.99 * r) * 12.0, 6.0, 4.7]);
+    assert_holds(&C::judge(&inside));
+    assert_fails_only(
+        &C::judge(&claim9_numbers(
+            &strain,
+            [17.6, 12.0, (1.0 + 1.01 * r) * 12.0, 6.0, 4.7],
+        )),
+        "tension_falls",
+    );
+    // never rising too fast, but no lower at the widest angle
+    assert_fails_only(
+        &C::judge(&claim9_numbers(&strain, [4.7, 4.7, 4.7, 4.7, 4.7])),
+        "tension_falls",
+    );
+    let tension = [17.6, 12.0, 8.0, 6.0, 4.7];
+    assert_fails_only(
+        &C::judge(&claim9_numbers(&[0.735, 0.5, 0.5, 0.25, 0.171], tension)),
+        "strain_falls",
+    );
+    // a missing Fig. 12 point is no evidence
+    assert_fails_only(
+        &C::judge(&claim9_numbers(&strain[..4], tension)),
+        "strain_falls",
+    );
+    let mut sick = inside;
+    (sick.failed, sick.failures) = one_failed(5, 2);
+    assert_fails_only(&C::judge(&sick), "healthy");
+}
+
+#[test]
+fn hand_made_numbers_read_back_as_claims_json_stores_them() {
+    // what judge_value reads is what the claim serialises
+    let n = claim5_numbers();
+    let value = serde_json::to_value(&n).unwrap();
+    assert_eq!(
+        judge_value(5, &value).unwrap(),
+        <claims::Claim5 as ClaimSpec>::judge(&n)
+    );
+    let back: claims::claim5::Numbers = serde_json::from_value(value).unwrap();
+    assert_eq!(back, n);
+    // a claim whose numbers lack a field does not read back
+    let mut broken = serde_json::to_value(claim7_numbers([0.01; 4])).unwrap();
+    broken.as_object_mut().unwrap().remove("speed_m_per_s");
+    assert!(judge_value(7, &broken).is_err());
 }
