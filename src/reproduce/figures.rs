@@ -1,5 +1,6 @@
 //! The report's figures: Figs. 11–13 of the paper and the claims' sweeps,
-//! drawn with [`crate::plot`].
+//! drawn with [`crate::plot`]. Each claim's own sweep plot is drawn by its
+//! `plot` (see [`super::claims`]) with [`xy_stacked`].
 
 use super::quasi_static::StrainPoint;
 use crate::analytic::alpha_sweep_deg;
@@ -9,32 +10,42 @@ use crate::metrics::trajectory::PointFit;
 use crate::plot::{write_stacked_png, LegendPosition, LineChart, Rgb, Series};
 use std::path::Path;
 
-/// Fig. 11: the law-of-cosines cam's normalised pull over one cycle for
-/// three arm ratios.
-pub fn fig11(path: &Path) -> Result<()> {
+/// Arm ratios `b / a` of the report's Fig. 11.
+pub const FIG11_ARM_RATIOS: [f64; 3] = [0.3, 0.6, 0.9];
+
+/// The chart of Fig. 11: the normalised pull `w` of each `(b / a, cam)` at
+/// `phases` (cycles): the report's Fig. 11 ([`fig11`]), and any other
+/// ratios and phases (`braidworm analytic cam` draws the same chart).
+pub fn fig11_chart(cams: &[(f64, Waveform)], phases: &[f64]) -> LineChart {
     let mut chart = LineChart::new(
         "Fig. 11: cam waveforms (law of cosines)",
         "phase (cycles; cam angle φ / 360°)",
         "normalised pull w = p / (2b) (−)",
     )
     .with_legend(LegendPosition::UpperRight);
+    // head room above w = 1 for the legend
     chart.y_range = Some((-0.02, 1.5));
-    for (i, ratio) in [0.3, 0.6, 0.9].into_iter().enumerate() {
-        let w = Waveform::cam(ratio)?;
+    for (i, (ratio, waveform)) in cams.iter().enumerate() {
         chart = chart.with_series(
             Series::new(
                 format!("b/a = {ratio}"),
-                (0..=400)
-                    .map(|k| {
-                        let p = k as f64 / 400.0;
-                        (p, w.shape(p))
-                    })
-                    .collect(),
+                phases.iter().map(|&p| (p, waveform.shape(p))).collect(),
             )
             .color(Rgb::palette(i)),
         );
     }
-    write_stacked_png(path, std::slice::from_ref(&chart))
+    chart
+}
+
+/// Fig. 11: the law-of-cosines cam's normalised pull over one cycle for
+/// the arm ratios [`FIG11_ARM_RATIOS`].
+pub fn fig11(path: &Path) -> Result<()> {
+    let cams = FIG11_ARM_RATIOS
+        .iter()
+        .map(|&r| Ok((r, Waveform::cam(r)?)))
+        .collect::<Result<Vec<_>>>()?;
+    let phases: Vec<f64> = (0..=400).map(|k| k as f64 / 400.0).collect();
+    fig11_chart(&cams, &phases).write_png(path)
 }
 
 /// Fig. 12: eq. (8) against the initial angle at fixed `c / d`, with the
