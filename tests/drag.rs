@@ -82,9 +82,9 @@ fn the_stopping_distance_is_v0_over_b_and_the_decay_converges_at_first_order() {
     let exact = V0 as f64 / B as f64;
     let t = 0.4;
     let mut errors = Vec::new();
-    for h in [2e-3, 1e-3, 5e-4] {
+    for h in [2e-3f64, 1e-3, 5e-4] {
         // 4 s = 20 / b: stopped to 2e-9 of v0
-        let substeps = (1e-2 / h as f64).round() as u32;
+        let substeps = (1e-2 / h).round() as u32;
         let sim = slide(sliding_node(B, 0.0), h, 400, substeps);
         let x = sim.state.position[0][0] as f64 + sim.state.origin[0][0];
         println!("h = {h}: stopping distance {x:.7} (v0 / b = {exact})");
