@@ -52,9 +52,6 @@ pub enum ReproduceError {
     /// The GPU failed.
     #[error("GPU: {0}")]
     Gpu(#[from] GpuError),
-    /// The backend could not be opened.
-    #[error(transparent)]
-    Backend(#[from] crate::sweep::SweepError),
     /// JSON encoding or decoding failed.
     #[error("claims.json: {0}")]
     Json(#[from] serde_json::Error),
@@ -144,7 +141,7 @@ pub fn reproduce(out: &Path, options: &Options, progress: &mut dyn FnMut(&str)) 
     let start = std::time::Instant::now();
     crate::output::ensure_dir(out)?;
     let mut context = claims::Context::new(out, *options)?;
-    if let Some(w) = context.runner.fallback_warning() {
+    if let Some(w) = context.backend.fallback_warning() {
         progress(&format!("warning: {w}"));
     }
     let claims = claims::run_all(&mut context, progress)?;

@@ -76,6 +76,134 @@ pub struct Simulation {
     gpu_error: Option<GpuError>,
 }
 
+/// The backend a program runs its simulations on, opened once: the GPU
+/// device with its compiled kernels (shared by every batch: compiling is
+/// the slow part), or the CPU reference. This is the one place that
+/// decides the backend: [`Backend::Auto`] takes a hardware GPU when one
+/// opens and otherwise the CPU, keeping the reason
+/// ([`Device::fallback_warning`]); a software adapter (lavapipe,
+/// llvmpipe) runs the kernels several times slower than the CPU reference
+/// on the same cores, so auto takes it only when `WGPU_ADAPTER_NAME` names
+/// it; [`Backend::Gpu`] takes any adapter or fails.
+#[derive(Clone)]
+pub struct Device {
+    gpu: Option<(Arc<GpuContext>, Arc<GpuKernels>)>,
+    fallback: Option<String>,
+}
+
+impl std::fmt::Debug for Device {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Device")
+            .field("device", &self.describe())
+            .field("fallback", &self.fallback)
+            .finish()
+    }
+}
+
+impl Device {
+    /// The CPU reference.
+    pub fn cpu() -> Self {
+        Device {
+            gpu: None,
+            fallback: None,
+        }
+    }
+
+    /// An open GPU device with its compiled kernels.
+    pub fn gpu(ctx: Arc<GpuContext>, kernels: Arc<GpuKernels>) -> Self {
+        Device {
+            gpu: Some((ctx, kernels)),
+            fallback: None,
+        }
+    }
+
+    /// Opens `backend` (see the type's docs for the rule).
+    pub fn open(backend: Backend) -> std::result::Result<Self, GpuError> {
+        if backend == Backend::Cpu {
+            return Ok(Self::cpu());
+        }
+        let adapter = crate::gpu::context::select_adapter();
+        if let (Backend::Auto, Ok(a)) = (backend, &adapter) {
+            let info = a.get_info();
+            if info.device_type == wgpu::DeviceType::Cpu
+                && std::env::var_os("WGPU_ADAPTER_NAME").is_none()
+            {
+                return Ok(Device {
+                    gpu: None,
+                    fallback: Some(format!(
+                        "the only GPU adapter is the software rasteriser {} ({:?}), slower than \
+                         the CPU reference here: running on the CPU (--backend gpu runs on it)",
+                        info.name, info.backend
+                    )),
+                });
+            }
+        }
+        let opened = adapter.and_then(GpuContext::from_adapter).and_then(|ctx| {
+            let kernels = GpuKernels::new(&ctx)?;
+            Ok((Arc::new(ctx), Arc::new(kernels)))
+        });
+        match (opened, backend) {
+            (Ok((ctx, kernels)), _) => Ok(Self::gpu(ctx, kernels)),
+            (Err(e), Backend::Auto) => Ok(Device {
+                gpu: None,
+                fallback: Some(match e {
+                    GpuError::NoAdapter { .. } => format!("{e}; running on the CPU backend"),
+                    e => format!(
+                        "the GPU is unusable ({e}); running on the CPU backend (a software \
+                         adapter: `apt-get install mesa-vulkan-drivers`)"
+                    ),
+                }),
+            }),
+            (Err(e), _) => Err(e),
+        }
+    }
+
+    /// Why [`Backend::Auto`] fell back to the CPU, if it did.
+    pub fn fallback_warning(&self) -> Option<&str> {
+        self.fallback.as_deref()
+    }
+
+    /// `"gpu"` or `"cpu"`.
+    pub fn backend_name(&self) -> &'static str {
+        if self.gpu.is_some() {
+            "gpu"
+        } else {
+            "cpu"
+        }
+    }
+
+    /// The device, in words.
+    pub fn describe(&self) -> String {
+        match &self.gpu {
+            Some((ctx, _)) => ctx.describe(),
+            None => "CPU reference".to_string(),
+        }
+    }
+
+    /// The GPU context and kernels, when this is a GPU.
+    pub fn gpu_pair(&self) -> Option<&(Arc<GpuContext>, Arc<GpuKernels>)> {
+        self.gpu.as_ref()
+    }
+
+    /// A simulation of `model` with substep `h` (s) and `substeps` per
+    /// frame on this device (the GPU's kernels shared).
+    pub fn simulation(
+        &self,
+        model: Model,
+        h: f64,
+        substeps: u32,
+    ) -> std::result::Result<Simulation, GpuError> {
+        let mut sim = match &self.gpu {
+            Some((ctx, kernels)) => {
+                Simulation::on_gpu(model, h, substeps, ctx.clone(), kernels.clone())?
+            }
+            None => Simulation::new(model, h, substeps),
+        };
+        sim.fallback = self.fallback.clone();
+        Ok(sim)
+    }
+}
+
 impl Simulation {
     /// A simulation of `model` from rest with substep `h` and `substeps_per_frame`.
     pub fn new(model: Model, h: f64, substeps_per_frame: u32) -> Self {
@@ -97,58 +225,17 @@ impl Simulation {
         }
     }
 
-    /// A simulation of `model` on `backend`. [`Backend::Auto`] takes a
-    /// hardware GPU when one opens and otherwise the CPU, keeping the reason
-    /// in [`Simulation::fallback_warning`] (a software adapter such as
-    /// lavapipe is slower than the CPU reference, so auto skips it unless
-    /// `WGPU_ADAPTER_NAME` names it); [`Backend::Gpu`] takes any adapter or
-    /// fails.
+    /// A simulation of `model` on `backend`, opened by [`Device::open`]
+    /// (the one place that decides the backend); [`Backend::Auto`]'s
+    /// reason for falling back to the CPU is kept in
+    /// [`Simulation::fallback_warning`].
     pub fn with_backend(
         model: Model,
         h: f64,
         substeps_per_frame: u32,
         backend: Backend,
     ) -> std::result::Result<Self, GpuError> {
-        if backend == Backend::Cpu {
-            return Ok(Self::new(model, h, substeps_per_frame));
-        }
-        let adapter = crate::gpu::context::select_adapter();
-        // A software rasteriser (lavapipe, llvmpipe) runs these kernels
-        // several times slower than the CPU reference on the same cores:
-        // `auto` takes it only when asked for by name.
-        if let (Backend::Auto, Ok(a)) = (backend, &adapter) {
-            let info = a.get_info();
-            if info.device_type == wgpu::DeviceType::Cpu
-                && std::env::var_os("WGPU_ADAPTER_NAME").is_none()
-            {
-                let mut sim = Self::new(model, h, substeps_per_frame);
-                sim.fallback = Some(format!(
-                    "the only GPU adapter is the software rasteriser {} ({:?}), slower than \
-                     the CPU reference here: running on the CPU (--backend gpu runs on it)",
-                    info.name, info.backend
-                ));
-                return Ok(sim);
-            }
-        }
-        let opened = adapter.and_then(GpuContext::from_adapter).and_then(|ctx| {
-            let kernels = GpuKernels::new(&ctx)?;
-            Ok((Arc::new(ctx), Arc::new(kernels)))
-        });
-        match (opened, backend) {
-            (Ok((ctx, kernels)), _) => Self::on_gpu(model, h, substeps_per_frame, ctx, kernels),
-            (Err(e), Backend::Auto) => {
-                let mut sim = Self::new(model, h, substeps_per_frame);
-                sim.fallback = Some(match e {
-                    GpuError::NoAdapter { .. } => format!("{e}; running on the CPU backend"),
-                    e => format!(
-                        "the GPU is unusable ({e}); running on the CPU backend (a software \
-                         adapter: `apt-get install mesa-vulkan-drivers`)"
-                    ),
-                });
-                Ok(sim)
-            }
-            (Err(e), _) => Err(e),
-        }
+        Device::open(backend)?.simulation(model, h, substeps_per_frame)
     }
 
     /// A simulation of `model` on an open device with compiled kernels

@@ -143,7 +143,7 @@ impl StageDesc {
 }
 
 /// Threads of a workgroup.
-const LANES: u64 = crate::gpu::layout::WORKGROUP_SIZE as u64;
+const LANES: u64 = crate::layout::WORKGROUP_SIZE as u64;
 
 /// Iterations of the busiest thread over `len` items strided by the workgroup.
 fn per_thread(len: u64) -> u64 {

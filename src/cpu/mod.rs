@@ -32,7 +32,7 @@ pub mod stretch;
 pub mod volume;
 
 use crate::control::{robot_hoop_targets, Control};
-use crate::gpu::layout::HoopFrame;
+use crate::layout::HoopFrame;
 use crate::metrics::{reduce, FrameSample};
 use crate::model::{Model, RobotInfo};
 use crate::stages::{StageContext, SUBSTEP_STAGES};

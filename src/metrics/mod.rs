@@ -15,7 +15,7 @@
 
 pub mod trajectory;
 use crate::analytic::{FourBar, Kinematics};
-use crate::gpu::layout::{HoopFrame, RobotFrame};
+use crate::layout::{HoopFrame, RobotFrame};
 use crate::model::RobotInfo;
 use serde::Serialize;
 

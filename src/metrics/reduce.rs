@@ -15,12 +15,12 @@
 //! Functions take slices of the robot's own nodes (index 0 = its first
 //! node), so the module depends on no solver type.
 
-use crate::gpu::layout::{HoopFrame, RobotFrame};
+use crate::layout::{HoopFrame, RobotFrame};
 use crate::model::{Model, RobotInfo};
 use glam::{Vec2, Vec3};
 
 /// Threads per workgroup of the frame kernel (`WORKGROUP_SIZE`).
-pub const LANES: usize = crate::gpu::layout::WORKGROUP_SIZE as usize;
+pub const LANES: usize = crate::layout::WORKGROUP_SIZE as usize;
 
 /// Sum of `item(i)` for `i < n`, lane by lane then in the kernel's tree.
 pub fn lane_tree_sum<T>(n: usize, mut item: impl FnMut(usize) -> T) -> T

@@ -9,7 +9,7 @@ use crate::metrics::trajectory::{self, PointFit};
 use crate::metrics::{summarise, FrameSample, Summary};
 use crate::model::RobotInfo;
 use crate::scenario::Scenario;
-use crate::sweep::Runner;
+use crate::sim::Device;
 
 /// What one robot of a batch did.
 #[derive(Debug, Clone)]
@@ -72,12 +72,12 @@ pub fn duration_for(scenarios: &[Scenario], cycles: u32) -> Result<f64> {
     Ok(cycles as f64 * longest + 2.0 * frame)
 }
 
-/// Runs every scenario for `duration` s on `runner`'s backend; the outcomes
+/// Runs every scenario for `duration` s on `backend`; the outcomes
 /// come back in order, and the name of the device that stepped them.
 pub fn run(
     scenarios: &[Scenario],
     duration: f64,
-    runner: &Runner,
+    backend: &Device,
     options: &Options,
 ) -> Result<(Vec<Outcome>, String)> {
     // group by (substep, frame interval)
@@ -97,7 +97,8 @@ pub fn run(
             .collect::<crate::Result<Vec<_>>>()?;
         let first = group[0];
         let model = build_batch(&specs);
-        let mut sim = runner.simulation(model, first.solver.substep, first.substeps_per_frame())?;
+        let mut sim =
+            backend.simulation(model, first.solver.substep, first.substeps_per_frame())?;
         sim.threads = options.threads;
         sim.try_run_for(duration)?;
         let device = format!("{} ({})", sim.backend_name(), sim.device());
@@ -124,7 +125,7 @@ pub fn run(
             .collect();
         Ok((outcomes, device))
     };
-    let results: Vec<Result<(Vec<Outcome>, String)>> = if runner.backend_name() == "cpu" {
+    let results: Vec<Result<(Vec<Outcome>, String)>> = if backend.backend_name() == "cpu" {
         // CPU groups side by side (each steps its robots on all cores)
         std::thread::scope(|scope| {
             let handles: Vec<_> = groups

@@ -11,8 +11,8 @@ use crate::builder::{
     build_batch, default_params, ActuatorLayout, Body, BraidedCylinder, Material, RobotSpec,
 };
 use crate::cam::{TravellingWave, WaveDirection, Waveform};
+use crate::sim::Device;
 use crate::sim::Simulation;
-use crate::sweep::Runner;
 use glam::{DVec3, Vec3};
 use serde::Serialize;
 
@@ -95,7 +95,7 @@ pub fn measure_strain(
     alphas_deg: &[f64],
     c_ratio: f64,
     setup: &QuasiStaticSetup,
-    runner: &Runner,
+    backend: &Device,
     options: &Options,
 ) -> Result<Vec<StrainPoint>> {
     let specs = alphas_deg
@@ -104,7 +104,7 @@ pub fn measure_strain(
         .collect::<Result<Vec<_>>>()?;
     let frame = 0.01;
     let substeps = (frame / setup.substep).round().max(1.0) as u32;
-    let mut sim = runner.simulation(build_batch(&specs), setup.substep, substeps)?;
+    let mut sim = backend.simulation(build_batch(&specs), setup.substep, substeps)?;
     sim.threads = options.threads;
     let rest: Vec<f64> = (0..specs.len()).map(|r| centroid_length(&sim, r)).collect();
     sim.try_run_for(setup.ramp)?;

@@ -32,12 +32,11 @@ use super::results::ResultRow;
 use super::{Sweep, SweepError};
 use crate::builder::build_batch;
 use crate::gpu::buffers::PackedBatch;
-use crate::gpu::{GpuContext, GpuError, GpuKernels};
+use crate::gpu::GpuError;
 use crate::metrics::{summarise, FrameSample};
 use crate::model::Model;
-use crate::sim::{Backend, Simulation};
+use crate::sim::{Backend, Device, Simulation};
 use std::collections::BTreeMap;
-use std::sync::Arc;
 
 /// Default variants per batch on the CPU.
 pub const CPU_BATCH: usize = 32;
@@ -75,10 +74,10 @@ pub trait Observer {
     fn batch_done(&mut self, rows: Vec<ResultRow>) -> Result<(), SweepError>;
 }
 
-/// The backend a sweep runs on.
+/// The backend a sweep runs on: a [`Device`] (opened by the one rule in
+/// [`crate::sim`]) and the sweep's batching on it.
 pub struct Runner {
-    gpu: Option<(Arc<GpuContext>, Arc<GpuKernels>)>,
-    fallback: Option<String>,
+    device: Device,
 }
 
 /// Device bytes of one variant, per storage buffer in binding order
@@ -116,75 +115,43 @@ fn sample_bytes(model: &Model, frames: u64) -> u64 {
 }
 
 impl Runner {
-    /// Opens `backend`: the GPU device and kernels once for every batch.
-    /// [`Backend::Auto`] falls back to the CPU with a warning
-    /// ([`Runner::fallback_warning`]).
+    /// Opens `backend` ([`Device::open`]): the GPU device and kernels
+    /// once for every batch. [`Backend::Auto`] falls back to the CPU with
+    /// a warning ([`Runner::fallback_warning`]).
     pub fn open(backend: Backend) -> Result<Self, SweepError> {
-        if backend == Backend::Cpu {
-            return Ok(Runner {
-                gpu: None,
-                fallback: None,
-            });
-        }
-        let context = GpuContext::new();
-        if let (Ok(ctx), Backend::Auto) = (&context, backend) {
-            if ctx.info.device_type == wgpu::DeviceType::Cpu {
-                return Ok(Runner {
-                    gpu: None,
-                    fallback: Some(format!(
-                        "the GPU adapter is {}, a software rasterizer, which steps \
-                         sweeps several times slower than the CPU reference; running on the \
-                         CPU (--backend gpu uses it anyway)",
-                        ctx.describe()
-                    )),
-                });
-            }
-        }
-        let opened = context.and_then(|ctx| {
-            let kernels = GpuKernels::new(&ctx)?;
-            Ok((Arc::new(ctx), Arc::new(kernels)))
-        });
-        match (opened, backend) {
-            (Ok(gpu), _) => Ok(Runner {
-                gpu: Some(gpu),
-                fallback: None,
-            }),
-            (Err(e), Backend::Auto) => Ok(Runner {
-                gpu: None,
-                fallback: Some(format!(
-                    "no usable GPU adapter ({e}); running on the CPU. For a software GPU \
-                     adapter install Mesa's lavapipe (`apt-get install mesa-vulkan-drivers`)"
-                )),
-            }),
-            (Err(e), _) => Err(e.into()),
-        }
+        Ok(Runner {
+            device: Device::open(backend)?,
+        })
+    }
+
+    /// A runner on an open device.
+    pub fn on(device: Device) -> Self {
+        Runner { device }
+    }
+
+    /// The device the runner uses.
+    pub fn device_handle(&self) -> &Device {
+        &self.device
     }
 
     /// Why [`Backend::Auto`] fell back to the CPU, if it did.
     pub fn fallback_warning(&self) -> Option<&str> {
-        self.fallback.as_deref()
+        self.device.fallback_warning()
     }
 
     /// `gpu` or `cpu`.
     pub fn backend_name(&self) -> &'static str {
-        if self.gpu.is_some() {
-            "gpu"
-        } else {
-            "cpu"
-        }
+        self.device.backend_name()
     }
 
     /// The device, in words.
     pub fn device(&self) -> String {
-        match &self.gpu {
-            Some((ctx, _)) => ctx.describe(),
-            None => "CPU reference".to_string(),
-        }
+        self.device.describe()
     }
 
     /// Per-buffer and total device byte limits of one GPU batch.
     fn gpu_limits(&self) -> Option<(u64, u64)> {
-        self.gpu.as_ref().map(|(ctx, _)| {
+        self.device.gpu_pair().map(|(ctx, _)| {
             let per_buffer = ctx
                 .limits
                 .max_storage_buffer_binding_size
@@ -196,12 +163,7 @@ impl Runner {
     /// A simulation of `model` on this runner's backend (sharing its device
     /// and compiled kernels).
     pub fn simulation(&self, model: Model, h: f64, substeps: u32) -> Result<Simulation, GpuError> {
-        match &self.gpu {
-            Some((ctx, kernels)) => {
-                Simulation::on_gpu(model, h, substeps, ctx.clone(), kernels.clone())
-            }
-            None => Simulation::with_backend(model, h, substeps, Backend::Cpu),
-        }
+        self.device.simulation(model, h, substeps)
     }
 
     /// Runs the variants `ids` of `sweep` (in batches; see the module
@@ -218,7 +180,7 @@ impl Runner {
     ) -> Result<(), SweepError> {
         let cap = options
             .batch_size
-            .unwrap_or(if self.gpu.is_some() {
+            .unwrap_or(if self.device.gpu_pair().is_some() {
                 GPU_BATCH_MAX
             } else {
                 CPU_BATCH

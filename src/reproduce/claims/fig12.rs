@@ -36,7 +36,7 @@ pub fn run(ctx: &mut Context) -> Result<()> {
         FIG12_ALPHAS,
         FIG12_C_RATIO,
         &setup,
-        &ctx.runner,
+        &ctx.backend,
         &ctx.options,
     )?;
     ctx.notes.push(format!(

@@ -40,7 +40,7 @@ use super::batch::{self, duration_for, Outcome};
 use super::quasi_static::StrainPoint;
 use super::{figures, Claim, Mode, Options, ReproduceError, Result};
 use crate::scenario::{Scenario, PROTOTYPE_TOML};
-use crate::sweep::Runner;
+use crate::sim::Device;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -183,7 +183,7 @@ pub struct Context {
     pub options: Options,
     /// The backend, opened once (device and compiled kernels shared by
     /// every batch).
-    pub runner: Runner,
+    pub backend: Device,
     /// Device that stepped the last batch.
     pub device: String,
     /// Figures written so far.
@@ -201,15 +201,15 @@ pub struct Context {
 impl Context {
     /// A context writing into `out`, with the backend of `options` opened.
     pub fn new(out: &Path, options: Options) -> Result<Self> {
-        let runner = Runner::open(options.backend)?;
+        let backend = Device::open(options.backend)?;
         let mut notes = Vec::new();
-        if let Some(w) = runner.fallback_warning() {
+        if let Some(w) = backend.fallback_warning() {
             notes.push(w.to_string());
         }
         Ok(Context {
             out: out.to_path_buf(),
             options,
-            runner,
+            backend,
             device: String::new(),
             figures: Vec::new(),
             notes,
@@ -269,7 +269,7 @@ impl Context {
     }
 
     fn run_for(&mut self, scenarios: &[Scenario], duration: f64) -> Result<Vec<Outcome>> {
-        let (outcomes, device) = batch::run(scenarios, duration, &self.runner, &self.options)?;
+        let (outcomes, device) = batch::run(scenarios, duration, &self.backend, &self.options)?;
         self.device = device;
         Ok(outcomes)
     }
