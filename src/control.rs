@@ -10,20 +10,19 @@
 //! Actuators with a response time `tau` (SMA coils heat and cool in under a
 //! second) follow the command through a first-order lag, exactly
 //! discretised: `w_n = w_{n-1} + (w_cmd - w_{n-1}) (1 - e^{-h / tau})`, in
-//! f32 on the activation kept in [`Control::hoop_activation`], and the
-//! target is `P_0 - n_cells c_max w_n`.
+//! f32 on the activation kept in [`crate::state::State::hoop_activation`]
+//! (the actuator's state, as MuJoCo's `act`), and the target is
+//! `P_0 - n_cells c_max w_n`.
 
 use crate::model::{Model, RobotInfo};
 
-/// Hoop targets of a batch at one time.
+/// The actuator commands of a batch at one substep (Warp's `Control`):
+/// the target path length of every hoop. The actuators' own state (their
+/// activation and previous target) is in [`crate::state::State`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Control {
     /// `(total_hoops,)` target path length in m; `f32::INFINITY` = slack.
     pub hoop_target: Vec<f32>,
-    /// `(total_hoops,)` activation `w` in [0, 1] (for rendering and reports).
-    pub hoop_activation: Vec<f32>,
-    /// `(total_hoops,)` target of the previous substep, m (for the cam's work).
-    pub hoop_prev_target: Vec<f32>,
 }
 
 impl Control {
@@ -31,35 +30,33 @@ impl Control {
     pub fn slack(model: &Model) -> Self {
         Control {
             hoop_target: vec![f32::INFINITY; model.hoops.len()],
-            hoop_activation: vec![0.0; model.hoops.len()],
-            hoop_prev_target: vec![f32::INFINITY; model.hoops.len()],
         }
     }
 
-    /// Evaluates every hoop's commanded target at time `t` (s). (Actuators
-    /// with a response time are taken as settled on the command: their lag
-    /// needs the history, which [`Control::update`] steps through.)
+    /// Every hoop's commanded target at time `t` (s). (Actuators with a
+    /// response time are taken as settled on the command: their lag needs
+    /// the history, which the solver steps through.)
     pub fn at_time(model: &Model, t: f64) -> Self {
-        let mut control = Self::slack(model);
-        control.update(model, t, f64::INFINITY);
-        control
+        Self::with_activation_at_time(model, t).0
     }
 
-    /// Re-evaluates the targets at time `t` in place (no allocation), `h`
-    /// (s) after the last update.
-    pub fn update(&mut self, model: &Model, t: f64, h: f64) {
+    /// The commanded targets at time `t` (s) and the activations they come
+    /// from (settled, as [`Control::at_time`]).
+    pub fn with_activation_at_time(model: &Model, t: f64) -> (Self, Vec<f32>) {
+        let mut control = Self::slack(model);
+        let mut activation = vec![0.0; model.hoops.len()];
         for robot in &model.robots {
             let hoops = robot.hoops.start as usize..robot.hoops.end as usize;
-            self.hoop_prev_target[hoops.clone()].copy_from_slice(&self.hoop_target[hoops.clone()]);
             robot_hoop_targets(
                 model,
                 robot,
                 t,
-                h,
-                &mut self.hoop_target[hoops.clone()],
-                &mut self.hoop_activation[hoops],
+                f64::INFINITY,
+                &mut control.hoop_target[hoops.clone()],
+                &mut activation[hoops],
             );
         }
+        (control, activation)
     }
 }
 

@@ -326,6 +326,7 @@ impl Simulation {
                 self.state.hoop_shortening[k] = report.shortening;
             }
             batch.read_control(&self.model, &mut self.control);
+            batch.read_activation(&mut self.state);
         }
     }
 

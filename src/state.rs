@@ -48,6 +48,13 @@ pub struct State {
     /// `(total_hoops,)` cable pulled in by the cam in the last substep while
     /// taut, m (negative while paid out); tension x this = actuator work.
     pub hoop_shortening: Vec<f32>,
+    /// `(total_hoops,)` actuator activation `w` in [0, 1] after the last
+    /// substep: the actuator's own state (MuJoCo's `act`), which an
+    /// actuator with a response time carries from substep to substep.
+    pub hoop_activation: Vec<f32>,
+    /// `(total_hoops,)` target path length of the substep before the last,
+    /// m (`f32::INFINITY` = slack): the cam's pull-in is its change.
+    pub hoop_prev_target: Vec<f32>,
     /// Substeps taken.
     pub step: u64,
 }
@@ -69,6 +76,8 @@ impl State {
             origin: origins.to_vec(),
             hoop_tension: vec![0.0; model.hoops.len()],
             hoop_shortening: vec![0.0; model.hoops.len()],
+            hoop_activation: vec![0.0; model.hoops.len()],
+            hoop_prev_target: vec![f32::INFINITY; model.hoops.len()],
             step: 0,
         }
     }

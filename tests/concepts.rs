@@ -125,6 +125,7 @@ fn sma_activation_lags_with_its_time_constant() {
     let tau = s.actuation.response_time;
     let h = s.solver.substep;
     let mut control = Control::slack(&model);
+    let mut activation = vec![0.0f32; model.hoops.len()];
     let steps = (tau / h).round() as usize;
     for n in 1..=steps {
         let k = robot.hoops.start as usize..robot.hoops.end as usize;
@@ -134,15 +135,15 @@ fn sma_activation_lags_with_its_time_constant() {
             n as f64 * h,
             h as f32 as f64,
             &mut control.hoop_target[k.clone()],
-            &mut control.hoop_activation[k],
+            &mut activation[k],
         );
     }
-    let w = control.hoop_activation[0] as f64;
+    let w = activation[0] as f64;
     let expected = 1.0 - (-(steps as f64 * h) / tau).exp();
     println!("after tau = {tau} s: activation {w:.5}, 1 - 1/e = {expected:.5}");
     assert!((w - expected).abs() < 1e-3, "{w} vs {expected}");
     let hoop = &model.hoops[0];
-    let target = hoop.rest_perimeter - hoop.max_shortening * control.hoop_activation[0];
+    let target = hoop.rest_perimeter - hoop.max_shortening * activation[0];
     assert_eq!(control.hoop_target[0], target);
 }
 

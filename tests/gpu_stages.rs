@@ -85,7 +85,8 @@ fn start(model: &Model, shift_x: f32) -> (State, Control) {
     state.origin = (0..model.robots.len())
         .map(|r| [3.0 + r as f64, -1.0, 0.0])
         .collect();
-    let control = Control::at_time(model, STEP as f64 * H);
+    let (control, activation) = Control::with_activation_at_time(model, STEP as f64 * H);
+    state.hoop_activation = activation;
     (state, control)
 }
 
@@ -302,10 +303,7 @@ fn compare(model: Model, stage: &str, shift_x: f32) -> Option<bool> {
                 ulps(g, c) <= TARGET_ULPS,
                 "hoop {k}: target gpu {g} cpu {c}"
             );
-            let (g, c) = (
-                gpu_control.hoop_activation[k],
-                cpu_control.hoop_activation[k],
-            );
+            let (g, c) = (gpu_state.hoop_activation[k], cpu_state.hoop_activation[k]);
             assert!(
                 (g - c).abs() <= 1e-5,
                 "hoop {k}: activation gpu {g} cpu {c}"

@@ -337,8 +337,8 @@ fn hoop_colours_follow_contraction_and_expansion() {
     let mut seen = std::collections::HashSet::new();
     for i in 0..40 {
         let time = 3.0 * period + period * i as f64 / 40.0;
-        let control = Control::at_time(&m, time);
-        for (k, s) in hoop_states(&m, &control, time).into_iter().enumerate() {
+        let (_, activation) = Control::with_activation_at_time(&m, time);
+        for (k, s) in hoop_states(&m, &activation, time).into_iter().enumerate() {
             let wave = &m.robots[0].params.wave;
             let z = m.hoops[k].axial_position as f64;
             let rise =
@@ -347,7 +347,7 @@ fn hoop_colours_follow_contraction_and_expansion() {
                 HoopState::Contracting => assert!(rise > -1e-9, "hoop {k} at {time}: {rise}"),
                 HoopState::Expanding => assert!(rise < 1e-9, "hoop {k} at {time}: {rise}"),
                 HoopState::Slack => {
-                    assert!(control.hoop_activation[k] < HoopState::SLACK_ACTIVATION)
+                    assert!(activation[k] < HoopState::SLACK_ACTIVATION)
                 }
                 HoopState::Failed => panic!("no hoop failed"),
             }
@@ -450,7 +450,7 @@ fn the_simulations_node_buffer_draws_like_a_host_upload() {
     }
     let (w, h) = (240, 160);
     let mut r = renderer(&ctx, &m, w, h);
-    let hoops = hoop_states(&m, &sim.control, sim.time());
+    let hoops = hoop_states(&m, &sim.state.hoop_activation, sim.time());
     let com = braidworm::render::centre_of_mass(&sim, 0);
     let t = tile(
         &r,

@@ -86,8 +86,8 @@ pub fn robot_views<'a>(
     let mut tension = state.hoop_tension.as_mut_slice();
     let mut shortening = state.hoop_shortening.as_mut_slice();
     let mut target = control.hoop_target.as_mut_slice();
-    let mut activation = control.hoop_activation.as_mut_slice();
-    let mut prev_target = control.hoop_prev_target.as_mut_slice();
+    let mut activation = state.hoop_activation.as_mut_slice();
+    let mut prev_target = state.hoop_prev_target.as_mut_slice();
     let mut origins = state.origin.iter_mut();
     for robot in &model.robots {
         let n = robot.node_count as usize;

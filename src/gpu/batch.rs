@@ -280,25 +280,39 @@ impl GpuBatch {
             .iter()
             .map(|h| h.shortening)
             .collect();
+        state.hoop_activation = hoops[..self.total_hoops]
+            .iter()
+            .map(|h| h.activation)
+            .collect();
         state.origin = self.origin.clone();
         state.step = self.step;
         Ok(())
     }
 
-    /// Writes the last substep's hoop targets and activations into `control`
-    /// (a failed hoop's target is `f32::INFINITY`, as on the CPU).
+    /// Writes the last substep's hoop targets into `control` (a failed
+    /// hoop's target is `f32::INFINITY`, as on the CPU).
     pub fn read_control(&self, model: &Model, control: &mut Control) {
         control.hoop_target.resize(self.total_hoops, f32::INFINITY);
-        control.hoop_activation.resize(self.total_hoops, 0.0);
-        for (k, report) in self.hoop_reports.iter().enumerate() {
+        for (k, report) in self.hoop_reports.iter().take(self.total_hoops).enumerate() {
             let failed = model.hoops.get(k).is_some_and(|h| h.failed);
             control.hoop_target[k] = if failed {
                 f32::INFINITY
             } else {
                 report.target_length
             };
-            control.hoop_activation[k] = report.activation;
         }
+    }
+
+    /// Writes the actuators' activations after the last substep into
+    /// `state` (from the frame's hoop reports: no node read-back).
+    pub fn read_activation(&self, state: &mut State) {
+        state.hoop_activation.clear();
+        state.hoop_activation.extend(
+            self.hoop_reports
+                .iter()
+                .take(self.total_hoops)
+                .map(|h| h.activation),
+        );
     }
 
     fn encode_frame(&self, encoder: &mut wgpu::CommandEncoder, pipeline: &wgpu::ComputePipeline) {

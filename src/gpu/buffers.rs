@@ -369,9 +369,7 @@ pub fn pack_hoop_frames(state: &State, control: Option<&Control>) -> Vec<HoopFra
             target_length: control
                 .and_then(|c| c.hoop_target.get(k).copied())
                 .unwrap_or(f32::INFINITY),
-            activation: control
-                .and_then(|c| c.hoop_activation.get(k).copied())
-                .unwrap_or(0.0),
+            activation: state.hoop_activation.get(k).copied().unwrap_or(0.0),
             ..HoopFrame::default()
         })
         .collect();

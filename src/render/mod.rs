@@ -57,7 +57,6 @@ pub use frame::{FrameInput, NodeSource, Pipe, TileView};
 pub use renderer::{grid_spacing, Renderer};
 pub use scene::HoopState;
 
-use crate::control::Control;
 use crate::gpu::{GpuContext, GpuError};
 use crate::metrics::FrameSample;
 use crate::model::Model;
@@ -147,18 +146,18 @@ impl Default for RenderOptions {
     }
 }
 
-/// The state of every hoop of `model` at time `t` (s) from the control's
-/// activations: failed, slack (activation below
+/// The state of every hoop of `model` at time `t` (s) from the actuators'
+/// activations (`activation`, [`crate::state::State::hoop_activation`]): failed, slack (activation below
 /// [`HoopState::SLACK_ACTIVATION`]), or contracting / expanding by the sign
 /// of the wave's rate of change ([`crate::cam::TravellingWave::contracting`]).
-pub fn hoop_states(model: &Model, control: &Control, t: f64) -> Vec<HoopState> {
+pub fn hoop_states(model: &Model, activation: &[f32], t: f64) -> Vec<HoopState> {
     let mut states = vec![HoopState::Slack; model.hoops.len()];
     for robot in &model.robots {
         for k in robot.hoops.start as usize..robot.hoops.end as usize {
             let Some(hoop) = model.hoops.get(k) else {
                 continue;
             };
-            let activation = control.hoop_activation.get(k).copied().unwrap_or(0.0);
+            let activation = activation.get(k).copied().unwrap_or(0.0);
             states[k] = if hoop.failed {
                 HoopState::Failed
             } else if activation < HoopState::SLACK_ACTIVATION {
@@ -413,7 +412,7 @@ impl Animator {
     /// Draws the simulation as it is now.
     pub fn render(&mut self, sim: &Simulation) -> Result<RenderedFrame, RenderError> {
         let time = sim.time();
-        let hoops = hoop_states(&sim.model, &sim.control, time);
+        let hoops = hoop_states(&sim.model, &sim.state.hoop_activation, time);
         let tiles = self.tiles(sim);
         let nodes = match sim.gpu_batch() {
             Some(batch) => NodeSource::Device(batch.node_buffer()),
