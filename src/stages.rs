@@ -68,7 +68,9 @@ pub enum Pass {
 }
 
 /// A device buffer a stage reads or writes (bindings of
-/// `shaders/common.wgsl`, [`crate::gpu::kernels::binding`]).
+/// `shaders/common.wgsl`, [`crate::gpu::kernels::binding`]; every stage also
+/// reads `globals` and `robots`, and the hoops stage `df64_table` for the
+/// waveform).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Buffer {
     /// Positions, displacements, residuals, velocities.
@@ -81,8 +83,12 @@ pub enum Buffer {
     Hoops,
     /// The per-robot table.
     Robots,
-    /// Colour ranges, hoop paths, rings, chambers, tables.
-    Words,
+    /// Colour ranges.
+    Colours,
+    /// Hoop paths, rings and per-node ring tables.
+    NodeLists,
+    /// Volume chambers.
+    Chambers,
     /// Per-hoop state and frame reports.
     HoopFrames,
 }
@@ -96,7 +102,9 @@ impl Buffer {
             Buffer::Bends => "bends",
             Buffer::Hoops => "hoops",
             Buffer::Robots => "robots",
-            Buffer::Words => "words",
+            Buffer::Colours => "colours",
+            Buffer::NodeLists => "node_lists",
+            Buffer::Chambers => "chambers",
             Buffer::HoopFrames => "hoop_frames",
         }
     }
@@ -211,14 +219,14 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
     },
     StageDesc {
         name: "stretch",
-        summary: "strand stretch, C = |x_a - x_b| - l0",
+        summary: "strand stretch, C = length(x_a - x_b) - l0",
         pass: Pass::Colours,
         cpu: |c, v| {
             cpu::stretch::stretch(c.model, c.robot, v, c.inv_mass, c.h);
             0
         },
         wgsl: include_str!("../shaders/stretch.wgsl"),
-        reads: &[Buffer::Nodes, Buffer::Distance, Buffer::Words],
+        reads: &[Buffer::Nodes, Buffer::Distance, Buffer::Colours],
         writes: &[Buffer::Nodes],
         colour_sets: |_, r| r.stretch_colours.len(),
         loop_cost: |_, r| colour_cost(&r.stretch_colours),
@@ -232,7 +240,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
             0
         },
         wgsl: include_str!("../shaders/bend.wgsl"),
-        reads: &[Buffer::Nodes, Buffer::Bends, Buffer::Words],
+        reads: &[Buffer::Nodes, Buffer::Bends, Buffer::Colours],
         writes: &[Buffer::Nodes],
         colour_sets: |_, r| r.bend_colours.len(),
         loop_cost: |_, r| colour_cost(&r.bend_colours),
@@ -246,7 +254,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
             0
         },
         wgsl: include_str!("../shaders/springs.wgsl"),
-        reads: &[Buffer::Nodes, Buffer::Distance, Buffer::Words],
+        reads: &[Buffer::Nodes, Buffer::Distance, Buffer::Colours],
         writes: &[Buffer::Nodes],
         colour_sets: |_, r| r.spring_colours.len(),
         loop_cost: |_, r| colour_cost(&r.spring_colours),
@@ -263,7 +271,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         reads: &[
             Buffer::Nodes,
             Buffer::Hoops,
-            Buffer::Words,
+            Buffer::NodeLists,
             Buffer::HoopFrames,
         ],
         writes: &[Buffer::Nodes, Buffer::HoopFrames],
@@ -279,7 +287,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
             0
         },
         wgsl: include_str!("../shaders/volume.wgsl"),
-        reads: &[Buffer::Nodes, Buffer::Words],
+        reads: &[Buffer::Nodes, Buffer::NodeLists, Buffer::Chambers],
         writes: &[Buffer::Nodes],
         colour_sets: |_, r| ((r.chambers.end - r.chambers.start) as usize).min(2),
         loop_cost: volume_cost,

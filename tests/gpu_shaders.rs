@@ -113,6 +113,40 @@ fn every_stage_file_defines_its_stage_function() {
     }
 }
 
+/// The buffers the stage table names are bindings of the shaders.
+#[test]
+fn the_stage_table_names_real_buffers() {
+    let frame = parse("step");
+    let globals: Vec<&str> = frame
+        .global_variables
+        .iter()
+        .filter_map(|(_, g)| g.name.as_deref())
+        .collect();
+    for stage in SUBSTEP_STAGES {
+        for b in stage.reads.iter().chain(stage.writes) {
+            assert!(
+                globals.contains(&b.name()),
+                "{}: no binding `{}` in the shaders ({globals:?})",
+                stage.name,
+                b.name()
+            );
+        }
+    }
+}
+
+/// ARCHITECTURE.md holds the stage table as the code has it
+/// (`cargo run --release --example print_stage_table` prints it).
+#[test]
+fn architecture_md_holds_the_stage_table() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/ARCHITECTURE.md");
+    let doc = std::fs::read_to_string(path).unwrap_or_default();
+    let table = braidworm::stages::markdown_table();
+    assert!(
+        doc.contains(&table),
+        "ARCHITECTURE.md lacks the current stage table; paste:\n{table}"
+    );
+}
+
 /// The callees of every `Call` statement of `function`, in order.
 fn calls(module: &naga::Module, function: &str) -> Vec<String> {
     fn walk(module: &naga::Module, block: &naga::Block, out: &mut Vec<String>) {
