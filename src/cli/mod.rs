@@ -3,6 +3,7 @@
 
 pub mod analytic;
 pub mod bench;
+pub mod converge;
 pub mod info;
 pub mod merge;
 pub mod render;
@@ -36,6 +37,9 @@ pub enum Command {
     /// robots (node-substeps per second, robot-seconds per wall-second,
     /// device bytes per node).
     Bench(bench::BenchArgs),
+    /// Run a scenario at its substep h, at h/2 and h/4 and report each
+    /// headline figure's Richardson estimate, observed order and error at h.
+    Converge(converge::ConvergeArgs),
     /// Run every variant of a sweep file in batches and write results.csv
     /// and results.json (resumable, shardable for clusters).
     Sweep(sweep::SweepArgs),
@@ -58,6 +62,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run(args) => run::run(args),
         Command::Info(args) => info::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Converge(args) => converge::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => merge::run(args),
         Command::Render(args) => render::run(args),

@@ -19,6 +19,7 @@ use crate::layout::{HoopFrame, RobotFrame};
 use crate::model::RobotInfo;
 use serde::Serialize;
 
+pub mod convergence;
 pub mod reduce;
 
 /// Strand strain past which a robot is flagged as overstretched.

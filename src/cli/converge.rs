@@ -1,0 +1,205 @@
+//! `braidworm converge`: is a scenario's result converged in the substep?
+//!
+//! Runs the scenario at its substep h and at h/2 and h/4 (the frame length
+//! unchanged; one simulation per substep, the three side by side on the
+//! CPU's cores, since a batch shares one substep) and prints, for speed,
+//! stride, slip, Q, peak cable tension and the largest strand strain, the
+//! value at each substep, the Richardson estimate of the limit, the
+//! observed order and the relative error at h
+//! ([`braidworm::metrics::convergence`]). A figure is a result only when
+//! its error at h is small: the docs' rule is to check it at half the
+//! substep before quoting it.
+
+use super::run::{load_scenario, BackendArg};
+use super::UsageError;
+use anyhow::Context;
+use braidworm::builder::build_batch;
+use braidworm::metrics::convergence::{richardson, Richardson};
+use braidworm::metrics::Summary;
+use braidworm::output::write_atomic;
+use braidworm::scenario::Scenario;
+use braidworm::sim::Device;
+use clap::Args;
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// Run a scenario at its substep h, at h/2 and at h/4, and report each
+/// headline figure's Richardson estimate, observed order and error at h.
+#[derive(Debug, Args)]
+pub struct ConvergeArgs {
+    /// Scenario TOML file (default: the embedded prototype.toml).
+    pub scenario: Option<PathBuf>,
+    /// Simulated duration in s (default: the scenario's `solver.duration`).
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Override a scenario value by its dotted key (repeatable); the
+    /// coarsest substep is `solver.substep`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Backend (see `braidworm run --help`).
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
+    /// Also write the table as JSON to this file.
+    #[arg(long, value_name = "FILE.json")]
+    pub json: Option<PathBuf>,
+}
+
+/// One headline figure across the substeps.
+#[derive(Debug, Serialize)]
+struct Figure {
+    name: &'static str,
+    unit: &'static str,
+    #[serde(flatten)]
+    richardson: Richardson,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    scenario: String,
+    substeps_s: [f64; 3],
+    duration_s: f64,
+    backend: &'static str,
+    figures: Vec<Figure>,
+}
+
+/// The headline figures of a summary: (name, unit, value).
+fn headline(s: &Summary) -> [(&'static str, &'static str, f64); 6] {
+    [
+        ("speed", "m/s", s.speed_m_per_s),
+        ("stride per cycle", "m", s.stride_per_cycle_m),
+        ("slip ratio", "-", s.slip_ratio),
+        ("fitted Q", "-", s.fitted_q),
+        ("peak cable tension", "N", s.peak_cable_tension_n),
+        ("max strand strain", "-", s.max_strand_strain),
+    ]
+}
+
+fn simulate(device: &Device, scenario: &Scenario) -> anyhow::Result<Summary> {
+    let model = build_batch(&[scenario.robot_spec()?]);
+    let mut sim = device.simulation(
+        model,
+        scenario.solver.substep,
+        scenario.substeps_per_frame(),
+    )?;
+    sim.threads = 1;
+    sim.try_run_for(scenario.solver.duration)?;
+    let summary = sim
+        .summaries(scenario.solver.warmup_cycles)
+        .into_iter()
+        .next()
+        .context("the batch holds one robot")?;
+    if let Some(failure) = &summary.failure {
+        anyhow::bail!(
+            "at substep {} s the robot failed its health check ({} at {:.3} s: {})",
+            scenario.solver.substep,
+            failure.check,
+            failure.time,
+            failure.detail
+        );
+    }
+    Ok(summary)
+}
+
+/// Runs `braidworm converge`.
+pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
+    let mut base = load_scenario(args.scenario.as_deref(), &args.overrides)?;
+    if let Some(d) = args.duration {
+        if !(d.is_finite() && d > 0.0 && d <= 1e5) {
+            return Err(UsageError(format!(
+                "--duration = {d} is out of range: 0 < duration <= 1e5 s"
+            ))
+            .into());
+        }
+        base.solver.duration = d;
+    }
+    if let Some(path) = &args.json {
+        if path.is_dir() {
+            return Err(UsageError(format!("--json {}: is a folder", path.display())).into());
+        }
+    }
+    let h = base.solver.substep;
+    let scenarios: Vec<Scenario> = (0..3)
+        .map(|k| {
+            let mut s = base.clone();
+            s.solver.substep = h / f64::from(1u32 << k);
+            s
+        })
+        .collect();
+    for s in &scenarios {
+        s.validate()?;
+    }
+    let device = Device::open(args.backend.into())?;
+    if let Some(warning) = device.fallback_warning() {
+        eprintln!("warning: {warning}");
+    }
+    let summaries: Vec<anyhow::Result<Summary>> = if device.backend_name() == "cpu" {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = scenarios
+                .iter()
+                .map(|s| {
+                    let device = &device;
+                    scope.spawn(move || simulate(device, s))
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or_else(|_| Err(anyhow::anyhow!("a run panicked")))
+                })
+                .collect()
+        })
+    } else {
+        scenarios.iter().map(|s| simulate(&device, s)).collect()
+    };
+    let summaries = summaries.into_iter().collect::<anyhow::Result<Vec<_>>>()?;
+    let rows: Vec<_> = summaries.iter().map(headline).collect();
+    let figures: Vec<Figure> = (0..rows[0].len())
+        .map(|i| Figure {
+            name: rows[0][i].0,
+            unit: rows[0][i].1,
+            richardson: richardson([rows[0][i].2, rows[1][i].2, rows[2][i].2]),
+        })
+        .collect();
+    let name = if base.name.is_empty() {
+        "scenario".to_string()
+    } else {
+        base.name.clone()
+    };
+    println!(
+        "braidworm converge: {name}, {:.2} s at h = {h:e}, h/2, h/4 s ({} backend)",
+        base.solver.duration,
+        device.backend_name()
+    );
+    println!(
+        "  {:<20} {:>13} {:>13} {:>13} {:>13} {:>6} {:>9}",
+        "figure", "h", "h/2", "h/4", "estimate", "order", "error(h)"
+    );
+    for f in &figures {
+        let r = &f.richardson;
+        println!(
+            "  {:<20} {:>13.6e} {:>13.6e} {:>13.6e} {:>13.6e} {:>6} {:>8.2}%  {}",
+            f.name,
+            r.values[0],
+            r.values[1],
+            r.values[2],
+            r.estimate,
+            r.order.map_or("-".to_string(), |p| format!("{p:.2}")),
+            100.0 * r.relative_error,
+            f.unit
+        );
+    }
+    if let Some(path) = &args.json {
+        let report = Report {
+            scenario: name,
+            substeps_s: [h, h / 2.0, h / 4.0],
+            duration_s: base.solver.duration,
+            backend: device.backend_name(),
+            figures,
+        };
+        let text = serde_json::to_string_pretty(&report)?;
+        write_atomic(path, text.as_bytes())
+            .with_context(|| format!("--json {}", path.display()))?;
+    }
+    Ok(())
+}

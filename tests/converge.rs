@@ -1,0 +1,104 @@
+//! `braidworm converge`: the figures at h, h/2 and h/4 are those of plain
+//! `braidworm run`s at those substeps, and the extrapolation follows
+//! Richardson's formula (metrics::convergence has the closed-form tests).
+
+mod support;
+
+use support::cli::run_args;
+use support::files::{read_json, temp_dir};
+
+const SCENARIO: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/assets/scenarios/segmented_2d.toml"
+);
+
+#[test]
+fn converge_reports_the_runs_at_each_substep_and_their_extrapolation() {
+    let dir = temp_dir("converge");
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("converge.json");
+    let out = run_args(&[
+        "converge",
+        SCENARIO,
+        "--duration",
+        "6",
+        "--backend",
+        "cpu",
+        "--json",
+        json.to_str().unwrap(),
+    ])
+    .ok();
+    println!("{}", out.stdout);
+    assert!(out.stdout.contains("estimate") && out.stdout.contains("speed"));
+    let report = read_json(&json);
+    let h: Vec<f64> = report["substeps_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(h.len(), 3);
+    assert_eq!(h[1], h[0] / 2.0);
+    assert_eq!(h[2], h[0] / 4.0);
+    let figures = report["figures"].as_array().unwrap();
+    assert_eq!(figures.len(), 6);
+    let speed = figures.iter().find(|f| f["name"] == "speed").unwrap();
+    let values: Vec<f64> = speed["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    // each value is what `braidworm run` gives at that substep
+    for (k, &hk) in h.iter().enumerate() {
+        let run_dir = dir.join(format!("run{k}"));
+        run_args(&[
+            "run",
+            SCENARIO,
+            "--duration",
+            "6",
+            "--backend",
+            "cpu",
+            "--set",
+            &format!("solver.substep={hk:e}"),
+            "--out",
+            run_dir.to_str().unwrap(),
+        ])
+        .ok();
+        let summary = read_json(&run_dir.join("summary.json"));
+        let v = summary["summary"]["speed_m_per_s"].as_f64().unwrap();
+        assert_eq!(
+            v, values[k],
+            "speed at h = {hk}: run {v}, converge {}",
+            values[k]
+        );
+    }
+    // Richardson: with an observed order p, estimate = f3 + (f3 - f2) / (2^p - 1)
+    for f in figures {
+        let v: Vec<f64> = f["values"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let estimate = f["estimate"].as_f64().unwrap();
+        match f["order"].as_f64() {
+            Some(p) => {
+                let expected = v[2] + (v[2] - v[1]) / (2f64.powf(p) - 1.0);
+                assert!((estimate - expected).abs() <= 1e-12 * expected.abs().max(1e-30));
+            }
+            None => assert_eq!(estimate, v[2]),
+        }
+        let error = f["relative_error"].as_f64().unwrap();
+        if estimate != 0.0 {
+            assert!((error - (v[0] - estimate) / estimate.abs()).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn converge_refuses_a_bad_duration() {
+    let run = run_args(&["converge", SCENARIO, "--duration", "-1"]);
+    let line = run.refused();
+    assert!(line.contains("--duration"), "{line}");
+}
