@@ -1,0 +1,166 @@
+//! Sweep files: parsing, the base scenario, expansion into variants, and
+//! validation of every variant before anything runs (see [`super`] for the
+//! format).
+//!
+//! The types of a sweep are here; `parse` reads a sweep file (top-level
+//! keys, `[sweep]` lists, `mode`/`repeat`, the base, `[set]`), `expand`
+//! combines the lists (cartesian or zip) into variants with their
+//! fingerprints, `resolve` builds the scenario of a combination and
+//! locates an error's value in the files, and `scale` checks and applies
+//! the `scale` factor.
+
+mod expand;
+mod parse;
+mod resolve;
+mod scale;
+
+use super::SweepError;
+use crate::toml_keys::location;
+use std::ops::Range;
+use std::path::PathBuf;
+
+/// How the parameter lists combine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Every combination (the last parameter varies fastest).
+    Cartesian,
+    /// The i-th value of every list together (lists of equal length).
+    Zip,
+}
+
+impl Mode {
+    /// `cartesian` or `zip`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Cartesian => "cartesian",
+            Mode::Zip => "zip",
+        }
+    }
+}
+
+/// One swept parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    /// The name as written in the sweep file (its column in `results.csv`).
+    pub name: String,
+    /// The dotted scenario key it sets, or [`SCALE`](crate::sweep::SCALE).
+    pub key: String,
+    /// Unit of the values (`-` for none).
+    pub unit: String,
+    /// The values, in the order written.
+    pub values: Vec<toml::Value>,
+    /// Byte ranges of the values in the sweep file.
+    value_spans: Vec<Range<usize>>,
+    /// Byte range of the key in the sweep file.
+    key_span: Range<usize>,
+}
+
+/// One variant of a sweep: a combination of parameter values and a repeat.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variant {
+    /// Index in expansion order (`combination * repeat + repeat_index`).
+    pub id: usize,
+    /// Repeat index, 0-based.
+    pub repeat: u32,
+    /// Index of the combination of parameter values.
+    pub combination: usize,
+    /// FNV-1a fingerprint of the resolved scenario and the repeat index.
+    pub fingerprint: String,
+    /// Substep h, s.
+    pub substep: f64,
+    /// Substeps per frame.
+    pub substeps_per_frame: u32,
+    /// Frames to simulate (`round(duration / frame_dt)`).
+    pub frames: u64,
+    /// Warm-up cycles skipped by the metrics.
+    pub warmup_cycles: u32,
+}
+
+impl Variant {
+    /// Simulated seconds of this variant.
+    pub fn simulated_seconds(&self) -> f64 {
+        self.frames as f64 * self.substeps_per_frame as f64 * self.substep
+    }
+}
+
+/// Where the base scenario comes from.
+#[derive(Debug, Clone, PartialEq)]
+enum BaseSource {
+    /// An embedded scenario: its name and text.
+    Embedded { name: String, text: String },
+    /// A file: its path and text.
+    File { path: PathBuf, text: String },
+    /// The `[base]` table of the sweep file.
+    Inline,
+}
+
+/// A parsed, expanded and validated sweep.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// The sweep file as named by the user (for messages).
+    pub origin: String,
+    /// `name` of the sweep file (or the file stem).
+    pub name: String,
+    /// `description` of the sweep file.
+    pub description: String,
+    /// How the lists combine.
+    pub mode: Mode,
+    /// Runs of each combination.
+    pub repeat: u32,
+    /// The swept parameters, in the order written.
+    pub parameters: Vec<Parameter>,
+    /// Every variant, by id.
+    pub variants: Vec<Variant>,
+    /// Fingerprint of the whole sweep (mode, parameters, every variant's).
+    pub fingerprint: String,
+    /// The sweep file's text.
+    text: String,
+    /// The base scenario as a table, `[set]` applied.
+    base: toml::Table,
+    /// The `[set]` scale factor (1 if none).
+    base_scale: f64,
+    /// `[set]` entries: canonical key and span of the value in `text`.
+    set_spans: Vec<(String, Range<usize>)>,
+    /// Where the base came from.
+    base_source: BaseSource,
+}
+
+fn invalid(location: String, message: impl Into<String>) -> SweepError {
+    SweepError::Invalid {
+        location,
+        message: message.into(),
+    }
+}
+
+/// `origin:line:col: ` of a byte offset of `text`.
+fn at(origin: &str, text: &str, offset: usize) -> String {
+    location(origin, text, offset)
+}
+
+/// A TOML parse error of `text` with its location.
+fn syntax(origin: &str, text: &str, e: &toml::de::Error) -> SweepError {
+    let location = e
+        .span()
+        .map(|s| at(origin, text, s.start))
+        .unwrap_or_else(|| format!("{origin}: "));
+    invalid(location, e.message().trim().to_string())
+}
+
+impl Sweep {
+    /// Where the base scenario came from, in words.
+    pub fn base_description(&self) -> String {
+        match &self.base_source {
+            BaseSource::Embedded { name, .. } => format!("embedded {name}"),
+            BaseSource::File { path, .. } => path.display().to_string(),
+            BaseSource::Inline => "the [base] table".to_string(),
+        }
+    }
+
+    /// Total simulated seconds of the variants `ids`.
+    pub fn simulated_seconds(&self, ids: &[usize]) -> f64 {
+        ids.iter()
+            .filter_map(|&i| self.variants.get(i))
+            .map(Variant::simulated_seconds)
+            .sum()
+    }
+}
