@@ -11,6 +11,7 @@ use braidworm::analytic::{self, FourBar, Kinematics};
 use braidworm::cam::{TravellingWave, WaveDirection, Waveform};
 use braidworm::output::ensure_dir;
 use braidworm::plot::{write_csv, write_stacked_png, LegendPosition, LineChart, Rgb, Series};
+use braidworm::reproduce::figures::fig11_chart;
 use braidworm::Error;
 use clap::{Args, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
@@ -439,23 +440,7 @@ fn run_cam(a: CamArgs) -> anyhow::Result<()> {
             row
         })
         .collect();
-    let mut chart = LineChart::new(
-        "Fig. 11: cam waveforms (law of cosines)",
-        "phase (cycles; cam angle φ / 360°)",
-        "normalised pull w = p / (2b) (−)",
-    )
-    .with_legend(LegendPosition::UpperRight);
-    // Head room above w = 1 for the legend.
-    chart.y_range = Some((-0.02, 1.5));
-    for (i, (ratio, waveform)) in cams.iter().enumerate() {
-        chart = chart.with_series(
-            Series::new(
-                format!("b/a = {ratio}"),
-                phases.iter().map(|&p| (p, waveform.shape(p))).collect(),
-            )
-            .color(Rgb::palette(i)),
-        );
-    }
+    let chart = fig11_chart(&cams, &phases);
     prepare_out(&a.out)?;
     let csv = a.out.join("fig11_cam_waveforms.csv");
     let png = a.out.join("fig11_cam_waveforms.png");
