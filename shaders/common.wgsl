@@ -52,6 +52,15 @@ const TAU: f32 = 6.283185307179586;
 /// exact in any order of addition).
 var<workgroup> contact_total: atomic<u32>;
 
+/// Clears `contact_total` before the workgroup adds to it: explicitly, not
+/// by relying on the zero-initialisation of workgroup memory.
+fn reset_contact_total(lid: u32) {
+    if lid == 0u {
+        atomicStore(&contact_total, 0u);
+    }
+    workgroupBarrier();
+}
+
 fn position(i: u32) -> vec3<f32> {
     return nodes[i].xyz;
 }

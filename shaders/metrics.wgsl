@@ -21,6 +21,16 @@ var<workgroup> shift_quanta: vec2<i32>;
 /// Threads that saw a non-finite value.
 var<workgroup> non_finite_threads: atomic<u32>;
 
+/// Clears the workgroup's counters (`contact_total`, `non_finite_threads`)
+/// at the start of a dispatch, explicitly.
+fn reset_frame_counters(lid: u32) {
+    if lid == 0u {
+        atomicStore(&contact_total, 0u);
+        atomicStore(&non_finite_threads, 0u);
+    }
+    workgroupBarrier();
+}
+
 /// Tree reduction of `reduce_slots`: xyz summed, w summed too when
 /// `max_w` is false, else the maximum. The result is in slot 0.
 fn reduce_workgroup(lid: u32, max_w: bool) {
@@ -144,5 +154,6 @@ fn metrics_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation
     if r >= globals.robot_count {
         return;
     }
+    reset_frame_counters(lid);
     end_frame(robots[r], r, lid, robot_frames[r].step, 0u, 0u);
 }

@@ -23,6 +23,7 @@ fn step_frame(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_in
     if r >= globals.robot_count {
         return;
     }
+    reset_frame_counters(lid);
     let robot = robots[r];
     let h = globals.h;
     let step0 = robot_frames[r].step;

@@ -261,6 +261,104 @@ impl Model {
     }
 }
 
+/// Two constraints of one colour that share a node: projected in parallel
+/// on the GPU they would race (and on the CPU the colour would not be what
+/// the GPU computes). Found by [`Model::check_colouring`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ColourConflict {
+    /// The constraint set: `stretch`, `bend`, `springs`, `hoops` or `volume`.
+    pub set: &'static str,
+    /// Robot index in the batch.
+    pub robot: usize,
+    /// Colour within the set (hoops: 0; volume: 0 even, 1 odd chambers).
+    pub colour: usize,
+    /// The shared node (global index).
+    pub node: u32,
+}
+
+impl std::fmt::Display for ColourConflict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "robot {}: two {} constraints of colour {} share node {} (they would be \
+             projected at once and race on a GPU; e.g. two hoops on one ring)",
+            self.robot, self.set, self.colour, self.node
+        )
+    }
+}
+
+impl Model {
+    /// Checks that no two constraints of one colour share a node, for
+    /// every robot and every constraint set: stretch, bend and spring
+    /// colours, the hoops (one colour: their paths must be disjoint) and
+    /// the two colours of volume chambers (even, odd).
+    pub fn check_colouring(&self) -> Result<(), ColourConflict> {
+        // the colour a node was last claimed by, as a stamp (no clearing)
+        let mut stamp = vec![u32::MAX; self.node_count()];
+        let mut next = 0u32;
+        let mut claim = |nodes: &mut dyn Iterator<Item = u32>| -> Option<u32> {
+            let id = next;
+            next += 1;
+            for n in nodes {
+                if stamp[n as usize] == id {
+                    return Some(n);
+                }
+                stamp[n as usize] = id;
+            }
+            None
+        };
+        for (r, robot) in self.robots.iter().enumerate() {
+            let conflict = |set, colour, node| ColourConflict {
+                set,
+                robot: r,
+                colour,
+                node,
+            };
+            let distance_sets = [
+                ("stretch", &robot.stretch_colours, &self.stretch),
+                ("springs", &robot.spring_colours, &self.springs),
+            ];
+            for (set, colours, constraints) in distance_sets {
+                for (k, c) in colours.iter().enumerate() {
+                    let cs = &constraints[c.start as usize..c.end as usize];
+                    if let Some(n) = claim(&mut cs.iter().flat_map(|c| [c.a, c.b])) {
+                        return Err(conflict(set, k, n));
+                    }
+                }
+            }
+            for (k, c) in robot.bend_colours.iter().enumerate() {
+                let cs = &self.bend[c.start as usize..c.end as usize];
+                if let Some(n) = claim(&mut cs.iter().flat_map(|c| [c.a, c.b, c.c])) {
+                    return Err(conflict("bend", k, n));
+                }
+            }
+            let hoops = &self.hoops[robot.hoops.start as usize..robot.hoops.end as usize];
+            let mut paths = hoops.iter().flat_map(|h| {
+                self.hoop_nodes[h.path_start as usize..(h.path_start + h.path_len) as usize]
+                    .iter()
+                    .copied()
+            });
+            if let Some(n) = claim(&mut paths) {
+                return Err(conflict("hoops", 0, n));
+            }
+            let chambers =
+                &self.chambers[robot.chambers.start as usize..robot.chambers.end as usize];
+            for parity in 0..2 {
+                let mut nodes = chambers.iter().skip(parity).step_by(2).flat_map(|c| {
+                    robot.rings[c.first_ring as usize..=c.last_ring as usize]
+                        .iter()
+                        .flatten()
+                        .copied()
+                });
+                if let Some(n) = claim(&mut nodes) {
+                    return Err(conflict("volume", parity, n));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Greedy colouring so that no two constraints of one colour share a node.
 /// `nodes` lists the nodes a constraint moves. Returns the constraints
 /// reordered by colour and the colour ranges (indices local to the result).

@@ -488,7 +488,7 @@ pub fn wgsl_stage_module(stages: &'static [StageDesc]) -> String {
             }
             Pass::Nodes => {
                 out.push_str(
-                    "    var count = 0u;\n    \
+                    "    reset_contact_total(lid);\n    var count = 0u;\n    \
                      for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {\n        \
                      let n = robot.node_start + i;\n",
                 );

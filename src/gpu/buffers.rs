@@ -94,6 +94,11 @@ impl PackedBatch {
                 available: (u32::MAX / 4) as u64,
             });
         }
+        // constraints of one colour are projected in parallel: they must not
+        // share a node (e.g. two hoops on one ring would race)
+        model
+            .check_colouring()
+            .map_err(|e| GpuError::Mismatch(e.to_string()))?;
         let stretch_count = model.stretch.len() as u32;
         let mut distance = Vec::with_capacity(model.stretch.len() + model.springs.len());
         distance.extend_from_slice(&model.stretch);
