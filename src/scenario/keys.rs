@@ -448,19 +448,21 @@ pub static KEYS: &[Entry] = &[
     ),
     row(
         "solver.warmup_cycles",
-        "-",
+        "cycles",
         Schema,
-        Any,
-        "cycles skipped before steady-state metrics",
-        none,
+        Int(Range::closed(0.0, 100.0)),
+        "whole wave cycles skipped before the steady-state metrics; `run` and `sweep` need \
+         solver.duration to cover them and one steady cycle",
+        |s| Some(s.solver.warmup_cycles as f64),
     ),
     row(
         "solver.damping",
         "1/s",
         Schema,
-        Any,
-        "velocity damping rate, 0 = none (not range-checked)",
-        none,
+        Real(Range::closed(0.0, 1.0e4)),
+        "velocity damping rate b, 0 = none: each substep scales velocities by max(0, 1 - b h); \
+         a negative rate would feed energy in, above 1e4 1/s every substep stops the robot",
+        |s| Some(s.solver.damping),
     ),
     row(
         "solver.actuation_ramp_cycles",
