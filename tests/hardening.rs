@@ -44,3 +44,71 @@ fn damping_and_warmup_cycles_are_range_checked() {
         "{line}"
     );
 }
+
+/// A scenario file in a fresh folder: its path.
+fn scenario_file(name: &str, text: &str) -> std::path::PathBuf {
+    let dir = support::files::fresh_dir(name);
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn actuator_settings_outside_the_body_are_refused_not_clamped() {
+    // The prototype: 10 actuators on its rings.
+    let line = refused_run(&["actuation.actuators=1000"]);
+    assert!(
+        line.contains("actuation.actuators = 1000")
+            && line.contains("1..=")
+            && line.contains("rings"),
+        "{line}"
+    );
+    for (set, ring) in [
+        ("actuation.failed_actuators=[99]", "99"),
+        ("actuation.failed_actuators=[10]", "10"),
+    ] {
+        let line = refused_run(&[set]);
+        assert!(
+            line.contains("actuation.failed_actuators")
+                && line.contains(&format!("actuator {ring} is out of range"))
+                && line.contains("0..=9")
+                && line.contains("10 actuators"),
+            "{set}: {line}"
+        );
+    }
+    let line = refused_run(&["actuation.actuator_rings=[0, 500]"]);
+    assert!(
+        line.contains("actuation.actuator_rings = [0, 500]")
+            && line.contains("ring 500 is out of range")
+            && line.contains("rings"),
+        "{line}"
+    );
+    let line = refused_run(&["actuation.actuator_rings=[3, 3, 5]"]);
+    assert!(
+        line.contains("actuation.actuator_rings = [3, 3, 5]")
+            && line.contains("ring 3 is given twice"),
+        "{line}"
+    );
+    // With explicit rings, failed actuators count those rings.
+    let line = refused_run(&[
+        "actuation.actuator_rings=[3, 5]",
+        "actuation.failed_actuators=[2]",
+    ]);
+    assert!(
+        line.contains("0..=1") && line.contains("2 actuators"),
+        "{line}"
+    );
+
+    // The planar chain: one actuator per cell.
+    let chain = scenario_file("chain", braidworm::scenario::SEGMENTED_2D_TOML);
+    let chain_s = chain.to_str().unwrap();
+    let line = refused_run_args(&[chain_s, "--set", "actuation.actuators=50"]);
+    assert!(
+        line.contains("actuation.actuators = 50") && line.contains("10..=10"),
+        "{line}"
+    );
+    let line = refused_run_args(&[chain_s, "--set", "actuation.failed_actuators=[10]"]);
+    assert!(line.contains("actuation.failed_actuators"), "{line}");
+    let line = refused_run_args(&[chain_s, "--set", "actuation.actuator_rings=[1, 2]"]);
+    assert!(line.contains("actuation.actuator_rings"), "{line}");
+}

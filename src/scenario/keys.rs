@@ -208,7 +208,9 @@ pub static KEYS: &[Entry] = &[
         "-",
         Required,
         CountOr(Range::at_least(1.0), EVERY_RING),
-        "hoop actuators spread evenly along the body, at least 1 (every_ring: one on each ring)",
+        "hoop actuators spread evenly along the body, at least 1 and at most rings - 1, one bay \
+         between rings each (every_ring: one on each ring); a planar chain takes exactly \
+         geometry.cells",
         |s| match s.actuation.actuators {
             ActuatorCount::Count(n) => Some(n as f64),
             ActuatorCount::EveryRing => None,
@@ -218,15 +220,16 @@ pub static KEYS: &[Entry] = &[
         "actuation.actuator_rings",
         "-",
         Schema,
-        Any,
-        "explicit actuator rings (tail = 0); override `actuators` when set",
+        Relation("distinct rings in 0..=(rings - 1)"),
+        "explicit actuator rings (tail = 0); override `actuators` when set; one hoop per ring \
+         (braided_cylinder only)",
         none,
     ),
     row(
         "actuation.failed_actuators",
         "-",
         Schema,
-        Any,
+        Relation("actuators in 0..=(actuators - 1)"),
         "actuators (0-based, tail to head) that stay slack",
         none,
     ),

@@ -2,7 +2,7 @@
 //! then the checks that relate keys to each other. Each error names the
 //! key, the value, the allowed range and the reason.
 
-use super::choices::{BodyKind, WaveformKind};
+use super::choices::{ActuatorCount, BodyKind, WaveformKind, EVERY_RING};
 use super::keys::KEYS;
 use super::ranges::Range;
 use super::Scenario;
@@ -98,6 +98,7 @@ impl Scenario {
             }
             _ => {}
         }
+        self.check_actuator_layout()?;
         if a.waveform == WaveformKind::Table {
             Waveform::table(a.waveform_table.clone()).map_err(|e| {
                 invalid(
@@ -106,6 +107,102 @@ impl Scenario {
                     e.to_string(),
                 )
             })?;
+        }
+        Ok(())
+    }
+
+    /// The actuators against the body: a count the rings can hold, rings
+    /// that exist and differ, failed actuators that exist. (The builder
+    /// would otherwise drop or merge them silently.)
+    fn check_actuator_layout(&self) -> Result<()> {
+        let a = &self.actuation;
+        let rings = self.ring_count();
+        let chain = self.geometry.kind == BodyKind::PlanarChain;
+        let hoops = if chain {
+            if let ActuatorCount::Count(n) = a.actuators {
+                if n != rings {
+                    return Err(invalid(
+                        "actuation.actuators",
+                        n,
+                        format!(
+                            "allowed range {rings}..={rings} for this planar chain, or \
+                             \"{EVERY_RING}\"; a planar chain has one actuator across each of its \
+                             geometry.cells = {rings} cells"
+                        ),
+                    ));
+                }
+            }
+            if !a.actuator_rings.is_empty() {
+                return Err(invalid(
+                    "actuation.actuator_rings",
+                    format!("{:?}", a.actuator_rings),
+                    format!(
+                        "allowed only for a braided_cylinder (leave it empty); a planar chain \
+                         has one actuator across each of its geometry.cells = {rings} cells"
+                    ),
+                ));
+            }
+            rings
+        } else if !a.actuator_rings.is_empty() {
+            let mut seen = vec![false; rings];
+            for &ring in &a.actuator_rings {
+                if ring >= rings {
+                    return Err(invalid(
+                        "actuation.actuator_rings",
+                        format!("{:?}", a.actuator_rings),
+                        format!(
+                            "ring {ring} is out of range: allowed rings 0..={} (tail = 0); this \
+                             body has {rings} rings (from geometry.length, alpha_deg and \
+                             strands_per_family)",
+                            rings - 1
+                        ),
+                    ));
+                }
+                if std::mem::replace(&mut seen[ring], true) {
+                    return Err(invalid(
+                        "actuation.actuator_rings",
+                        format!("{:?}", a.actuator_rings),
+                        format!(
+                            "ring {ring} is given twice: allowed distinct rings 0..={} (tail = \
+                             0); two hoops on one ring would share its path (on a GPU they \
+                             would race on its nodes)",
+                            rings - 1
+                        ),
+                    ));
+                }
+            }
+            a.actuator_rings.len()
+        } else {
+            match a.actuators {
+                ActuatorCount::Count(n) => {
+                    if n > rings - 1 {
+                        return Err(invalid(
+                            "actuation.actuators",
+                            n,
+                            format!(
+                                "allowed range 1..={} for this body, or \"{EVERY_RING}\"; it \
+                                 has {rings} rings (from geometry.length, alpha_deg and \
+                                 strands_per_family), and evenly spread actuators take one bay \
+                                 between rings each (\"{EVERY_RING}\" puts one on every ring)",
+                                rings - 1
+                            ),
+                        ));
+                    }
+                    n
+                }
+                ActuatorCount::EveryRing => rings,
+            }
+        };
+        if let Some(&k) = a.failed_actuators.iter().find(|&&k| k >= hoops) {
+            return Err(invalid(
+                "actuation.failed_actuators",
+                format!("{:?}", a.failed_actuators),
+                format!(
+                    "actuator {k} is out of range: allowed actuators 0..={} (0-based, tail to \
+                     head); this robot has {hoops} actuators",
+                    hoops - 1
+                ),
+            ));
         }
         Ok(())
     }
