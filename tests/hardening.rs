@@ -112,3 +112,38 @@ fn actuator_settings_outside_the_body_are_refused_not_clamped() {
     let line = refused_run_args(&[chain_s, "--set", "actuation.actuator_rings=[1, 2]"]);
     assert!(line.contains("actuation.actuator_rings"), "{line}");
 }
+
+#[test]
+fn kinematics_q_beyond_the_mean_strain_is_refused() {
+    let out = temp_dir("q");
+    let out_s = out.to_str().unwrap();
+    let args = |q: &'static str| {
+        vec![
+            "analytic",
+            "kinematics",
+            "--alpha-deg",
+            "60",
+            "--contraction",
+            "0.1",
+            "--waves",
+            "2",
+            "--wave-speed",
+            "0.05",
+            "--q",
+            q,
+            "--out",
+            out_s,
+        ]
+    };
+    for q in ["2", "0.5"] {
+        let line = run_args(&args(q)).refused().to_string();
+        assert!(
+            line.contains(&format!("--q = {q}"))
+                && line.contains("<eps> =")
+                && line.contains("slip"),
+            "{q}: {line}"
+        );
+        assert!(!out.exists(), "--q {q}: {out_s} was made");
+    }
+    run_args(&args("0.05")).ok();
+}

@@ -152,8 +152,9 @@ pub struct KinematicsArgs {
     /// Speed of the contraction wave along the body, V_wave, in m/s (> 0).
     #[arg(long, allow_negative_numbers = true)]
     pub wave_speed: f64,
-    /// Strain loss Q of eq. (12) (>= 0, dimensionless; Q larger than the
-    /// strain makes the point move backwards for a while).
+    /// Strain loss Q of eq. (12) (dimensionless, 0 <= Q <= <eps>, the
+    /// cycle-mean strain; Q larger than the momentary strain makes the point
+    /// move backwards for a while).
     #[arg(long, allow_negative_numbers = true)]
     pub q: f64,
     /// Output folder (created if missing).
@@ -482,6 +483,26 @@ fn run_cam(a: CamArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `--q` against the cycle-mean strain `<eps>` of the cell and waveform:
+/// Q is strain lost to slip (eq. 12), so at most the strain there is; at
+/// `Q = <eps>` the point stands still on average.
+fn check_q_below_mean_strain(q: f64, mean_strain: f64) -> Result<(), Error> {
+    if q <= mean_strain {
+        return Ok(());
+    }
+    Err(Error::out_of_domain(
+        "--q",
+        show(q),
+        format!(
+            "0 <= Q <= <eps> = {} (the cycle-mean strain of eq. 8 for this cell, contraction \
+             and waveform)",
+            show(mean_strain)
+        ),
+        "Q is strain lost to slip (eq. 12): at Q = <eps> all of the stride slips away and the \
+         point stands still on average; a larger loss would drive it backwards",
+    ))
+}
+
 fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
     let names = [
         ("d", "--d"),
@@ -525,8 +546,9 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
         WaveDirection::HeadToTail,
     )
     .map_err(opt)?;
-    let with_q = Kinematics::new(cell, a.contraction, wave, a.q).map_err(opt)?;
-    let ideal = with_q.with_q(0.0).map_err(opt)?;
+    let ideal = Kinematics::new(cell, a.contraction, wave, 0.0).map_err(opt)?;
+    let with_q = ideal.with_q(a.q).map_err(opt)?;
+    check_q_below_mean_strain(a.q, ideal.mean_strain())?;
     let cycles = check_cycles(a.cycles)?;
     let per_cycle = check_count("--samples-per-cycle", a.samples_per_cycle, 8, 10_000)?;
     let samples = (cycles * per_cycle as f64).ceil() as usize + 1;
