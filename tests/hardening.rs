@@ -147,3 +147,25 @@ fn kinematics_q_beyond_the_mean_strain_is_refused() {
     }
     run_args(&args("0.05")).ok();
 }
+
+#[test]
+fn an_empty_sweep_file_is_refused() {
+    for (name, text) in [
+        ("empty", ""),
+        ("blank", "\n# nothing here\n"),
+        ("named", "name = \"nothing\"\n"),
+        ("no-lists", "name = \"nothing\"\n[sweep]\n"),
+    ] {
+        let dir = support::files::fresh_dir(name);
+        let file = dir.join("s.toml");
+        std::fs::write(&file, text).unwrap();
+        let out = dir.join("out");
+        let run = support::cli::run(&mut support::cli::sweep_cmd(&file, &out));
+        let line = run.refused();
+        assert!(
+            line.contains("s.toml") && line.contains("[sweep]") && line.contains("base"),
+            "{name}: {line}"
+        );
+        assert!(!out.exists(), "{name}: refused, yet --out was made");
+    }
+}

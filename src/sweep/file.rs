@@ -422,6 +422,17 @@ impl Sweep {
                 }
             }
         }
+        // Nothing to run: an empty file (or one with only a name) would
+        // silently run the embedded prototype once.
+        if parameters.is_empty() && !table.contains_key("base") && !table.contains_key("set") {
+            return Err(invalid(
+                format!("{origin}: "),
+                "the sweep file names no base scenario and sweeps nothing; a sweep file needs \
+                 [sweep] lists of values (e.g. [sweep] alpha_deg = [45, 60]) and may name its \
+                 base (base = \"prototype\", a path or a [base] table; default the prototype) \
+                 and fixed values ([set])",
+            ));
+        }
         let mut mode = Mode::Cartesian;
         let mut repeat = 1u32;
         for (key, value, span) in &options {
