@@ -22,7 +22,13 @@ fn main() -> ExitCode {
         },
     };
     match cli::dispatch(args) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => match cli::stdout_error() {
+            None => ExitCode::SUCCESS,
+            Some(e) => {
+                eprintln!("error: writing to standard output: {e}");
+                ExitCode::from(1)
+            }
+        },
         Err(error) => {
             // One line: the whole cause chain, joined by ": ".
             eprintln!("error: {error:#}");

@@ -169,3 +169,70 @@ fn an_empty_sweep_file_is_refused() {
         assert!(!out.exists(), "{name}: refused, yet --out was made");
     }
 }
+
+/// Runs `braidworm ARGS` with its standard output a pipe whose reading end
+/// is closed before the command starts (as `| head -1` soon is): every
+/// write to stdout meets EPIPE.
+fn run_into_closed_pipe(args: &[&str]) -> support::cli::Run {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let mut cmd = support::cli::braidworm();
+    cmd.args(args).stdout(writer);
+    support::cli::run(&mut cmd)
+}
+
+#[test]
+fn a_closed_stdout_pipe_is_no_panic_and_run_still_writes_its_folder() {
+    let dir = support::files::fresh_dir("pipe");
+    let cam = dir.join("cam");
+    let cam_s = cam.to_str().unwrap();
+    for args in [
+        vec!["info", "--json"],
+        vec!["info"],
+        vec!["analytic", "cam", "--arm-ratios", "0.3,0.6", "--out", cam_s],
+    ] {
+        let run = run_into_closed_pipe(&args);
+        assert_eq!(
+            run.code(),
+            Some(0),
+            "{args:?} into a closed pipe\nstderr:\n{}",
+            run.stderr
+        );
+        assert!(!run.stderr.contains("panicked"), "{args:?}: {}", run.stderr);
+    }
+    assert_eq!(
+        support::files::files_in(&cam),
+        ["fig11_cam_waveforms.csv", "fig11_cam_waveforms.png"]
+    );
+
+    // `run` goes on and writes its folder completely.
+    let out = dir.join("run");
+    let out_s = out.to_str().unwrap();
+    let run = run_into_closed_pipe(&[
+        "run",
+        "--backend",
+        "cpu",
+        "--set",
+        "actuation.wave_speed=1.5",
+        "--duration",
+        "0.5",
+        "--out",
+        out_s,
+    ]);
+    assert_eq!(
+        run.code(),
+        Some(0),
+        "run into a closed pipe\nstderr:\n{}",
+        run.stderr
+    );
+    assert!(!run.stderr.contains("panicked"), "{}", run.stderr);
+    assert_eq!(
+        support::files::files_in(&out),
+        ["summary.json", "timeseries.csv"]
+    );
+    let summary = support::files::read_json(&out.join("summary.json"));
+    assert!(summary["summary"]["steady_cycles"].as_u64().unwrap() >= 1);
+    let (_, rows) = support::files::read_csv_numbers(&out.join("timeseries.csv"));
+    assert_eq!(rows.len(), 50, "one row per frame of 0.01 s");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -304,29 +304,29 @@ fn run_strain(a: StrainArgs) -> anyhow::Result<()> {
         .map_err(|e| as_option(e, &names))?;
     let e_prime = cell.axial_length(c).map_err(|e| as_option(e, &names))?;
     let eps = cell.strain(c).map_err(|e| as_option(e, &names))?;
-    println!(
+    outln!(
         "four-bar cell: d = {}, alpha = {} deg, hoop contraction c = {} (lengths in the unit of d)",
         show(a.d),
         show(a.alpha_deg),
         show(c)
     );
-    println!(
+    outln!(
         "  side                f  = d / (2 cos(alpha/2))        = {}   eq. (3)",
         sig(cell.side())
     );
-    println!(
+    outln!(
         "  contracted hoop     d' = d - c                       = {}   eq. (4)",
         sig(d_prime)
     );
-    println!(
+    outln!(
         "  rest axial          e  = d tan(alpha/2)              = {}   eq. (7)",
         sig(cell.rest_axial_length())
     );
-    println!(
+    outln!(
         "  contracted axial    e' = sqrt((2f)^2 - d'^2)         = {}   eq. (5)",
         sig(e_prime)
     );
-    println!(
+    outln!(
         "  axial strain        eps = (e' - e) / e              = {} ({} %)   eq. (8)",
         sig(eps),
         sig(100.0 * eps)
@@ -375,7 +375,7 @@ fn run_alpha_sweep(a: AlphaSweepArgs) -> anyhow::Result<()> {
     )?;
     write_stacked_png(&png, std::slice::from_ref(&chart))?;
     let (first, last) = (&points[0], &points[points.len() - 1]);
-    println!(
+    outln!(
         "strain at c = {} (d = {}): {} at alpha = {} deg down to {} at {} deg",
         show(a.contraction),
         show(a.d),
@@ -384,8 +384,8 @@ fn run_alpha_sweep(a: AlphaSweepArgs) -> anyhow::Result<()> {
         sig(last.strain),
         show(last.alpha_deg)
     );
-    println!("wrote {}", csv.display());
-    println!("wrote {}", png.display());
+    outln!("wrote {}", csv.display());
+    outln!("wrote {}", png.display());
     Ok(())
 }
 
@@ -462,12 +462,15 @@ fn run_cam(a: CamArgs) -> anyhow::Result<()> {
     let png = a.out.join("fig11_cam_waveforms.png");
     write_csv(&csv, &header, &rows)?;
     chart.write_png(&png)?;
-    println!(
+    outln!(
         "{:>8}  {:>10}  {:>26}  {:>22}",
-        "b/a", "mean w", "peak |w''| (1/cycle^2)", "|w'| at w = 0.95"
+        "b/a",
+        "mean w",
+        "peak |w''| (1/cycle^2)",
+        "|w'| at w = 0.95"
     );
     for (ratio, waveform) in &cams {
-        println!(
+        outln!(
             "{:>8}  {:>10.6}  {:>26.3}  {:>22.5}",
             ratio,
             waveform.mean(),
@@ -475,11 +478,9 @@ fn run_cam(a: CamArgs) -> anyhow::Result<()> {
             waveform.slope_near_peak(0.95)
         );
     }
-    println!(
-        "(the steepest slope |dw/dphase| is pi per cycle for every ratio, by the law of sines)"
-    );
-    println!("wrote {}", csv.display());
-    println!("wrote {}", png.display());
+    outln!("(the steepest slope |dw/dphase| is pi per cycle for every ratio, by the law of sines)");
+    outln!("wrote {}", csv.display());
+    outln!("wrote {}", png.display());
     Ok(())
 }
 
@@ -666,25 +667,25 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
             .fold(f64::INFINITY, f64::min)
     };
     let peak_strain = path_q.iter().map(|s| s.strain).fold(0.0, f64::max);
-    println!("kinematics of a point of the body (paper eqs. 10-12), {setting}");
-    println!(
+    outln!("kinematics of a point of the body (paper eqs. 10-12), {setting}");
+    outln!(
         "  wave: wavelength {} m, frequency {} Hz, cycle time {} s",
         sig(with_q.wavelength()),
         sig(with_q.frequency()),
         sig(with_q.cycle_time())
     );
-    println!(
+    outln!(
         "  strain: mean over a cycle {}, peak {}",
         sig(with_q.mean_strain()),
         sig(peak_strain)
     );
-    println!(
+    outln!(
         "  {:<24}{:>16}{:>16}",
         "",
         format!("Q = {}", show(a.q)),
         "Q = 0 (ideal)"
     );
-    let line = |name: &str, q: f64, i: f64| println!("  {name:<24}{:>16}{:>16}", sig(q), sig(i));
+    let line = |name: &str, q: f64, i: f64| outln!("  {name:<24}{:>16}{:>16}", sig(q), sig(i));
     line("mean speed (m/s)", with_q.mean_speed(), ideal.mean_speed());
     line(
         "mean speed (m/min)",
@@ -701,7 +702,7 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
         snap(min_velocity(&path_q), with_q.wave_speed()),
         snap(min_velocity(&path_ideal), with_q.wave_speed()),
     );
-    println!("wrote {}", csv.display());
-    println!("wrote {}", png.display());
+    outln!("wrote {}", csv.display());
+    outln!("wrote {}", png.display());
     Ok(())
 }

@@ -35,7 +35,7 @@ pub struct BenchArgs {
 }
 
 fn row(c: &BenchCase) {
-    println!("  {}", table_row(c));
+    outln!("  {}", table_row(c));
 }
 
 /// Runs `braidworm bench`.
@@ -85,17 +85,18 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     } else {
         args.threads
     };
-    println!(
+    outln!(
         "braidworm bench: prototype-size robots, median of {} runs of {} frames",
-        args.repeats, args.frames
+        args.repeats,
+        args.frames
     );
     if let Some((ctx, _)) = &device {
-        println!("  gpu: {}", ctx.describe());
+        outln!("  gpu: {}", ctx.describe());
     }
     if cpu {
-        println!("  cpu: reference solver on {threads} threads");
+        outln!("  cpu: reference solver on {threads} threads");
     }
-    println!("  {}", table_header());
+    outln!("  {}", table_header());
     let cases = run_bench(&config, device.as_ref().map(|(c, k)| (c, k)), row)?;
     if let Some(path) = &args.json {
         let doc = serde_json::json!({
@@ -106,7 +107,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             "cases": cases,
         });
         write_atomic(path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -17,7 +17,7 @@ pub struct InfoArgs {
 }
 
 fn print_adapter(i: usize, a: &AdapterReport) {
-    println!("adapter {i}: {}", a.name);
+    outln!("adapter {i}: {}", a.name);
     let rows = [
         ("backend", a.backend.clone()),
         ("device type", a.device_type.clone()),
@@ -62,7 +62,7 @@ fn print_adapter(i: usize, a: &AdapterReport) {
     ];
     let width = rows.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
     for (k, v) in rows {
-        println!("  {k:<width$}  {v}");
+        outln!("  {k:<width$}  {v}");
     }
 }
 
@@ -76,11 +76,11 @@ pub fn run(args: InfoArgs) -> anyhow::Result<()> {
             "selected": chosen.as_ref().ok(),
             "selection_error": chosen.as_ref().err().map(|e| e.to_string()),
         });
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        outln!("{}", serde_json::to_string_pretty(&doc)?);
         return Ok(());
     }
     if adapters.is_empty() {
-        println!(
+        outln!(
             "no GPU adapter found; `braidworm run` uses the CPU backend. For a software \
              adapter install Mesa's lavapipe: apt-get install mesa-vulkan-drivers"
         );
@@ -89,8 +89,8 @@ pub fn run(args: InfoArgs) -> anyhow::Result<()> {
         print_adapter(i, a);
     }
     match chosen {
-        Ok(name) => println!("--backend gpu uses: {name}"),
-        Err(e) => println!("--backend gpu: {e}"),
+        Ok(name) => outln!("--backend gpu uses: {name}"),
+        Err(e) => outln!("--backend gpu: {e}"),
     }
     Ok(())
 }

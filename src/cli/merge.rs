@@ -29,7 +29,7 @@ pub fn run(args: MergeArgs) -> anyhow::Result<()> {
     ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
     write_atomic(&args.out.join(RESULTS_JSON), merged.json.as_bytes())?;
     write_atomic(&args.out.join(RESULTS_CSV), merged.csv.as_bytes())?;
-    println!(
+    outln!(
         "merged {} variants ({} failed) from {} folders into {}/{RESULTS_CSV} and {RESULTS_JSON}",
         merged.variants,
         merged.failed,

@@ -1,6 +1,17 @@
 //! Subcommands of the `braidworm` binary. Each lives in its own file with a
 //! clap `Args` struct and a `run` function.
 
+/// `println!` for the commands' standard output, tolerant of a closed pipe
+/// (`braidworm run | head -1`): see [`write_stdout`].
+macro_rules! outln {
+    () => {
+        $crate::cli::write_stdout(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
 pub mod analytic;
 pub mod bench;
 pub mod info;
@@ -11,6 +22,9 @@ pub mod run;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 
 /// Simulator of peristaltic worm robots with a continuous braided-mesh body.
 ///
@@ -86,3 +100,34 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct UsageError(pub String);
+
+/// Set once a write to standard output failed: later output is dropped.
+static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+/// The first failure of standard output other than a closed pipe.
+static STDOUT_ERROR: Mutex<Option<String>> = Mutex::new(None);
+
+/// Writes to standard output (what [`outln!`] expands to). A reader that
+/// went away (`| head -1`: EPIPE, Rust ignores SIGPIPE) is no error: the
+/// rest of the output is dropped and the command goes on, so that its
+/// files are still written completely. Any other failure is kept for
+/// [`stdout_error`].
+pub fn write_stdout(args: std::fmt::Arguments) {
+    if STDOUT_CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
+    let result = std::io::stdout().lock().write_fmt(args);
+    if let Err(e) = result {
+        STDOUT_CLOSED.store(true, Ordering::Relaxed);
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            if let Ok(mut first) = STDOUT_ERROR.lock() {
+                first.get_or_insert_with(|| e.to_string());
+            }
+        }
+    }
+}
+
+/// The first failure to write standard output that was not a closed pipe
+/// (a full disk behind `> file`), if any.
+pub fn stdout_error() -> Option<String> {
+    STDOUT_ERROR.lock().ok().and_then(|e| e.clone())
+}

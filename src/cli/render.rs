@@ -383,7 +383,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     // ---- report ----
     let secs = |d: Duration| d.as_secs_f64();
     let per_s = |n: u64, d: Duration| n as f64 / secs(d).max(1e-9);
-    println!(
+    outln!(
         "braidworm render: {name}{}, {frames} frames of {} x {} ({} camera, {}x MSAA), \
          t = 0 to {last_time:.2} s",
         if robots > 1 {
@@ -396,19 +396,19 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         args.camera.name(),
         animator.renderer().samples(),
     );
-    println!(
+    outln!(
         "  simulation     {:.2} s simulated in {:.2} s wall ({} backend: {})",
         sim.time(),
         secs(simulating),
         sim.backend_name(),
         sim.device()
     );
-    println!(
+    outln!(
         "  render         {:.2} s for {frames} frames = {:.1} fps (draw + read-back, render thread)",
         secs(rendering),
         per_s(frames, rendering)
     );
-    println!(
+    outln!(
         "  encode         {:.2} s busy = {:.1} fps (overlay, PNG{}, worker thread)",
         secs(stats.busy),
         per_s(stats.frames, stats.busy),
@@ -419,13 +419,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         }
     );
     let pipeline = wall.saturating_sub(simulating);
-    println!(
+    outln!(
         "  render+encode  {:.2} s wall without the simulation = {:.1} fps",
         secs(pipeline),
         per_s(frames, pipeline)
     );
     if !args.no_frames {
-        println!(
+        outln!(
             "wrote {}/{} .. {}",
             args.out.display(),
             frame_name(0),
@@ -433,7 +433,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(path) = &args.video {
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -55,20 +55,20 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
     };
     let report = reproduce(&args.out, &options, &mut progress)?;
     for c in &report.claims {
-        println!(
+        outln!(
             "claim {}: {} — {}",
             c.id,
             if c.verdict { "holds" } else { "does not hold" },
             c.reason
         );
     }
-    println!(
+    outln!(
         "{} of {} claims hold; wall time {:.1} s",
         report.claims.iter().filter(|c| c.verdict).count(),
         report.claims.len(),
         report.wall_time_s
     );
-    println!("wrote {}", args.out.join("report.md").display());
-    println!("wrote {}", args.out.join("claims.json").display());
+    outln!("wrote {}", args.out.join("report.md").display());
+    outln!("wrote {}", args.out.join("claims.json").display());
     Ok(())
 }

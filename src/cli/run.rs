@@ -168,7 +168,7 @@ pub fn timeseries_csv(samples: &[FrameSample]) -> String {
 
 /// Prints the summary as an aligned table.
 pub fn print_summary(name: &str, s: &Summary) {
-    println!("braidworm run: {name}");
+    outln!("braidworm run: {name}");
     let rows: Vec<(&str, String)> = vec![
         ("nodes", format!("{}", s.nodes)),
         ("mass", format!("{:.3} kg", s.mass_kg)),
@@ -223,7 +223,7 @@ pub fn print_summary(name: &str, s: &Summary) {
     ];
     let width = rows.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
     for (k, v) in rows {
-        println!("  {k:<width$}  {v}");
+        outln!("  {k:<width$}  {v}");
     }
 }
 
@@ -269,7 +269,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         &scenario.name
     };
     print_summary(name, &summary);
-    println!(
+    outln!(
         "  {:<width$}  {:.2} s simulated in {:.2} s wall ({} backend: {})",
         "time",
         sim.time(),
@@ -291,13 +291,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         &args.out.join("timeseries.csv"),
         timeseries_csv(&sim.samples[0]).as_bytes(),
     )?;
-    println!(
+    outln!(
         "wrote {}/summary.json and timeseries.csv",
         args.out.display()
     );
     if let Some(path) = &args.snapshot {
         braidworm::render::snapshot_png(&sim, path)?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     Ok(())
 }

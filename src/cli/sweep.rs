@@ -158,7 +158,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         .collect();
     let shard_text = shard.map_or(String::new(), |s| format!(" (shard {})", s.label()));
     if args.check {
-        println!(
+        outln!(
             "sweep {}: {} parameters, {} combinations x repeat {} = {} variants{shard_text}: {} \
              to run here, {:.1} robot-s; base: {}; fingerprint {}",
             sweep.name,
@@ -237,7 +237,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         .values()
         .filter(|r| r.failure.is_some())
         .count();
-    println!(
+    outln!(
         "sweep {}: ran {} variants ({} failed) in {:.1} s wall on {}: {:.2} variants/s, \
          {:.2} robot-s per wall-s; {} of {} variants{shard_text} done",
         sweep.name,
@@ -258,7 +258,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             .take(10)
         {
             if let Some(f) = &row.failure {
-                println!(
+                outln!(
                     "  variant {} ({}) failed: {} at t = {:.3} s: {}",
                     row.id,
                     sweep.describe(row.id),
@@ -269,14 +269,14 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             }
         }
     }
-    println!(
+    outln!(
         "wrote {}/{RESULTS_CSV} and {RESULTS_JSON}",
         args.out.display()
     );
     if args.plot {
         let rows: Vec<ResultRow> = progress.rows.into_values().collect();
         let plots = write_plots(&sweep, &rows, &args.out).map_err(cli_error)?;
-        println!(
+        outln!(
             "wrote {} plots to {}/plots/",
             plots.len(),
             args.out.display()
