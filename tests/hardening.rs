@@ -236,3 +236,19 @@ fn a_closed_stdout_pipe_is_no_panic_and_run_still_writes_its_folder() {
     assert_eq!(rows.len(), 50, "one row per frame of 0.01 s");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn results_json_floats_survive_a_round_trip() {
+    // `merge` parses each shard's results.json and writes it again: with
+    // serde_json's default (fast, inexact) float parsing the last digit of
+    // a figure could change, and the merged file differ from the unsharded
+    // one (hidden while too-short runs reported zeros).
+    for text in [
+        "1.9012205417917702",
+        "0.9211861374407585",
+        "46.77272586473756",
+    ] {
+        let v: serde_json::Value = serde_json::from_str(text).unwrap();
+        assert_eq!(serde_json::to_string(&v).unwrap(), text);
+    }
+}
