@@ -44,12 +44,23 @@ fn info_lists_adapters() {
     assert!(doc["adapters"].is_array());
 }
 
+/// A wave fast enough (a 0.047 s cycle) for a 0.05 s run to hold one
+/// steady cycle, which `run` requires.
+const FAST_RUN: [&str; 4] = [
+    "--set",
+    "solver.warmup_cycles=0",
+    "--set",
+    "actuation.wave_speed=6.5",
+];
+
 #[test]
 fn run_on_each_backend() {
     let out = temp_dir("cpu");
     run_ok(
         braidworm()
-            .args(["run", "--backend", "cpu", "--duration", "0.05", "--out"])
+            .args(["run", "--backend", "cpu", "--duration", "0.05"])
+            .args(FAST_RUN)
+            .arg("--out")
             .arg(&out),
     );
     assert_eq!(summary_backend(&out), "cpu");
@@ -59,7 +70,9 @@ fn run_on_each_backend() {
     let out = temp_dir("gpu");
     let result = run_ok(
         braidworm()
-            .args(["run", "--backend", "gpu", "--duration", "0.05", "--out"])
+            .args(["run", "--backend", "gpu", "--duration", "0.05"])
+            .args(FAST_RUN)
+            .arg("--out")
             .arg(&out),
     );
     assert_eq!(summary_backend(&out), "gpu");
@@ -73,7 +86,9 @@ fn auto_without_an_adapter_warns_once_and_runs_on_the_cpu() {
     let out = temp_dir("fallback");
     let result = run(braidworm()
         .env("WGPU_BACKEND", "metal")
-        .args(["run", "--duration", "0.05", "--out"])
+        .args(["run", "--duration", "0.05"])
+        .args(FAST_RUN)
+        .arg("--out")
         .arg(&out));
     assert!(result.success());
     let stderr = &result.stderr;
@@ -89,7 +104,9 @@ fn auto_without_an_adapter_warns_once_and_runs_on_the_cpu() {
     let out = temp_dir("gpu-missing");
     let result = run(braidworm()
         .env("WGPU_BACKEND", "metal")
-        .args(["run", "--backend", "gpu", "--duration", "0.05", "--out"])
+        .args(["run", "--backend", "gpu", "--duration", "0.05"])
+        .args(FAST_RUN)
+        .arg("--out")
         .arg(&out));
     assert!(!result.success());
     assert!(!out.join("summary.json").exists());

@@ -1,7 +1,8 @@
 //! On an adapter that rounds like the CPU (lavapipe, llvmpipe), the GPU
 //! backend computes the CPU reference's bits: `braidworm run` writes
 //! byte-identical `timeseries.csv` files on both backends for the
-//! prototype and the continuous robot over 2 s, and the same summary
+//! prototype and the continuous robot over 2.02 s (one 2.018 s cycle, no
+//! warm-up: `run` needs a steady cycle), and the same summary
 //! figures. (A hardware GPU may fuse multiply-adds; there parity is on
 //! converged figures, not bits.)
 
@@ -15,7 +16,9 @@ fn run(scenario: &str, backend: &str, out: &Path) {
         "run",
         scenario,
         "--duration",
-        "2",
+        "2.02",
+        "--set",
+        "solver.warmup_cycles=0",
         "--backend",
         backend,
         "--out",

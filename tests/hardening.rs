@@ -237,6 +237,78 @@ fn a_closed_stdout_pipe_is_no_panic_and_run_still_writes_its_folder() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The lower end of the first `allowed range [lo, ...` of a message.
+fn lower_end(line: &str) -> f64 {
+    let start = line.find("allowed range [").unwrap() + "allowed range [".len();
+    let end = start + line[start..].find(',').unwrap();
+    line[start..end].parse().unwrap()
+}
+
+#[test]
+fn runs_too_short_for_a_steady_cycle_are_refused_up_front() {
+    // The prototype's cycle is 2.018 s; one warm-up cycle and one steady
+    // cycle take 404 frames of 0.01 s.
+    for d in ["2", "0.001", "4.02"] {
+        let line = refused_run_args(&["--duration", d]);
+        assert!(
+            line.contains(&format!("--duration = {d} ")) && line.contains("[4.04, "),
+            "{d}: {line}"
+        );
+        assert!(line.contains("warm-up") && line.contains("2.018"), "{line}");
+    }
+    let line = refused_run(&["solver.duration=2"]);
+    assert!(
+        line.contains("solver.duration = 2") && line.contains("[4.04, "),
+        "{line}"
+    );
+    // More warm-up cycles need more time: 4 + 1 cycles > 8.5 s.
+    let line = refused_run(&["solver.warmup_cycles=4"]);
+    assert!(
+        line.contains("solver.duration = 8.5")
+            && line.contains("solver.warmup_cycles = 4 warm-up cycles")
+            && line.contains("[10.1, "),
+        "{line}"
+    );
+
+    // The minimum the message gives is enough: one steady cycle.
+    let fast = ["--set", "actuation.wave_speed=1.5"];
+    let mut args = fast.to_vec();
+    args.extend(["--duration", "0.3"]);
+    let min = lower_end(&refused_run_args(&args));
+    let out = support::files::fresh_dir("shortest");
+    let min_s = min.to_string();
+    let mut args = vec!["run", "--backend", "cpu", "--out", out.to_str().unwrap()];
+    args.extend(fast);
+    args.extend(["--duration", &min_s]);
+    run_args(&args).ok();
+    let summary = support::files::read_json(&out.join("summary.json"));
+    assert_eq!(summary["summary"]["warmup_cycles"], 1);
+    assert_eq!(summary["summary"]["steady_cycles"], 1);
+    let _ = std::fs::remove_dir_all(&out);
+
+    // A sweep: every variant is checked before anything runs.
+    let dir = support::files::fresh_dir("short-sweep");
+    let file = dir.join("short.toml");
+    std::fs::write(
+        &file,
+        "base = \"segmented_2d\"\n[set]\nsolver.duration = 10.0\n[sweep]\n\
+         wave_speed = [0.15, 0.05]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let run = support::cli::run(&mut support::cli::sweep_cmd(&file, &out));
+    let line = run.refused();
+    assert!(
+        line.contains("variant 1")
+            && line.contains("wave_speed = 0.05")
+            && line.contains("solver.duration = 10")
+            && line.contains("warm-up"),
+        "{line}"
+    );
+    assert!(!out.exists(), "refused, yet --out was made");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn results_json_floats_survive_a_round_trip() {
     // `merge` parses each shard's results.json and writes it again: with

@@ -244,7 +244,7 @@ fn run_snapshot_saves_the_final_frame() {
         .args([
             "run",
             "--duration",
-            "0.1",
+            "4.1",
             "--snapshot",
             "final.jpg",
             "--out",
@@ -258,7 +258,10 @@ fn run_snapshot_saves_the_final_frame() {
     let snapshot = out.join("final.png");
     run_ok(
         braidworm()
-            .args(["run", "--duration", "0.2", "--backend", "cpu", "--out"])
+            .args(["run", "--duration", "0.2", "--backend", "cpu"])
+            // a fast wave: one cycle within 0.2 s, which `run` requires
+            .args(["--set", "solver.warmup_cycles=0"])
+            .args(["--set", "actuation.wave_speed=1.6", "--out"])
             .arg(&out)
             .arg("--snapshot")
             .arg(&snapshot),

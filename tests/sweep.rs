@@ -24,6 +24,8 @@ base = "segmented_2d"
 repeat = 2
 [set]
 solver.duration = 0.5
+solver.warmup_cycles = 0
+actuation.wave_speed = 3.0   # m/s: a fast wave, so that 0.5 s hold a whole cycle
 [sweep]
 alpha_deg = [55.0, 60.0]
 waves = [1, 2, 3]
@@ -197,8 +199,15 @@ fn every_dotted_key_of_the_scenario_is_sweepable() {
         let alias = key.rsplit('.').next().unwrap();
         for name in [key.as_str(), alias] {
             // Two variants: the base's value and a changed one.
+            // (the planar chain's cycle is longer than the prototype's
+            // 8.5 s hold a warm-up and a steady one of)
+            let set = if key == "geometry.kind" {
+                "[set]\nsolver.duration = 10.0\n"
+            } else {
+                ""
+            };
             let text = format!(
-                "base = \"prototype\"\n[sweep]\n\"{name}\" = [{value}, {new}]\n",
+                "base = \"prototype\"\n{set}[sweep]\n\"{name}\" = [{value}, {new}]\n",
                 value = if key == "actuation.frequency" {
                     new.clone()
                 } else {
@@ -502,8 +511,8 @@ fn an_unstable_variant_fails_and_the_others_succeed() {
     let file = dir.join("unstable.toml");
     std::fs::write(
         &file,
-        "base = \"segmented_2d\"\n[set]\nsolver.duration = 0.5\n[sweep]\n\
-         youngs_modulus = [2.0e9, 1.0e3, 1.0e9]\n",
+        "base = \"segmented_2d\"\n[set]\nsolver.duration = 0.5\nsolver.warmup_cycles = 0\n\
+         actuation.wave_speed = 3.0\n[sweep]\nyoungs_modulus = [2.0e9, 1.0e3, 1.0e9]\n",
     )
     .unwrap();
     let out = dir.join("out");
@@ -549,7 +558,8 @@ fn results_csv_has_units_and_quotes_lists() {
     let file = dir.join("lists.toml");
     std::fs::write(
         &file,
-        "name = \"lists\"\nbase = \"segmented_2d\"\n[set]\nsolver.duration = 0.3\n[sweep]\n\
+        "name = \"lists\"\nbase = \"segmented_2d\"\n[set]\nsolver.duration = 0.3\n\
+         solver.warmup_cycles = 0\nactuation.wave_speed = 3.0\n[sweep]\n\
          failed_actuators = [[], [1, 2]]\nwaveform = [\"cam\", \"sine\"]\n",
     )
     .unwrap();

@@ -26,6 +26,8 @@ base = "segmented_2d"
 repeat = 2
 [set]
 solver.duration = 0.5
+solver.warmup_cycles = 0
+actuation.wave_speed = 3.0   # m/s: a fast wave, so that 0.5 s hold a whole cycle
 [sweep]
 alpha_deg = [55.0, 60.0, 65.0]
 youngs_modulus = [2.0e9, 1.0e3, 5.0e8]
@@ -221,7 +223,7 @@ fn killing_a_run_leaves_a_valid_file_that_resumes() {
     std::fs::write(
         &file,
         "name = \"kill\"\nbase = \"segmented_2d\"\n[set]\nsolver.duration = 2.0\n[sweep]\n\
-         wave_speed = [0.10, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16, 0.17, 0.18, 0.19, 0.20, 0.21]\n\
+         wave_speed = [1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0, 2.1]\n\
          mu_static = [0.8, 0.9]\n",
     )
     .unwrap();

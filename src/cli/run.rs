@@ -239,6 +239,14 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         }
         scenario.solver.duration = d;
     }
+    // Too short for one steady cycle after the warm-up: the figures would
+    // be zeros, so refuse before anything is written.
+    scenario.check_run_duration().map_err(|e| match e {
+        braidworm::Error::InvalidScenario { value, reason, .. } if args.duration.is_some() => {
+            UsageError(format!("--duration = {value} is out of range: {reason}")).into()
+        }
+        other => anyhow::Error::new(other),
+    })?;
     ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
     if let Some(path) = &args.snapshot {
         braidworm::render::check_png_path(path)

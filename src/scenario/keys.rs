@@ -446,7 +446,8 @@ pub static KEYS: &[Entry] = &[
         "s",
         Schema,
         Real(Range::above(0.0, 1e5)),
-        "s",
+        "s; `run` and `sweep` also need it to hold warmup_cycles + 1 wave cycles (whole frames), \
+         so that one steady cycle is measured",
         |s| Some(s.solver.duration),
     ),
     row(

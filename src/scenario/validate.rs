@@ -291,6 +291,62 @@ impl Scenario {
         Ok(())
     }
 
+    /// Frames a run of `solver.duration` simulates (as
+    /// [`crate::sim::Simulation::try_run_for`] rounds it), and the fewest
+    /// that cover `solver.warmup_cycles` warm-up cycles and one steady
+    /// cycle of the wave (as [`crate::metrics::summarise`] counts whole
+    /// cycles), with the wave period and the frame interval in s.
+    fn run_frames(&self) -> Result<(u64, u64, f64, f64)> {
+        let period = self.wave(self.body_length())?.period();
+        let frame_dt = self.substeps_per_frame() as f64 * self.solver.substep;
+        let cycles = self.solver.warmup_cycles as f64 + 1.0;
+        let covers = |frames: u64| frames as f64 * frame_dt / period + 1e-9 >= cycles;
+        let mut needed = (cycles * period / frame_dt).ceil().max(1.0) as u64;
+        while needed > 1 && covers(needed - 1) {
+            needed -= 1;
+        }
+        while !covers(needed) {
+            needed += 1;
+        }
+        let frames = (self.solver.duration / frame_dt).round() as u64;
+        Ok((frames, needed, period, frame_dt))
+    }
+
+    /// The shortest `solver.duration` whose run has one steady cycle
+    /// after the warm-up, s (a whole number of frames).
+    pub fn min_run_duration(&self) -> Result<f64> {
+        let (_, needed, _, frame_dt) = self.run_frames()?;
+        Ok(needed as f64 * frame_dt)
+    }
+
+    /// Checks that `solver.duration` covers the warm-up cycles and one
+    /// steady cycle, as `run` and `sweep` need to report a speed (a shorter
+    /// run would report zeros as results). Not part of [`Scenario::validate`]:
+    /// other uses of a scenario (a rendered clip, a test) may be shorter.
+    pub fn check_run_duration(&self) -> Result<()> {
+        let (frames, needed, period, frame_dt) = self.run_frames()?;
+        if frames >= needed {
+            return Ok(());
+        }
+        let w = self.solver.warmup_cycles;
+        let min = needed as f64 * frame_dt;
+        Err(invalid(
+            "solver.duration",
+            self.solver.duration,
+            format!(
+                "allowed range [{}, 100000] s for this scenario; the metrics skip \
+                 solver.warmup_cycles = {w} warm-up cycle{} and need one steady cycle after \
+                 them: {} cycle{} of {} s (the wave period), {needed} frames of {} s",
+                short(min),
+                if w == 1 { "" } else { "s" },
+                w + 1,
+                if w == 0 { "" } else { "s" },
+                short(period),
+                short(frame_dt),
+            ),
+        ))
+    }
+
     fn check_solver(&self) -> Result<()> {
         let s = &self.solver;
         check_range(
@@ -313,4 +369,10 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// `x` with at most 6 decimals, trailing zeros dropped (`4.04`, `2.018128`).
+fn short(x: f64) -> String {
+    let text = format!("{x:.6}");
+    text.trim_end_matches('0').trim_end_matches('.').to_string()
 }

@@ -720,10 +720,13 @@ impl Sweep {
         if scale != 1.0 {
             apply_scale(&mut scenario, scale);
         }
-        scenario.validate().map_err(|e| {
-            let (key, message) = scenario_error_key(&e);
-            (self.locate(key.as_deref(), &indices), message)
-        })?;
+        scenario
+            .validate()
+            .and_then(|()| scenario.check_run_duration())
+            .map_err(|e| {
+                let (key, message) = scenario_error_key(&e);
+                (self.locate(key.as_deref(), &indices), message)
+            })?;
         Ok(scenario)
     }
 
