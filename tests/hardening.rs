@@ -324,3 +324,69 @@ fn results_json_floats_survive_a_round_trip() {
         assert_eq!(serde_json::to_string(&v).unwrap(), text);
     }
 }
+
+#[test]
+fn a_failed_robot_exits_with_code_3_and_its_outputs_written() {
+    let dir = support::files::fresh_dir("failed");
+    // A strand of rubber-band stiffness (E = 1 kPa) overstretches at once.
+    let out = dir.join("run");
+    let run = run_args(&[
+        "run",
+        "--backend",
+        "cpu",
+        "--set",
+        "material.youngs_modulus=1e3",
+        "--set",
+        "actuation.wave_speed=1.5",
+        "--duration",
+        "0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .robot_failed();
+    assert!(run.stdout.contains("FAILED"), "{}", run.stdout);
+    assert!(
+        run.stderr.contains("health FAILED") && run.stderr.contains("exit code 3"),
+        "{}",
+        run.stderr
+    );
+    assert_eq!(
+        support::files::files_in(&out),
+        ["summary.json", "timeseries.csv"]
+    );
+    let summary = support::files::read_json(&out.join("summary.json"));
+    assert!(summary["summary"]["failure"]["check"].is_string());
+
+    // A sweep with one failing variant of two: every row written, exit 3.
+    let file = dir.join("s.toml");
+    std::fs::write(
+        &file,
+        "base = \"segmented_2d\"\n[set]\nsolver.duration = 0.5\nsolver.warmup_cycles = 0\n\
+         actuation.wave_speed = 3.0\n[sweep]\nyoungs_modulus = [2.0e9, 1.0e3]\n",
+    )
+    .unwrap();
+    let sweep_out = dir.join("sweep");
+    let run = support::cli::run_robot_failed(&mut support::cli::sweep_cmd(&file, &sweep_out));
+    assert!(run.stderr.contains("1 of 2 variants"), "{}", run.stderr);
+    let (_, rows) = support::files::read_csv_fields(&sweep_out.join("results.csv"));
+    assert_eq!(rows.len(), 2);
+    // Rerun: nothing to do, the failure still stands.
+    support::cli::run_robot_failed(&mut support::cli::sweep_cmd(&file, &sweep_out));
+    // Healthy variants only: 0.
+    std::fs::write(
+        &file,
+        std::fs::read_to_string(&file)
+            .unwrap()
+            .replace(", 1.0e3", ""),
+    )
+    .unwrap();
+    support::cli::run_ok(&mut support::cli::sweep_cmd(&file, &dir.join("healthy")));
+
+    // Documented in --help.
+    let help = run_args(&["--help"]).ok().stdout;
+    assert!(
+        help.contains("Exit codes") && help.contains("3  run, sweep"),
+        "{help}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -516,9 +516,15 @@ fn an_unstable_variant_fails_and_the_others_succeed() {
     )
     .unwrap();
     let out = dir.join("out");
-    let result = run_ok(&mut sweep_cmd(&file, &out));
+    // completed, a robot failed: exit code 3, every file written
+    let result = support::cli::run_robot_failed(&mut sweep_cmd(&file, &out));
     let stdout = &result.stdout;
     assert!(stdout.contains("1 failed"), "{stdout}");
+    assert!(
+        result.stderr.contains("1 of 3 variants"),
+        "{}",
+        result.stderr
+    );
     let (header, rows) = read_csv(&out.join("results.csv"));
     assert_eq!(rows.len(), 3);
     let status = column(&header, "status");

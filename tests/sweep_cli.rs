@@ -9,7 +9,7 @@ mod support;
 use std::collections::BTreeSet;
 use std::path::Path;
 use std::time::{Duration, Instant};
-use support::cli::{braidworm, run, run_ok, sweep_cmd};
+use support::cli::{braidworm, run, run_ok, run_robot_failed, sweep_cmd};
 use support::files::{fresh_dir, read_csv_fields, read_json, read_text as read};
 
 /// Ids of the rows of a results.csv (checking every row is complete).
@@ -18,8 +18,9 @@ fn ids(csv: &Path) -> Vec<usize> {
     rows.iter().map(|r| r[0].parse().unwrap()).collect()
 }
 
-/// 3 x 3 x repeat 2 = 18 variants of the planar chain, 0.5 s each; one
-/// variant (E = 1 kPa) fails.
+/// 3 x 3 x repeat 2 = 18 variants of the planar chain, 0.5 s each; the
+/// variants with E = 1 kPa fail (every shard of 4 holds one, so every
+/// sweep of it exits with code 3).
 const SHARDED: &str = r#"
 name = "sharded"
 base = "segmented_2d"
@@ -39,7 +40,7 @@ fn shards_cover_every_variant_once_and_merge_reproduces_the_unsharded_file() {
     let file = dir.join("sharded.toml");
     std::fs::write(&file, SHARDED).unwrap();
     let whole = dir.join("whole");
-    run_ok(&mut sweep_cmd(&file, &whole));
+    run_robot_failed(&mut sweep_cmd(&file, &whole));
     let all = ids(&whole.join("results.csv"));
     assert_eq!(all, (0..18).collect::<Vec<_>>());
 
@@ -69,7 +70,7 @@ fn shards_cover_every_variant_once_and_merge_reproduces_the_unsharded_file() {
                 cmd.args(["--shard", &format!("{k}/{n}")]);
             }
         }
-        run_ok(&mut cmd);
+        run_robot_failed(&mut cmd);
         let mine = ids(&out.join("results.csv"));
         let expected: Vec<usize> = (0..18).filter(|i| i % n == k).collect();
         assert_eq!(mine, expected, "shard {k}/{n}");
@@ -133,7 +134,7 @@ fn shards_cover_every_variant_once_and_merge_reproduces_the_unsharded_file() {
     let other_file = dir.join("other.toml");
     std::fs::write(&other_file, SHARDED.replace("65.0", "66.0")).unwrap();
     let other = dir.join("other");
-    run_ok(sweep_cmd(&other_file, &other).args(["--shard", "0/4"]));
+    run_robot_failed(sweep_cmd(&other_file, &other).args(["--shard", "0/4"]));
     let mut cmd = braidworm();
     cmd.arg("merge")
         .arg(&other)
@@ -156,15 +157,15 @@ fn resuming_an_interrupted_run_gives_the_uninterrupted_file() {
     let file = dir.join("sharded.toml");
     std::fs::write(&file, SHARDED).unwrap();
     let whole = dir.join("whole");
-    run_ok(sweep_cmd(&file, &whole).args(["--batch-size", "5"]));
+    run_robot_failed(sweep_cmd(&file, &whole).args(["--batch-size", "5"]));
 
     // Stopped after 7 variants, in batches of 3: the file holds them all.
     let part = dir.join("part");
-    run_ok(sweep_cmd(&file, &part).args(["--batch-size", "3", "--max-variants", "7"]));
+    run_robot_failed(sweep_cmd(&file, &part).args(["--batch-size", "3", "--max-variants", "7"]));
     assert_eq!(ids(&part.join("results.csv")), (0..7).collect::<Vec<_>>());
     // A temporary file left by a killed writer is cleaned up.
     std::fs::write(part.join(".results.csv.tmp-999999"), "half a file").unwrap();
-    let out = run_ok(sweep_cmd(&file, &part).args(["--batch-size", "4"]));
+    let out = run_robot_failed(sweep_cmd(&file, &part).args(["--batch-size", "4"]));
     assert!(
         out.stderr.contains("7 already done, 11 to run"),
         "{}",
@@ -180,7 +181,7 @@ fn resuming_an_interrupted_run_gives_the_uninterrupted_file() {
     );
     assert!(!part.join(".results.csv.tmp-999999").exists());
     // Rerunning a finished sweep runs nothing and changes nothing.
-    let out = run_ok(&mut sweep_cmd(&file, &part));
+    let out = run_robot_failed(&mut sweep_cmd(&file, &part));
     assert!(out.stderr.contains("18 already done, 0 to run"));
     assert_eq!(
         read(&part.join("results.csv")),

@@ -26,12 +26,21 @@ use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
+/// Exit codes, as `--help` lists them (and README.md, "Exit codes").
+pub const EXIT_CODES: &str = "Exit codes:
+  0  success
+  1  an error that is not the input's (I/O, GPU, a failed write)
+  2  bad input: a value out of range, an unknown key (one line on stderr;
+     nothing written)
+  3  run, sweep: the simulation completed but a robot's health FAILED
+     (non-finite state or overstretch); all outputs are written";
+
 /// Simulator of peristaltic worm robots with a continuous braided-mesh body.
 ///
 /// All quantities are SI (m, s, kg, N, rad); options that take degrees end in
 /// `-deg`.
 #[derive(Debug, Parser)]
-#[command(name = "braidworm", version, about, long_about = None)]
+#[command(name = "braidworm", version, about, long_about = None, after_help = EXIT_CODES)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -80,9 +89,13 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
 }
 
 /// Exit code for an error: 2 for bad user input (the same as clap's usage
-/// errors), 1 for everything else.
+/// errors), 3 for a completed simulation whose robot failed
+/// ([`RobotFailed`]), 1 for everything else (see [`EXIT_CODES`]).
 pub fn exit_code(error: &anyhow::Error) -> u8 {
     for cause in error.chain() {
+        if cause.downcast_ref::<RobotFailed>().is_some() {
+            return 3;
+        }
         if let Some(e) = cause.downcast_ref::<braidworm::Error>() {
             if e.is_user_input() {
                 return 2;
@@ -94,6 +107,13 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
     }
     1
 }
+
+/// A simulation that completed, its outputs written, with a robot whose
+/// health check failed: exit code 3, so that scripts can tell it from
+/// success (0) and from an error (1, 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct RobotFailed(pub String);
 
 /// A bad command-line value that clap's parser cannot see (checked after
 /// parsing), reported with exit code 2.

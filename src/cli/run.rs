@@ -18,6 +18,9 @@ use std::path::{Path, PathBuf};
 
 /// Simulate one robot scenario and report its speed, slip, cost and health.
 ///
+/// Exits with code 3 (outputs still written) when the robot's health check
+/// FAILED, 2 for bad input (nothing written).
+///
 /// With no SCENARIO the embedded prototype runs (the paper's 25 cm robot,
 /// 10 cam-driven hoops, 2 waves). Writes DIR/summary.json (every figure of
 /// the run, with units in the key names) and DIR/timeseries.csv (centre of
@@ -306,6 +309,16 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.snapshot {
         braidworm::render::snapshot_png(&sim, path)?;
         outln!("wrote {}", path.display());
+    }
+    if let Some(f) = &summary.failure {
+        return Err(super::RobotFailed(format!(
+            "robot health FAILED ({}) at t = {:.3} s: {} (outputs written to {}; exit code 3)",
+            f.check,
+            f.time,
+            f.detail,
+            args.out.display()
+        ))
+        .into());
     }
     Ok(())
 }

@@ -33,6 +33,9 @@ use std::time::Instant;
 /// N-th variant from K (or K from SLURM_ARRAY_TASK_ID / JOB_COMPLETION_INDEX
 /// and N from SLURM_ARRAY_TASK_COUNT / BRAIDWORM_SHARD_COUNT); join the
 /// shard folders with `braidworm merge`.
+///
+/// Exits with code 3 (files still written) when a variant's robot FAILED its
+/// health check, 2 for bad input (nothing written).
 #[derive(Debug, Args)]
 pub struct SweepArgs {
     /// The sweep file (TOML).
@@ -273,6 +276,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         "wrote {}/{RESULTS_CSV} and {RESULTS_JSON}",
         args.out.display()
     );
+    let progress_rows = progress.rows.len();
     if args.plot {
         let rows: Vec<ResultRow> = progress.rows.into_values().collect();
         let plots = write_plots(&sweep, &rows, &args.out).map_err(cli_error)?;
@@ -281,6 +285,15 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             plots.len(),
             args.out.display()
         );
+    }
+    if all_failed > 0 {
+        return Err(super::RobotFailed(format!(
+            "{all_failed} of {} variants{shard_text} in {}/{RESULTS_CSV} FAILED their health \
+             check (outputs written; exit code 3)",
+            progress_rows,
+            args.out.display()
+        ))
+        .into());
     }
     Ok(())
 }

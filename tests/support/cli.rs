@@ -64,6 +64,13 @@ pub fn run_args(args: &[&str]) -> Run {
     run(braidworm().args(args))
 }
 
+/// Runs `cmd` and panics, showing both streams, unless it exits with 3
+/// (completed, a robot failed: [`Run::robot_failed`]).
+#[track_caller]
+pub fn run_robot_failed(cmd: &mut Command) -> Run {
+    run(cmd).robot_failed()
+}
+
 /// Runs `cmd` and panics, showing both streams, unless it exits with 0.
 #[track_caller]
 pub fn run_ok(cmd: &mut Command) -> Run {
@@ -90,6 +97,22 @@ impl Run {
             "{} failed: exit {:?}\nstdout:\n{}\nstderr:\n{}",
             self.command,
             self.code(),
+            self.stdout,
+            self.stderr
+        );
+        self
+    }
+
+    /// Itself, after panicking (with the exit code and both streams)
+    /// unless it exited with 3: the simulation completed, its outputs
+    /// written, but a robot's health FAILED.
+    #[track_caller]
+    pub fn robot_failed(self) -> Self {
+        assert_eq!(
+            self.code(),
+            Some(3),
+            "{}: exit code 3 (a robot failed) expected\nstdout:\n{}\nstderr:\n{}",
+            self.command,
             self.stdout,
             self.stderr
         );
