@@ -153,8 +153,9 @@ pub struct KinematicsArgs {
     /// Speed of the contraction wave along the body, V_wave, in m/s (> 0).
     #[arg(long, allow_negative_numbers = true)]
     pub wave_speed: f64,
-    /// Strain loss Q of eq. (12) (>= 0, dimensionless; Q larger than the
-    /// strain makes the point move backwards for a while).
+    /// Strain loss Q of eq. (12) (dimensionless, 0 <= Q <= <eps>, the
+    /// cycle-mean strain; Q larger than the momentary strain makes the point
+    /// move backwards for a while).
     #[arg(long, allow_negative_numbers = true)]
     pub q: f64,
     /// Output folder (created if missing).
@@ -304,29 +305,29 @@ fn run_strain(a: StrainArgs) -> anyhow::Result<()> {
         .map_err(|e| as_option(e, &names))?;
     let e_prime = cell.axial_length(c).map_err(|e| as_option(e, &names))?;
     let eps = cell.strain(c).map_err(|e| as_option(e, &names))?;
-    println!(
+    outln!(
         "four-bar cell: d = {}, alpha = {} deg, hoop contraction c = {} (lengths in the unit of d)",
         show(a.d),
         show(a.alpha_deg),
         show(c)
     );
-    println!(
+    outln!(
         "  side                f  = d / (2 cos(alpha/2))        = {}   eq. (3)",
         sig(cell.side())
     );
-    println!(
+    outln!(
         "  contracted hoop     d' = d - c                       = {}   eq. (4)",
         sig(d_prime)
     );
-    println!(
+    outln!(
         "  rest axial          e  = d tan(alpha/2)              = {}   eq. (7)",
         sig(cell.rest_axial_length())
     );
-    println!(
+    outln!(
         "  contracted axial    e' = sqrt((2f)^2 - d'^2)         = {}   eq. (5)",
         sig(e_prime)
     );
-    println!(
+    outln!(
         "  axial strain        eps = (e' - e) / e              = {} ({} %)   eq. (8)",
         sig(eps),
         sig(100.0 * eps)
@@ -375,7 +376,7 @@ fn run_alpha_sweep(a: AlphaSweepArgs) -> anyhow::Result<()> {
     )?;
     write_stacked_png(&png, std::slice::from_ref(&chart))?;
     let (first, last) = (&points[0], &points[points.len() - 1]);
-    println!(
+    outln!(
         "strain at c = {} (d = {}): {} at alpha = {} deg down to {} at {} deg",
         show(a.contraction),
         show(a.d),
@@ -384,8 +385,8 @@ fn run_alpha_sweep(a: AlphaSweepArgs) -> anyhow::Result<()> {
         sig(last.strain),
         show(last.alpha_deg)
     );
-    println!("wrote {}", csv.display());
-    println!("wrote {}", png.display());
+    outln!("wrote {}", csv.display());
+    outln!("wrote {}", png.display());
     Ok(())
 }
 
@@ -446,12 +447,15 @@ fn run_cam(a: CamArgs) -> anyhow::Result<()> {
     let png = a.out.join("fig11_cam_waveforms.png");
     write_csv(&csv, &header, &rows)?;
     chart.write_png(&png)?;
-    println!(
+    outln!(
         "{:>8}  {:>10}  {:>26}  {:>22}",
-        "b/a", "mean w", "peak |w''| (1/cycle^2)", "|w'| at w = 0.95"
+        "b/a",
+        "mean w",
+        "peak |w''| (1/cycle^2)",
+        "|w'| at w = 0.95"
     );
     for (ratio, waveform) in &cams {
-        println!(
+        outln!(
             "{:>8}  {:>10.6}  {:>26.3}  {:>22.5}",
             ratio,
             waveform.mean(),
@@ -459,12 +463,30 @@ fn run_cam(a: CamArgs) -> anyhow::Result<()> {
             waveform.slope_near_peak(0.95)
         );
     }
-    println!(
-        "(the steepest slope |dw/dphase| is pi per cycle for every ratio, by the law of sines)"
-    );
-    println!("wrote {}", csv.display());
-    println!("wrote {}", png.display());
+    outln!("(the steepest slope |dw/dphase| is pi per cycle for every ratio, by the law of sines)");
+    outln!("wrote {}", csv.display());
+    outln!("wrote {}", png.display());
     Ok(())
+}
+
+/// `--q` against the cycle-mean strain `<eps>` of the cell and waveform:
+/// Q is strain lost to slip (eq. 12), so at most the strain there is; at
+/// `Q = <eps>` the point stands still on average.
+fn check_q_below_mean_strain(q: f64, mean_strain: f64) -> Result<(), Error> {
+    if q <= mean_strain {
+        return Ok(());
+    }
+    Err(Error::out_of_domain(
+        "--q",
+        show(q),
+        format!(
+            "0 <= Q <= <eps> = {} (the cycle-mean strain of eq. 8 for this cell, contraction \
+             and waveform)",
+            show(mean_strain)
+        ),
+        "Q is strain lost to slip (eq. 12): at Q = <eps> all of the stride slips away and the \
+         point stands still on average; a larger loss would drive it backwards",
+    ))
 }
 
 fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
@@ -510,8 +532,9 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
         WaveDirection::HeadToTail,
     )
     .map_err(opt)?;
-    let with_q = Kinematics::new(cell, a.contraction, wave, a.q).map_err(opt)?;
-    let ideal = with_q.with_q(0.0).map_err(opt)?;
+    let ideal = Kinematics::new(cell, a.contraction, wave, 0.0).map_err(opt)?;
+    let with_q = ideal.with_q(a.q).map_err(opt)?;
+    check_q_below_mean_strain(a.q, ideal.mean_strain())?;
     let cycles = check_cycles(a.cycles)?;
     let per_cycle = check_count("--samples-per-cycle", a.samples_per_cycle, 8, 10_000)?;
     let samples = (cycles * per_cycle as f64).ceil() as usize + 1;
@@ -629,25 +652,25 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
             .fold(f64::INFINITY, f64::min)
     };
     let peak_strain = path_q.iter().map(|s| s.strain).fold(0.0, f64::max);
-    println!("kinematics of a point of the body (paper eqs. 10-12), {setting}");
-    println!(
+    outln!("kinematics of a point of the body (paper eqs. 10-12), {setting}");
+    outln!(
         "  wave: wavelength {} m, frequency {} Hz, cycle time {} s",
         sig(with_q.wavelength()),
         sig(with_q.frequency()),
         sig(with_q.cycle_time())
     );
-    println!(
+    outln!(
         "  strain: mean over a cycle {}, peak {}",
         sig(with_q.mean_strain()),
         sig(peak_strain)
     );
-    println!(
+    outln!(
         "  {:<24}{:>16}{:>16}",
         "",
         format!("Q = {}", show(a.q)),
         "Q = 0 (ideal)"
     );
-    let line = |name: &str, q: f64, i: f64| println!("  {name:<24}{:>16}{:>16}", sig(q), sig(i));
+    let line = |name: &str, q: f64, i: f64| outln!("  {name:<24}{:>16}{:>16}", sig(q), sig(i));
     line("mean speed (m/s)", with_q.mean_speed(), ideal.mean_speed());
     line(
         "mean speed (m/min)",
@@ -664,7 +687,7 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
         snap(min_velocity(&path_q), with_q.wave_speed()),
         snap(min_velocity(&path_ideal), with_q.wave_speed()),
     );
-    println!("wrote {}", csv.display());
-    println!("wrote {}", png.display());
+    outln!("wrote {}", csv.display());
+    outln!("wrote {}", png.display());
     Ok(())
 }

@@ -127,6 +127,7 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
         .collect();
     for s in &scenarios {
         s.validate()?;
+        s.check_run_duration()?;
     }
     let device = Device::open(args.backend.into())?;
     if let Some(warning) = device.fallback_warning() {

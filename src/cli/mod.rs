@@ -1,6 +1,17 @@
 //! Subcommands of the `braidworm` binary. Each lives in its own file with a
 //! clap `Args` struct and a `run` function.
 
+/// `println!` for the commands' standard output, tolerant of a closed pipe
+/// (`braidworm run | head -1`): see [`write_stdout`].
+macro_rules! outln {
+    () => {
+        $crate::cli::write_stdout(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
 pub mod analytic;
 pub mod bench;
 pub mod converge;
@@ -12,13 +23,25 @@ pub mod run;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
+
+/// Exit codes, as `--help` lists them (and README.md, "Exit codes").
+pub const EXIT_CODES: &str = "Exit codes:
+  0  success
+  1  an error that is not the input's (I/O, GPU, a failed write)
+  2  bad input: a value out of range, an unknown key (one line on stderr;
+     nothing written)
+  3  run, sweep: the simulation completed but a robot's health FAILED
+     (non-finite state or overstretch); all outputs are written";
 
 /// Simulator of peristaltic worm robots with a continuous braided-mesh body.
 ///
 /// All quantities are SI (m, s, kg, N, rad); options that take degrees end in
 /// `-deg`.
 #[derive(Debug, Parser)]
-#[command(name = "braidworm", version, about, long_about = None)]
+#[command(name = "braidworm", version, about, long_about = None, after_help = EXIT_CODES)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -71,9 +94,13 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
 }
 
 /// Exit code for an error: 2 for bad user input (the same as clap's usage
-/// errors), 1 for everything else.
+/// errors), 3 for a completed simulation whose robot failed
+/// ([`RobotFailed`]), 1 for everything else (see [`EXIT_CODES`]).
 pub fn exit_code(error: &anyhow::Error) -> u8 {
     for cause in error.chain() {
+        if cause.downcast_ref::<RobotFailed>().is_some() {
+            return 3;
+        }
         if let Some(e) = cause.downcast_ref::<braidworm::Error>() {
             if e.is_user_input() {
                 return 2;
@@ -86,8 +113,46 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
     1
 }
 
+/// A simulation that completed, its outputs written, with a robot whose
+/// health check failed: exit code 3, so that scripts can tell it from
+/// success (0) and from an error (1, 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct RobotFailed(pub String);
+
 /// A bad command-line value that clap's parser cannot see (checked after
 /// parsing), reported with exit code 2.
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct UsageError(pub String);
+
+/// Set once a write to standard output failed: later output is dropped.
+static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+/// The first failure of standard output other than a closed pipe.
+static STDOUT_ERROR: Mutex<Option<String>> = Mutex::new(None);
+
+/// Writes to standard output (what [`outln!`] expands to). A reader that
+/// went away (`| head -1`: EPIPE, Rust ignores SIGPIPE) is no error: the
+/// rest of the output is dropped and the command goes on, so that its
+/// files are still written completely. Any other failure is kept for
+/// [`stdout_error`].
+pub fn write_stdout(args: std::fmt::Arguments) {
+    if STDOUT_CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
+    let result = std::io::stdout().lock().write_fmt(args);
+    if let Err(e) = result {
+        STDOUT_CLOSED.store(true, Ordering::Relaxed);
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            if let Ok(mut first) = STDOUT_ERROR.lock() {
+                first.get_or_insert_with(|| e.to_string());
+            }
+        }
+    }
+}
+
+/// The first failure to write standard output that was not a closed pipe
+/// (a full disk behind `> file`), if any.
+pub fn stdout_error() -> Option<String> {
+    STDOUT_ERROR.lock().ok().and_then(|e| e.clone())
+}

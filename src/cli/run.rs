@@ -18,6 +18,9 @@ use std::path::{Path, PathBuf};
 
 /// Simulate one robot scenario and report its speed, slip, cost and health.
 ///
+/// Exits with code 3 (outputs still written) when the robot's health check
+/// FAILED, 2 for bad input (nothing written).
+///
 /// With no SCENARIO the embedded prototype runs (the paper's 25 cm robot,
 /// 10 cam-driven hoops, 2 waves). Writes DIR/summary.json (every figure of
 /// the run, with units in the key names) and DIR/timeseries.csv (centre of
@@ -168,7 +171,7 @@ pub fn timeseries_csv(samples: &[FrameSample]) -> String {
 
 /// Prints the summary as an aligned table.
 pub fn print_summary(name: &str, s: &Summary) {
-    println!("braidworm run: {name}");
+    outln!("braidworm run: {name}");
     let rows: Vec<(&str, String)> = vec![
         ("nodes", format!("{}", s.nodes)),
         ("mass", format!("{:.3} kg", s.mass_kg)),
@@ -223,7 +226,7 @@ pub fn print_summary(name: &str, s: &Summary) {
     ];
     let width = rows.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
     for (k, v) in rows {
-        println!("  {k:<width$}  {v}");
+        outln!("  {k:<width$}  {v}");
     }
 }
 
@@ -239,6 +242,14 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         }
         scenario.solver.duration = d;
     }
+    // Too short for one steady cycle after the warm-up: the figures would
+    // be zeros, so refuse before anything is written.
+    scenario.check_run_duration().map_err(|e| match e {
+        braidworm::Error::InvalidScenario { value, reason, .. } if args.duration.is_some() => {
+            UsageError(format!("--duration = {value} is out of range: {reason}")).into()
+        }
+        other => anyhow::Error::new(other),
+    })?;
     ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
     if let Some(path) = &args.snapshot {
         braidworm::render::check_png_path(path)
@@ -269,7 +280,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         &scenario.name
     };
     print_summary(name, &summary);
-    println!(
+    outln!(
         "  {:<width$}  {:.2} s simulated in {:.2} s wall ({} backend: {})",
         "time",
         sim.time(),
@@ -291,13 +302,23 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         &args.out.join("timeseries.csv"),
         timeseries_csv(&sim.samples[0]).as_bytes(),
     )?;
-    println!(
+    outln!(
         "wrote {}/summary.json and timeseries.csv",
         args.out.display()
     );
     if let Some(path) = &args.snapshot {
         braidworm::render::snapshot_png(&sim, path)?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
+    }
+    if let Some(f) = &summary.failure {
+        return Err(super::RobotFailed(format!(
+            "robot health FAILED ({}) at t = {:.3} s: {} (outputs written to {}; exit code 3)",
+            f.check,
+            f.time,
+            f.detail,
+            args.out.display()
+        ))
+        .into());
     }
     Ok(())
 }

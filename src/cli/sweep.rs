@@ -33,6 +33,9 @@ use std::time::Instant;
 /// N-th variant from K (or K from SLURM_ARRAY_TASK_ID / JOB_COMPLETION_INDEX
 /// and N from SLURM_ARRAY_TASK_COUNT / BRAIDWORM_SHARD_COUNT); join the
 /// shard folders with `braidworm merge`.
+///
+/// Exits with code 3 (files still written) when a variant's robot FAILED its
+/// health check, 2 for bad input (nothing written).
 #[derive(Debug, Args)]
 pub struct SweepArgs {
     /// The sweep file (TOML).
@@ -158,7 +161,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         .collect();
     let shard_text = shard.map_or(String::new(), |s| format!(" (shard {})", s.label()));
     if args.check {
-        println!(
+        outln!(
             "sweep {}: {} parameters, {} combinations x repeat {} = {} variants{shard_text}: {} \
              to run here, {:.1} robot-s; base: {}; fingerprint {}",
             sweep.name,
@@ -237,7 +240,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         .values()
         .filter(|r| r.failure.is_some())
         .count();
-    println!(
+    outln!(
         "sweep {}: ran {} variants ({} failed) in {:.1} s wall on {}: {:.2} variants/s, \
          {:.2} robot-s per wall-s; {} of {} variants{shard_text} done",
         sweep.name,
@@ -258,7 +261,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             .take(10)
         {
             if let Some(f) = &row.failure {
-                println!(
+                outln!(
                     "  variant {} ({}) failed: {} at t = {:.3} s: {}",
                     row.id,
                     sweep.describe(row.id),
@@ -269,18 +272,28 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             }
         }
     }
-    println!(
+    outln!(
         "wrote {}/{RESULTS_CSV} and {RESULTS_JSON}",
         args.out.display()
     );
+    let progress_rows = progress.rows.len();
     if args.plot {
         let rows: Vec<ResultRow> = progress.rows.into_values().collect();
         let plots = write_plots(&sweep, &rows, &args.out).map_err(cli_error)?;
-        println!(
+        outln!(
             "wrote {} plots to {}/plots/",
             plots.len(),
             args.out.display()
         );
+    }
+    if all_failed > 0 {
+        return Err(super::RobotFailed(format!(
+            "{all_failed} of {} variants{shard_text} in {}/{RESULTS_CSV} FAILED their health \
+             check (outputs written; exit code 3)",
+            progress_rows,
+            args.out.display()
+        ))
+        .into());
     }
     Ok(())
 }

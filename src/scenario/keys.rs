@@ -208,7 +208,9 @@ pub static KEYS: &[Entry] = &[
         "-",
         Required,
         CountOr(Range::at_least(1.0), EVERY_RING),
-        "hoop actuators spread evenly along the body, at least 1 (every_ring: one on each ring)",
+        "hoop actuators spread evenly along the body, at least 1 and at most rings - 1, one bay \
+         between rings each (every_ring: one on each ring); a planar chain takes exactly \
+         geometry.cells",
         |s| match s.actuation.actuators {
             ActuatorCount::Count(n) => Some(n as f64),
             ActuatorCount::EveryRing => None,
@@ -218,15 +220,16 @@ pub static KEYS: &[Entry] = &[
         "actuation.actuator_rings",
         "-",
         Schema,
-        Any,
-        "explicit actuator rings (tail = 0); override `actuators` when set",
+        Relation("distinct rings in 0..=(rings - 1)"),
+        "explicit actuator rings (tail = 0); override `actuators` when set; one hoop per ring \
+         (braided_cylinder only)",
         none,
     ),
     row(
         "actuation.failed_actuators",
         "-",
         Schema,
-        Any,
+        Relation("actuators in 0..=(actuators - 1)"),
         "actuators (0-based, tail to head) that stay slack",
         none,
     ),
@@ -443,24 +446,27 @@ pub static KEYS: &[Entry] = &[
         "s",
         Schema,
         Real(Range::above(0.0, 1e5)),
-        "s",
+        "s; `run` and `sweep` also need it to hold warmup_cycles + 1 wave cycles (whole frames), \
+         so that one steady cycle is measured",
         |s| Some(s.solver.duration),
     ),
     row(
         "solver.warmup_cycles",
-        "-",
+        "cycles",
         Schema,
-        Any,
-        "cycles skipped before steady-state metrics",
-        none,
+        Int(Range::closed(0.0, 100.0)),
+        "whole wave cycles skipped before the steady-state metrics; `run` and `sweep` need \
+         solver.duration to cover them and one steady cycle",
+        |s| Some(s.solver.warmup_cycles as f64),
     ),
     row(
         "solver.damping",
         "1/s",
         Schema,
-        Any,
-        "velocity damping rate, 0 = none (not range-checked)",
-        none,
+        Real(Range::closed(0.0, 1.0e4)),
+        "velocity damping rate b, 0 = none: each substep scales velocities by max(0, 1 - b h); \
+         a negative rate would feed energy in, above 1e4 1/s every substep stops the robot",
+        |s| Some(s.solver.damping),
     ),
     row(
         "solver.actuation_ramp_cycles",

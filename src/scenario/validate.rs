@@ -2,7 +2,7 @@
 //! then the checks that relate keys to each other. Each error names the
 //! key, the value, the allowed range and the reason.
 
-use super::choices::{BodyKind, WaveformKind};
+use super::choices::{ActuatorCount, BodyKind, WaveformKind, EVERY_RING};
 use super::keys::KEYS;
 use super::ranges::Range;
 use super::Scenario;
@@ -98,6 +98,7 @@ impl Scenario {
             }
             _ => {}
         }
+        self.check_actuator_layout()?;
         if a.waveform == WaveformKind::Table {
             Waveform::table(a.waveform_table.clone()).map_err(|e| {
                 invalid(
@@ -106,6 +107,102 @@ impl Scenario {
                     e.to_string(),
                 )
             })?;
+        }
+        Ok(())
+    }
+
+    /// The actuators against the body: a count the rings can hold, rings
+    /// that exist and differ, failed actuators that exist. (The builder
+    /// would otherwise drop or merge them silently.)
+    fn check_actuator_layout(&self) -> Result<()> {
+        let a = &self.actuation;
+        let rings = self.ring_count();
+        let chain = self.geometry.kind == BodyKind::PlanarChain;
+        let hoops = if chain {
+            if let ActuatorCount::Count(n) = a.actuators {
+                if n != rings {
+                    return Err(invalid(
+                        "actuation.actuators",
+                        n,
+                        format!(
+                            "allowed range {rings}..={rings} for this planar chain, or \
+                             \"{EVERY_RING}\"; a planar chain has one actuator across each of its \
+                             geometry.cells = {rings} cells"
+                        ),
+                    ));
+                }
+            }
+            if !a.actuator_rings.is_empty() {
+                return Err(invalid(
+                    "actuation.actuator_rings",
+                    format!("{:?}", a.actuator_rings),
+                    format!(
+                        "allowed only for a braided_cylinder (leave it empty); a planar chain \
+                         has one actuator across each of its geometry.cells = {rings} cells"
+                    ),
+                ));
+            }
+            rings
+        } else if !a.actuator_rings.is_empty() {
+            let mut seen = vec![false; rings];
+            for &ring in &a.actuator_rings {
+                if ring >= rings {
+                    return Err(invalid(
+                        "actuation.actuator_rings",
+                        format!("{:?}", a.actuator_rings),
+                        format!(
+                            "ring {ring} is out of range: allowed rings 0..={} (tail = 0); this \
+                             body has {rings} rings (from geometry.length, alpha_deg and \
+                             strands_per_family)",
+                            rings - 1
+                        ),
+                    ));
+                }
+                if std::mem::replace(&mut seen[ring], true) {
+                    return Err(invalid(
+                        "actuation.actuator_rings",
+                        format!("{:?}", a.actuator_rings),
+                        format!(
+                            "ring {ring} is given twice: allowed distinct rings 0..={} (tail = \
+                             0); two hoops on one ring would share its path (on a GPU they \
+                             would race on its nodes)",
+                            rings - 1
+                        ),
+                    ));
+                }
+            }
+            a.actuator_rings.len()
+        } else {
+            match a.actuators {
+                ActuatorCount::Count(n) => {
+                    if n > rings - 1 {
+                        return Err(invalid(
+                            "actuation.actuators",
+                            n,
+                            format!(
+                                "allowed range 1..={} for this body, or \"{EVERY_RING}\"; it \
+                                 has {rings} rings (from geometry.length, alpha_deg and \
+                                 strands_per_family), and evenly spread actuators take one bay \
+                                 between rings each (\"{EVERY_RING}\" puts one on every ring)",
+                                rings - 1
+                            ),
+                        ));
+                    }
+                    n
+                }
+                ActuatorCount::EveryRing => rings,
+            }
+        };
+        if let Some(&k) = a.failed_actuators.iter().find(|&&k| k >= hoops) {
+            return Err(invalid(
+                "actuation.failed_actuators",
+                format!("{:?}", a.failed_actuators),
+                format!(
+                    "actuator {k} is out of range: allowed actuators 0..={} (0-based, tail to \
+                     head); this robot has {hoops} actuators",
+                    hoops - 1
+                ),
+            ));
         }
         Ok(())
     }
@@ -194,6 +291,62 @@ impl Scenario {
         Ok(())
     }
 
+    /// Frames a run of `solver.duration` simulates (as
+    /// [`crate::sim::Simulation::try_run_for`] rounds it), and the fewest
+    /// that cover `solver.warmup_cycles` warm-up cycles and one steady
+    /// cycle of the wave (as [`crate::metrics::summarise`] counts whole
+    /// cycles), with the wave period and the frame interval in s.
+    fn run_frames(&self) -> Result<(u64, u64, f64, f64)> {
+        let period = self.wave(self.body_length())?.period();
+        let frame_dt = self.substeps_per_frame() as f64 * self.solver.substep;
+        let cycles = self.solver.warmup_cycles as f64 + 1.0;
+        let covers = |frames: u64| frames as f64 * frame_dt / period + 1e-9 >= cycles;
+        let mut needed = (cycles * period / frame_dt).ceil().max(1.0) as u64;
+        while needed > 1 && covers(needed - 1) {
+            needed -= 1;
+        }
+        while !covers(needed) {
+            needed += 1;
+        }
+        let frames = (self.solver.duration / frame_dt).round() as u64;
+        Ok((frames, needed, period, frame_dt))
+    }
+
+    /// The shortest `solver.duration` whose run has one steady cycle
+    /// after the warm-up, s (a whole number of frames).
+    pub fn min_run_duration(&self) -> Result<f64> {
+        let (_, needed, _, frame_dt) = self.run_frames()?;
+        Ok(needed as f64 * frame_dt)
+    }
+
+    /// Checks that `solver.duration` covers the warm-up cycles and one
+    /// steady cycle, as `run` and `sweep` need to report a speed (a shorter
+    /// run would report zeros as results). Not part of [`Scenario::validate`]:
+    /// other uses of a scenario (a rendered clip, a test) may be shorter.
+    pub fn check_run_duration(&self) -> Result<()> {
+        let (frames, needed, period, frame_dt) = self.run_frames()?;
+        if frames >= needed {
+            return Ok(());
+        }
+        let w = self.solver.warmup_cycles;
+        let min = needed as f64 * frame_dt;
+        Err(invalid(
+            "solver.duration",
+            self.solver.duration,
+            format!(
+                "allowed range [{}, 100000] s for this scenario; the metrics skip \
+                 solver.warmup_cycles = {w} warm-up cycle{} and need one steady cycle after \
+                 them: {} cycle{} of {} s (the wave period), {needed} frames of {} s",
+                short(min),
+                if w == 1 { "" } else { "s" },
+                w + 1,
+                if w == 0 { "" } else { "s" },
+                short(period),
+                short(frame_dt),
+            ),
+        ))
+    }
+
     fn check_solver(&self) -> Result<()> {
         let s = &self.solver;
         check_range(
@@ -216,4 +369,10 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// `x` with at most 6 decimals, trailing zeros dropped (`4.04`, `2.018128`).
+fn short(x: f64) -> String {
+    let text = format!("{x:.6}");
+    text.trim_end_matches('0').trim_end_matches('.').to_string()
 }
