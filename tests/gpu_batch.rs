@@ -20,20 +20,31 @@ const FRAMES: u64 = 3;
 const SUBSTEPS: u32 = 20;
 const H: f64 = 1.25e-4;
 
-/// Variant `i` of 64: alpha 40..80 deg, N 8..16, 5..8 actuators or every
-/// ring, on a short body.
+/// Variant `i` of 64: alpha 40..80 deg, N 8..16, 5..8 actuators (as many
+/// as the body's bays allow) or every ring, on a short body.
 fn variant(i: usize) -> Scenario {
     let alpha = 40.0 + 40.0 * (i % 8) as f64 / 7.0;
     let strands = 8 + (i / 8) % 9;
+    let geometry = [
+        ("geometry.alpha_deg", format!("{alpha}")),
+        ("geometry.strands_per_family", format!("{strands}")),
+        ("geometry.length", "0.15".to_string()),
+    ];
+    let geometry: Vec<(&str, &str)> = geometry.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    // 5..8 evenly spread actuators where the short body has the bays for
+    // them (at most rings - 1), or one on every ring
+    let mut probe = geometry.clone();
+    probe.push(("actuation.actuators", "\"every_ring\""));
+    let rings = prototype(&probe).ring_count();
     let actuators = if i % 5 == 4 {
         "\"every_ring\"".to_string()
     } else {
-        format!("{}", 5 + i % 4)
+        format!("{}", (5 + i % 4).min(rings - 1))
     };
     prototype(&[
-        ("geometry.alpha_deg", &format!("{alpha}")),
-        ("geometry.strands_per_family", &format!("{strands}")),
-        ("geometry.length", "0.15"),
+        geometry[0],
+        geometry[1],
+        geometry[2],
         ("actuation.actuators", &actuators),
         (
             "actuation.wave_speed",

@@ -448,6 +448,8 @@ fn hoop_targets_match_cpu_for_every_waveform() {
     let base = [
         ("geometry.strands_per_family", "8"),
         ("geometry.length", "0.2"),
+        // the short body has 8 rings: 7 bays for evenly spread hoops
+        ("actuation.actuators", "7"),
         ("actuation.wave_speed", "4.8"),
     ];
     let waveforms: [&[(&str, &str)]; 3] = [

@@ -438,14 +438,8 @@ impl GpuBatch {
                 timeout: None,
             })
             .map_err(poll_error)?;
-        let mut result = self.map_slots[slot].lock().ok().and_then(|mut d| d.take());
-        if result.is_none() {
-            self.ctx
-                .device
-                .poll(wgpu::PollType::wait_indefinitely())
-                .map_err(poll_error)?;
-            result = self.map_slots[slot].lock().ok().and_then(|mut d| d.take());
-        }
+        let result = super::context::await_callback(&self.ctx.device, &self.map_slots[slot])
+            .map_err(poll_error)?;
         match result {
             Some(Ok(())) => Ok(()),
             Some(Err(e)) => Err(GpuError::ReadBack {

@@ -274,13 +274,7 @@ impl GpuContext {
                 timeout: None,
             })
             .map_err(poll_error)?;
-        let mut result = done.lock().ok().and_then(|mut d| d.take());
-        if result.is_none() {
-            self.device
-                .poll(wgpu::PollType::wait_indefinitely())
-                .map_err(poll_error)?;
-            result = done.lock().ok().and_then(|mut d| d.take());
-        }
+        let result = await_callback(&self.device, &done).map_err(poll_error)?;
         match result {
             Some(Ok(())) => Ok(()),
             Some(Err(e)) => Err(GpuError::ReadBack {
@@ -292,5 +286,30 @@ impl GpuContext {
                 reason: "the mapping never completed".into(),
             }),
         }
+    }
+}
+
+/// Waits until a map callback has stored its result in `slot` (and takes
+/// it). The device is polled until then: with several threads polling one
+/// device (tests, a sweep beside a render), another thread's poll may be
+/// running this buffer's callback when ours returns, so one poll is not
+/// enough. Gives up (`Ok(None)`) after a minute.
+pub fn await_callback<T>(
+    device: &wgpu::Device,
+    slot: &std::sync::Mutex<Option<T>>,
+) -> Result<Option<T>, wgpu::PollError> {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    loop {
+        if let Some(result) = slot.lock().ok().and_then(|mut d| d.take()) {
+            return Ok(Some(result));
+        }
+        if std::time::Instant::now() > deadline {
+            return Ok(None);
+        }
+        device.poll(wgpu::PollType::wait_indefinitely())?;
+        if let Some(result) = slot.lock().ok().and_then(|mut d| d.take()) {
+            return Ok(Some(result));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
     }
 }
