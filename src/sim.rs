@@ -158,6 +158,47 @@ impl Device {
         }
     }
 
+    /// `backend` on an already open context (a renderer's, which draws from
+    /// the simulation's node buffer on the same device), by the same rule
+    /// as [`Device::open`]: auto keeps a software adapter for drawing only
+    /// and falls back to the CPU when the kernels do not compile.
+    pub fn on_context(
+        ctx: Arc<GpuContext>,
+        backend: Backend,
+    ) -> std::result::Result<Self, GpuError> {
+        match backend {
+            Backend::Cpu => Ok(Self::cpu()),
+            Backend::Gpu => {
+                let kernels = GpuKernels::new(&ctx)?;
+                Ok(Self::gpu(ctx, Arc::new(kernels)))
+            }
+            Backend::Auto => {
+                if ctx.info.device_type == wgpu::DeviceType::Cpu
+                    && std::env::var_os("WGPU_ADAPTER_NAME").is_none()
+                {
+                    return Ok(Device {
+                        gpu: None,
+                        fallback: Some(format!(
+                            "the adapter {} is a software rasteriser, slower than the CPU \
+                             reference at the solver: simulating on the CPU (--backend gpu \
+                             simulates on it)",
+                            ctx.describe()
+                        )),
+                    });
+                }
+                match GpuKernels::new(&ctx) {
+                    Ok(kernels) => Ok(Self::gpu(ctx, Arc::new(kernels))),
+                    Err(e) => Ok(Device {
+                        gpu: None,
+                        fallback: Some(format!(
+                            "the GPU kernels did not compile ({e}); simulating on the CPU"
+                        )),
+                    }),
+                }
+            }
+        }
+    }
+
     /// Why [`Backend::Auto`] fell back to the CPU, if it did.
     pub fn fallback_warning(&self) -> Option<&str> {
         self.fallback.as_deref()

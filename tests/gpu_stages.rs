@@ -6,7 +6,7 @@
 
 mod support;
 
-use braidworm::control::{robot_hoop_targets, Control};
+use braidworm::control::Control;
 use braidworm::cpu::{self, robot_views};
 use braidworm::gpu::layout::HoopFrame;
 use braidworm::gpu::{GpuBatch, METRICS_STAGE};
@@ -115,16 +115,7 @@ fn cpu_stage(
             // control runs before the stages (cpu::substep) and, on the GPU,
             // inside the hoops stage: previous targets, then the targets at
             // the substep's end
-            view.hoop_prev_target.copy_from_slice(view.hoop_target);
-            let t_end = (step + 1) as f64 * H;
-            robot_hoop_targets(
-                model,
-                robot,
-                t_end,
-                h as f64,
-                view.hoop_target,
-                view.hoop_activation,
-            );
+            cpu::control(model, robot, view, (step + 1) as f64 * H, h);
         }
         let ctx = StageContext {
             model,

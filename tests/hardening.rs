@@ -390,3 +390,28 @@ fn a_failed_robot_exits_with_code_3_and_its_outputs_written() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 14.9: a refused `--snapshot` (run) or `--video` (render) leaves no
+/// output folder behind: every check comes before the folder is made.
+#[test]
+fn refused_snapshot_and_video_paths_make_no_output_folder() {
+    let line = refused_run_args(&["--snapshot", "final.jpg"]);
+    assert!(line.contains("--snapshot"), "{line}");
+    let out = temp_dir("refused-video");
+    let out_s = out.to_str().unwrap();
+    let run = run_args(&[
+        "render",
+        "--out",
+        out_s,
+        "--video",
+        "x.avi",
+        "--duration",
+        "0.1",
+    ]);
+    let line = run.refused().to_string();
+    assert!(line.contains("avi") || line.contains("--video"), "{line}");
+    assert!(
+        !out.exists(),
+        "render refused --video x.avi, yet {out_s} was made"
+    );
+}

@@ -11,7 +11,7 @@ use super::run::{load_scenario, parse_overrides, BackendArg};
 use super::UsageError;
 use anyhow::Context;
 use braidworm::builder::build_batch;
-use braidworm::gpu::{GpuContext, GpuKernels};
+use braidworm::gpu::GpuContext;
 use braidworm::output::ensure_dir;
 use braidworm::render::png::frame_name;
 use braidworm::render::sink::{FrameJob, FrameSink};
@@ -20,7 +20,7 @@ use braidworm::render::{
     check_parent_writable, Animator, CameraKind, Pipe, RenderError, RenderOptions,
 };
 use braidworm::scenario::Scenario;
-use braidworm::sim::Simulation;
+use braidworm::sim::Device;
 use clap::Args;
 use glam::DVec3;
 use std::path::PathBuf;
@@ -242,15 +242,24 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
             )));
         }
     }
-    ensure_dir(&args.out).map_err(|e| usage(format!("--out: {e}")))?;
+    // every check before the output folder is made, so a refused run
+    // leaves nothing (a video inside --out is checked once it exists)
+    let inside_out =
+        |path: &std::path::Path| path.parent().is_some_and(|p| p.starts_with(&args.out));
     let video_format = match &args.video {
         Some(path) => {
             let format = check_video_path(path).map_err(render_error)?;
-            check_parent_writable(path).map_err(|e| usage(format!("--video: {e}")))?;
+            if !inside_out(path) {
+                check_parent_writable(path).map_err(|e| usage(format!("--video: {e}")))?;
+            }
             Some(format)
         }
         None => None,
     };
+    ensure_dir(&args.out).map_err(|e| usage(format!("--out: {e}")))?;
+    if let Some(path) = &args.video {
+        check_parent_writable(path).map_err(|e| usage(format!("--video: {e}")))?;
+    }
     let specs = variants
         .iter()
         .map(|(s, _)| s.robot_spec())
@@ -275,36 +284,15 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     }
     let model = build_batch(&specs);
     let robots = model.robots.len();
-    let mut sim = match args.backend {
-        BackendArg::Cpu => Simulation::new(model, h, substeps),
-        BackendArg::Gpu => {
-            let kernels = Arc::new(GpuKernels::new(&ctx)?);
-            Simulation::on_gpu(model, h, substeps, ctx.clone(), kernels)?
+    // the simulation's backend, by the one rule of sim::Device, on the
+    // renderer's device (so a GPU simulation draws from its own buffer)
+    let device = Device::on_context(ctx.clone(), args.backend.into())?;
+    if let (Some(warning), BackendArg::Auto) = (device.fallback_warning(), args.backend) {
+        if device.gpu_pair().is_none() && ctx.info.device_type != wgpu::DeviceType::Cpu {
+            eprintln!("warning: {warning}");
         }
-        BackendArg::Auto => {
-            // As `braidworm run`: a software adapter (lavapipe) steps the
-            // solver slower than the CPU reference, so auto simulates on
-            // the CPU there (rendering still runs on the adapter) unless
-            // WGPU_ADAPTER_NAME names it.
-            let software = ctx.info.device_type == wgpu::DeviceType::Cpu
-                && std::env::var_os("WGPU_ADAPTER_NAME").is_none();
-            if software {
-                Simulation::new(model, h, substeps)
-            } else {
-                match GpuKernels::new(&ctx) {
-                    Ok(kernels) => {
-                        Simulation::on_gpu(model, h, substeps, ctx.clone(), Arc::new(kernels))?
-                    }
-                    Err(e) => {
-                        eprintln!(
-                            "warning: the GPU kernels did not compile ({e}); simulating on the CPU"
-                        );
-                        Simulation::new(model, h, substeps)
-                    }
-                }
-            }
-        }
-    };
+    }
+    let mut sim = device.simulation(model, h, substeps)?;
     sim.threads = args.threads;
     // --pipe, else the scenario's own pipe (the first variant's)
     let scenario_pipe = variants

@@ -250,10 +250,23 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         }
         other => anyhow::Error::new(other),
     })?;
+    // every check before the output folder is made, so a refused run
+    // leaves nothing (a snapshot inside --out is checked once it exists)
+    let snapshot_check = |path: &Path| {
+        braidworm::render::check_png_path(path).map_err(|e| UsageError(format!("--snapshot: {e}")))
+    };
+    let inside_out = |path: &Path| path.parent().is_some_and(|p| p.starts_with(&args.out));
+    if let Some(path) = &args.snapshot {
+        if inside_out(path) {
+            braidworm::render::check_png_name(path)
+                .map_err(|e| UsageError(format!("--snapshot: {e}")))?;
+        } else {
+            snapshot_check(path)?;
+        }
+    }
     ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
     if let Some(path) = &args.snapshot {
-        braidworm::render::check_png_path(path)
-            .map_err(|e| UsageError(format!("--snapshot: {e}")))?;
+        snapshot_check(path)?;
     }
     let model = build_batch(&[scenario.robot_spec()?]);
     let mut sim = Simulation::with_backend(

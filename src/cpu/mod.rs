@@ -126,11 +126,11 @@ pub fn robot_views<'a>(
     views
 }
 
-/// One substep of one robot: control (the hoop targets at the substep's
-/// end time `t_end`), then every stage of the stage table
-/// ([`crate::stages::SUBSTEP_STAGES`]) in order; returns the number of
-/// nodes in contact with the ground or the pipe wall.
-pub fn substep(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f64, h: f32) -> u32 {
+/// Control of one substep: the previous targets kept, then the actuators'
+/// targets (and lagging activations) at the substep's end time `t_end`
+/// (s), `h` (s) after the last ones. Runs before the stage table's stages;
+/// on the GPU the hoops stage does it for its own hoops.
+pub fn control(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f64, h: f32) {
     view.hoop_prev_target.copy_from_slice(view.hoop_target);
     robot_hoop_targets(
         model,
@@ -140,6 +140,14 @@ pub fn substep(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f6
         view.hoop_target,
         view.hoop_activation,
     );
+}
+
+/// One substep of one robot: control (the hoop targets at the substep's
+/// end time `t_end`), then every stage of the stage table
+/// ([`crate::stages::SUBSTEP_STAGES`]) in order; returns the number of
+/// nodes in contact with the ground or the pipe wall.
+pub fn substep(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f64, h: f32) -> u32 {
+    control(model, robot, view, t_end, h);
     let ctx = StageContext {
         model,
         robot,

@@ -513,6 +513,12 @@ impl Animator {
 /// extension and an existing, writable folder. For `--snapshot`, before
 /// any simulation starts.
 pub fn check_png_path(path: &Path) -> Result<(), RenderError> {
+    check_png_name(path)?;
+    check_parent_writable(path)
+}
+
+/// Checks that `path` names a `.png` file (its name only, not its folder).
+pub fn check_png_name(path: &Path) -> Result<(), RenderError> {
     let is_png = path
         .extension()
         .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case("png"));
@@ -522,7 +528,7 @@ pub fn check_png_path(path: &Path) -> Result<(), RenderError> {
             path.display()
         )));
     }
-    check_parent_writable(path)
+    Ok(())
 }
 
 /// Checks that the folder of `path` exists and can be written to.
