@@ -1,14 +1,10 @@
-// finalize.wgsl: stage 7, mirrors src/cpu/finalize.rs: velocities from
-// the substep's displacement, `v = dx / h` times the damping factor
-// `max(0, 1 - damping h)` (in f32 as `max(1 - damping h, 0) / h`); then the
+// finalize.wgsl: mirrors src/cpu/finalize.rs: velocities from the
+// substep's displacement, `v = dx / h` times the damping factor
+// `max(0, 1 - damping h)` (in f32 as `max(1 - damping h, 0) / h`, formed once
+// on the host: `RobotTable::velocity_scale`); then the
 // position advances by dx with compensated (Kahan) summation,
 // `y = dx + r`, `p' = p + y`, `r' = y - (p' - p)`.
 #import common
-
-/// The velocity scale `max(1 - damping h, 0) / h` of `robot`.
-fn finalize_scale(robot: RobotTable, h: f32) -> f32 {
-    return max(1.0 - robot.damping * h, 0.0) / h;
-}
 
 /// Updates the velocity and position of node `n`.
 fn finalize_node(n: u32, scale: f32) {
@@ -24,6 +20,6 @@ fn finalize_node(n: u32, scale: f32) {
 
 /// The stage at node `n` (stage table, src/stages.rs).
 fn finalize_at_node(robot: RobotTable, n: u32, h: f32) -> u32 {
-    finalize_node(n, finalize_scale(robot, h));
+    finalize_node(n, robot.velocity_scale);
     return 0u;
 }

@@ -412,8 +412,10 @@ shared_struct! {
         /// Ground and pipe wall friction (forward coefficients also for an
         /// isotropic robot).
         pub friction: Friction,
-        /// Padding (the pipe block is 8-byte aligned in WGSL).
-        pub _pad2: f32,
+        /// Velocity of a node per metre of substep displacement, 1/s:
+        /// `max(1 - damping h, 0) / h` for the batch's substep, in f32 as the
+        /// CPU's finalize forms it (also pads the pipe block to 8 bytes).
+        pub velocity_scale: f32,
         /// The pipe.
         pub pipe: PipeBlock,
         /// The travelling wave.

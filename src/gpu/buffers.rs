@@ -222,6 +222,8 @@ impl PackedBatch {
                 contact_radius: params.contact_radius,
                 damping: params.damping,
                 ground_drag: params.ground_drag,
+                // cpu::finalize's expression, in f32
+                velocity_scale: (1.0f32 - params.damping * h as f32).max(0.0) / h as f32,
                 friction,
                 pipe,
                 actuation,
