@@ -133,6 +133,10 @@ pub struct StageDesc {
     /// An upper bound on the loop iterations the busiest thread runs in
     /// this stage per substep (the chunking cost model of llvmpipe).
     pub loop_cost: fn(&Model, &RobotInfo) -> u64,
+    /// For a node stage: a WGSL condition on `robot` under which it acts,
+    /// evaluated once per robot before the node pass (the stage function
+    /// still checks it itself); `None`: always called.
+    pub wgsl_enabled: Option<&'static str>,
 }
 
 impl StageDesc {
@@ -216,6 +220,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         writes: &[Buffer::Nodes],
         colour_sets: one_set,
         loop_cost: no_cost,
+        wgsl_enabled: None,
     },
     StageDesc {
         name: "stretch",
@@ -230,6 +235,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         writes: &[Buffer::Nodes],
         colour_sets: |_, r| r.stretch_colours.len(),
         loop_cost: |_, r| colour_cost(&r.stretch_colours),
+        wgsl_enabled: None,
     },
     StageDesc {
         name: "bend",
@@ -244,6 +250,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         writes: &[Buffer::Nodes],
         colour_sets: |_, r| r.bend_colours.len(),
         loop_cost: |_, r| colour_cost(&r.bend_colours),
+        wgsl_enabled: None,
     },
     StageDesc {
         name: "springs",
@@ -258,6 +265,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         writes: &[Buffer::Nodes],
         colour_sets: |_, r| r.spring_colours.len(),
         loop_cost: |_, r| colour_cost(&r.spring_colours),
+        wgsl_enabled: None,
     },
     StageDesc {
         name: "hoops",
@@ -277,6 +285,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         writes: &[Buffer::Nodes, Buffer::HoopFrames],
         colour_sets: one_set,
         loop_cost: hoop_cost,
+        wgsl_enabled: None,
     },
     StageDesc {
         name: "volume",
@@ -291,6 +300,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         writes: &[Buffer::Nodes],
         colour_sets: |_, r| ((r.chambers.end - r.chambers.start) as usize).min(2),
         loop_cost: volume_cost,
+        wgsl_enabled: None,
     },
     StageDesc {
         name: "contact",
@@ -302,6 +312,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         writes: &[Buffer::Nodes],
         colour_sets: one_set,
         loop_cost: no_cost,
+        wgsl_enabled: Some("(robot.flags & ROBOT_GROUND) != 0u"),
     },
     StageDesc {
         name: "drag",
@@ -313,6 +324,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         writes: &[Buffer::Nodes],
         colour_sets: one_set,
         loop_cost: no_cost,
+        wgsl_enabled: Some("(robot.flags & ROBOT_GROUND) != 0u && robot.ground_drag > 0.0"),
     },
     StageDesc {
         name: "pipe",
@@ -324,6 +336,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         writes: &[Buffer::Nodes],
         colour_sets: one_set,
         loop_cost: no_cost,
+        wgsl_enabled: Some("(robot.flags & ROBOT_PIPE) != 0u"),
     },
     StageDesc {
         name: "finalize",
@@ -338,6 +351,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         writes: &[Buffer::Nodes],
         colour_sets: one_set,
         loop_cost: no_cost,
+        wgsl_enabled: None,
     },
 ];
 
@@ -387,9 +401,30 @@ fn plan(stages: &'static [StageDesc]) -> Plan {
     }
 }
 
+/// The per-robot enable flags of node stages, before a node loop.
+fn node_flags(out: &mut String, stages: &[&StageDesc], indent: &str) {
+    for s in stages {
+        if let Some(expr) = s.wgsl_enabled {
+            let _ = writeln!(out, "{indent}let on_{} = {expr};", s.name);
+        }
+    }
+}
+
 fn node_calls(out: &mut String, stages: &[&StageDesc], indent: &str) {
     for s in stages {
-        let _ = writeln!(out, "{indent}count += {}(robot, n, h);", s.wgsl_function());
+        match s.wgsl_enabled {
+            Some(_) => {
+                let _ = writeln!(
+                    out,
+                    "{indent}if on_{} {{\n{indent}    count += {}(robot, n, h);\n{indent}}}",
+                    s.name,
+                    s.wgsl_function()
+                );
+            }
+            None => {
+                let _ = writeln!(out, "{indent}count += {}(robot, n, h);", s.wgsl_function());
+            }
+        }
     }
 }
 
@@ -414,6 +449,7 @@ pub fn wgsl_stage_module(stages: &'static [StageDesc]) -> String {
          fn substep_open(robot: RobotTable, lid: u32, h: f32) -> u32 {\n    var count = 0u;\n",
     );
     if !plan.head.is_empty() {
+        node_flags(&mut out, &plan.head, "    ");
         out.push_str(
             "    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {\n        \
              let n = robot.node_start + i;\n",
@@ -437,6 +473,7 @@ pub fn wgsl_stage_module(stages: &'static [StageDesc]) -> String {
                 group[0].wgsl_function()
             );
         } else {
+            node_flags(&mut out, group, "    ");
             out.push_str(
                 "    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {\n        \
                  let n = robot.node_start + i;\n",
@@ -452,8 +489,12 @@ pub fn wgsl_stage_module(stages: &'static [StageDesc]) -> String {
          /// that open the next one, in one pass over the thread's nodes (each\n\
          /// touches only its own node: no barrier). Returns the thread's contacts.\n\
          fn substep_close(robot: RobotTable, lid: u32, h: f32, open_next: bool) -> u32 {\n    \
-         var count = 0u;\n    \
-         for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {\n        \
+         var count = 0u;\n",
+    );
+    node_flags(&mut out, &plan.tail, "    ");
+    node_flags(&mut out, &plan.head, "    ");
+    out.push_str(
+        "    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {\n        \
          let n = robot.node_start + i;\n",
     );
     node_calls(&mut out, &plan.tail, "        ");
@@ -487,9 +528,10 @@ pub fn wgsl_stage_module(stages: &'static [StageDesc]) -> String {
                 );
             }
             Pass::Nodes => {
+                out.push_str("    reset_contact_total(lid);\n    var count = 0u;\n");
+                node_flags(&mut out, &[s], "    ");
                 out.push_str(
-                    "    reset_contact_total(lid);\n    var count = 0u;\n    \
-                     for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {\n        \
+                    "    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {\n        \
                      let n = robot.node_start + i;\n",
                 );
                 node_calls(&mut out, &[s], "        ");
