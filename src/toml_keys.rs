@@ -9,7 +9,12 @@
 
 use crate::error::{Error, Result};
 
-fn invalid(key: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Error {
+/// An invalid-scenario error naming `key`, `value` and the `reason`.
+pub(crate) fn invalid(
+    key: &str,
+    value: impl std::fmt::Display,
+    reason: impl Into<String>,
+) -> Error {
     Error::InvalidScenario {
         location: String::new(),
         key: key.into(),

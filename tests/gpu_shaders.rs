@@ -3,6 +3,8 @@
 //! table, and the shared structs of `braidworm::layout` have the sizes and
 //! field offsets naga lays out.
 
+mod support;
+
 use braidworm::gpu::layout;
 use braidworm::gpu::shaders::{assemble, file_names};
 use braidworm::stages::{Pass, SUBSTEP_STAGES};
@@ -12,13 +14,7 @@ fn parse(name: &str) -> naga::Module {
         Ok(s) => s,
         Err(e) => panic!("{name}.wgsl: {e}"),
     };
-    match naga::front::wgsl::parse_str(&source) {
-        Ok(module) => module,
-        Err(e) => panic!(
-            "{name}.wgsl does not parse:\n{}",
-            e.emit_to_string_with_path(&source, &format!("{name}.wgsl (assembled)"))
-        ),
-    }
+    support::wgsl::parse(&format!("{name}.wgsl"), &source)
 }
 
 #[test]
@@ -238,36 +234,11 @@ fn the_frame_kernel_follows_the_stage_table() {
 #[test]
 fn shared_structs_match_naga_layout() {
     let module = parse("common");
-    let mut layouter = naga::proc::Layouter::default();
-    if let Err(e) = layouter.update(module.to_ctx()) {
-        panic!("naga layouter: {e}");
-    }
     let shared = layout::shared_structs();
     assert!(shared.len() >= 10, "every shared struct is listed");
     for (name, rust_size, rust_fields) in shared {
-        let Some((handle, ty)) = module
-            .types
-            .iter()
-            .find(|(_, t)| t.name.as_deref() == Some(name))
-        else {
-            panic!("the shaders have no struct {name}");
-        };
-        let naga::TypeInner::Struct { members, span } = &ty.inner else {
-            panic!("{name} is not a struct in WGSL");
-        };
-        assert_eq!(
-            *span as usize, rust_size,
-            "{name}: WGSL size {span}, Rust size {rust_size}"
-        );
-        // As an array element the stride is the size rounded to the alignment.
-        let stride = layouter[handle].to_stride() as usize;
-        assert_eq!(stride, rust_size, "{name}: WGSL array stride {stride}");
-        let wgsl: Vec<(&str, usize)> = members
-            .iter()
-            .map(|m| (m.name.as_deref().unwrap_or("?"), m.offset as usize))
-            .collect();
         let rust: Vec<(&str, usize)> = rust_fields.iter().map(|f| (f.name, f.offset)).collect();
-        assert_eq!(wgsl, rust, "{name}: WGSL (name, offset) against Rust's");
+        support::wgsl::assert_struct_layout("the shaders", &module, name, rust_size, &rust);
     }
 }
 

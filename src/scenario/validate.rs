@@ -7,17 +7,9 @@ use super::keys::KEYS;
 use super::ranges::Range;
 use super::Scenario;
 use crate::cam::Waveform;
-use crate::cpu::volume::MAX_VOLUME_RINGS;
-use crate::error::{Error, Result};
-
-fn invalid(key: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Error {
-    Error::InvalidScenario {
-        location: String::new(),
-        key: key.into(),
-        value: value.to_string(),
-        reason: reason.into(),
-    }
-}
+use crate::error::Result;
+use crate::model::MAX_VOLUME_RINGS;
+use crate::toml_keys::invalid;
 
 /// A range that depends on other keys: `allowed range [lo, hi]; why`.
 fn check_range(key: &str, v: f64, range: Range, why: &str) -> Result<()> {
@@ -277,7 +269,7 @@ impl Scenario {
                     ),
                 ));
             }
-            if rings > MAX_VOLUME_RINGS {
+            if rings > MAX_VOLUME_RINGS as usize {
                 return Err(invalid(
                     "volume.chambers",
                     v.chambers,
