@@ -138,12 +138,9 @@ impl Device {
                 });
             }
         }
-        let opened = adapter.and_then(GpuContext::from_adapter).and_then(|ctx| {
-            let kernels = GpuKernels::new(&ctx)?;
-            Ok((Arc::new(ctx), Arc::new(kernels)))
-        });
-        match (opened, backend) {
-            (Ok((ctx, kernels)), _) => Ok(Self::gpu(ctx, kernels)),
+        // the adapter opened, the rest of the rule is `on_context`'s
+        match (adapter.and_then(GpuContext::from_adapter), backend) {
+            (Ok(ctx), _) => Self::on_context(Arc::new(ctx), backend),
             (Err(e), Backend::Auto) => Ok(Device {
                 gpu: None,
                 fallback: Some(match e {
