@@ -32,7 +32,9 @@ const TAU: f32 = 6.283185307179586;
 /// (robots,) per-robot offset table and parameter blocks.
 @group(0) @binding(5) var<storage, read> robots: array<RobotTable>;
 /// (total_colours,) colour ranges: (start, end) indices into `distance`
-/// or `bends`, every robot's stretch, bend and spring colours in order.
+/// or `bends`, every robot's stretch, bend and spring colours in order; a
+/// stretch colour is the range of its strand chains' entries here, each
+/// chain entry its range of stretch constraints in `distance`.
 @group(0) @binding(6) var<storage, read> colours: array<vec2<u32>>;
 /// (robots,) frame reports and substep counters.
 @group(0) @binding(7) var<storage, read_write> robot_frames: array<RobotFrame>;
@@ -47,6 +49,9 @@ const TAU: f32 = 6.283185307179586;
 /// df64 values (hi, lo): waveform table samples, then the trigonometric
 /// table (cos and sin at 2 pi i / 256).
 @group(0) @binding(11) var<storage, read> df64_table: array<vec2<f32>>;
+/// (2 * total_stretch,) the strand-chain solve's forward sweep, two vec4
+/// per stretch constraint: (n, c') and (d', 0, 0, 0) (stretch.wgsl).
+@group(0) @binding(12) var<storage, read_write> chain_scratch: array<vec4<f32>>;
 
 /// Ground contacts of the workgroup's robot during a frame (integer:
 /// exact in any order of addition).
@@ -120,6 +125,11 @@ fn opaque3(x: vec3<f32>) -> vec3<f32> {
 /// |x|^2 as glam computes it: (x x + y y) + z z.
 fn length_squared(v: vec3<f32>) -> f32 {
     return v.x * v.x + v.y * v.y + v.z * v.z;
+}
+
+/// a . b as glam computes it: (a.x b.x + a.y b.y) + a.z b.z.
+fn vec_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
 }
 
 /// |x| as glam computes it: sqrt of `length_squared`.

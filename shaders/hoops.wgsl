@@ -109,6 +109,7 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
         if abs(report.tension) > abs(report.peak_tension) {
             report.peak_tension = report.tension;
         }
+        report.tension_sum = report.tension_sum + report.tension;
         let work = max(report.tension * report.shortening, 0.0);
         if is_finite_f32(work) {
             // Kahan summation over the frame's substeps.
@@ -133,6 +134,7 @@ fn hoops_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
 fn hoops_begin_frame(robot: RobotTable, lid: u32) {
     for (var k = robot.hoop_start + lid; k < robot.hoop_start + robot.hoop_count; k += WORKGROUP_SIZE) {
         hoop_frames[k].peak_tension = 0.0;
+        hoop_frames[k].tension_sum = 0.0;
         hoop_frames[k].work = 0.0;
         hoop_frames[k].work_compensation = 0.0;
     }

@@ -105,9 +105,11 @@ fn end_frame(robot: RobotTable, r: u32, lid: u32, step: vec2<u32>, contacts: u32
         }
     }
     var max_strain = 0.0;
-    for (var k = 0u; k < robot.stretch_colour_count; k++) {
-        let first = colours[robot.stretch_colours + k].x;
-        let last = colours[robot.stretch_colours + k].y;
+    // the robot's stretch constraints: from its first chain's start to its
+    // last chain's end (src/cpu/stretch.rs)
+    if robot.stretch_colour_count > 0u {
+        let first = colours[colours[robot.stretch_colours].x].x;
+        let last = colours[colours[robot.stretch_colours + robot.stretch_colour_count - 1u].y - 1u].y;
         for (var i = first + lid; i < last; i += WORKGROUP_SIZE) {
             let c = distance[i];
             let strain = abs(vec_length(position(c.a) - position(c.b)) - c.rest_length) / c.rest_length;

@@ -19,8 +19,8 @@
 
 use crate::cam::TravellingWave;
 use crate::model::{
-    colour_constraints, BendConstraint, CellGeometry, DistanceConstraint, Hoop, HoopMode, Model,
-    RobotInfo, RobotParams, VolumeChamber,
+    colour_chains, colour_constraints, BendConstraint, CellGeometry, ColouredChains,
+    DistanceConstraint, Hoop, HoopMode, Model, RobotInfo, RobotParams, VolumeChamber,
 };
 use glam::{DVec3, Vec3};
 use std::f64::consts::PI;
@@ -523,7 +523,22 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
         .length();
     }
     let pair = |c: &DistanceConstraint| [c.a, c.b];
-    let (stretch, stretch_colours) = colour_constraints(&sketch.stretch, node_count, pair);
+    // Each strand's segments were pushed in order: one chain per strand.
+    let mut strand_chains = Vec::with_capacity(sketch.strands.len());
+    let mut first = 0u32;
+    for (nodes, _) in &sketch.strands {
+        let segments = nodes.len().saturating_sub(1) as u32;
+        if segments > 0 {
+            strand_chains.push(first..first + segments);
+        }
+        first += segments;
+    }
+    let ColouredChains {
+        stretch,
+        chains,
+        chain_colours,
+        stretch_colours,
+    } = colour_chains(&sketch.stretch, &strand_chains, node_count);
     let (bend, bend_colours) =
         colour_constraints(&sketch.bend, node_count, |c: &BendConstraint| {
             [c.a, c.b, c.c]
@@ -560,6 +575,7 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
         robot_node_start: 0,
         node_count: node_count as u32,
         stretch_colours,
+        chain_colours,
         bend_colours,
         spring_colours,
         hoops: 0..hoop_list.len() as u32,
@@ -580,6 +596,7 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
             .map(|&m| if m > 0.0 { (1.0 / m) as f32 } else { 0.0 })
             .collect(),
         stretch,
+        chains,
         bend,
         springs,
         hoops: hoop_list,
@@ -620,6 +637,7 @@ pub fn single_node(mass: f64, position: [f32; 3], params: RobotParams) -> Model 
             robot_node_start: 0,
             node_count: 1,
             stretch_colours: Vec::new(),
+            chain_colours: Vec::new(),
             bend_colours: Vec::new(),
             spring_colours: Vec::new(),
             hoops: 0..0,

@@ -150,6 +150,8 @@ shared_consts! {
     MAX_HOOP_PATH: u32 = 64;
     /// The most rings of a hydrostatic body.
     MAX_VOLUME_RINGS: u32 = 128;
+    /// The most segments one strand chain may have (src/cpu/stretch.rs).
+    MAX_CHAIN_SEGMENTS: u32 = 1024;
     /// Origin shifts are whole multiples of this, m: 2^-6 (src/state.rs).
     RECENTRE_QUANTUM: f32 = 0.015625;
     /// Re-centre when the mean node is farther than this from the origin, m.
@@ -471,8 +473,9 @@ shared_struct! {
         pub target_length: f32,
         /// Activation w of the last substep.
         pub activation: f32,
-        /// Padding.
-        pub _pad: f32,
+        /// Sum of the frame's substep tensions, N (in substep order): over
+        /// the frame's substeps, the frame-mean tension.
+        pub tension_sum: f32,
     }
 }
 

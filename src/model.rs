@@ -135,8 +135,15 @@ pub struct RobotInfo {
     pub robot_node_start: u32,
     /// Number of nodes.
     pub node_count: u32,
-    /// Colour ranges (global indices into [`Model::stretch`]), in order.
+    /// Strand-chain colours as ranges of global indices into
+    /// [`Model::stretch`], in order: colour `k` holds whole chains
+    /// ([`RobotInfo::chain_colours`]`[k]`), so its constraints do share
+    /// nodes (a chain's consecutive segments); its chains do not.
     pub stretch_colours: Vec<Range<u32>>,
+    /// Strand-chain colours as ranges into [`Model::chains`]: no two chains
+    /// of one colour share a node, so their direct solves run in parallel
+    /// (docs/physics.md, "Strand stretch: a direct solve per chain").
+    pub chain_colours: Vec<Range<u32>>,
     /// Colour ranges into [`Model::bend`].
     pub bend_colours: Vec<Range<u32>>,
     /// Colour ranges into [`Model::springs`].
@@ -178,8 +185,13 @@ pub struct Model {
     pub rest_position: Vec<[f32; 3]>,
     /// `(total_nodes,)` inverse masses in 1/kg (0 = fixed).
     pub inv_mass: Vec<f32>,
-    /// `(total_stretch,)` strand stretch constraints, sorted by robot then colour.
+    /// `(total_stretch,)` strand stretch constraints, sorted by robot, then
+    /// chain colour, then chain, each chain's segments in order along the
+    /// strand (segment `i`'s node `b` is segment `i + 1`'s node `a`).
     pub stretch: Vec<DistanceConstraint>,
+    /// `(total_chains,)` strand chains: ranges of global indices into
+    /// [`Model::stretch`], sorted by robot then chain colour.
+    pub chains: Vec<Range<u32>>,
     /// `(total_bend,)` strand bend (sagitta) constraints, sorted by robot then colour.
     pub bend: Vec<BendConstraint>,
     /// `(total_springs,)` tension-only return springs, sorted by robot then colour.
@@ -202,6 +214,7 @@ impl Model {
     pub fn append(&mut self, other: &Model) {
         let node_shift = self.rest_position.len() as u32;
         let stretch_shift = self.stretch.len() as u32;
+        let chain_shift = self.chains.len() as u32;
         let bend_shift = self.bend.len() as u32;
         let spring_shift = self.springs.len() as u32;
         let hoop_shift = self.hoops.len() as u32;
@@ -214,6 +227,7 @@ impl Model {
             let mut robot = robot.clone();
             robot.robot_node_start += node_shift;
             robot.stretch_colours = shift_ranges(&robot.stretch_colours, stretch_shift);
+            robot.chain_colours = shift_ranges(&robot.chain_colours, chain_shift);
             robot.bend_colours = shift_ranges(&robot.bend_colours, bend_shift);
             robot.spring_colours = shift_ranges(&robot.spring_colours, spring_shift);
             robot.hoops = robot.hoops.start + hoop_shift..robot.hoops.end + hoop_shift;
@@ -235,6 +249,12 @@ impl Model {
             ..*c
         };
         self.stretch.extend(other.stretch.iter().map(shift_c));
+        self.chains.extend(
+            other
+                .chains
+                .iter()
+                .map(|c| c.start + stretch_shift..c.end + stretch_shift),
+        );
         self.bend.extend(other.bend.iter().map(|c| BendConstraint {
             a: c.a + node_shift,
             b: c.b + node_shift,
@@ -314,16 +334,25 @@ impl Model {
                 colour,
                 node,
             };
-            let distance_sets = [
-                ("stretch", &robot.stretch_colours, &self.stretch),
-                ("springs", &robot.spring_colours, &self.springs),
-            ];
-            for (set, colours, constraints) in distance_sets {
-                for (k, c) in colours.iter().enumerate() {
-                    let cs = &constraints[c.start as usize..c.end as usize];
-                    if let Some(n) = claim(&mut cs.iter().flat_map(|c| [c.a, c.b])) {
-                        return Err(conflict(set, k, n));
-                    }
+            // A chain's nodes: its first segment's `a`, then every segment's `b`.
+            for (k, colour) in robot.chain_colours.iter().enumerate() {
+                let chains = &self.chains[colour.start as usize..colour.end as usize];
+                let mut nodes = chains.iter().flat_map(|chain| {
+                    let segments = &self.stretch[chain.start as usize..chain.end as usize];
+                    segments
+                        .first()
+                        .map(|c| c.a)
+                        .into_iter()
+                        .chain(segments.iter().map(|c| c.b))
+                });
+                if let Some(n) = claim(&mut nodes) {
+                    return Err(conflict("stretch", k, n));
+                }
+            }
+            for (k, c) in robot.spring_colours.iter().enumerate() {
+                let cs = &self.springs[c.start as usize..c.end as usize];
+                if let Some(n) = claim(&mut cs.iter().flat_map(|c| [c.a, c.b])) {
+                    return Err(conflict("springs", k, n));
                 }
             }
             for (k, c) in robot.bend_colours.iter().enumerate() {
@@ -357,6 +386,77 @@ impl Model {
         }
         Ok(())
     }
+}
+
+/// Strand chains coloured so that no two chains of one colour share a node:
+/// the stretch constraints reordered by colour (each chain's segments kept
+/// together and in order), the chains as ranges into the result, the colours
+/// as ranges of chains and as ranges of stretch constraints.
+pub struct ColouredChains {
+    /// Stretch constraints by colour, then chain.
+    pub stretch: Vec<DistanceConstraint>,
+    /// Chains: ranges into `stretch`.
+    pub chains: Vec<Range<u32>>,
+    /// Colours: ranges into `chains`.
+    pub chain_colours: Vec<Range<u32>>,
+    /// Colours: ranges into `stretch`.
+    pub stretch_colours: Vec<Range<u32>>,
+}
+
+/// Greedy colouring of strand chains (`chains`: ranges into `stretch`, each
+/// a path whose segment `i` ends at segment `i + 1`'s start) so that no two
+/// chains of one colour share a node.
+pub fn colour_chains(
+    stretch: &[DistanceConstraint],
+    chains: &[Range<u32>],
+    node_count: usize,
+) -> ColouredChains {
+    let mut used: Vec<u64> = vec![0; node_count];
+    let nodes_of = |chain: &Range<u32>| {
+        let segments = &stretch[chain.start as usize..chain.end as usize];
+        for w in segments.windows(2) {
+            assert_eq!(
+                w[0].b, w[1].a,
+                "a strand chain's segments must follow each other"
+            );
+        }
+        let mut nodes: Vec<u32> = segments.first().map(|c| c.a).into_iter().collect();
+        nodes.extend(segments.iter().map(|c| c.b));
+        nodes
+    };
+    let mut colour_of = Vec::with_capacity(chains.len());
+    let mut colours = 0usize;
+    for chain in chains {
+        let nodes = nodes_of(chain);
+        let taken = nodes.iter().fold(0u64, |acc, &n| acc | used[n as usize]);
+        let colour = (!taken).trailing_zeros() as usize;
+        assert!(colour < 64, "more than 64 chain colours needed");
+        for &n in &nodes {
+            used[n as usize] |= 1 << colour;
+        }
+        colour_of.push(colour);
+        colours = colours.max(colour + 1);
+    }
+    let mut out = ColouredChains {
+        stretch: Vec::with_capacity(stretch.len()),
+        chains: Vec::with_capacity(chains.len()),
+        chain_colours: Vec::with_capacity(colours),
+        stretch_colours: Vec::with_capacity(colours),
+    };
+    for colour in 0..colours {
+        let first_chain = out.chains.len() as u32;
+        let first_segment = out.stretch.len() as u32;
+        for (chain, _) in chains.iter().zip(&colour_of).filter(|(_, &k)| k == colour) {
+            let start = out.stretch.len() as u32;
+            out.stretch
+                .extend_from_slice(&stretch[chain.start as usize..chain.end as usize]);
+            out.chains.push(start..out.stretch.len() as u32);
+        }
+        out.chain_colours.push(first_chain..out.chains.len() as u32);
+        out.stretch_colours
+            .push(first_segment..out.stretch.len() as u32);
+    }
+    out
 }
 
 /// Greedy colouring so that no two constraints of one colour share a node.

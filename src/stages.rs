@@ -91,6 +91,8 @@ pub enum Buffer {
     Chambers,
     /// Per-hoop state and frame reports.
     HoopFrames,
+    /// The strand-chain solve's forward sweep.
+    ChainScratch,
 }
 
 impl Buffer {
@@ -106,6 +108,7 @@ impl Buffer {
             Buffer::NodeLists => "node_lists",
             Buffer::Chambers => "chambers",
             Buffer::HoopFrames => "hoop_frames",
+            Buffer::ChainScratch => "chain_scratch",
         }
     }
 }
@@ -170,6 +173,24 @@ fn colour_cost(colours: &[std::ops::Range<u32>]) -> u64 {
         .sum()
 }
 
+/// A thread solves a chain: twice its segments (forward sweep and back
+/// substitution) for each round of chains over the threads, per colour.
+fn chain_cost(model: &Model, robot: &RobotInfo) -> u64 {
+    robot
+        .chain_colours
+        .iter()
+        .map(|colour| {
+            let chains = &model.chains[colour.start as usize..colour.end as usize];
+            let longest = chains
+                .iter()
+                .map(|c| (c.end - c.start) as u64)
+                .max()
+                .unwrap_or(0);
+            per_thread(chains.len() as u64) * 2 * longest + 1
+        })
+        .sum()
+}
+
 fn no_cost(_: &Model, _: &RobotInfo) -> u64 {
     0
 }
@@ -224,7 +245,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
     },
     StageDesc {
         name: "stretch",
-        summary: "strand stretch, C = length(x_a - x_b) - l0",
+        summary: "strand stretch, C = length(x_a - x_b) - l0: a direct (tridiagonal) solve per strand chain",
         pass: Pass::Colours,
         cpu: |c, v| {
             cpu::stretch::stretch(c.model, c.robot, v, c.inv_mass, c.h);
@@ -232,9 +253,9 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         },
         wgsl: include_str!("../shaders/stretch.wgsl"),
         reads: &[Buffer::Nodes, Buffer::Distance, Buffer::Colours],
-        writes: &[Buffer::Nodes],
-        colour_sets: |_, r| r.stretch_colours.len(),
-        loop_cost: |_, r| colour_cost(&r.stretch_colours),
+        writes: &[Buffer::Nodes, Buffer::ChainScratch],
+        colour_sets: |_, r| r.chain_colours.len(),
+        loop_cost: chain_cost,
         wgsl_enabled: None,
     },
     StageDesc {

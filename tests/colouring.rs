@@ -56,13 +56,17 @@ fn two_hoops_on_one_ring_are_refused() {
 }
 
 #[test]
-fn a_stretch_colour_sharing_a_node_is_refused() {
+fn two_strand_chains_of_one_colour_sharing_a_node_are_refused() {
     let mut model = model_of(&prototype(&[]));
-    let colour = model.robots[0].stretch_colours[0].clone();
-    let (i, j) = (colour.start as usize, colour.start as usize + 1);
-    // the second constraint of colour 0 now starts where the first ends
-    model.stretch[j].a = model.stretch[i].b;
+    let colour = model.robots[0].chain_colours[0].clone();
+    let (first, second) = (
+        model.chains[colour.start as usize].clone(),
+        model.chains[colour.start as usize + 1].clone(),
+    );
+    // the second chain of colour 0 now starts where the first chain starts
+    let shared = model.stretch[first.start as usize].a;
+    model.stretch[second.start as usize].a = shared;
     let conflict = model.check_colouring().unwrap_err();
     assert_eq!((conflict.set, conflict.colour), ("stretch", 0));
-    assert_eq!(conflict.node, model.stretch[i].b);
+    assert_eq!(conflict.node, shared);
 }

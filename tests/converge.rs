@@ -41,7 +41,7 @@ fn converge_reports_the_runs_at_each_substep_and_their_extrapolation() {
     assert_eq!(h[1], h[0] / 2.0);
     assert_eq!(h[2], h[0] / 4.0);
     let figures = report["figures"].as_array().unwrap();
-    assert_eq!(figures.len(), 6);
+    assert_eq!(figures.len(), 7);
     let speed = figures.iter().find(|f| f["name"] == "speed").unwrap();
     let values: Vec<f64> = speed["values"]
         .as_array()

@@ -150,8 +150,10 @@ fn bench_writes_json() {
         assert!(case["robot_seconds_per_wall_s"].as_f64().unwrap_or(0.0) > 0.0);
         if case["backend"] == "gpu" {
             let bytes = case["device_bytes_per_node"].as_f64().unwrap_or(0.0);
+            // (about 130 B of node state and constraints, plus the strand
+            // solve's scratch, src/gpu/buffers.rs)
             assert!(
-                bytes > 0.0 && bytes <= 160.0,
+                bytes > 0.0 && bytes <= 256.0,
                 "device bytes per node {bytes}"
             );
             assert!(case["gpu_over_cpu"].as_f64().unwrap_or(0.0) > 0.0);

@@ -600,7 +600,7 @@ fn results_csv_has_units_and_quotes_lists() {
         .collect();
     assert!(plots.contains(&"speed_m_per_s_vs_failed_actuators.png".to_string()));
     assert!(plots.contains(&"cost_of_transport_vs_waveform.png".to_string()));
-    assert_eq!(plots.len(), 2 * 18, "{plots:?}");
+    assert_eq!(plots.len(), 2 * 20, "{plots:?}");
     let png = std::fs::read(out.join("plots/speed_m_per_s_vs_waveform.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     let _ = std::fs::remove_dir_all(&dir);

@@ -63,13 +63,14 @@ struct Report {
 }
 
 /// The headline figures of a summary: (name, unit, value).
-fn headline(s: &Summary) -> [(&'static str, &'static str, f64); 6] {
+fn headline(s: &Summary) -> [(&'static str, &'static str, f64); 7] {
     [
         ("speed", "m/s", s.speed_m_per_s),
         ("stride per cycle", "m", s.stride_per_cycle_m),
         ("slip ratio", "-", s.slip_ratio),
         ("fitted Q", "-", s.fitted_q),
         ("peak cable tension", "N", s.peak_cable_tension_n),
+        ("p99 cable tension", "N", s.p99_cable_tension_n),
         ("max strand strain", "-", s.max_strand_strain),
     ]
 }

@@ -208,7 +208,10 @@ pub fn print_summary(name: &str, s: &Summary) {
                     s.peak_cable_tension_n, -s.peak_cable_tension_n
                 )
             } else {
-                format!("{:.2} N", s.peak_cable_tension_n)
+                format!(
+                    "{:.2} N (p99 {:.2} N; filtered over a frame of the steady cycles)",
+                    s.peak_cable_tension_n, s.p99_cable_tension_n
+                )
             },
         ),
         (

@@ -8,12 +8,13 @@
 //! | 3 | `bends` | `(total_bend,)` [`BendConstraint`] | the model's bend constraints, as they are |
 //! | 4 | `hoops` | `(total_hoops,)` [`Hoop`] | hoop actuators |
 //! | 5 | `robots` | `(robots,)` [`RobotTable`] | offsets, then friction, pipe and actuation blocks |
-//! | 6 | `colours` | `(total_colours,)` vec2 u32 | colour ranges (start, end), each robot's stretch, bend and spring colours |
+//! | 6 | `colours` | `(total_colours,)` vec2 u32 | colour ranges (start, end), each robot's stretch (chain) colours and their chains, bend and spring colours |
 //! | 7 | `robot_frames` | `(robots,)` [`RobotFrame`] | frame reports and substep counters |
 //! | 8 | `hoop_frames` | `(total_hoops,)` [`HoopFrame`] | hoop state and reports |
 //! | 9 | `node_lists` | `(total_listed,)` u32 | hoop paths, then the rings and per-node ring tables of hydrostatic robots |
 //! | 10 | `chambers` | `(total_chambers,)` [`VolumeChamber`] | the model's volume chambers, as they are |
 //! | 11 | `df64_table` | `(total_df64,)` vec2 f32 | waveform table samples, then the trigonometric table |
+//! | 12 | `chain_scratch` | `(2 * total_stretch,)` vec4 f32 | the strand-chain solve's forward sweep (n, c'), (d', 0, 0, 0) per stretch constraint |
 //!
 //! plus two read-back buffers of `robot_frames` + `hoop_frames` (a frame
 //! is read while the next one runs). An empty array is padded to one
@@ -56,6 +57,8 @@ pub struct PackedBatch {
     pub chambers: Vec<VolumeChamber>,
     /// `(total_df64,)` (hi, lo) pairs.
     pub df64_table: Vec<[f32; 2]>,
+    /// Stretch constraints (the first entries of `distance`).
+    pub total_stretch: u32,
 }
 
 fn push_colours(colours: &mut Vec<[u32; 2]>, ranges: &[Range<u32>], shift: u32) -> (u32, u32) {
@@ -109,8 +112,25 @@ impl PackedBatch {
         let mut df64_table: Vec<[f32; 2]> = Vec::new();
         let mut robots = Vec::with_capacity(model.robots.len());
         for (r, robot) in model.robots.iter().enumerate() {
-            let (stretch_colours, stretch_colour_count) =
-                push_colours(&mut colours, &robot.stretch_colours, 0);
+            // a stretch colour's entry is the range of its chains' entries,
+            // which follow the colour entries; a chain's entry is its range
+            // of stretch constraints
+            let stretch_colours = colours.len() as u32;
+            let stretch_colour_count = robot.chain_colours.len() as u32;
+            let chain_entries = stretch_colours + stretch_colour_count;
+            let first_chain = robot.chain_colours.first().map_or(0, |c| c.start);
+            colours.extend(robot.chain_colours.iter().map(|c| {
+                [
+                    chain_entries + c.start - first_chain,
+                    chain_entries + c.end - first_chain,
+                ]
+            }));
+            let last_chain = robot.chain_colours.last().map_or(0, |c| c.end);
+            colours.extend(
+                model.chains[first_chain as usize..last_chain as usize]
+                    .iter()
+                    .map(|c| [c.start, c.end]),
+            );
             let (bend_colours, bend_colour_count) =
                 push_colours(&mut colours, &robot.bend_colours, 0);
             let (spring_colours, spring_colour_count) =
@@ -283,12 +303,13 @@ impl PackedBatch {
             node_lists: padded(node_lists),
             chambers: padded(model.chambers.clone()),
             df64_table,
+            total_stretch: stretch_count,
         })
     }
 
     /// Bytes of every storage buffer of this batch, in binding order
     /// (`nodes` .. `df64_table`; the frame reports without their read-backs).
-    pub fn storage_bytes(&self) -> [(&'static str, u64); 11] {
+    pub fn storage_bytes(&self) -> [(&'static str, u64); 12] {
         use std::mem::size_of_val;
         let nodes = 4 * 16 * self.globals.total_nodes.max(1) as u64;
         let robots = self.globals.robot_count.max(1) as u64;
@@ -311,7 +332,13 @@ impl PackedBatch {
             ("node-lists", size_of_val(self.node_lists.as_slice()) as u64),
             ("chambers", size_of_val(self.chambers.as_slice()) as u64),
             ("df64-table", size_of_val(self.df64_table.as_slice()) as u64),
+            ("chain-scratch", self.chain_scratch_bytes()),
         ]
+    }
+
+    /// Bytes of `chain_scratch`: two vec4 per stretch constraint (at least one).
+    pub fn chain_scratch_bytes(&self) -> u64 {
+        2 * 16 * (self.total_stretch as u64).max(1)
     }
 
     /// Device bytes the batch holds: every buffer, the uniform and the two
@@ -413,6 +440,8 @@ pub struct GpuBuffers {
     pub chambers: wgpu::Buffer,
     /// Binding 11: `(total_df64,)` df64 tables.
     pub df64_table: wgpu::Buffer,
+    /// Binding 12: `(2 * total_stretch,)` strand-chain scratch.
+    pub chain_scratch: wgpu::Buffer,
     /// Two read-back buffers, each `robot_frames` then `hoop_frames`.
     pub readback: [wgpu::Buffer; 2],
     /// Bytes of `robot_frames`.
@@ -479,6 +508,8 @@ impl GpuBuffers {
         let node_lists = storage_init(ctx, "node-lists", &packed.node_lists, none)?;
         let chambers = storage_init(ctx, "chambers", &packed.chambers, none)?;
         let df64_table = storage_init(ctx, "df64-table", &packed.df64_table, none)?;
+        let scratch = vec![[0.0f32; 4]; (packed.chain_scratch_bytes() / 16) as usize];
+        let chain_scratch = storage_init(ctx, "chain-scratch", &scratch, none)?;
         let robot_frames_buffer = storage_init(ctx, "robot-frames", robot_frames, copy)?;
         let hoop_frames_buffer = storage_init(ctx, "hoop-frames", hoop_frames, copy)?;
         let robot_frames_bytes = std::mem::size_of_val(robot_frames) as u64;
@@ -502,6 +533,7 @@ impl GpuBuffers {
             node_lists,
             chambers,
             df64_table,
+            chain_scratch,
             robot_frames: robot_frames_buffer,
             hoop_frames: hoop_frames_buffer,
             readback,
@@ -523,6 +555,7 @@ impl GpuBuffers {
             &self.node_lists,
             &self.chambers,
             &self.df64_table,
+            &self.chain_scratch,
             &self.robot_frames,
             &self.hoop_frames,
             &self.readback[0],
@@ -556,6 +589,7 @@ impl GpuBuffers {
                 entry(binding::NODE_LISTS, &self.node_lists),
                 entry(binding::CHAMBERS, &self.chambers),
                 entry(binding::DF64_TABLE, &self.df64_table),
+                entry(binding::CHAIN_SCRATCH, &self.chain_scratch),
                 entry(binding::ROBOT_FRAMES, &self.robot_frames),
                 entry(binding::HOOP_FRAMES, &self.hoop_frames),
             ],

@@ -54,8 +54,10 @@ pub mod binding {
     pub const CHAMBERS: u32 = 10;
     /// `df64_table`, read-only storage.
     pub const DF64_TABLE: u32 = 11;
+    /// `chain_scratch`, read-write storage.
+    pub const CHAIN_SCRATCH: u32 = 12;
     /// Storage buffers per shader stage the kernels need.
-    pub const STORAGE_BUFFERS: u32 = 11;
+    pub const STORAGE_BUFFERS: u32 = 12;
 }
 
 /// The pipelines of the GPU path and their layout.
@@ -146,6 +148,7 @@ impl GpuKernels {
                 storage_entry(binding::NODE_LISTS, true),
                 storage_entry(binding::CHAMBERS, true),
                 storage_entry(binding::DF64_TABLE, true),
+                storage_entry(binding::CHAIN_SCRATCH, false),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

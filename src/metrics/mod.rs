@@ -39,6 +39,11 @@ pub struct FrameSample {
     /// Peak cable tension per hoop during the frame, N: the largest
     /// magnitude, signed (negative: a push-mode hoop's compressive push).
     pub hoop_peak_tension: Vec<f32>,
+    /// Mean cable tension per hoop over the frame's substeps, N (signed as
+    /// the peak): the tension filtered over one frame (`solver.frame_dt`),
+    /// which converges as the substep shrinks where the one-substep peak
+    /// does not (docs/physics.md, "Cable tension").
+    pub hoop_mean_tension: Vec<f32>,
     /// Positive cable work during the frame, J.
     pub actuator_work: f64,
     /// Mean fraction of nodes in ground contact over the frame's substeps.
@@ -58,6 +63,7 @@ impl FrameSample {
             tracked_position: [0.0; 3],
             tracked_velocity: [0.0; 3],
             hoop_peak_tension: vec![0.0; hoops],
+            hoop_mean_tension: vec![0.0; hoops],
             actuator_work: 0.0,
             contact_fraction: 0.0,
             max_strand_strain: 0.0,
@@ -93,6 +99,7 @@ impl FrameSample {
         let mut work = 0.0f64;
         for (local, h) in hoops.iter().enumerate() {
             sample.hoop_peak_tension[local] = h.peak_tension;
+            sample.hoop_mean_tension[local] = h.tension_sum / substeps.max(1) as f32;
             work += h.work as f64 - h.work_compensation as f64;
         }
         sample.actuator_work = work;
@@ -185,9 +192,19 @@ pub struct Summary {
     pub cost_of_transport: f64,
     /// Positive actuator work over the steady cycles, J.
     pub actuator_work_j: f64,
-    /// Peak cable tension over the run, N (largest magnitude, signed:
-    /// negative for push-mode hoops, whose force is a compressive push).
+    /// Peak cable tension over the steady cycles (the whole run when there
+    /// are none), N: the largest magnitude, signed (negative for push-mode
+    /// hoops, whose force is a compressive push), of the tension filtered
+    /// over one frame (the mean over each frame's substeps, a window of
+    /// `solver.frame_dt`). This figure converges as the substep shrinks.
     pub peak_cable_tension_n: f64,
+    /// 99th percentile of the frame-filtered tension's magnitude over every
+    /// hoop and frame of the steady cycles, N (signed as the peak).
+    pub p99_cable_tension_n: f64,
+    /// The largest one-substep tension of the run, N (signed): a spike of
+    /// the solver's multiplier that grows as the substep shrinks; reported
+    /// for diagnosis, not as a result (docs/physics.md, "Cable tension").
+    pub peak_substep_cable_tension_n: f64,
     /// Mean ground-contact fraction of nodes over the steady cycles.
     pub contact_fraction: f64,
     /// Largest strand strain seen.
@@ -220,6 +237,31 @@ fn com_x_at(samples: &[FrameSample], t: f64) -> f64 {
     a.com[0] + f * (b.com[0] - a.com[0])
 }
 
+/// The peak (by magnitude, signed) and the 99th percentile of the
+/// magnitude (signed as the peak) of the frame-mean hoop tensions of
+/// `frames`, N.
+fn filtered_tension(frames: &[&FrameSample]) -> (f64, f64) {
+    let peak = frames
+        .iter()
+        .flat_map(|s| s.hoop_mean_tension.iter())
+        .filter(|t| t.is_finite())
+        .fold(0.0f32, |a, &b| peak_by_magnitude(a, b)) as f64;
+    let mut magnitudes: Vec<f32> = frames
+        .iter()
+        .flat_map(|s| s.hoop_mean_tension.iter())
+        .filter(|t| t.is_finite())
+        .map(|t| t.abs())
+        .collect();
+    if magnitudes.is_empty() {
+        return (peak, 0.0);
+    }
+    magnitudes.sort_by(f32::total_cmp);
+    // nearest rank: the smallest value with at least 99 % of values at or below it
+    let rank = ((0.99 * magnitudes.len() as f64).ceil() as usize).clamp(1, magnitudes.len());
+    let p99 = magnitudes[rank - 1] as f64 * if peak < 0.0 { -1.0 } else { 1.0 };
+    (peak, p99)
+}
+
 /// Summarises one robot's frame samples (all frames from t = 0).
 pub fn summarise(robot: &RobotInfo, samples: &[FrameSample], warmup_cycles: u32) -> Summary {
     let wave = &robot.params.wave;
@@ -247,6 +289,8 @@ pub fn summarise(robot: &RobotInfo, samples: &[FrameSample], warmup_cycles: u32)
         cost_of_transport: 0.0,
         actuator_work_j: 0.0,
         peak_cable_tension_n: 0.0,
+        p99_cable_tension_n: 0.0,
+        peak_substep_cable_tension_n: 0.0,
         contact_fraction: 0.0,
         max_strand_strain: samples
             .iter()
@@ -263,15 +307,27 @@ pub fn summarise(robot: &RobotInfo, samples: &[FrameSample], warmup_cycles: u32)
     if summary.failure.is_some() || samples.is_empty() {
         return summary;
     }
-    summary.peak_cable_tension_n = samples
+    summary.peak_substep_cable_tension_n = samples
         .iter()
         .flat_map(|s| s.hoop_peak_tension.iter())
-        .fold(0.0f32, |a, &b| peak_by_magnitude(a, b)) as f64;
+        .fold(0.0f32, |a, &b| peak_by_magnitude(a, b))
+        as f64;
+    let t0 = warmup as f64 * period;
+    let t1 = (warmup + steady) as f64 * period;
+    let tension_window: Vec<&FrameSample> = if steady == 0 {
+        samples.iter().collect()
+    } else {
+        samples
+            .iter()
+            .filter(|s| s.time > t0 && s.time <= t1 + 1e-12)
+            .collect()
+    };
+    let (peak, p99) = filtered_tension(&tension_window);
+    summary.peak_cable_tension_n = peak;
+    summary.p99_cable_tension_n = p99;
     if steady == 0 {
         return summary;
     }
-    let t0 = warmup as f64 * period;
-    let t1 = (warmup + steady) as f64 * period;
     let distance = com_x_at(samples, t1) - com_x_at(samples, t0);
     let speed = distance / (t1 - t0);
     let in_window: Vec<&FrameSample> = samples

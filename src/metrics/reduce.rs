@@ -189,21 +189,26 @@ pub fn robot_frame(
     }
 }
 
-/// A hoop's frame accumulators at the start of a frame (peak, work and its
-/// compensation cleared), as the kernel's `hoops_begin_frame`.
+/// A hoop's frame accumulators at the start of a frame (peak, tension sum,
+/// work and its compensation cleared), as the kernel's `hoops_begin_frame`.
 pub fn begin_hoop_frame(frame: &mut HoopFrame) {
     frame.peak_tension = 0.0;
+    frame.tension_sum = 0.0;
     frame.work = 0.0;
     frame.work_compensation = 0.0;
 }
 
 /// Adds one substep's cable tension (N) and path shortening (m) to a
-/// hoop's frame report: the peak by magnitude and the positive work in f32
-/// with Kahan compensation, as the hoops kernel does.
+/// hoop's frame report: the peak by magnitude, the sum of tensions (for the
+/// frame mean) and the positive work in f32 with Kahan compensation, as the
+/// hoops kernel does.
 pub fn accumulate_hoop(frame: &mut HoopFrame, tension: f32, shortening: f32) {
     frame.tension = tension;
     frame.shortening = shortening;
     frame.peak_tension = super::peak_by_magnitude(frame.peak_tension, tension);
+    if finite(tension) {
+        frame.tension_sum += tension;
+    }
     let work = (tension * shortening).max(0.0);
     if finite(work) {
         let y = work - frame.work_compensation;

@@ -230,6 +230,7 @@ mod tests {
             tracked_position: [x, 0.0, 0.0],
             tracked_velocity: [0.0; 3],
             hoop_peak_tension: Vec::new(),
+            hoop_mean_tension: Vec::new(),
             actuator_work: 0.0,
             contact_fraction: 0.0,
             max_strand_strain: 0.0,

@@ -585,6 +585,7 @@ mod tests {
             robot_node_start: 0,
             node_count: 0,
             stretch_colours: vec![],
+            chain_colours: vec![],
             bend_colours: vec![],
             spring_colours: vec![],
             hoops: 0..0,

@@ -108,7 +108,24 @@ pub const METRICS: &[MetricColumn] = &[
         true
     ),
     metric!(actuator_work_j, "actuator work", "J", true),
-    metric!(peak_cable_tension_n, "peak cable tension", "N", true),
+    metric!(
+        peak_cable_tension_n,
+        "peak cable tension (frame-filtered)",
+        "N",
+        true
+    ),
+    metric!(
+        p99_cable_tension_n,
+        "p99 cable tension (frame-filtered)",
+        "N",
+        true
+    ),
+    metric!(
+        peak_substep_cable_tension_n,
+        "one-substep peak cable tension (not converged)",
+        "N",
+        true
+    ),
     metric!(contact_fraction, "ground contact fraction", "-", true),
     metric!(max_strand_strain, "largest strand strain", "-", false),
     metric!(warmup_cycles, "warm-up cycles", int),

@@ -84,7 +84,7 @@ pub struct Runner {
 /// (nodes, distance, bends, hoops, robots, colours, robot frames, hoop
 /// frames, node lists, chambers, df64 tables; the frames' two read-backs
 /// are added by [`fits_device`]).
-pub type BufferBytes = [u64; 11];
+pub type BufferBytes = [u64; 12];
 
 /// Device bytes of `model` on the GPU, per storage buffer: the sizes of the
 /// arrays [`PackedBatch::pack`] makes of it (the same packing the batch
@@ -94,7 +94,7 @@ pub type BufferBytes = [u64; 11];
 pub fn device_bytes(model: &Model) -> BufferBytes {
     match PackedBatch::pack(model, 1.0, 1, 1) {
         Ok(packed) => packed.storage_bytes().map(|(_, b)| b),
-        Err(_) => [0; 11],
+        Err(_) => [0; 12],
     }
 }
 
@@ -204,7 +204,7 @@ impl Runner {
             while pending.peek().is_some() {
                 // Build one batch: models until a limit is reached.
                 let mut chunk: Vec<(usize, Model)> = Vec::new();
-                let mut bytes: BufferBytes = [0; 11];
+                let mut bytes: BufferBytes = [0; 12];
                 let mut host = 0u64;
                 while let Some(&id) = pending.peek() {
                     if chunk.len() >= cap {
