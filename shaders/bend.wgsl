@@ -45,14 +45,17 @@ fn project_bend(c: BendConstraint, h: f32) {
     set_displacement(c.c, dc + gc * (wc * dlambda));
 }
 
-/// Every bend colour of `robot`, in order, a barrier after each.
+/// Every bend colour of `robot`, in order, a barrier after each;
+/// `robot.bend_iterations` sweeps (`cpu::bend::bend`).
 fn bend_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
-    for (var k = 0u; k < robot.bend_colour_count; k++) {
-        let first = colours[robot.bend_colours + k].x;
-        let last = colours[robot.bend_colours + k].y;
-        for (var i = first + lid; i < last; i += WORKGROUP_SIZE) {
-            project_bend(bends[i], h);
+    for (var sweep = 0u; sweep < max(robot.bend_iterations, 1u); sweep++) {
+        for (var k = 0u; k < robot.bend_colour_count; k++) {
+            let first = colours[robot.bend_colours + k].x;
+            let last = colours[robot.bend_colours + k].y;
+            for (var i = first + lid; i < last; i += WORKGROUP_SIZE) {
+                project_bend(bends[i], h);
+            }
+            colour_barrier();
         }
-        colour_barrier();
     }
 }

@@ -681,6 +681,7 @@ pub fn default_params(wave: TravellingWave, c_max_ratio: f64) -> RobotParams {
         hoop_mode: HoopMode::Pull,
         hoop_response_time: 0.0,
         damping: 0.0,
+        bend_iterations: 1,
         ground_drag: 0.0,
         actuation_ramp: 0.0,
     }

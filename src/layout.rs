@@ -403,8 +403,10 @@ shared_struct! {
         pub node_rings: u32,
         /// Viscous drag rate of the ground on a touching node, 1/s.
         pub ground_drag: f32,
+        /// Gauss-Seidel sweeps of the bend colours per substep (>= 1).
+        pub bend_iterations: u32,
         /// Padding (gravity is 16-byte aligned in WGSL).
-        pub _pad1: [u32; 2],
+        pub _pad1: u32,
         /// Gravity, m/s^2.
         pub gravity: [f32; 3],
         /// Contact radius of every node, m.

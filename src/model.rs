@@ -106,6 +106,10 @@ pub struct RobotParams {
     pub hoop_response_time: f64,
     /// Velocity damping rate, 1/s (0 = none).
     pub damping: f32,
+    /// Gauss-Seidel sweeps of the bend constraints per substep (>= 1):
+    /// bending as stiff as the step (`omega h ~ 1`) is under-resolved by one
+    /// sweep (docs/physics.md, "Bending: more sweeps").
+    pub bend_iterations: u32,
     /// Viscous drag rate of the ground on a node touching it, 1/s: a
     /// tangential force `-m b v_t` (a wet or muddy substrate); 0 = none
     /// ([`crate::cpu::drag`]).

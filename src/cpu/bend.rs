@@ -94,12 +94,15 @@ pub fn project_bend(
     dlambda
 }
 
-/// Projects every bend constraint of one robot once, in colour order.
+/// Projects every bend constraint of one robot `bend_iterations` times
+/// (Gauss-Seidel sweeps), in colour order.
 pub fn bend(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) {
     let base = robot.robot_node_start;
-    for colour in &robot.bend_colours {
-        for c in &model.bend[colour.start as usize..colour.end as usize] {
-            project_bend(c, base, view.position, view.displacement, inv_mass, h);
+    for _ in 0..robot.params.bend_iterations.max(1) {
+        for colour in &robot.bend_colours {
+            for c in &model.bend[colour.start as usize..colour.end as usize] {
+                project_bend(c, base, view.position, view.displacement, inv_mass, h);
+            }
         }
     }
 }

@@ -241,6 +241,7 @@ impl PackedBatch {
                 gravity: params.gravity,
                 contact_radius: params.contact_radius,
                 damping: params.damping,
+                bend_iterations: params.bend_iterations.max(1),
                 ground_drag: params.ground_drag,
                 // cpu::finalize's expression, in f32
                 velocity_scale: (1.0f32 - params.damping * h as f32).max(0.0) / h as f32,

@@ -469,6 +469,15 @@ pub static KEYS: &[Entry] = &[
         |s| Some(s.solver.damping),
     ),
     row(
+        "solver.bend_iterations",
+        "-",
+        Schema,
+        Int(Range::closed(1.0, 16.0)),
+        "Gauss-Seidel sweeps of the bend constraints per substep: bending as stiff as the \
+         step is under-resolved by one sweep (docs/physics.md)",
+        |s| Some(s.solver.bend_iterations as f64),
+    ),
+    row(
         "solver.actuation_ramp_cycles",
         "cycles",
         Schema,

@@ -267,6 +267,13 @@ pub struct Solver {
     /// Cycles over which the contraction ramps in at the start.
     #[serde(default = "d_ramp")]
     pub actuation_ramp_cycles: f64,
+    /// Gauss-Seidel sweeps of the bend constraints per substep.
+    #[serde(default = "d_bend_iterations")]
+    pub bend_iterations: u32,
+}
+
+fn d_bend_iterations() -> u32 {
+    2
 }
 
 fn d_ramp() -> f64 {
@@ -295,6 +302,7 @@ impl Default for Solver {
             warmup_cycles: d_warmup(),
             damping: 0.0,
             actuation_ramp_cycles: d_ramp(),
+            bend_iterations: d_bend_iterations(),
         }
     }
 }
