@@ -415,3 +415,117 @@ fn refused_snapshot_and_video_paths_make_no_output_folder() {
         "render refused --video x.avi, yet {out_s} was made"
     );
 }
+
+/// Issue 14.7: a value of the wrong type names its key, the value, the
+/// type expected and the allowed range (not serde's bare `invalid type:
+/// string "abc", expected f64` or "did not match any variant of untagged
+/// enum ActuatorCount"); a key with two limits reports one range.
+#[test]
+fn wrong_types_and_ranges_name_key_value_and_allowed_values() {
+    let line = refused_run(&["actuation.waves=abc"]);
+    assert!(
+        line.contains("actuation.waves = \"abc\"")
+            && line.contains("expected a number")
+            && line.contains("(0, 100]"),
+        "{line}"
+    );
+    let line = refused_run(&["geometry.strands_per_family=abc"]);
+    assert!(
+        line.contains("geometry.strands_per_family = \"abc\"")
+            && line.contains("expected a whole number")
+            && line.contains("3..=64"),
+        "{line}"
+    );
+    for value in ["-1", "2.5"] {
+        let line = refused_run(&[&format!("actuation.actuators={value}")]);
+        assert!(
+            line.contains(&format!("actuation.actuators = {value}:"))
+                && line.contains("1..")
+                && line.contains("\"every_ring\"")
+                && !line.contains("untagged")
+                && !line.contains("did not match"),
+            "{value}: {line}"
+        );
+    }
+    // the value given, and the range that is accepted (-89 is)
+    let line = refused_run(&["ground.incline_deg=-90"]);
+    assert!(
+        line.contains("ground.incline_deg = -90:") && line.contains("[-89, 89]"),
+        "{line}"
+    );
+    // above one row's limit, below the other's: one allowed range
+    for value in ["200", "5", "0"] {
+        let line = refused_run(&[&format!("geometry.alpha_deg={value}")]);
+        assert!(
+            line.contains(&format!("geometry.alpha_deg = {value}:"))
+                && line.contains("allowed range [10, 179]"),
+            "{value}: {line}"
+        );
+    }
+
+    // in a sweep file: the key, the value, where it is
+    let dir = support::files::fresh_dir("types");
+    for (name, text, want) in [
+        (
+            "swept",
+            "base = \"prototype\"\n[sweep]\nwaves = [\"abc\", 2]\n",
+            "actuation.waves = \"abc\": expected a number",
+        ),
+        (
+            "set",
+            "base = \"prototype\"\n[set]\nactuators = 2.5\n[sweep]\nwaves = [1, 2]\n",
+            "actuation.actuators = 2.5:",
+        ),
+    ] {
+        let file = dir.join(format!("{name}.toml"));
+        std::fs::write(&file, text).unwrap();
+        let out = dir.join(name);
+        let run = support::cli::run(&mut support::cli::sweep_cmd(&file, &out));
+        let line = run.refused();
+        assert!(
+            line.contains(want) && line.contains(&format!("{name}.toml:")),
+            "{name}: {line}"
+        );
+        assert!(!out.exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue 14.8: a `[geometry]` key of the other kind of body is refused,
+/// naming the key, its value and the kind it belongs to.
+#[test]
+fn geometry_keys_of_the_other_body_kind_are_refused() {
+    for set in ["geometry.d=-1", "geometry.d=0.3", "geometry.cells=12"] {
+        let (key, value) = set.split_once('=').unwrap();
+        let line = refused_run(&[set]);
+        assert!(
+            line.contains(&format!("{key} = {value}:"))
+                && line.contains("planar_chain")
+                && line.contains("other kind")
+                && line.contains("braided_cylinder"),
+            "{set}: {line}"
+        );
+    }
+    let chain = scenario_file("chain-kind", braidworm::scenario::SEGMENTED_2D_TOML);
+    let line = refused_run_args(&[chain.to_str().unwrap(), "--set", "geometry.rest_radius=0.1"]);
+    assert!(
+        line.contains("geometry.rest_radius = 0.1:")
+            && line.contains("\"braided_cylinder\"")
+            && line.contains("other kind"),
+        "{line}"
+    );
+    // in a sweep: located at the swept value
+    let dir = support::files::fresh_dir("kind-sweep");
+    let file = dir.join("d.toml");
+    std::fs::write(&file, "base = \"prototype\"\n[sweep]\nd = [0.1, 0.2]\n").unwrap();
+    let out = dir.join("out");
+    let run = support::cli::run(&mut support::cli::sweep_cmd(&file, &out));
+    let line = run.refused();
+    assert!(
+        line.contains("d.toml:3:")
+            && line.contains("geometry.d = 0.1:")
+            && line.contains("other kind"),
+        "{line}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -41,9 +41,10 @@ fn out_of_range_values_name_key_value_and_range() {
         e.contains("actuation.c_max") && e.contains("= 1") && e.contains("locks the mesh"),
         "{e}"
     );
+    // both rows of the key together (issue 14.7): 0 and 5 give one range
     let e = error_of(&[("geometry.alpha_deg", "0")]);
     assert!(
-        e.contains("geometry.alpha_deg") && e.contains("(0, 179]"),
+        e.contains("geometry.alpha_deg = 0") && e.contains("[10, 179]"),
         "{e}"
     );
     let e = error_of(&[("geometry.strands_per_family", "2")]);
@@ -64,8 +65,21 @@ fn unknown_keys_and_wrong_types_give_file_line_and_column() {
     let text = "[geometry]\nkind = \"braided_cylinder\"\nalpha_deg = \"sixty\"\n";
     let e = Scenario::from_toml_str(text, "my.toml").unwrap_err();
     let msg = e.to_string();
-    assert!(matches!(e, Error::ScenarioSyntax { .. }));
+    // a wrong type is the error of its key: value, type and range
+    assert!(
+        matches!(&e, Error::InvalidScenario { key, .. } if key == "geometry.alpha_deg"),
+        "{e:?}"
+    );
     assert!(msg.starts_with("my.toml:3:"), "{msg}");
+    assert!(
+        msg.contains("geometry.alpha_deg = \"sixty\"")
+            && msg.contains("expected a number")
+            && msg.contains("[10, 179]"),
+        "{msg}"
+    );
+    let text = "[geometry]\nkind = \"braided_cylinder\"\nalpha_deg = \n";
+    let e = Scenario::from_toml_str(text, "my.toml").unwrap_err();
+    assert!(matches!(e, Error::ScenarioSyntax { .. }), "{e:?}");
     let text = EMBEDDED[0]
         .1
         .replace("[ground]", "[ground]\nfriction = 0.5");

@@ -194,6 +194,19 @@ fn every_dotted_key_of_the_scenario_is_sweepable() {
         "SCENARIO_KEYS lists exactly the scenario's keys"
     );
     assert!(keys.len() >= 38, "{} keys", keys.len());
+    // A key of one kind of body is refused on the other (issue 14.8): the
+    // planar chain's keys are swept over the segmented robot (an actuator
+    // on every cell, so that the cell count can change), and the kind over
+    // the prototype without the keys of either kind (their defaults apply).
+    let mut kindless: toml::Table = toml::from_str(PROTOTYPE_TOML).unwrap();
+    if let Some(toml::Value::Table(g)) = kindless.get_mut("geometry") {
+        for k in ["rest_radius", "length", "strands_per_family", "cells", "d"] {
+            g.remove(k);
+        }
+    }
+    let mut inline = toml::Table::new();
+    inline.insert("base".into(), toml::Value::Table(kindless));
+    let inline_base = toml::to_string(&inline).unwrap();
     for (key, value) in &keys {
         let new = changed(key, value);
         let alias = key.rsplit('.').next().unwrap();
@@ -201,13 +214,16 @@ fn every_dotted_key_of_the_scenario_is_sweepable() {
             // Two variants: the base's value and a changed one.
             // (the planar chain's cycle is longer than the prototype's
             // 8.5 s hold a warm-up and a steady one of)
-            let set = if key == "geometry.kind" {
-                "[set]\nsolver.duration = 10.0\n"
-            } else {
-                ""
+            let (base, set) = match key.as_str() {
+                "geometry.kind" => (inline_base.as_str(), "[set]\nsolver.duration = 10.0\n"),
+                "geometry.cells" | "geometry.d" => (
+                    "base = \"segmented_2d\"\n",
+                    "[set]\nactuation.actuators = \"every_ring\"\n",
+                ),
+                _ => ("base = \"prototype\"\n", ""),
             };
             let text = format!(
-                "base = \"prototype\"\n{set}[sweep]\n\"{name}\" = [{value}, {new}]\n",
+                "{base}{set}[sweep]\n\"{name}\" = [{value}, {new}]\n",
                 value = if key == "actuation.frequency" {
                     new.clone()
                 } else {
@@ -301,7 +317,8 @@ fn errors_point_at_the_value_with_range_and_reason() {
             &[
                 "variant 1",
                 "geometry.alpha_deg = 200",
-                "(0, 179]",
+                // both rows of the key: (0, 179] and [10, 179]
+                "[10, 179]",
                 "braid angle",
             ],
         ),
@@ -319,9 +336,13 @@ fn errors_point_at_the_value_with_range_and_reason() {
             ],
         ),
         (
-            "base = \"segmented_2d\"\n[sweep]\nstrands_per_family = [8.5]\n",
-            "test.toml:3:23:",
-            &["strands_per_family", "invalid type"],
+            "base = \"segmented_2d\"\n[sweep]\ncells = [8.5]\n",
+            "test.toml:3:10:",
+            &[
+                "geometry.cells = 8.5",
+                "expected a whole number",
+                "1..=1000",
+            ],
         ),
         (
             "base = \"segmented_2d\"\n[sweep]\nwaves = 2\n",
@@ -412,7 +433,7 @@ fn errors_point_at_the_value_with_range_and_reason() {
         + 1;
     let expected = format!("{}:{line}:13:", dir.join("chain.toml").display());
     assert!(
-        e.starts_with(&expected) && e.contains("(0, 179]"),
+        e.starts_with(&expected) && e.contains("[10, 179]"),
         "{e}\n{expected}"
     );
     let _ = std::fs::remove_dir_all(&dir);

@@ -112,7 +112,7 @@ impl Scenario {
                 .unwrap_or_else(|| format!("{origin}: "))
         };
         let scenario: Scenario = toml::from_str(text).map_err(|e| {
-            if let Some(choice) = ranges::choice_error(&e) {
+            if let Some(choice) = ranges::keyed_error(&e) {
                 return relocate(choice, at_key);
             }
             let location = e
@@ -125,7 +125,11 @@ impl Scenario {
                 message: e.message().trim().to_string(),
             }
         })?;
-        scenario.validate().map_err(|e| relocate(e, at_key))?;
+        // (it parsed as a scenario, so it parses as a table)
+        let table: toml::Table = toml::from_str(text).unwrap_or_default();
+        Self::check_body_keys(&table)
+            .and_then(|()| scenario.validate())
+            .map_err(|e| relocate(e, at_key))?;
         Ok(scenario)
     }
 

@@ -53,6 +53,36 @@ impl Range {
         }
     }
 
+    /// The values both ranges allow.
+    pub fn intersect(self, other: Range) -> Range {
+        use Bound::{Closed, Open, Unbounded};
+        let lo = match (self.lo, other.lo) {
+            (Unbounded, b) | (b, Unbounded) => b,
+            (Closed(a), Closed(b)) => Closed(a.max(b)),
+            (Open(a), Open(b)) => Open(a.max(b)),
+            (Open(a), Closed(b)) | (Closed(b), Open(a)) => {
+                if b > a {
+                    Closed(b)
+                } else {
+                    Open(a)
+                }
+            }
+        };
+        let hi = match (self.hi, other.hi) {
+            (Unbounded, b) | (b, Unbounded) => b,
+            (Closed(a), Closed(b)) => Closed(a.min(b)),
+            (Open(a), Open(b)) => Open(a.min(b)),
+            (Open(a), Closed(b)) | (Closed(b), Open(a)) => {
+                if b < a {
+                    Closed(b)
+                } else {
+                    Open(a)
+                }
+            }
+        };
+        Range { lo, hi }
+    }
+
     /// Whether `v` is finite and inside the range.
     pub fn contains(&self, v: f64) -> bool {
         let lo = match self.lo {
@@ -165,7 +195,10 @@ impl Entry {
         }
     }
 
-    /// Checks this row's value, if it applies.
+    /// Checks this row's value, if it applies. The message gives the
+    /// range of every row of the key together ([`Entry::combined`]), so
+    /// that a value below one row's limit and one above another's report
+    /// the same allowed range, with this row's reason.
     pub fn check(&self, scenario: &Scenario) -> crate::Result<()> {
         let Some(v) = (self.value)(scenario) else {
             return Ok(());
@@ -181,8 +214,37 @@ impl Entry {
                 location: String::new(),
                 key: self.key.into(),
                 value: v.to_string(),
-                reason: self.message(),
+                reason: self.combined_message(),
             })
+        }
+    }
+
+    /// [`Entry::message`] with the range of every row of the key together
+    /// ([`Entry::combined`]) and this row's reason.
+    pub fn combined_message(&self) -> String {
+        Entry {
+            allowed: self.combined(),
+            ..*self
+        }
+        .message()
+    }
+
+    /// What every row of this key allows together: the intersection of
+    /// their ranges (a key with two limits for two reasons has two rows,
+    /// e.g. `geometry.alpha_deg`: `(0, 179]` and `[10, 179]` give
+    /// `[10, 179]`).
+    pub fn combined(&self) -> Allowed {
+        let same = KEYS.iter().filter(|e| e.key == self.key);
+        match self.allowed {
+            Allowed::Real(r) => Allowed::Real(same.fold(r, |acc, e| match e.allowed {
+                Allowed::Real(o) => acc.intersect(o),
+                _ => acc,
+            })),
+            Allowed::Int(r) => Allowed::Int(same.fold(r, |acc, e| match e.allowed {
+                Allowed::Int(o) => acc.intersect(o),
+                _ => acc,
+            })),
+            other => other,
         }
     }
 }
@@ -192,21 +254,82 @@ pub fn entry(key: &str) -> Option<&'static Entry> {
     KEYS.iter().find(|e| e.key == key)
 }
 
-/// A serde error of a scenario that is a spelling outside a closed set
-/// (`actuation.waveform = "square"`), as the error of that key: its value,
-/// the allowed spellings and why (location left empty).
-pub fn choice_error(e: &toml::de::Error) -> Option<Error> {
+/// A serde error of a scenario that is about one key's value, as the error
+/// of that key (location left empty): a spelling outside a closed set
+/// (`actuation.waveform = "square"`), or a value of the wrong type
+/// (`actuation.waves = "abc"`, `actuation.actuators = -1` or `2.5`), with
+/// the value, the type expected, the allowed values and why. `None` for
+/// any other error (syntax, unknown or missing keys).
+pub fn keyed_error(e: &toml::de::Error) -> Option<Error> {
     let key = error_key(e)?;
-    let value = unknown_variant(e)?;
-    let entry = entry(&key)?;
-    matches!(entry.allowed, Allowed::OneOf(_) | Allowed::CountOr(..)).then(|| {
-        Error::InvalidScenario {
-            location: String::new(),
-            key,
-            value,
-            reason: entry.message(),
-        }
+    // (an element of a list: the list's key)
+    let key = match key.find('[') {
+        Some(i) => key[..i].to_string(),
+        None => key,
+    };
+    let entry = entry(&key);
+    if let Some(value) = unknown_variant(e) {
+        let entry = entry?;
+        return matches!(entry.allowed, Allowed::OneOf(_) | Allowed::CountOr(..)).then(|| {
+            Error::InvalidScenario {
+                location: String::new(),
+                key,
+                value,
+                reason: entry.message(),
+            }
+        });
+    }
+    let (value, expected) = wrong_type(e.message().trim())?;
+    let reason = match entry {
+        // the count's own message says what it takes
+        Some(
+            entry @ Entry {
+                allowed: Allowed::CountOr(..) | Allowed::OneOf(_),
+                ..
+            },
+        ) => entry.message(),
+        Some(entry) => format!("expected {expected}; {}", entry.combined_message()),
+        None => format!("expected {expected}"),
+    };
+    Some(Error::InvalidScenario {
+        location: String::new(),
+        key,
+        value,
+        reason,
     })
+}
+
+/// The value and the expected type, in words, of serde's `invalid type:
+/// string "abc", expected f64` or `invalid value: integer `-1`, expected
+/// ...`.
+fn wrong_type(message: &str) -> Option<(String, String)> {
+    let rest = message
+        .strip_prefix("invalid type: ")
+        .or_else(|| message.strip_prefix("invalid value: "))?;
+    let (unexpected, expected) = rest.split_once(", expected ")?;
+    let value = match unexpected.split_once(' ') {
+        // `string "abc"`: the string as written, quoted
+        Some(("string", s)) => s.to_string(),
+        _ => match (unexpected.find('`'), unexpected.rfind('`')) {
+            // integer `-1`, floating point `2.5`, boolean `true`
+            (Some(a), Some(b)) if b > a => unexpected[a + 1..b].to_string(),
+            // sequence, map
+            _ => match unexpected {
+                "sequence" => "a list".to_string(),
+                "map" => "a table".to_string(),
+                other => other.to_string(),
+            },
+        },
+    };
+    let expected = match expected {
+        "f64" | "f32" => "a number".to_string(),
+        "usize" | "u64" | "u32" | "u16" | "u8" => "a whole number >= 0".to_string(),
+        "isize" | "i64" | "i32" | "i16" | "i8" => "a whole number".to_string(),
+        "a boolean" => "true or false".to_string(),
+        "a sequence" => "a list, e.g. [1, 2]".to_string(),
+        other => other.to_string(),
+    };
+    Some((value, expected))
 }
 
 #[cfg(test)]
@@ -221,5 +344,36 @@ mod tests {
         assert_eq!(Range::at_least(1.0).int(), "1..");
         assert!(!Range::at_least(1.0).contains(f64::INFINITY));
         assert!(!Range::closed(0.0, 1.0).contains(f64::NAN));
+    }
+
+    #[test]
+    fn ranges_intersect() {
+        let r = Range::above(0.0, 179.0).intersect(Range::closed(10.0, 179.0));
+        assert_eq!(r.real(), "[10, 179]");
+        let r = Range::closed(0.0, 1.0).intersect(Range::above(0.0, 2.0));
+        assert_eq!(r.real(), "(0, 1]");
+        assert_eq!(
+            Range::at_least(1.0)
+                .intersect(Range::closed(0.0, 5.0))
+                .int(),
+            "1..=5"
+        );
+    }
+
+    #[test]
+    fn serde_type_errors_give_value_and_type() {
+        assert_eq!(
+            wrong_type("invalid type: string \"abc\", expected f64"),
+            Some(("\"abc\"".into(), "a number".into()))
+        );
+        assert_eq!(
+            wrong_type("invalid value: integer `-1`, expected a count"),
+            Some(("-1".into(), "a count".into()))
+        );
+        assert_eq!(
+            wrong_type("invalid type: floating point `2.5`, expected usize"),
+            Some(("2.5".into(), "a whole number >= 0".into()))
+        );
+        assert_eq!(wrong_type("missing field `kind`"), None);
     }
 }

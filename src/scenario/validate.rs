@@ -24,7 +24,62 @@ fn check_range(key: &str, v: f64, range: Range, why: &str) -> Result<()> {
     }
 }
 
+/// The `[geometry]` keys only one kind of body has, and that kind.
+const BODY_KEYS: &[(&str, BodyKind)] = &[
+    ("rest_radius", BodyKind::BraidedCylinder),
+    ("length", BodyKind::BraidedCylinder),
+    ("strands_per_family", BodyKind::BraidedCylinder),
+    ("cells", BodyKind::PlanarChain),
+    ("d", BodyKind::PlanarChain),
+];
+
+fn kind_name(kind: BodyKind) -> &'static str {
+    match kind {
+        BodyKind::BraidedCylinder => "braided_cylinder",
+        BodyKind::PlanarChain => "planar_chain",
+    }
+}
+
 impl Scenario {
+    /// Refuses a `[geometry]` key of the other kind of body in a scenario
+    /// as written (`table`: the file with its overrides): `geometry.d` on a
+    /// braided cylinder would be accepted, recorded and never used (its
+    /// range is checked only for the kind that uses it). Without a valid
+    /// `geometry.kind` there is nothing to check (deserializing says why).
+    pub fn check_body_keys(table: &toml::Table) -> Result<()> {
+        let Some(geometry) = table.get("geometry").and_then(|g| g.as_table()) else {
+            return Ok(());
+        };
+        let kind = match geometry.get("kind").and_then(|k| k.as_str()) {
+            Some("braided_cylinder") => BodyKind::BraidedCylinder,
+            Some("planar_chain") => BodyKind::PlanarChain,
+            _ => return Ok(()),
+        };
+        let own: Vec<String> = BODY_KEYS
+            .iter()
+            .filter(|(_, k)| *k == kind)
+            .map(|(key, _)| format!("geometry.{key}"))
+            .collect();
+        for (key, belongs) in BODY_KEYS.iter().filter(|(_, k)| *k != kind) {
+            if let Some(value) = geometry.get(*key) {
+                return Err(invalid(
+                    &format!("geometry.{key}"),
+                    value,
+                    format!(
+                        "allowed only for geometry.kind = \"{}\": geometry.{key} belongs to \
+                         the other kind of body; this one is a {} (sized by {}), so remove it \
+                         or set geometry.kind = \"{}\"",
+                        kind_name(*belongs),
+                        kind_name(kind),
+                        own.join(", "),
+                        kind_name(*belongs)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Checks every value: each row of [`KEYS`] (a numeric key's range,
     /// where the row applies), then the relations between keys (body
     /// length and ring spacing, friction pairs, the pipe and the volume

@@ -6,7 +6,7 @@
 use super::scale::{apply_scale, scale_factor};
 use super::{at, BaseSource, Sweep};
 use crate::error::Error;
-use crate::scenario::ranges::choice_error;
+use crate::scenario::ranges::keyed_error;
 use crate::scenario::scaling::{is_scaled, Similarity};
 use crate::scenario::Scenario;
 use crate::sweep::{SweepError, SCALE};
@@ -44,10 +44,10 @@ pub(super) fn scenario_error_key(e: &Error) -> (Option<String>, String) {
 
 /// The dotted key a serde error of a scenario table is about: toml's
 /// message ends `in `path``; unknown and missing fields add the field.
-/// A spelling outside a closed set is the error of its key, as a range
-/// error is.
+/// A spelling outside a closed set or a value of the wrong type is the
+/// error of its key, as a range error is.
 fn structural_error(e: &toml::de::Error) -> (Option<String>, String) {
-    if let Some(choice) = choice_error(e) {
+    if let Some(choice) = keyed_error(e) {
         return scenario_error_key(&choice);
     }
     let message = e.message().trim().to_string();
@@ -102,6 +102,10 @@ impl Sweep {
                 )
             })?;
         }
+        Scenario::check_body_keys(&table).map_err(|e| {
+            let (key, message) = scenario_error_key(&e);
+            (self.locate(key.as_deref(), &indices), message)
+        })?;
         let mut scenario = Scenario::deserialize(toml::Value::Table(table)).map_err(|e| {
             let (key, message) = structural_error(&e);
             (self.locate(key.as_deref(), &indices), message)
