@@ -20,7 +20,7 @@
 //!   resume, shards and merge.
 //! - [`plot`]: line charts (PNG) for the figures.
 //! - [`render`]: headless wgpu rendering of the mesh: PNG frames and video.
-//! - [`output`]: atomic file writing.
+//! - [`output`]: atomic file writing, stale temporaries, folder locks.
 //! - [`reproduce`]: the paper's figures and claims, each a batch simulation
 //!   decided by an explicit criterion (`braidworm reproduce`).
 //!

@@ -30,8 +30,7 @@ fn main() -> ExitCode {
             }
         },
         Err(error) => {
-            // One line: the whole cause chain, joined by ": ".
-            eprintln!("error: {error:#}");
+            eprintln!("error: {}", cli::error_line(&error));
             ExitCode::from(cli::exit_code(&error))
         }
     }

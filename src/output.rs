@@ -1,9 +1,17 @@
 //! Output files written safely: every file goes to a temporary sibling first
 //! and is renamed into place, so a reader never sees a half-written file and
-//! an interrupted run never destroys an earlier result.
+//! an interrupted run never destroys an earlier result. A set of files that
+//! belong together ([`write_all_atomic`]) is written whole before the first
+//! rename, so a failed write (a full disk) leaves the old set as it was.
+//! Temporary files are named `.NAME.tmp-PID` (`.NAME.tmp-PID.EXT` where
+//! the extension matters); those of a process that is gone (a killed run)
+//! are removed by [`remove_stale_temporaries`]. A folder that one command
+//! writes is locked ([`lock_dir`]), so that a second command on the same
+//! folder is refused instead of overwriting the first one's files.
 
 use crate::error::{Error, Result};
-use std::io::Write;
+use std::fs::File;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 fn io_err(path: &Path, source: std::io::Error) -> Error {
@@ -14,7 +22,7 @@ fn io_err(path: &Path, source: std::io::Error) -> Error {
 }
 
 /// Temporary sibling of `path` used while writing it (hidden, same folder,
-/// so the final rename is atomic on one file system).
+/// so the final rename is atomic on one file system): `.NAME.tmp-PID`.
 pub fn temporary_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
@@ -23,34 +31,67 @@ pub fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
+/// [`temporary_path`] ending in `path`'s extension, for encoders that pick
+/// the format by it: `.NAME.tmp-PID.EXT`.
+pub fn temporary_path_with_extension(path: &Path) -> PathBuf {
+    let tmp = temporary_path(path);
+    match path.extension() {
+        Some(ext) => {
+            let mut name = tmp.file_name().unwrap_or_default().to_os_string();
+            name.push(".");
+            name.push(ext);
+            tmp.with_file_name(name)
+        }
+        None => tmp,
+    }
+}
+
+/// Writes `bytes` to a new file `tmp` and flushes it to the disk.
+fn write_synced(tmp: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut file = File::create(tmp)?;
+    file.write_all(bytes)?;
+    file.sync_all()
+}
+
 /// Writes `bytes` to `path` atomically (temporary file, fsync, rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = temporary_path(path);
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io_err(path, e));
+    write_all_atomic(&[(path, bytes)])
+}
+
+/// Writes a set of files that belong together (a run's `timeseries.csv`
+/// and `summary.json`): every one to its temporary file first, and only
+/// when all are written and flushed are they renamed into place, in the
+/// order given (put last the file that readers take as the mark of a
+/// complete set). A failed write (a full disk) removes the temporary files
+/// and leaves the old set untouched.
+pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<()> {
+    let temporaries: Vec<PathBuf> = files.iter().map(|(p, _)| temporary_path(p)).collect();
+    let remove_all = |from: usize| {
+        for tmp in &temporaries[from..] {
+            let _ = std::fs::remove_file(tmp);
+        }
+    };
+    for ((path, bytes), tmp) in files.iter().zip(&temporaries) {
+        if let Err(e) = write_synced(tmp, bytes) {
+            remove_all(0);
+            return Err(io_err(path, e));
+        }
+    }
+    for (i, ((path, _), tmp)) in files.iter().zip(&temporaries).enumerate() {
+        if let Err(e) = std::fs::rename(tmp, path) {
+            remove_all(i);
+            return Err(io_err(path, e));
+        }
     }
     Ok(())
 }
 
 /// Runs `write` on a temporary sibling of `path`, then renames it into place.
 /// `write` receives the temporary path (for libraries that write files
-/// themselves, such as the PNG encoder). On error the temporary is removed.
+/// themselves, such as the PNG encoder); it keeps `path`'s extension. On
+/// error the temporary is removed.
 pub fn write_atomic_with(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    let tmp = temporary_path(path);
-    // Keep the extension so encoders that pick a format by it still work.
-    let tmp = match path.extension() {
-        Some(ext) => {
-            tmp.with_extension(format!("{}.{}", std::process::id(), ext.to_string_lossy()))
-        }
-        None => tmp,
-    };
+    let tmp = temporary_path_with_extension(path);
     match write(&tmp) {
         Ok(()) => std::fs::rename(&tmp, path).map_err(|e| {
             let _ = std::fs::remove_file(&tmp);
@@ -71,4 +112,255 @@ pub fn ensure_dir(dir: &Path) -> Result<()> {
     std::fs::write(&probe, b"").map_err(|e| io_err(dir, e))?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
+}
+
+/// The process id a temporary file name carries: `.NAME.tmp-PID` or
+/// `.NAME.tmp-PID.EXT`; `None` for any other name.
+pub fn temporary_owner(file_name: &str) -> Option<u32> {
+    if !file_name.starts_with('.') {
+        return None;
+    }
+    let (_, rest) = file_name.rsplit_once(".tmp-")?;
+    let digits = rest.split('.').next()?;
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    // nothing but an extension after the PID
+    if rest.len() > digits.len() && rest[digits.len() + 1..].contains('.') {
+        return None;
+    }
+    digits.parse().ok()
+}
+
+/// Whether a process with id `pid` exists (on this machine). Where that
+/// cannot be told, it is taken to exist.
+pub fn process_alive(pid: u32) -> bool {
+    if pid == std::process::id() {
+        return true;
+    }
+    #[cfg(unix)]
+    {
+        let Ok(pid) = libc::pid_t::try_from(pid) else {
+            return true;
+        };
+        if pid <= 0 {
+            return true;
+        }
+        // SAFETY: signal 0 sends nothing; it only checks that the process
+        // exists and may be signalled.
+        let r = unsafe { libc::kill(pid, 0) };
+        r == 0 || std::io::Error::last_os_error().raw_os_error() != Some(libc::ESRCH)
+    }
+    #[cfg(not(unix))]
+    {
+        true
+    }
+}
+
+/// Removes the temporary files (`.NAME.tmp-PID`, `.NAME.tmp-PID.EXT`)
+/// that a process which is gone left in `dir` (a run killed while writing);
+/// those of a live process (a run still writing) stay. Returns the names
+/// removed.
+pub fn remove_stale_temporaries(dir: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut removed = Vec::new();
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(pid) = temporary_owner(&name) else {
+            continue;
+        };
+        let is_file = entry.file_type().is_ok_and(|t| t.is_file());
+        if is_file && !process_alive(pid) && std::fs::remove_file(entry.path()).is_ok() {
+            removed.push(name);
+        }
+    }
+    removed.sort();
+    removed
+}
+
+/// Name of the lock file in a locked folder ([`lock_dir`]).
+pub const LOCK_FILE: &str = ".braidworm.lock";
+
+/// A folder locked by this process ([`lock_dir`]); unlocked, and its lock
+/// file removed, when dropped.
+#[derive(Debug)]
+pub struct DirLock {
+    path: PathBuf,
+    /// The locked lock file; `None` where the file system has no locks.
+    file: Option<File>,
+}
+
+impl DirLock {
+    /// The lock file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for DirLock {
+    fn drop(&mut self) {
+        if let Some(file) = self.file.take() {
+            // removed while still locked: a process that opened it in the
+            // meantime finds, once it has the lock, that the name is gone
+            // (see `lock_dir`) and starts over
+            let _ = std::fs::remove_file(&self.path);
+            drop(file);
+        }
+    }
+}
+
+/// Why a folder could not be locked.
+#[derive(Debug, thiserror::Error)]
+pub enum LockError {
+    /// Another process holds the lock.
+    #[error(
+        "{dir} is in use by another braidworm ({holder}): two commands writing one folder \
+         would overwrite each other's files; wait for it to finish, or give another --out \
+         folder (sweep shards: one folder each, joined by `braidworm merge`)"
+    )]
+    Held {
+        /// The folder.
+        dir: String,
+        /// What the lock file says of its holder (`pid 1234 on node7: braidworm sweep ...`).
+        holder: String,
+    },
+    /// The lock file cannot be made or read.
+    #[error(transparent)]
+    Io(#[from] Error),
+}
+
+/// The first line of the lock file: who holds it.
+fn holder_line() -> String {
+    let command: Vec<String> = std::env::args()
+        .map(|a| a.replace(['\n', '\r'], " "))
+        .collect();
+    let host = hostname();
+    let on = if host.is_empty() {
+        String::new()
+    } else {
+        format!(" on {host}")
+    };
+    format!("pid {}{on}: {}", std::process::id(), command.join(" "))
+}
+
+fn hostname() -> String {
+    #[cfg(unix)]
+    {
+        let mut buffer = [0u8; 256];
+        // SAFETY: the buffer is writable for its length.
+        let r = unsafe { libc::gethostname(buffer.as_mut_ptr().cast(), buffer.len()) };
+        if r == 0 {
+            let end = buffer.iter().position(|&b| b == 0).unwrap_or(buffer.len());
+            return String::from_utf8_lossy(&buffer[..end]).into_owned();
+        }
+    }
+    std::env::var("HOSTNAME").unwrap_or_default()
+}
+
+/// Whether `file` is the file at `path` now (not one removed since it was
+/// opened).
+fn is_at(file: &File, path: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (file.metadata(), std::fs::metadata(path)) {
+            (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (file, path);
+        path.exists()
+    }
+}
+
+/// Locks the folder `dir` (which exists) for this process: an advisory
+/// lock on `dir/.braidworm.lock`, which then names this process (pid,
+/// host, command). A second process asking for it gets
+/// [`LockError::Held`] with that line. The operating system releases the
+/// lock when the process ends, however it ends, so the lock file a killed
+/// run leaves behind is taken over by the next. On a file system without
+/// locks nothing is locked.
+pub fn lock_dir(dir: &Path) -> std::result::Result<DirLock, LockError> {
+    let path = dir.join(LOCK_FILE);
+    loop {
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(|e| io_err(&path, e))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                let mut text = String::new();
+                let _ = file.read_to_string(&mut text);
+                let holder = text.lines().next().unwrap_or("").trim().to_string();
+                return Err(LockError::Held {
+                    dir: dir.display().to_string(),
+                    holder: if holder.is_empty() {
+                        "a process that has not yet written its id".to_string()
+                    } else {
+                        holder
+                    },
+                });
+            }
+            Err(std::fs::TryLockError::Error(_)) => {
+                // no locks here (some network file systems): go on unlocked,
+                // removing the lock file only if it was just made, empty
+                if file.metadata().is_ok_and(|m| m.len() == 0) {
+                    let _ = std::fs::remove_file(&path);
+                }
+                return Ok(DirLock { path, file: None });
+            }
+        }
+        if !is_at(&file, &path) {
+            // its last holder removed it after we opened it: take the new one
+            continue;
+        }
+        let line = holder_line();
+        file.set_len(0)
+            .and_then(|()| file.write_all(format!("{line}\n").as_bytes()))
+            .and_then(|()| file.flush())
+            .map_err(|e| io_err(&path, e))?;
+        return Ok(DirLock {
+            path,
+            file: Some(file),
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporary_names_carry_their_process() {
+        let pid = std::process::id();
+        let tmp = temporary_path(Path::new("out/summary.json"));
+        assert_eq!(tmp, PathBuf::from(format!("out/.summary.json.tmp-{pid}")));
+        let png = temporary_path_with_extension(Path::new("out/a.png"));
+        assert_eq!(png, PathBuf::from(format!("out/.a.png.tmp-{pid}.png")));
+        for name in [
+            format!(".summary.json.tmp-{pid}"),
+            format!(".a.png.tmp-{pid}.png"),
+        ] {
+            assert_eq!(temporary_owner(&name), Some(pid), "{name}");
+        }
+        for name in [
+            "summary.json",
+            ".braidworm.lock",
+            ".x.tmp-",
+            ".x.tmp-12a",
+            "x.tmp-12",
+            ".x.tmp-12.a.b",
+        ] {
+            assert_eq!(temporary_owner(name), None, "{name}");
+        }
+        assert!(process_alive(pid));
+    }
 }

@@ -529,3 +529,45 @@ fn geometry_keys_of_the_other_body_kind_are_refused() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 14.7: a sweep's `--out` error comes before anything the backend
+/// says (`--backend auto` warns when it falls back to the CPU), and a shard
+/// with nothing to run reports 0.0 robot-s, not -0.0.
+#[test]
+fn sweep_out_errors_come_first_and_empty_shards_have_no_negative_zero() {
+    let friction = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/sweeps/friction.toml");
+    // 6 variants: shard 7/10 has none
+    let run = run_args(&[
+        "sweep",
+        friction,
+        "--out",
+        "/nonexistent",
+        "--check",
+        "--shard",
+        "7/10",
+    ])
+    .ok();
+    assert!(
+        run.stdout.contains("0 to run here, 0.0 robot-s") && !run.stdout.contains("-0.0"),
+        "{}",
+        run.stdout
+    );
+    if std::path::Path::new("/proc/self").exists() {
+        // (nothing can be made in /proc, whoever runs the test)
+        let mut cmd = support::cli::braidworm();
+        cmd.args([
+            "sweep",
+            friction,
+            "--backend",
+            "auto",
+            "--out",
+            "/proc/braidworm-test/out",
+        ]);
+        let run = support::cli::run(&mut cmd);
+        let line = run.refused();
+        assert!(
+            line.contains("--out") && line.contains("/proc/braidworm-test/out"),
+            "{line}"
+        );
+    }
+}

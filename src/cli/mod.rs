@@ -31,7 +31,8 @@ use std::sync::Mutex;
 pub const EXIT_CODES: &str = "Exit codes:
   0  success
   1  an error that is not the input's (I/O, GPU, a failed write)
-  2  bad input: a value out of range, an unknown key (one line on stderr;
+  2  bad input: a value out of range or of the wrong type, an unknown key,
+     an --out folder another braidworm is writing (one line on stderr;
      nothing written)
   3  run, sweep: the simulation completed but a robot's health FAILED
      (non-finite state or overstretch); all outputs are written";
@@ -111,6 +112,37 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
         }
     }
     1
+}
+
+/// Locks an output folder for this command ([`braidworm::output::lock_dir`]):
+/// another command writing it is bad input (exit code 2), naming the
+/// folder and the other process.
+pub fn lock_out(dir: &std::path::Path) -> anyhow::Result<braidworm::output::DirLock> {
+    braidworm::output::lock_dir(dir).map_err(|e| match e {
+        held @ braidworm::output::LockError::Held { .. } => {
+            UsageError(format!("--out: {held}")).into()
+        }
+        braidworm::output::LockError::Io(e) => anyhow::Error::new(e),
+    })
+}
+
+/// The one line an error is reported in: its whole cause chain, joined by
+/// `": "`, each cause once (an I/O error's message, `path: No space left
+/// on device`, already holds its source's text, which would otherwise be
+/// printed again).
+pub fn error_line(error: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if line.ends_with(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
 }
 
 /// A simulation that completed, its outputs written, with a robot whose

@@ -9,7 +9,7 @@ use super::UsageError;
 use anyhow::Context;
 use braidworm::builder::build_batch;
 use braidworm::metrics::{FrameSample, Summary};
-use braidworm::output::{ensure_dir, write_atomic};
+use braidworm::output::{ensure_dir, remove_stale_temporaries, write_all_atomic};
 use braidworm::scenario::{Scenario, PROTOTYPE_TOML};
 use braidworm::sim::{Backend, Simulation};
 use clap::Args;
@@ -265,6 +265,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         }
     }
     ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
+    // one command at a time writes a folder; held until the end
+    let _lock = super::lock_out(&args.out)?;
+    remove_stale_temporaries(&args.out);
     if let Some(path) = &args.snapshot {
         snapshot_check(path)?;
     }
@@ -310,11 +313,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         summary: &summary,
     };
     let json = serde_json::to_string_pretty(&file)?;
-    write_atomic(&args.out.join("summary.json"), json.as_bytes())?;
-    write_atomic(
-        &args.out.join("timeseries.csv"),
-        timeseries_csv(&sim.samples[0]).as_bytes(),
-    )?;
+    let csv = timeseries_csv(&sim.samples[0]);
+    // both written before either is renamed, the summary last: a failed
+    // write leaves the folder's earlier pair as it was
+    write_all_atomic(&[
+        (&args.out.join("timeseries.csv"), csv.as_bytes()),
+        (&args.out.join("summary.json"), json.as_bytes()),
+    ])?;
     outln!(
         "wrote {}/summary.json and timeseries.csv",
         args.out.display()

@@ -10,10 +10,8 @@
 
 use super::run::BackendArg;
 use super::UsageError;
-use braidworm::output::ensure_dir;
-use braidworm::sweep::results::{
-    read_existing, remove_stale_temporaries, write_results, RESULTS_CSV, RESULTS_JSON,
-};
+use braidworm::output::{ensure_dir, remove_stale_temporaries};
+use braidworm::sweep::results::{read_existing, write_results, RESULTS_CSV, RESULTS_JSON};
 use braidworm::sweep::{
     plot::write_plots, Observer, ResultRow, RunOptions, Runner, Shard, Sweep, SweepError,
 };
@@ -176,6 +174,13 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         );
         return Ok(());
     }
+    // The folder first: it is bad input, reported before anything the
+    // backend says (a folder holding other results is refused before
+    // anything is made). Then it is locked, so that no other sweep (or
+    // shard) writes it while this one runs, and its results are read.
+    read_existing(&args.out, &sweep, shard).map_err(cli_error)?;
+    ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
+    let _lock = super::lock_out(&args.out)?;
     let existing = read_existing(&args.out, &sweep, shard).map_err(cli_error)?;
     let done: std::collections::BTreeSet<usize> = existing.iter().map(|r| r.id).collect();
     let mut pending: Vec<usize> = mine
@@ -190,8 +195,8 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     if let Some(warning) = runner.fallback_warning() {
         eprintln!("warning: {warning}");
     }
-    ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
     remove_stale_temporaries(&args.out);
+    remove_stale_temporaries(&args.out.join("plots"));
     write_results(&args.out, &sweep, &existing, shard).map_err(cli_error)?;
     eprintln!(
         "sweep {}: {} variants{shard_text}, {} already done, {} to run on {} ({})",

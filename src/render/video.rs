@@ -67,13 +67,7 @@ pub fn check_video_path(path: &Path) -> Result<VideoFormat, RenderError> {
 
 /// Temporary sibling of `path` that keeps its extension.
 fn temporary(path: &Path) -> PathBuf {
-    let tmp = crate::output::temporary_path(path);
-    match path.extension() {
-        Some(ext) => {
-            tmp.with_extension(format!("{}.{}", std::process::id(), ext.to_string_lossy()))
-        }
-        None => tmp,
-    }
+    crate::output::temporary_path_with_extension(path)
 }
 
 /// ffmpeg reading raw RGBA frames from a pipe.

@@ -18,7 +18,7 @@
 
 use super::{Sweep, SweepError, Variant};
 use crate::metrics::{Failure, Summary};
-use crate::output::write_atomic;
+use crate::output::write_all_atomic;
 use serde_json::{json, Map, Value};
 use std::path::Path;
 
@@ -328,35 +328,23 @@ fn pretty(doc: &Value) -> String {
     text
 }
 
-/// Writes `results.json`, then `results.csv`, each atomically (temporary
-/// file, rename): a reader never sees half a file, and `results.csv` never
-/// holds a variant that `results.json` lacks.
+/// Writes `results.json` and `results.csv` atomically: both to temporary
+/// files, then renamed, `results.json` first: a reader never sees half a
+/// file, a failed write (a full disk) leaves both as they were, and
+/// `results.csv` never holds a variant that `results.json` lacks.
 pub fn write_results(
     dir: &Path,
     sweep: &Sweep,
     rows: &[ResultRow],
     shard: Option<Shard>,
 ) -> Result<(), SweepError> {
-    write_atomic(
-        &dir.join(RESULTS_JSON),
-        json_text(sweep, rows, shard).as_bytes(),
-    )?;
-    write_atomic(&dir.join(RESULTS_CSV), csv_text(sweep, rows).as_bytes())?;
+    let json = json_text(sweep, rows, shard);
+    let csv = csv_text(sweep, rows);
+    write_all_atomic(&[
+        (&dir.join(RESULTS_JSON), json.as_bytes()),
+        (&dir.join(RESULTS_CSV), csv.as_bytes()),
+    ])?;
     Ok(())
-}
-
-/// Removes temporary files that a killed run left in `dir`
-/// (`.results.csv.tmp-PID`, ...).
-pub fn remove_stale_temporaries(dir: &Path) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for entry in entries.flatten() {
-        let name = entry.file_name().to_string_lossy().into_owned();
-        if name.starts_with(".results.csv.tmp-") || name.starts_with(".results.json.tmp-") {
-            let _ = std::fs::remove_file(entry.path());
-        }
-    }
 }
 
 #[cfg(test)]

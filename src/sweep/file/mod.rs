@@ -117,6 +117,10 @@ pub struct Sweep {
     text: String,
     /// The base scenario as a table, `[set]` applied.
     base: toml::Table,
+    /// The base scenario as given (before `[set]`).
+    base_given: toml::Table,
+    /// `[set]` entries: canonical key and value, in the order written.
+    set_values: Vec<(String, toml::Value)>,
     /// The `[set]` scale factor (1 if none).
     base_scale: f64,
     /// `[set]` entries: canonical key and span of the value in `text`.
@@ -156,11 +160,25 @@ impl Sweep {
         }
     }
 
+    /// The base scenario as the sweep names it (embedded, a file, or its
+    /// `[base]` table), before `[set]`: its TOML table.
+    pub fn base_table(&self) -> &toml::Table {
+        &self.base_given
+    }
+
+    /// The `[set]` entries, by canonical dotted key (or `scale`), with their
+    /// values, in the order written.
+    pub fn set_values(&self) -> &[(String, toml::Value)] {
+        &self.set_values
+    }
+
     /// Total simulated seconds of the variants `ids`.
     pub fn simulated_seconds(&self, ids: &[usize]) -> f64 {
         ids.iter()
             .filter_map(|&i| self.variants.get(i))
             .map(Variant::simulated_seconds)
-            .sum()
+            .sum::<f64>()
+            // (an empty sum is -0.0: "0 to run here, -0.0 robot-s")
+            + 0.0
     }
 }

@@ -325,6 +325,8 @@ impl Sweep {
             variants: Vec::new(),
             fingerprint: String::new(),
             text: text.to_string(),
+            base_given: base_table.clone(),
+            set_values: Vec::new(),
             base: base_table,
             base_scale: 1.0,
             set_spans: Vec::new(),
@@ -367,6 +369,7 @@ impl Sweep {
                         format!("{key} is set twice in [set]"),
                     ));
                 }
+                sweep.set_values.push((key.to_string(), value.clone()));
                 if key == SCALE {
                     sweep.base_scale = scale_factor(&value)
                         .map_err(|m| invalid(loc(leaf.value_span.clone()), m))?;

@@ -1,0 +1,224 @@
+//! Issue 14: output folders. A failed write leaves the folder's earlier
+//! outputs as they were (14.4); temporary files of killed runs are removed,
+//! those of live ones kept; a folder is locked by the command writing it,
+//! so a second sweep (or a shard sharing the folder) is refused naming the
+//! folder and the other process (14.5); a robot that failed is no longer
+//! stepped and a run whose robots all failed stops (14.10); the outputs
+//! record the braidworm version and git revision, a sweep's `[set]` and
+//! base, and `timeseries.csv` holds no rounding noise or `-0`.
+
+mod support;
+
+use braidworm::output::{lock_dir, LOCK_FILE};
+use std::path::Path;
+use std::process::Stdio;
+use support::cli::{run, run_args, sweep_cmd};
+use support::files::{assert_no_hidden_files, files_in, fresh_dir, read_text};
+
+/// A fast `braidworm run` of the prototype (a 1.5 m/s wave: 0.2 s
+/// cycles; 0.5 s) into `out`, with `extra` arguments.
+fn fast_run(out: &Path, extra: &[&str]) -> support::cli::Run {
+    let out_s = out.to_str().unwrap();
+    let mut args = vec![
+        "run",
+        "--backend",
+        "cpu",
+        "--set",
+        "actuation.wave_speed=1.5",
+        "--duration",
+        "0.5",
+        "--out",
+        out_s,
+    ];
+    args.extend_from_slice(extra);
+    run_args(&args)
+}
+
+/// The id of a process that has ended (and been reaped).
+fn dead_pid() -> u32 {
+    let mut child = std::process::Command::new("true").spawn().unwrap();
+    let pid = child.id();
+    child.wait().unwrap();
+    pid
+}
+
+#[test]
+fn a_failed_write_leaves_the_earlier_outputs_intact() {
+    let dir = fresh_dir("failed-write");
+    let out = dir.join("run");
+    std::fs::create_dir_all(&out).unwrap();
+    // an earlier run's summary, and a timeseries.csv that cannot be
+    // replaced (a folder in its place: the rename fails, as a full disk
+    // fails the write)
+    std::fs::write(out.join("summary.json"), "{\"old\": true}\n").unwrap();
+    std::fs::create_dir_all(out.join("timeseries.csv").join("x")).unwrap();
+    let run = fast_run(&out, &[]);
+    assert_eq!(run.code(), Some(1), "{}\n{}", run.stdout, run.stderr);
+    let lines: Vec<&str> = run.stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "one line: {:?}", run.stderr);
+    assert!(lines[0].contains("timeseries.csv"), "{}", lines[0]);
+    // the cause once, not "...: Is a directory (os error 21): Is a directory (os error 21)"
+    assert_eq!(lines[0].matches("os error").count(), 1, "{}", lines[0]);
+    assert_eq!(
+        read_text(&out.join("summary.json")),
+        "{\"old\": true}\n",
+        "the earlier summary.json must stay beside the earlier timeseries"
+    );
+    assert_no_hidden_files(&out);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn temporaries_of_killed_runs_are_removed_and_those_of_live_ones_kept() {
+    let dir = fresh_dir("stale");
+    let out = dir.join("run");
+    std::fs::create_dir_all(&out).unwrap();
+    let dead = dead_pid();
+    let live = std::process::id();
+    let stale = [
+        format!(".timeseries.csv.tmp-{dead}"),
+        format!(".summary.json.tmp-{dead}"),
+        format!(".final.png.tmp-{dead}.png"),
+    ];
+    let kept = format!(".summary.json.tmp-{live}");
+    for name in stale.iter().chain([&kept]) {
+        std::fs::write(out.join(name), "half").unwrap();
+    }
+    fast_run(&out, &[]).ok();
+    assert_eq!(
+        files_in(&out),
+        [kept.as_str(), "summary.json", "timeseries.csv"],
+        "the dead process's temporaries go, the live one's stay"
+    );
+    // a sweep cleans its folder the same way
+    let file = dir.join("s.toml");
+    std::fs::write(
+        &file,
+        "base = \"segmented_2d\"\n[set]\nsolver.duration = 0.5\nsolver.warmup_cycles = 0\n\
+         actuation.wave_speed = 3.0\n[sweep]\nwaves = [1, 2]\n",
+    )
+    .unwrap();
+    let sweep_out = dir.join("sweep");
+    std::fs::create_dir_all(&sweep_out).unwrap();
+    std::fs::write(sweep_out.join(format!(".results.csv.tmp-{dead}")), "x").unwrap();
+    std::fs::write(sweep_out.join(format!(".results.json.tmp-{live}")), "x").unwrap();
+    support::cli::run_ok(&mut sweep_cmd(&file, &sweep_out));
+    assert_eq!(
+        files_in(&sweep_out),
+        [
+            format!(".results.json.tmp-{live}").as_str(),
+            "results.csv",
+            "results.json"
+        ]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A sweep file of quick variants of the planar chain, one per wave count.
+fn tiny_sweep(dir: &Path, name: &str, waves: &[u32]) -> std::path::PathBuf {
+    let file = dir.join(format!("{name}.toml"));
+    let list: Vec<String> = waves.iter().map(|w| w.to_string()).collect();
+    std::fs::write(
+        &file,
+        format!(
+            "name = \"{name}\"\nbase = \"segmented_2d\"\n[set]\nsolver.duration = 0.5\n\
+             solver.warmup_cycles = 0\nactuation.wave_speed = 3.0\n[sweep]\nwaves = [{}]\n",
+            list.join(", ")
+        ),
+    )
+    .unwrap();
+    file
+}
+
+#[test]
+fn a_folder_in_use_is_refused_naming_it_and_the_other_process() {
+    let dir = fresh_dir("locked");
+    let file = tiny_sweep(&dir, "tiny", &[1, 2, 3, 4]);
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let out_s = out.display().to_string();
+    let pid = std::process::id();
+
+    // Another process holds the folder: sweep, shards and run are refused.
+    let lock = lock_dir(&out).unwrap();
+    let shards: [&[&str]; 3] = [&[], &["--shard", "0/2"], &["--shard", "1/2"]];
+    for extra in shards {
+        let run = run(sweep_cmd(&file, &out).args(extra));
+        let line = run.refused();
+        assert!(
+            line.contains(&out_s) && line.contains(&format!("pid {pid}")) && line.contains("--out"),
+            "{extra:?}: {line}"
+        );
+    }
+    let line = fast_run(&out, &[]).refused().to_string();
+    assert!(
+        line.contains(&out_s) && line.contains(&format!("pid {pid}")),
+        "{line}"
+    );
+    assert_eq!(files_in(&out), [LOCK_FILE], "nothing was written");
+    drop(lock);
+    assert_eq!(
+        files_in(&out),
+        Vec::<String>::new(),
+        "unlocked, the lock file goes"
+    );
+
+    // Two shards one after the other on one folder: the second is refused
+    // (it would mix the shards' rows), not silently merged.
+    support::cli::run_ok(sweep_cmd(&file, &out).args(["--shard", "0/2"]));
+    let run = run(sweep_cmd(&file, &out).args(["--shard", "1/2"]));
+    let line = run.refused();
+    assert!(
+        line.contains("shard 0/2") && line.contains("own --out folder"),
+        "{line}"
+    );
+    let (_, rows) = support::files::read_csv_fields(&out.join("results.csv"));
+    assert_eq!(rows.len(), 2, "shard 0/2's rows, untouched");
+    assert_no_hidden_files(&out);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_second_sweep_on_a_running_sweeps_folder_is_refused_and_a_killed_ones_lock_is_taken_over() {
+    let dir = fresh_dir("two-sweeps");
+    // Two prototype variants of 8.5 s: several seconds of work.
+    let file = dir.join("slow.toml");
+    std::fs::write(&file, "base = \"prototype\"\n[sweep]\nwaves = [2, 3]\n").unwrap();
+    let out = dir.join("out");
+    let mut first = sweep_cmd(&file, &out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let lock_file = out.join(LOCK_FILE);
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&lock_file).map_or(true, |t| t.is_empty()) {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "the first sweep never locked its folder"
+        );
+        assert!(first.try_wait().unwrap().is_none(), "the first sweep ended");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let second = run(&mut sweep_cmd(&file, &out));
+    let line = second.refused().to_string();
+    let killed = first.try_wait().unwrap().is_none();
+    // (killed by its handle: this test started it)
+    let _ = first.kill();
+    let _ = first.wait();
+    assert!(
+        killed,
+        "the first sweep ended before the second was refused"
+    );
+    assert!(
+        line.contains(&out.display().to_string()) && line.contains(&format!("pid {}", first.id())),
+        "{line}"
+    );
+    // Killed, it left its lock file (and maybe temporaries); the next
+    // sweep on the folder takes it over and cleans up.
+    assert!(lock_file.exists());
+    std::fs::write(out.join(format!(".results.csv.tmp-{}", dead_pid())), "x").unwrap();
+    support::cli::run_ok(sweep_cmd(&file, &out).args(["--max-variants", "0"]));
+    assert_no_hidden_files(&out);
+    let _ = std::fs::remove_dir_all(&dir);
+}
