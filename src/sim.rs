@@ -15,10 +15,14 @@ use crate::cpu;
 use crate::error::Result;
 use crate::gpu::{GpuBatch, GpuContext, GpuError, GpuKernels};
 use crate::metrics::{health_check, summarise, FrameSample, Summary};
-use crate::model::Model;
+use crate::model::{Model, RobotInfo};
 use crate::scenario::Scenario;
 use crate::state::State;
 use std::sync::Arc;
+
+/// Frames the GPU steps between two looks at whether every robot failed
+/// (a look waits for the frame in flight).
+pub const GPU_FAILURE_CHECK_FRAMES: u64 = 64;
 
 /// Which backend steps a simulation (`--backend auto|gpu|cpu`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -66,8 +70,10 @@ pub struct Simulation {
     pub samples: Vec<Vec<FrameSample>>,
     /// Worker threads (0 = all cores).
     pub threads: usize,
-    /// `(robots,)` true once a robot failed its health check (it is
-    /// reported failed; the others go on).
+    /// `(robots,)` true once a robot failed its health check: it is
+    /// reported failed, its samples end with the frame that failed, and it
+    /// is no longer stepped on the CPU (on the GPU its workgroup goes on,
+    /// unrecorded); the others go on. A run stops when every robot failed.
     pub failed: Vec<bool>,
     engine: Engine,
     /// Why [`Backend::Auto`] fell back to the CPU.
@@ -344,13 +350,97 @@ impl Simulation {
         Ok(())
     }
 
-    /// Records one frame's samples and health.
+    /// Records one frame's samples and health; a robot that failed before
+    /// this frame is not recorded (its samples end where it failed, on
+    /// either backend).
     fn record(samples: &mut [Vec<FrameSample>], failed: &mut [bool], frame: Vec<FrameSample>) {
         for (r, sample) in frame.into_iter().enumerate() {
-            if health_check(&sample).is_some() {
-                failed[r] = true;
-            }
-            samples[r].push(sample);
+            Self::record_robot(samples, failed, r, sample);
+        }
+    }
+
+    fn record_robot(
+        samples: &mut [Vec<FrameSample>],
+        failed: &mut [bool],
+        r: usize,
+        sample: FrameSample,
+    ) {
+        if failed[r] {
+            return;
+        }
+        if health_check(&sample).is_some() {
+            failed[r] = true;
+        }
+        samples[r].push(sample);
+    }
+
+    /// Whether every robot of the batch failed its health check: there is
+    /// nothing left to simulate ([`Simulation::try_step_frames`] stops).
+    pub fn all_failed(&self) -> bool {
+        !self.failed.is_empty() && self.failed.iter().all(|&f| f)
+    }
+
+    /// One frame on the CPU of the robots that have not failed (all of
+    /// them through [`cpu::step_frame`] while none has).
+    fn step_cpu_frame(&mut self) {
+        if !self.failed.contains(&true) {
+            let frame = cpu::step_frame(
+                &self.model,
+                &mut self.state,
+                &mut self.control,
+                self.substeps_per_frame,
+                self.h,
+                self.threads,
+            );
+            Self::record(&mut self.samples, &mut self.failed, frame);
+            return;
+        }
+        let (model, failed) = (&self.model, &self.failed);
+        let (step0, substeps, h) = (self.state.step, self.substeps_per_frame, self.h);
+        let mut views = cpu::robot_views(model, &mut self.state, &mut self.control);
+        let mut active: Vec<(usize, &RobotInfo, &mut cpu::RobotView)> = model
+            .robots
+            .iter()
+            .zip(views.iter_mut())
+            .enumerate()
+            .filter(|(r, _)| !failed[*r])
+            .map(|(r, (robot, view))| (r, robot, view))
+            .collect();
+        let threads = if self.threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            self.threads
+        }
+        .min(active.len())
+        .max(1);
+        let step = |(r, robot, view): &mut (usize, &RobotInfo, &mut cpu::RobotView)| {
+            (
+                *r,
+                cpu::step_robot_frame(model, robot, view, step0, substeps, h),
+            )
+        };
+        let results: Vec<(usize, FrameSample)> = if threads == 1 {
+            active.iter_mut().map(step).collect()
+        } else {
+            let chunk = active.len().div_ceil(threads);
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = active
+                    .chunks_mut(chunk)
+                    .map(|chunk| {
+                        scope.spawn(move || chunk.iter_mut().map(step).collect::<Vec<_>>())
+                    })
+                    .collect();
+                handles
+                    .into_iter()
+                    .flat_map(|h| h.join().expect("robot thread panicked"))
+                    .collect()
+            })
+        };
+        drop(active);
+        drop(views);
+        self.state.step += substeps as u64;
+        for (r, sample) in results {
+            Self::record_robot(&mut self.samples, &mut self.failed, r, sample);
         }
     }
 
@@ -368,7 +458,10 @@ impl Simulation {
         }
     }
 
-    /// Advances `frames` frames on the simulation's backend.
+    /// Advances `frames` frames on the simulation's backend, or fewer:
+    /// stepping stops once every robot failed its health check
+    /// ([`Simulation::all_failed`]; the GPU checks every
+    /// [`GPU_FAILURE_CHECK_FRAMES`] frames).
     pub fn try_step_frames(&mut self, frames: u64) -> std::result::Result<(), GpuError> {
         if let Some(e) = self.gpu_error.take() {
             return Err(e);
@@ -376,14 +469,25 @@ impl Simulation {
         match &mut self.engine {
             Engine::Cpu => {
                 for _ in 0..frames {
-                    self.step_frame();
+                    if self.all_failed() {
+                        break;
+                    }
+                    self.step_cpu_frame();
                 }
                 Ok(())
             }
             Engine::Gpu(batch) => {
                 let (samples, failed) = (&mut self.samples, &mut self.failed);
-                let result =
-                    batch.step_frames(frames, |frame| Self::record(samples, failed, frame));
+                let mut left = frames;
+                let mut result = Ok(());
+                while left > 0 && !failed.iter().all(|&f| f) {
+                    let n = left.min(GPU_FAILURE_CHECK_FRAMES);
+                    result = batch.step_frames(n, |frame| Self::record(samples, failed, frame));
+                    if result.is_err() {
+                        break;
+                    }
+                    left -= n;
+                }
                 self.mirror_gpu();
                 result
             }
@@ -424,8 +528,9 @@ impl Simulation {
         self.state.time(self.h)
     }
 
-    /// Advances one frame. On the GPU a device error stops stepping; it is
-    /// kept for [`Simulation::take_gpu_error`].
+    /// Advances one frame (on the CPU, of the robots that have not failed).
+    /// On the GPU a device error stops stepping; it is kept for
+    /// [`Simulation::take_gpu_error`].
     pub fn step_frame(&mut self) {
         if let Engine::Gpu(batch) = &mut self.engine {
             if self.gpu_error.is_none() {
@@ -437,20 +542,7 @@ impl Simulation {
             }
             return;
         }
-        let frame = cpu::step_frame(
-            &self.model,
-            &mut self.state,
-            &mut self.control,
-            self.substeps_per_frame,
-            self.h,
-            self.threads,
-        );
-        for (r, sample) in frame.into_iter().enumerate() {
-            if health_check(&sample).is_some() {
-                self.failed[r] = true;
-            }
-            self.samples[r].push(sample);
-        }
+        self.step_cpu_frame();
     }
 
     /// Runs until `duration` (s) of simulated time have passed. On the GPU

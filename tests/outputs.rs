@@ -13,7 +13,7 @@ use braidworm::output::{lock_dir, LOCK_FILE};
 use std::path::Path;
 use std::process::Stdio;
 use support::cli::{run, run_args, sweep_cmd};
-use support::files::{assert_no_hidden_files, files_in, fresh_dir, read_text};
+use support::files::{assert_no_hidden_files, files_in, fresh_dir, read_json, read_text};
 
 /// A fast `braidworm run` of the prototype (a 1.5 m/s wave: 0.2 s
 /// cycles; 0.5 s) into `out`, with `extra` arguments.
@@ -220,5 +220,76 @@ fn a_second_sweep_on_a_running_sweeps_folder_is_refused_and_a_killed_ones_lock_i
     std::fs::write(out.join(format!(".results.csv.tmp-{}", dead_pid())), "x").unwrap();
     support::cli::run_ok(sweep_cmd(&file, &out).args(["--max-variants", "0"]));
     assert_no_hidden_files(&out);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_failed_robot_stops_being_stepped() {
+    // The run: stopped at the failure, which it reports.
+    let dir = fresh_dir("stops");
+    let out = dir.join("run");
+    let run = fast_run(&out, &["--set", "material.youngs_modulus=1e3"]).robot_failed();
+    assert!(
+        run.stdout.contains("stopped: the robot failed"),
+        "{}",
+        run.stdout
+    );
+    let summary = read_json(&out.join("summary.json"));
+    let failed_at = summary["summary"]["failure"]["time"].as_f64().unwrap();
+    let simulated = summary["simulated_s"].as_f64().unwrap();
+    assert!(
+        failed_at < 0.5 && (simulated - failed_at).abs() < 1e-9,
+        "{summary}"
+    );
+    let (_, rows) = support::files::read_csv_numbers(&out.join("timeseries.csv"));
+    assert_eq!(
+        rows.len(),
+        (failed_at / 0.01).round() as usize,
+        "frames up to the failure, not 50"
+    );
+
+    // A batch: the failed robot is frozen, the healthy one goes on with
+    // the same bits as on its own; once all failed, stepping stops.
+    use braidworm::scenario::SEGMENTED_2D_TOML;
+    use braidworm::sim::Simulation;
+    use support::scenarios::{model_of, models, scenario};
+    let fast = [
+        ("actuation.wave_speed", "3.0"),
+        ("solver.warmup_cycles", "0"),
+    ];
+    let healthy = scenario(SEGMENTED_2D_TOML, &fast);
+    let mut weak = fast.to_vec();
+    weak.push(("material.youngs_modulus", "1e3"));
+    let failing = scenario(SEGMENTED_2D_TOML, &weak);
+    let (h, substeps) = (healthy.solver.substep, healthy.substeps_per_frame());
+    let mut sim = Simulation::new(models(&[failing.clone(), healthy.clone()]), h, substeps);
+    sim.threads = 1;
+    sim.run_for(0.5);
+    assert!(sim.failed[0] && !sim.failed[1]);
+    let kept = sim.samples[0].len();
+    assert!(kept < 50, "{kept} frames of the failed robot");
+    assert_eq!(sim.samples[1].len(), 50);
+    let nodes = sim.model.robots[0].nodes();
+    let frozen = sim.state.position[nodes.clone()].to_vec();
+    sim.run_for(0.1);
+    assert_eq!(
+        sim.state.position[nodes].to_vec(),
+        frozen,
+        "no longer stepped"
+    );
+    assert_eq!(sim.samples[0].len(), kept, "no longer recorded");
+    let mut alone = Simulation::new(model_of(&healthy), h, substeps);
+    alone.run_for(0.6);
+    let bits = |s: &[braidworm::metrics::FrameSample]| {
+        s.iter()
+            .map(|f| f.com.map(f64::to_bits))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&sim.samples[1]), bits(&alone.samples[0]));
+
+    let mut all = Simulation::new(models(&[failing.clone(), failing]), h, substeps);
+    all.run_for(10.0);
+    assert!(all.all_failed());
+    assert!(all.time() < 0.5, "stopped at {} s, not 10 s", all.time());
     let _ = std::fs::remove_dir_all(&dir);
 }

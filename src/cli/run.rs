@@ -296,8 +296,16 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         &scenario.name
     };
     print_summary(name, &summary);
+    let stopped = if summary.failure.is_some() && sim.time() < scenario.solver.duration - 1e-9 {
+        format!(
+            " of {:.2} s (stopped: the robot failed)",
+            scenario.solver.duration
+        )
+    } else {
+        String::new()
+    };
     outln!(
-        "  {:<width$}  {:.2} s simulated in {:.2} s wall ({} backend: {})",
+        "  {:<width$}  {:.2} s simulated{stopped} in {:.2} s wall ({} backend: {})",
         "time",
         sim.time(),
         wall,

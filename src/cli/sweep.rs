@@ -123,6 +123,15 @@ impl Observer for Progress<'_> {
         self.bar.set_message(self.message());
     }
 
+    fn skipped(&mut self, robot_seconds: f64) {
+        self.total_seconds = (self.total_seconds - robot_seconds).max(self.done_seconds);
+        self.bar.set_length(
+            self.position()
+                .max((self.total_seconds * 1000.0).round() as u64),
+        );
+        self.bar.set_message(self.message());
+    }
+
     fn batch_done(&mut self, rows: Vec<ResultRow>) -> Result<(), SweepError> {
         self.done_variants += rows.len();
         self.failed += rows.iter().filter(|r| r.failure.is_some()).count();

@@ -70,6 +70,9 @@ pub trait Observer {
     fn batch_started(&mut self, _variants: usize) {}
     /// Robot-seconds simulated since the last report.
     fn simulated(&mut self, _robot_seconds: f64) {}
+    /// Robot-seconds that will not be simulated: every robot of the batch
+    /// failed its health check before the end.
+    fn skipped(&mut self, _robot_seconds: f64) {}
     /// A batch finished: its rows (one per variant, in id order).
     fn batch_done(&mut self, rows: Vec<ResultRow>) -> Result<(), SweepError>;
 }
@@ -273,6 +276,10 @@ impl Runner {
         let frame_dt = h * substeps as f64;
         let mut done = 0u64;
         while done < frames {
+            if sim.all_failed() {
+                observer.skipped((frames - done) as f64 * frame_dt * chunk.len() as f64);
+                break;
+            }
             let step = FRAMES_PER_REPORT.min(frames - done);
             sim.try_step_frames(step)?;
             done += step;
