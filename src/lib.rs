@@ -54,3 +54,19 @@ pub mod sweep;
 pub mod toml_keys;
 
 pub use error::{Error, Result};
+
+/// The version of braidworm (`Cargo.toml`).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The git commit braidworm was built from (`-dirty` when tracked files
+/// differed from it), or `unknown` when it was not built in a git checkout
+/// (`build.rs`; the build's `BRAIDWORM_GIT_REVISION` overrides it).
+pub const GIT_REVISION: &str = env!("BRAIDWORM_GIT_REVISION");
+
+/// `VERSION (git GIT_REVISION)`, as `braidworm --version` prints it.
+pub const LONG_VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (git ",
+    env!("BRAIDWORM_GIT_REVISION"),
+    ")"
+);

@@ -293,3 +293,62 @@ fn a_failed_robot_stops_being_stepped() {
     assert!(all.time() < 0.5, "stopped at {} s, not 10 s", all.time());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn outputs_record_version_revision_set_and_base_and_round_their_numbers() {
+    let dir = fresh_dir("records");
+    let out = dir.join("run");
+    fast_run(&out, &[]).ok();
+    let summary = read_json(&out.join("summary.json"));
+    assert_eq!(summary["braidworm_version"], env!("CARGO_PKG_VERSION"));
+    let revision = summary["git_revision"].as_str().unwrap();
+    assert!(
+        revision == "unknown" || revision.len() >= 40,
+        "a commit hash or unknown: {revision}"
+    );
+    assert_eq!(revision, braidworm::GIT_REVISION);
+    let version = run_args(&["--version"]).ok().stdout;
+    assert!(version.contains(revision), "{version}");
+
+    // timeseries.csv: no rounding noise in exponent form, no -0
+    let text = read_text(&out.join("timeseries.csv"));
+    for (i, line) in text.lines().enumerate().skip(1) {
+        for cell in line.split(',') {
+            assert!(
+                cell != "-0" && !cell.contains(['e', 'E']) && cell.len() <= 20,
+                "line {}: {cell}",
+                i + 1
+            );
+            let v: f64 = cell.parse().unwrap();
+            assert!(
+                !(v == 0.0 && cell.starts_with('-')),
+                "line {}: {cell}",
+                i + 1
+            );
+        }
+    }
+    // results.json: version, revision, base and [set]
+    let file = dir.join("s.toml");
+    std::fs::write(
+        &file,
+        "base = \"segmented_2d\"\n[set]\nsolver.duration = 0.5\nsolver.warmup_cycles = 0\n\
+         wave_speed = 3.0\n[sweep]\nwaves = [1, 2]\n",
+    )
+    .unwrap();
+    let sweep_out = dir.join("sweep");
+    support::cli::run_ok(&mut sweep_cmd(&file, &sweep_out));
+    let results = read_json(&sweep_out.join("results.json"));
+    let meta = &results["sweep"];
+    assert_eq!(meta["braidworm_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(meta["git_revision"], braidworm::GIT_REVISION);
+    assert_eq!(meta["set"]["solver.duration"], 0.5);
+    assert_eq!(meta["set"]["actuation.wave_speed"], 3.0);
+    assert_eq!(meta["set"]["solver.warmup_cycles"], 0);
+    assert_eq!(meta["base"]["source"], "embedded segmented_2d");
+    assert_eq!(meta["base"]["scenario"]["geometry"]["kind"], "planar_chain");
+    assert_eq!(
+        meta["base"]["scenario"]["actuation"]["wave_speed"], 0.15,
+        "the base as given, before [set]"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

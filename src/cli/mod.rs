@@ -42,7 +42,14 @@ pub const EXIT_CODES: &str = "Exit codes:
 /// All quantities are SI (m, s, kg, N, rad); options that take degrees end in
 /// `-deg`.
 #[derive(Debug, Parser)]
-#[command(name = "braidworm", version, about, long_about = None, after_help = EXIT_CODES)]
+#[command(
+    name = "braidworm",
+    version,
+    long_version = braidworm::LONG_VERSION,
+    about,
+    long_about = None,
+    after_help = EXIT_CODES
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,

@@ -112,6 +112,9 @@ pub fn load_scenario(path: Option<&Path>, overrides: &[String]) -> anyhow::Resul
 
 #[derive(Serialize)]
 struct SummaryFile<'a> {
+    braidworm_version: &'static str,
+    /// the commit the binary was built from (`unknown` outside git)
+    git_revision: &'static str,
     scenario: &'a Scenario,
     simulated_s: f64,
     wall_s: f64,
@@ -119,7 +122,35 @@ struct SummaryFile<'a> {
     summary: &'a Summary,
 }
 
-/// The per-frame CSV of one robot.
+/// `v` with `decimals` decimals, trailing zeros dropped, `-0` written `0`
+/// (`0.0000003669755445265262` at 9 decimals: `0.000000367`; `-2e-17`:
+/// `0`); NaN and infinities as Rust writes them (`NaN`, `inf`, `-inf`).
+pub fn fixed(v: f64, decimals: usize) -> String {
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    let text = format!("{v:.decimals$}");
+    let text = if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &text
+    };
+    match text {
+        "-0" => "0".to_string(),
+        t => t.to_string(),
+    }
+}
+
+/// Decimals of `timeseries.csv`'s columns: times, lengths (m), speeds
+/// (m/s), fractions and strains to 1e-9 (a nanometre; the f32 positions
+/// hold about 7 digits), work to 1e-12 J (a 1 cm robot's work per frame
+/// is about 1e-9 J), tensions to 1e-6 N (f32's digits at 10 N).
+const DECIMALS: usize = 9;
+const WORK_DECIMALS: usize = 12;
+const TENSION_DECIMALS: usize = 6;
+
+/// The per-frame CSV of one robot (numbers rounded as `DECIMALS` says:
+/// below those digits the values are rounding noise).
 pub fn timeseries_csv(samples: &[FrameSample]) -> String {
     let hoops = samples.first().map_or(0, |s| s.hoop_peak_tension.len());
     let mut header = vec![
@@ -146,7 +177,7 @@ pub fn timeseries_csv(samples: &[FrameSample]) -> String {
     let mut out = header.join(",");
     out.push('\n');
     for s in samples {
-        let mut row = vec![
+        let mut row: Vec<String> = [
             s.time,
             s.com[0],
             s.com[1],
@@ -158,12 +189,18 @@ pub fn timeseries_csv(samples: &[FrameSample]) -> String {
             s.tracked_velocity[1],
             s.tracked_velocity[2],
             s.contact_fraction,
-            s.actuator_work,
-            s.max_strand_strain as f64,
-        ];
-        row.extend(s.hoop_peak_tension.iter().map(|&t| t as f64));
-        let line: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
-        out.push_str(&line.join(","));
+        ]
+        .iter()
+        .map(|&v| fixed(v, DECIMALS))
+        .collect();
+        row.push(fixed(s.actuator_work, WORK_DECIMALS));
+        row.push(fixed(s.max_strand_strain as f64, DECIMALS));
+        row.extend(
+            s.hoop_peak_tension
+                .iter()
+                .map(|&t| fixed(t as f64, TENSION_DECIMALS)),
+        );
+        out.push_str(&row.join(","));
         out.push('\n');
     }
     out
@@ -314,6 +351,8 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         width = 25
     );
     let file = SummaryFile {
+        braidworm_version: braidworm::VERSION,
+        git_revision: braidworm::GIT_REVISION,
         scenario: &scenario,
         simulated_s: sim.time(),
         wall_s: wall,
@@ -347,4 +386,20 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         .into());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixed;
+
+    #[test]
+    fn fixed_rounds_trims_and_has_no_negative_zero() {
+        assert_eq!(fixed(-0.000000000000000022962126831610672, 9), "0");
+        assert_eq!(fixed(-0.0, 9), "0");
+        assert_eq!(fixed(0.0000003669755445265262, 9), "0.000000367");
+        assert_eq!(fixed(0.01, 9), "0.01");
+        assert_eq!(fixed(-1.5, 9), "-1.5");
+        assert_eq!(fixed(12.0, 6), "12");
+        assert_eq!(fixed(f64::NAN, 9), "NaN");
+    }
 }

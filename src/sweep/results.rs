@@ -255,6 +255,11 @@ fn metadata(sweep: &Sweep, shard: Option<Shard>, shard_variants: usize) -> Value
         "name": sweep.name,
         "description": sweep.description,
         "sweep_file": file,
+        "base": {
+            "source": sweep.base_description(),
+            "scenario": toml_to_json(&toml::Value::Table(sweep.base_table().clone())),
+        },
+        "set": sweep.set_values().iter().map(|(k, v)| (k.clone(), toml_to_json(v))).collect::<Map<String, Value>>(),
         "fingerprint": sweep.fingerprint,
         "mode": sweep.mode.name(),
         "repeat": sweep.repeat,
@@ -263,7 +268,8 @@ fn metadata(sweep: &Sweep, shard: Option<Shard>, shard_variants: usize) -> Value
         "parameters": parameters,
         "columns": header(sweep),
         "metric_units": METRICS.iter().map(|m| (m.column.to_string(), Value::String(m.unit.to_string()))).collect::<Map<String, Value>>(),
-        "braidworm_version": env!("CARGO_PKG_VERSION"),
+        "braidworm_version": crate::VERSION,
+        "git_revision": crate::GIT_REVISION,
     })
 }
 
