@@ -20,7 +20,7 @@
 //!   resume, shards and merge.
 //! - [`plot`]: line charts (PNG) for the figures.
 //! - [`render`]: headless wgpu rendering of the mesh: PNG frames and video.
-//! - [`output`]: atomic file writing.
+//! - [`output`]: atomic file writing, stale temporaries, folder locks.
 //! - [`reproduce`]: the paper's figures and claims, each a batch simulation
 //!   decided by an explicit criterion (`braidworm reproduce`).
 //!
@@ -54,3 +54,19 @@ pub mod sweep;
 pub mod toml_keys;
 
 pub use error::{Error, Result};
+
+/// The version of braidworm (`Cargo.toml`).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The git commit braidworm was built from (`-dirty` when tracked files
+/// differed from it), or `unknown` when it was not built in a git checkout
+/// (`build.rs`; the build's `BRAIDWORM_GIT_REVISION` overrides it).
+pub const GIT_REVISION: &str = env!("BRAIDWORM_GIT_REVISION");
+
+/// `VERSION (git GIT_REVISION)`, as `braidworm --version` prints it.
+pub const LONG_VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (git ",
+    env!("BRAIDWORM_GIT_REVISION"),
+    ")"
+);

@@ -9,7 +9,7 @@ use super::UsageError;
 use anyhow::Context;
 use braidworm::builder::build_batch;
 use braidworm::metrics::{FrameSample, Summary};
-use braidworm::output::{ensure_dir, write_atomic};
+use braidworm::output::{ensure_dir, remove_stale_temporaries, write_all_atomic};
 use braidworm::scenario::{Scenario, PROTOTYPE_TOML};
 use braidworm::sim::{Backend, Simulation};
 use clap::Args;
@@ -112,6 +112,9 @@ pub fn load_scenario(path: Option<&Path>, overrides: &[String]) -> anyhow::Resul
 
 #[derive(Serialize)]
 struct SummaryFile<'a> {
+    braidworm_version: &'static str,
+    /// the commit the binary was built from (`unknown` outside git)
+    git_revision: &'static str,
     scenario: &'a Scenario,
     simulated_s: f64,
     wall_s: f64,
@@ -119,7 +122,35 @@ struct SummaryFile<'a> {
     summary: &'a Summary,
 }
 
-/// The per-frame CSV of one robot.
+/// `v` with `decimals` decimals, trailing zeros dropped, `-0` written `0`
+/// (`0.0000003669755445265262` at 9 decimals: `0.000000367`; `-2e-17`:
+/// `0`); NaN and infinities as Rust writes them (`NaN`, `inf`, `-inf`).
+pub fn fixed(v: f64, decimals: usize) -> String {
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    let text = format!("{v:.decimals$}");
+    let text = if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &text
+    };
+    match text {
+        "-0" => "0".to_string(),
+        t => t.to_string(),
+    }
+}
+
+/// Decimals of `timeseries.csv`'s columns: times, lengths (m), speeds
+/// (m/s), fractions and strains to 1e-9 (a nanometre; the f32 positions
+/// hold about 7 digits), work to 1e-12 J (a 1 cm robot's work per frame
+/// is about 1e-9 J), tensions to 1e-6 N (f32's digits at 10 N).
+const DECIMALS: usize = 9;
+const WORK_DECIMALS: usize = 12;
+const TENSION_DECIMALS: usize = 6;
+
+/// The per-frame CSV of one robot (numbers rounded as `DECIMALS` says:
+/// below those digits the values are rounding noise).
 pub fn timeseries_csv(samples: &[FrameSample]) -> String {
     let hoops = samples.first().map_or(0, |s| s.hoop_peak_tension.len());
     let mut header = vec![
@@ -146,7 +177,7 @@ pub fn timeseries_csv(samples: &[FrameSample]) -> String {
     let mut out = header.join(",");
     out.push('\n');
     for s in samples {
-        let mut row = vec![
+        let mut row: Vec<String> = [
             s.time,
             s.com[0],
             s.com[1],
@@ -158,12 +189,18 @@ pub fn timeseries_csv(samples: &[FrameSample]) -> String {
             s.tracked_velocity[1],
             s.tracked_velocity[2],
             s.contact_fraction,
-            s.actuator_work,
-            s.max_strand_strain as f64,
-        ];
-        row.extend(s.hoop_peak_tension.iter().map(|&t| t as f64));
-        let line: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
-        out.push_str(&line.join(","));
+        ]
+        .iter()
+        .map(|&v| fixed(v, DECIMALS))
+        .collect();
+        row.push(fixed(s.actuator_work, WORK_DECIMALS));
+        row.push(fixed(s.max_strand_strain as f64, DECIMALS));
+        row.extend(
+            s.hoop_peak_tension
+                .iter()
+                .map(|&t| fixed(t as f64, TENSION_DECIMALS)),
+        );
+        out.push_str(&row.join(","));
         out.push('\n');
     }
     out
@@ -268,6 +305,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         }
     }
     ensure_dir(&args.out).map_err(|e| UsageError(format!("--out: {e}")))?;
+    // one command at a time writes a folder; held until the end
+    let _lock = super::lock_out(&args.out)?;
+    remove_stale_temporaries(&args.out);
     if let Some(path) = &args.snapshot {
         snapshot_check(path)?;
     }
@@ -296,8 +336,16 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         &scenario.name
     };
     print_summary(name, &summary);
+    let stopped = if summary.failure.is_some() && sim.time() < scenario.solver.duration - 1e-9 {
+        format!(
+            " of {:.2} s (stopped: the robot failed)",
+            scenario.solver.duration
+        )
+    } else {
+        String::new()
+    };
     outln!(
-        "  {:<width$}  {:.2} s simulated in {:.2} s wall ({} backend: {})",
+        "  {:<width$}  {:.2} s simulated{stopped} in {:.2} s wall ({} backend: {})",
         "time",
         sim.time(),
         wall,
@@ -306,6 +354,8 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         width = 25
     );
     let file = SummaryFile {
+        braidworm_version: braidworm::VERSION,
+        git_revision: braidworm::GIT_REVISION,
         scenario: &scenario,
         simulated_s: sim.time(),
         wall_s: wall,
@@ -313,11 +363,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         summary: &summary,
     };
     let json = serde_json::to_string_pretty(&file)?;
-    write_atomic(&args.out.join("summary.json"), json.as_bytes())?;
-    write_atomic(
-        &args.out.join("timeseries.csv"),
-        timeseries_csv(&sim.samples[0]).as_bytes(),
-    )?;
+    let csv = timeseries_csv(&sim.samples[0]);
+    // both written before either is renamed, the summary last: a failed
+    // write leaves the folder's earlier pair as it was
+    write_all_atomic(&[
+        (&args.out.join("timeseries.csv"), csv.as_bytes()),
+        (&args.out.join("summary.json"), json.as_bytes()),
+    ])?;
     outln!(
         "wrote {}/summary.json and timeseries.csv",
         args.out.display()
@@ -337,4 +389,20 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         .into());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixed;
+
+    #[test]
+    fn fixed_rounds_trims_and_has_no_negative_zero() {
+        assert_eq!(fixed(-0.000000000000000022962126831610672, 9), "0");
+        assert_eq!(fixed(-0.0, 9), "0");
+        assert_eq!(fixed(0.0000003669755445265262, 9), "0.000000367");
+        assert_eq!(fixed(0.01, 9), "0.01");
+        assert_eq!(fixed(-1.5, 9), "-1.5");
+        assert_eq!(fixed(12.0, 6), "12");
+        assert_eq!(fixed(f64::NAN, 9), "NaN");
+    }
 }
