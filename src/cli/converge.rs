@@ -27,7 +27,8 @@ use std::path::PathBuf;
 /// headline figure's Richardson estimate, observed order and error at h.
 #[derive(Debug, Args)]
 pub struct ConvergeArgs {
-    /// Scenario TOML file (default: the embedded prototype.toml).
+    /// Scenario TOML file, or the name of an embedded scenario
+    /// (`braidworm scenarios` lists them; default: the embedded prototype).
     pub scenario: Option<PathBuf>,
     /// Simulated duration in s (default: the scenario's `solver.duration`).
     #[arg(long, allow_negative_numbers = true)]

@@ -20,6 +20,7 @@ pub mod merge;
 pub mod render;
 pub mod reproduce;
 pub mod run;
+pub mod scenarios;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -74,6 +75,9 @@ pub enum Command {
     /// Reproduce the paper: its figures and each of its claims, measured by
     /// batch simulation (DIR/report.md, DIR/claims.json, PNGs).
     Reproduce(reproduce::ReproduceArgs),
+    /// List the embedded scenarios (usable by name: `braidworm run
+    /// continuous`), or print one's TOML (`scenarios show NAME`).
+    Scenarios(scenarios::ScenariosArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -90,6 +94,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Merge(args) => merge::run(args),
         Command::Render(args) => render::run(args),
         Command::Reproduce(args) => reproduce::run(args),
+        Command::Scenarios(args) => scenarios::run(args),
     }
 }
 

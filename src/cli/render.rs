@@ -58,7 +58,8 @@ pub const DEFAULT_GRID: [&str; 3] = [
 /// simulated together as one batch.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// Scenario TOML file (default: the embedded prototype.toml).
+    /// Scenario TOML file, or the name of an embedded scenario
+    /// (`braidworm scenarios` lists them; default: the embedded prototype).
     pub scenario: Option<PathBuf>,
     /// Output folder for the frames (created if missing).
     #[arg(long)]

@@ -10,7 +10,7 @@ use anyhow::Context;
 use braidworm::builder::build_batch;
 use braidworm::metrics::{FrameSample, Summary};
 use braidworm::output::{ensure_dir, write_atomic};
-use braidworm::scenario::{Scenario, PROTOTYPE_TOML};
+use braidworm::scenario::{Scenario, EMBEDDED, PROTOTYPE_TOML};
 use braidworm::sim::{Backend, Simulation};
 use clap::Args;
 use serde::Serialize;
@@ -27,7 +27,9 @@ use std::path::{Path, PathBuf};
 /// mass, tracked point position and velocity, cable tensions, per frame).
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Scenario TOML file (default: the embedded prototype.toml).
+    /// Scenario TOML file, or the name of an embedded scenario
+    /// (`prototype`, `continuous`, ...: `braidworm scenarios` lists them;
+    /// default: the embedded prototype).
     pub scenario: Option<PathBuf>,
     /// Output folder (created if missing).
     #[arg(long, default_value = "braidworm-out")]
@@ -91,20 +93,70 @@ pub fn parse_overrides(overrides: &[String]) -> Result<Vec<(String, String)>, Us
         .collect()
 }
 
-/// Loads the scenario of a command: a file, or the embedded prototype.
-pub fn load_scenario(path: Option<&Path>, overrides: &[String]) -> anyhow::Result<Scenario> {
-    let overrides = parse_overrides(overrides)?;
-    let (text, origin) = match path {
-        Some(p) => (
+/// The names of the embedded scenarios, comma-separated (for messages).
+pub fn embedded_names() -> String {
+    EMBEDDED
+        .iter()
+        .map(|(n, _)| *n)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Whether a scenario argument is a bare name (`prototype`): one path
+/// component, not ending in `.toml`.
+fn is_bare_name(path: &Path) -> bool {
+    let mut components = path.components();
+    matches!(
+        (components.next(), components.next()),
+        (Some(std::path::Component::Normal(_)), None)
+    ) && path.extension().is_none_or(|e| e != "toml")
+}
+
+/// The text of the embedded scenario `name`, or a usage error (exit code
+/// 2) that lists the embedded names.
+pub fn embedded_text(name: &str) -> Result<&'static str, UsageError> {
+    EMBEDDED
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, text)| *text)
+        .ok_or_else(|| {
+            UsageError(format!(
+                "{name:?} is neither a file nor an embedded scenario; the embedded scenarios \
+                 are {} (`braidworm scenarios` lists them)",
+                embedded_names()
+            ))
+        })
+}
+
+/// The text of a command's scenario argument and its name for messages:
+/// an existing file; a bare name without `.toml` (`prototype`) that is no
+/// file: the embedded scenario of that name; none: the embedded prototype.
+pub fn scenario_text(path: Option<&Path>) -> Result<(String, String), UsageError> {
+    match path {
+        Some(p) if !p.exists() && is_bare_name(p) => {
+            let name = p.to_string_lossy();
+            Ok((
+                embedded_text(&name)?.to_string(),
+                format!("{name}.toml (embedded)"),
+            ))
+        }
+        Some(p) => Ok((
             std::fs::read_to_string(p)
                 .map_err(|e| UsageError(format!("{}: cannot read scenario: {e}", p.display())))?,
             p.display().to_string(),
-        ),
-        None => (
+        )),
+        None => Ok((
             PROTOTYPE_TOML.to_string(),
             "prototype.toml (embedded)".to_string(),
-        ),
-    };
+        )),
+    }
+}
+
+/// Loads the scenario of a command: a file, an embedded scenario by name,
+/// or the embedded prototype (see [`scenario_text`]).
+pub fn load_scenario(path: Option<&Path>, overrides: &[String]) -> anyhow::Result<Scenario> {
+    let overrides = parse_overrides(overrides)?;
+    let (text, origin) = scenario_text(path)?;
     Ok(Scenario::from_toml_with_overrides(
         &text, &origin, &overrides,
     )?)
