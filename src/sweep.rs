@@ -63,7 +63,7 @@ pub mod plot;
 pub mod results;
 pub mod run;
 
-pub use file::{Mode, Parameter, Sweep, Variant};
+pub use file::{Mode, Override, Parameter, Sweep, Variant};
 pub use results::{merge, Merged, ResultRow, Shard, METRICS};
 pub use run::{Observer, RunOptions, Runner};
 

@@ -8,14 +8,14 @@
 //! a killed run: Ctrl-C) always leaves valid files holding the finished
 //! variants, and rerunning the same command skips them.
 
-use super::run::BackendArg;
+use super::run::{parse_overrides, BackendArg};
 use super::UsageError;
 use braidworm::output::ensure_dir;
 use braidworm::sweep::results::{
     read_existing, remove_stale_temporaries, write_results, RESULTS_CSV, RESULTS_JSON,
 };
 use braidworm::sweep::{
-    plot::write_plots, Observer, ResultRow, RunOptions, Runner, Shard, Sweep, SweepError,
+    plot::write_plots, Observer, Override, ResultRow, RunOptions, Runner, Shard, Sweep, SweepError,
 };
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -68,6 +68,41 @@ pub struct SweepArgs {
     /// Only parse and validate the sweep, print its size, write nothing.
     #[arg(long)]
     pub check: bool,
+    /// Override a base scenario value by its dotted key or alias, e.g.
+    /// `--set geometry.length=0.3` (repeatable): applied after the sweep
+    /// file's [set], before its swept values (a swept key is refused).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Simulated duration of every variant in s (`--set
+    /// solver.duration=S`; default: the sweep file's, else the base's).
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+}
+
+/// The `--set` and `--duration` values of a sweep, checked.
+fn overrides(args: &SweepArgs) -> anyhow::Result<Vec<Override>> {
+    let mut out: Vec<Override> = parse_overrides(&args.overrides)?
+        .into_iter()
+        .map(|(key, value)| Override {
+            option: format!("--set {key}={value}"),
+            key,
+            value,
+        })
+        .collect();
+    if let Some(d) = args.duration {
+        if !(d.is_finite() && d > 0.0 && d <= 1e5) {
+            return Err(UsageError(format!(
+                "--duration = {d} is out of range: 0 < duration <= 1e5 s"
+            ))
+            .into());
+        }
+        out.push(Override {
+            key: "solver.duration".into(),
+            value: format!("{d:?}"),
+            option: format!("--duration {d}"),
+        });
+    }
+    Ok(out)
 }
 
 /// A sweep error as the CLI reports it: user input exits with code 2.
@@ -150,7 +185,7 @@ impl Observer for Progress<'_> {
 
 /// Runs `braidworm sweep`.
 pub fn run(args: SweepArgs) -> anyhow::Result<()> {
-    let sweep = Sweep::load(&args.sweep).map_err(cli_error)?;
+    let sweep = Sweep::load_with_overrides(&args.sweep, &overrides(&args)?).map_err(cli_error)?;
     let shard =
         Shard::resolve(args.shard.as_deref(), |k| std::env::var(k).ok()).map_err(cli_error)?;
     if args.batch_size == Some(0) {

@@ -83,6 +83,20 @@ impl Variant {
     }
 }
 
+/// A value given on the command line (`braidworm sweep --set KEY=VALUE`,
+/// `--duration S`): applied to the base scenario after the file's `[set]`
+/// and before the swept values; a key the sweep varies is refused.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    /// The key as given: dotted, an alias, or `scale`.
+    pub key: String,
+    /// The value as TOML text (`45`, `"sine"`, `[1, 2]`; a bare word is a
+    /// string).
+    pub value: String,
+    /// How the user gave it, for messages: `--set waves=3`, `--duration 4`.
+    pub option: String,
+}
+
 /// Where the base scenario comes from.
 #[derive(Debug, Clone, PartialEq)]
 enum BaseSource {
@@ -121,6 +135,8 @@ pub struct Sweep {
     base_scale: f64,
     /// `[set]` entries: canonical key and span of the value in `text`.
     set_spans: Vec<(String, Range<usize>)>,
+    /// Command-line overrides: canonical key and the option that gave it.
+    overrides: Vec<(String, String)>,
     /// Where the base came from.
     base_source: BaseSource,
 }

@@ -3,8 +3,8 @@
 
 use super::resolve::{apply, scenario_error_key};
 use super::scale::scale_factor;
-use super::{at, invalid, syntax, BaseSource, Mode, Parameter, Sweep};
-use crate::scenario::EMBEDDED;
+use super::{at, invalid, syntax, BaseSource, Mode, Override, Parameter, Sweep};
+use crate::scenario::{parse_value, EMBEDDED};
 use crate::sweep::{canonical_key, closest_key, SweepError, MAX_REPEAT, SCALE};
 use std::ops::Range;
 use std::path::Path;
@@ -67,16 +67,35 @@ fn value_at<'a>(
 impl Sweep {
     /// Loads a sweep file; a base path in it is relative to the file.
     pub fn load(path: &Path) -> Result<Self, SweepError> {
+        Self::load_with_overrides(path, &[])
+    }
+
+    /// [`Sweep::load`] with command-line `overrides` ([`Override`]) applied
+    /// to the base after the file's `[set]`.
+    pub fn load_with_overrides(path: &Path, overrides: &[Override]) -> Result<Self, SweepError> {
         let origin = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| invalid(format!("{origin}: "), format!("cannot read the file: {e}")))?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        Self::from_toml_str(&text, &origin, dir)
+        Self::from_toml_str_with_overrides(&text, &origin, dir, overrides)
     }
 
     /// Parses, expands and validates a sweep; `origin` names the file in
     /// messages and `base_dir` is where a base path is looked up.
     pub fn from_toml_str(text: &str, origin: &str, base_dir: &Path) -> Result<Self, SweepError> {
+        Self::from_toml_str_with_overrides(text, origin, base_dir, &[])
+    }
+
+    /// [`Sweep::from_toml_str`] with command-line `overrides`: each is
+    /// applied to the base after the file's `[set]` (replacing an entry
+    /// there) and before the swept values; a key the sweep varies is
+    /// refused (the swept values would replace it).
+    pub fn from_toml_str_with_overrides(
+        text: &str,
+        origin: &str,
+        base_dir: &Path,
+        overrides: &[Override],
+    ) -> Result<Self, SweepError> {
         let table: toml::Table = toml::from_str(text).map_err(|e| syntax(origin, text, &e))?;
         let spanned = DeTable::parse(text).map_err(|e| syntax(origin, text, &e))?;
         let doc = spanned.get_ref();
@@ -328,6 +347,7 @@ impl Sweep {
             base: base_table,
             base_scale: 1.0,
             set_spans: Vec::new(),
+            overrides: Vec::new(),
             base_source,
         };
 
@@ -377,6 +397,33 @@ impl Sweep {
                 }
                 sweep.set_spans.push((key.to_string(), leaf.value_span));
             }
+        }
+        // --set and --duration: after [set], before the swept values.
+        for o in overrides {
+            let fail = |message: String| invalid(format!("{}: ", o.option), message);
+            let Some((key, _)) = canonical_key(&o.key) else {
+                return Err(fail(format!(
+                    "unknown scenario key `{}` (did you mean `{}`?)",
+                    o.key,
+                    closest_key(&o.key)
+                )));
+            };
+            if let Some(p) = sweep.parameters.iter().find(|p| p.key == key) {
+                return Err(fail(format!(
+                    "the sweep varies {key} (`{}` in [sweep] of {origin}); its swept values \
+                     would replace this one",
+                    p.name
+                )));
+            }
+            let value = parse_value(key, &o.value).map_err(|e| fail(e.to_string()))?;
+            if key == SCALE {
+                sweep.base_scale = scale_factor(&value).map_err(fail)?;
+            } else {
+                apply(&mut sweep.base, key, value).map_err(|e| fail(scenario_error_key(&e).1))?;
+            }
+            sweep.set_spans.retain(|(k, _)| k != key);
+            sweep.overrides.retain(|(k, _)| k != key);
+            sweep.overrides.push((key.to_string(), o.option.clone()));
         }
         if let Some(p) = sweep.parameters.iter().find(|p| p.key == SCALE) {
             for (v, span) in p.values.iter().zip(&p.value_spans) {

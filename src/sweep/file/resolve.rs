@@ -135,6 +135,9 @@ impl Sweep {
         {
             return in_sweep(&p.value_spans[i]);
         }
+        if let Some((_, option)) = self.overrides.iter().find(|(k, _)| k == key) {
+            return format!("{option}: ");
+        }
         if let Some((_, span)) = self.set_spans.iter().find(|(k, _)| k == key) {
             return in_sweep(span);
         }
@@ -146,6 +149,9 @@ impl Sweep {
                 .find(|(p, _)| p.key == SCALE)
             {
                 return in_sweep(&p.value_spans[i]);
+            }
+            if let Some((_, option)) = self.overrides.iter().find(|(k, _)| k == SCALE) {
+                return format!("{option}: ");
             }
             if let Some((_, span)) = self.set_spans.iter().find(|(k, _)| k == SCALE) {
                 return in_sweep(span);
