@@ -18,7 +18,8 @@
 //! - [`sim`]: runs a batch for a duration and collects samples.
 //! - [`sweep`]: sweep files, variants in batches, `results.csv`/`results.json`,
 //!   resume, shards and merge.
-//! - [`plot`]: line charts (PNG) for the figures.
+//! - [`plot`]: line charts (PNG, SVG) for the figures.
+//! - [`progress`]: progress of long simulations, for the CLI's bars.
 //! - [`render`]: headless wgpu rendering of the mesh: PNG frames and video.
 //! - [`output`]: atomic file writing.
 //! - [`reproduce`]: the paper's figures and claims, each a batch simulation
@@ -44,6 +45,7 @@ pub mod metrics;
 pub mod model;
 pub mod output;
 pub mod plot;
+pub mod progress;
 pub mod render;
 pub mod reproduce;
 pub mod scenario;

@@ -43,6 +43,12 @@ pub const SMA_1CM_TOML: &str = include_str!(concat!(
     "/assets/scenarios/sma_1cm.toml"
 ));
 
+/// What a quick run's verdicts are worth, in one line (the CLI prints it
+/// after a quick run; `report.md` says it too).
+pub const QUICK_CAVEAT: &str = "--quick runs coarse meshes (8 strands per family, twice the \
+     substep, two steady cycles): a verdict can differ from the full run's (`braidworm \
+     reproduce` without --quick decides)";
+
 /// Errors of a reproduction run.
 #[derive(Debug, Error)]
 pub enum ReproduceError {

@@ -202,3 +202,73 @@ fn sweep_set_of_a_swept_or_unknown_key_and_a_bad_duration_are_refused() {
     let line = refused(&["--set", "nothing"]);
     assert!(line.contains("KEY=VALUE"), "{line}");
 }
+
+#[test]
+fn progress_steps_the_same_frames_in_chunks_and_counts_robot_seconds() {
+    let scenario = support::scenarios::scenario(
+        SEGMENTED_2D_TOML,
+        &[
+            ("actuation.wave_speed", "3.0"),
+            ("solver.warmup_cycles", "0"),
+        ],
+    );
+    let duration = 0.37;
+    let mut whole = braidworm::sim::Simulation::from_scenario(&scenario).unwrap();
+    whole.try_run_for(duration).unwrap();
+    let mut chunked = braidworm::sim::Simulation::from_scenario(&scenario).unwrap();
+    braidworm::progress::enable(true);
+    let before = braidworm::progress::simulated_robot_seconds();
+    let mut reports = Vec::new();
+    braidworm::progress::run_for(&mut chunked, duration, |s| reports.push(s.time())).unwrap();
+    let counted = braidworm::progress::simulated_robot_seconds() - before;
+    braidworm::progress::enable(false);
+    assert_eq!(
+        reports.len(),
+        37,
+        "one report per frame of 0.01 s: {reports:?}"
+    );
+    assert!(reports.windows(2).all(|w| w[1] > w[0]));
+    assert!((counted - chunked.time()).abs() < 1e-5, "{counted} robot-s");
+    assert_eq!(whole.time(), chunked.time());
+    assert_eq!(
+        whole.samples, chunked.samples,
+        "the same frames, bit for bit"
+    );
+    assert_eq!(whole.state.position, chunked.state.position);
+}
+
+#[test]
+fn progress_stays_off_stderr_in_a_pipe_and_off_stdout() {
+    // stderr is a pipe here: no bar, no progress lines
+    let out = temp_dir("quiet_run");
+    let mut cmd = braidworm();
+    cmd.args(["run", "segmented_2d", "--backend", "cpu", "--out"])
+        .arg(&out)
+        .args(FAST);
+    let run = run_ok(&mut cmd);
+    assert!(run.stderr.is_empty(), "run: {:?}", run.stderr);
+    assert!(!run.stdout.contains("ETA"), "{}", run.stdout);
+    let converge = run_ok(
+        braidworm()
+            .args(["converge", "segmented_2d", "--backend", "cpu"])
+            .args(FAST),
+    );
+    assert!(
+        converge.stderr.is_empty(),
+        "converge: {:?}",
+        converge.stderr
+    );
+    // sweep: its one opening line (what runs, what is done) and nothing else
+    let file = small_sweep("quiet_sweep");
+    let sweep = run_ok(&mut support::cli::sweep_cmd(
+        &file,
+        &file.parent().unwrap().join("out"),
+    ));
+    let lines: Vec<&str> = sweep.stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "sweep: {:?}", sweep.stderr);
+    assert!(
+        lines[0].contains("0 already done, 2 to run"),
+        "{}",
+        lines[0]
+    );
+}

@@ -20,8 +20,10 @@ use braidworm::output::write_atomic;
 use braidworm::scenario::Scenario;
 use braidworm::sim::Device;
 use clap::Args;
+use indicatif::ProgressBar;
 use serde::Serialize;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Run a scenario at its substep h, at h/2 and at h/4, and report each
 /// headline figure's Richardson estimate, observed order and error at h.
@@ -75,7 +77,57 @@ fn headline(s: &Summary) -> [(&'static str, &'static str, f64); 6] {
     ]
 }
 
-fn simulate(device: &Device, scenario: &Scenario) -> anyhow::Result<Summary> {
+/// The progress of the three runs on one bar: each moves it by its
+/// simulated time times its cost (h/4 steps four times as many substeps
+/// per simulated second as h); the message shows each one's time.
+struct Progress {
+    bar: ProgressBar,
+    /// Simulated ms of each run.
+    times: [AtomicU64; 3],
+    duration: f64,
+}
+
+impl Progress {
+    const WEIGHTS: [u64; 3] = [1, 2, 4];
+
+    fn new(duration: f64) -> Self {
+        let total = super::progress::ms(duration) * Self::WEIGHTS.iter().sum::<u64>();
+        Progress {
+            bar: super::progress::bar("converge", total, Self::message([0.0; 3], duration)),
+            times: Default::default(),
+            duration,
+        }
+    }
+
+    fn message(t: [f64; 3], duration: f64) -> String {
+        format!(
+            "h {:.2}, h/2 {:.2}, h/4 {:.2} of {duration:.2} s simulated",
+            t[0], t[1], t[2]
+        )
+    }
+
+    fn show(&self) {
+        let t = |k: usize| self.times[k].load(Ordering::Relaxed) as f64 / 1000.0;
+        self.bar
+            .set_message(Self::message([t(0), t(1), t(2)], self.duration));
+    }
+
+    /// Run `k` has reached simulated time `time`.
+    fn set(&self, k: usize, time: f64) {
+        let now = super::progress::ms(time);
+        let before = self.times[k].swap(now, Ordering::Relaxed);
+        self.bar.inc(now.saturating_sub(before) * Self::WEIGHTS[k]);
+        self.show();
+    }
+}
+
+/// Runs the simulation of substep `k` (h / 2^k).
+fn simulate(
+    device: &Device,
+    scenario: &Scenario,
+    progress: &Progress,
+    k: usize,
+) -> anyhow::Result<Summary> {
     let model = build_batch(&[scenario.robot_spec()?]);
     let mut sim = device.simulation(
         model,
@@ -83,7 +135,9 @@ fn simulate(device: &Device, scenario: &Scenario) -> anyhow::Result<Summary> {
         scenario.substeps_per_frame(),
     )?;
     sim.threads = 1;
-    sim.try_run_for(scenario.solver.duration)?;
+    braidworm::progress::run_for(&mut sim, scenario.solver.duration, |s| {
+        progress.set(k, s.time())
+    })?;
     let summary = sim
         .summaries(scenario.solver.warmup_cycles)
         .into_iter()
@@ -134,13 +188,15 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
     if let Some(warning) = device.fallback_warning() {
         eprintln!("warning: {warning}");
     }
+    let progress = &Progress::new(base.solver.duration);
     let summaries: Vec<anyhow::Result<Summary>> = if device.backend_name() == "cpu" {
         std::thread::scope(|scope| {
             let handles: Vec<_> = scenarios
                 .iter()
-                .map(|s| {
+                .enumerate()
+                .map(|(k, s)| {
                     let device = &device;
-                    scope.spawn(move || simulate(device, s))
+                    scope.spawn(move || simulate(device, s, progress, k))
                 })
                 .collect();
             handles
@@ -152,8 +208,13 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
                 .collect()
         })
     } else {
-        scenarios.iter().map(|s| simulate(&device, s)).collect()
+        scenarios
+            .iter()
+            .enumerate()
+            .map(|(k, s)| simulate(&device, s, progress, k))
+            .collect()
     };
+    progress.bar.finish_and_clear();
     let summaries = summaries.into_iter().collect::<anyhow::Result<Vec<_>>>()?;
     let rows: Vec<_> = summaries.iter().map(headline).collect();
     let figures: Vec<Figure> = (0..rows[0].len())

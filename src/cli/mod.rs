@@ -17,6 +17,7 @@ pub mod bench;
 pub mod converge;
 pub mod info;
 pub mod merge;
+pub mod progress;
 pub mod render;
 pub mod reproduce;
 pub mod run;
@@ -24,7 +25,7 @@ pub mod scenarios;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
@@ -84,6 +85,8 @@ pub enum Command {
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     // before any thread starts: keep Mesa's display probe off stderr
     braidworm::gpu::context::quiet_headless_vulkan();
+    // progress bars on a terminal only: pipes and CI logs stay quiet
+    braidworm::progress::enable(std::io::stderr().is_terminal());
     match cli.command {
         Command::Analytic(args) => analytic::run(args),
         Command::Run(args) => run::run(args),

@@ -338,6 +338,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     let mut sim_frames = 0u64;
     let mut warned = false;
     let mut last_time = 0.0;
+    let bar = super::progress::simulated("render", duration);
     for k in 0..frames {
         let t = k as f64 / args.fps;
         // the first frame boundary at or after t
@@ -349,11 +350,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
             sim_frames = wanted;
         }
         if !warned && sim.failed.iter().any(|&f| f) {
-            eprintln!(
-                "warning: a robot failed its health check at t = {:.3} s (see `braidworm run`); \
-                 rendering goes on",
-                sim.time()
-            );
+            bar.suspend(|| {
+                eprintln!(
+                    "warning: a robot failed its health check at t = {:.3} s (see `braidworm \
+                     run`); rendering goes on",
+                    sim.time()
+                )
+            });
             warned = true;
         }
         let begun = Instant::now();
@@ -365,8 +368,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
             pixels: frame.pixels,
             overlay: frame.overlay,
         })?;
+        super::progress::set_time(&bar, last_time, duration);
     }
+    bar.set_message("encoding the last frames".to_string());
     let stats = sink.finish()?;
+    bar.finish_and_clear();
     let wall = started.elapsed();
 
     // ---- report ----

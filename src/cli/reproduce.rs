@@ -4,8 +4,9 @@
 
 use super::run::BackendArg;
 use super::UsageError;
-use braidworm::reproduce::{reproduce, Mode, Options};
+use braidworm::reproduce::{reproduce, Mode, Options, QUICK_CAVEAT};
 use clap::Args;
+use indicatif::{ProgressBar, ProgressState, ProgressStyle};
 use std::path::PathBuf;
 
 /// Reproduce the paper: Figs. 11-13, the sweeps behind its claims, and a
@@ -30,6 +31,40 @@ pub struct ReproduceArgs {
     pub threads: usize,
 }
 
+/// The steps of a run, as its progress lines name them (Fig. 11, Fig. 12,
+/// claims 1-5, Fig. 13, claims 6-9), weighted by their share of a quick
+/// run's wall time (per mille, measured on 2 cores), so that the bar's ETA
+/// means something.
+const STEP_WEIGHTS: [u64; 12] = [2, 95, 47, 120, 69, 114, 80, 55, 9, 60, 267, 82];
+
+/// The bar of a run (hidden unless stderr is a terminal): the step and
+/// the robot-seconds simulated so far.
+fn progress_bar() -> ProgressBar {
+    let bar = super::progress::bar(
+        "reproduce",
+        STEP_WEIGHTS.iter().sum(),
+        "starting".to_string(),
+    );
+    if bar.is_hidden() {
+        return bar;
+    }
+    let style = ProgressStyle::with_template(
+        &super::progress::TEMPLATE.replace("{wide_msg}", "{wide_msg} {robot_s} robot-s simulated"),
+    )
+    .map(|s| {
+        s.progress_chars("=> ").with_key(
+            "robot_s",
+            |_: &ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{:.1}", braidworm::progress::simulated_robot_seconds());
+            },
+        )
+    });
+    if let Ok(style) = style {
+        bar.set_style(style);
+    }
+    bar
+}
+
 /// Runs `braidworm reproduce`.
 pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
     if args.out.as_os_str().is_empty() {
@@ -49,11 +84,20 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         backend: args.backend.into(),
         threads: args.threads,
     };
-    let start = std::time::Instant::now();
+    let bar = progress_bar();
+    let mut step = 0;
     let mut progress = |line: &str| {
-        eprintln!("[{:6.1} s] {line}", start.elapsed().as_secs_f64());
+        if line.starts_with("warning:") {
+            bar.suspend(|| eprintln!("{line}"));
+            return;
+        }
+        bar.set_position(STEP_WEIGHTS[..step.min(STEP_WEIGHTS.len())].iter().sum());
+        bar.set_message(line.to_string());
+        step += 1;
     };
-    let report = reproduce(&args.out, &options, &mut progress)?;
+    let report = reproduce(&args.out, &options, &mut progress);
+    bar.finish_and_clear();
+    let report = report?;
     for c in &report.claims {
         outln!(
             "claim {}: {} — {}",
@@ -68,6 +112,9 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         report.claims.len(),
         report.wall_time_s
     );
+    if args.quick {
+        outln!("note: {QUICK_CAVEAT}");
+    }
     outln!("wrote {}", args.out.join("report.md").display());
     outln!("wrote {}", args.out.join("claims.json").display());
     Ok(())

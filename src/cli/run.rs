@@ -331,9 +331,15 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         eprintln!("warning: {warning}");
     }
     sim.threads = args.threads;
+    let duration = scenario.solver.duration;
+    let bar = super::progress::simulated("run", duration);
     let started = std::time::Instant::now();
-    sim.try_run_for(scenario.solver.duration)?;
+    let stepped = braidworm::progress::run_for(&mut sim, duration, |s| {
+        super::progress::set_time(&bar, s.time(), duration)
+    });
     let wall = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    stepped?;
     let summary = sim
         .summaries(scenario.solver.warmup_cycles)
         .into_iter()

@@ -18,7 +18,7 @@ use braidworm::sweep::{
     plot::write_plots, Observer, Override, ResultRow, RunOptions, Runner, Shard, Sweep, SweepError,
 };
 use clap::Args;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::ProgressBar;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -126,7 +126,6 @@ struct Progress<'a> {
     failed: usize,
     total_seconds: f64,
     done_seconds: f64,
-    batches: usize,
     started: Instant,
 }
 
@@ -144,16 +143,6 @@ impl Progress<'_> {
 }
 
 impl Observer for Progress<'_> {
-    fn batch_started(&mut self, variants: usize) {
-        self.batches += 1;
-        if self.bar.is_hidden() {
-            eprintln!(
-                "sweep: batch {} of {variants} variants ({} done of {})",
-                self.batches, self.done_variants, self.total_variants
-            );
-        }
-    }
-
     fn simulated(&mut self, robot_seconds: f64) {
         self.done_seconds += robot_seconds;
         self.bar.set_position(self.position());
@@ -169,16 +158,6 @@ impl Observer for Progress<'_> {
         let rows: Vec<ResultRow> = self.rows.values().cloned().collect();
         write_results(self.dir, self.sweep, &rows, self.shard)?;
         self.bar.set_message(self.message());
-        if self.bar.is_hidden() {
-            let wall = self.started.elapsed().as_secs_f64();
-            let rate = self.done_seconds / wall.max(1e-9);
-            let eta = (self.total_seconds - self.done_seconds).max(0.0) / rate.max(1e-12);
-            eprintln!(
-                "sweep: {} ({} failed), {wall:.1} s wall, ETA {eta:.0} s",
-                self.message(),
-                self.failed
-            );
-        }
         Ok(())
     }
 }
@@ -238,15 +217,15 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         runner.device()
     );
     let total_seconds = sweep.simulated_seconds(&pending);
-    let bar = ProgressBar::with_draw_target(
-        Some((total_seconds * 1000.0).round() as u64),
-        ProgressDrawTarget::stderr(),
+    // on a terminal only (the line above is the log's record)
+    let bar = super::progress::bar(
+        "sweep",
+        super::progress::ms(total_seconds),
+        format!(
+            "0/{} variants, 0.0/{total_seconds:.1} robot-s simulated",
+            pending.len()
+        ),
     );
-    if let Ok(style) = ProgressStyle::with_template(
-        "{spinner} {elapsed_precise} [{wide_bar}] {msg}, ETA {eta_precise}",
-    ) {
-        bar.set_style(style.progress_chars("=> "));
-    }
     let mut progress = Progress {
         sweep: &sweep,
         dir: &args.out,
@@ -258,7 +237,6 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         failed: 0,
         total_seconds,
         done_seconds: 0.0,
-        batches: 0,
         started: Instant::now(),
     };
     progress.bar.set_message(progress.message());

@@ -100,7 +100,8 @@ pub fn run(
         let mut sim =
             backend.simulation(model, first.solver.substep, first.substeps_per_frame())?;
         sim.threads = options.threads;
-        sim.try_run_for(duration)?;
+        // (progress::run_for steps the same frames, counting robot-seconds)
+        crate::progress::run_for(&mut sim, duration, |_| ())?;
         let device = format!("{} ({})", sim.backend_name(), sim.device());
         let outcomes = group
             .iter()

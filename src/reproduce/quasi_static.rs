@@ -107,7 +107,7 @@ pub fn measure_strain(
     let mut sim = backend.simulation(build_batch(&specs), setup.substep, substeps)?;
     sim.threads = options.threads;
     let rest: Vec<f64> = (0..specs.len()).map(|r| centroid_length(&sim, r)).collect();
-    sim.try_run_for(setup.ramp)?;
+    crate::progress::run_for(&mut sim, setup.ramp, |_| ())?;
     sim.sync_state()?;
     Ok(alphas_deg
         .iter()

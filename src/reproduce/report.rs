@@ -15,7 +15,9 @@ fn cell(text: &str) -> String {
 pub fn markdown(report: &Report) -> String {
     let mut md = String::new();
     let mode = match report.mode {
-        Mode::Quick => "quick (coarse meshes, two steady cycles)",
+        Mode::Quick => {
+            "quick (coarse meshes, two steady cycles; a verdict can differ from the full run's)"
+        }
         Mode::Full => "full (prototype-size robots, three steady cycles)",
     };
     let holding = report.claims.iter().filter(|c| c.verdict).count();
