@@ -1,12 +1,17 @@
-//! Line charts written as PNG files, and a small CSV writer, for the paper's
-//! figures and for sweeps of the simulator.
+//! Line charts written as PNG or SVG files, and a small CSV writer, for the
+//! paper's figures and for sweeps of the simulator.
 //!
 //! A [`LineChart`] has a title, axis labels (with units), and any number of
 //! [`Series`], each drawn solid, dashed or as markers in its own colour and named in the
-//! legend. [`LineChart::write_png`] draws one chart; [`write_stacked_png`]
-//! draws several charts one above the other (the paper's Fig. 13 has position
-//! on top of velocity). Text uses the DejaVu Sans font shipped in
-//! `assets/fonts/` (no system fonts are read). Every file is written to a
+//! legend; a series of discrete values (a sweep's) also marks its points
+//! ([`Series::marked`]). An axis whose values are all whole numbers (a
+//! count of waves or hoops, a list index) gets whole-number ticks.
+//! [`LineChart::write`] draws one chart; [`write_stacked`] draws several
+//! charts one above the other (the paper's Fig. 13 has position on top of
+//! velocity), as PNG or, for a `.svg` path, as SVG ([`ImageFormat`]);
+//! [`charts_csv`] gives the charts' data as a table. Text uses the DejaVu
+//! Sans font shipped in `assets/fonts/` (no system fonts are read; an SVG
+//! names the font family `sans-serif`). Every file is written to a
 //! temporary sibling and renamed into place ([`crate::output`]), so a reader
 //! never sees half a file.
 
@@ -102,6 +107,9 @@ pub struct Series {
     pub style: LineStyle,
     /// Line colour.
     pub color: Rgb,
+    /// Also a filled circle at every point (discrete values joined by a
+    /// line; [`LineStyle::Markers`] draws circles only).
+    pub marked: bool,
 }
 
 impl Series {
@@ -112,7 +120,15 @@ impl Series {
             points,
             style: LineStyle::Solid,
             color: Rgb::BLACK,
+            marked: false,
         }
+    }
+
+    /// The same series with a circle at every point as well as its line
+    /// (the values of a sweep, discrete).
+    pub fn marked(mut self) -> Self {
+        self.marked = true;
+        self
     }
 
     /// The same series drawn dashed.
@@ -256,18 +272,112 @@ impl LineChart {
             });
             widen(lo, hi, margin)
         };
+        // a whole-number axis of one value: one unit either side
+        let whole_span = |values: &mut dyn Iterator<Item = f64>, margin: f64| {
+            let values: Vec<f64> = values.collect();
+            let (lo, hi) = values
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                    (lo.min(v), hi.max(v))
+                });
+            if lo == hi && whole_numbers(&mut values.iter().copied()) {
+                (lo - 1.0, hi + 1.0)
+            } else {
+                span(&mut values.into_iter(), margin)
+            }
+        };
+        // markers at the ends stay whole inside the plotting area
+        let marked = self
+            .series
+            .iter()
+            .any(|s| s.marked || s.style == LineStyle::Markers);
+        let x_margin = if marked { 0.03 } else { 0.0 };
         let x = self
             .x_range
-            .unwrap_or_else(|| span(&mut points().map(|p| p.0), 0.0));
+            .unwrap_or_else(|| whole_span(&mut points().map(|p| p.0), x_margin));
         let y = self
             .y_range
-            .unwrap_or_else(|| span(&mut points().map(|p| p.1), 0.05));
+            .unwrap_or_else(|| whole_span(&mut points().map(|p| p.1), 0.05));
         (x, y)
+    }
+
+    /// Whether the x and the y values are all whole numbers.
+    fn whole_axes(&self) -> (bool, bool) {
+        let points = || self.series.iter().flat_map(|s| s.points.iter());
+        (
+            whole_numbers(&mut points().map(|p| p.0)),
+            whole_numbers(&mut points().map(|p| p.1)),
+        )
     }
 
     /// Draws the chart into the PNG file `path` (atomically).
     pub fn write_png(&self, path: &Path) -> Result<()> {
         write_stacked_png(path, std::slice::from_ref(self))
+    }
+
+    /// Draws the chart into `path`, SVG for a `.svg` path, else PNG
+    /// ([`write_stacked`]).
+    pub fn write(&self, path: &Path) -> Result<()> {
+        write_stacked(path, std::slice::from_ref(self))
+    }
+}
+
+/// The image formats of a chart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ImageFormat {
+    /// A bitmap, the chart's size in pixels.
+    #[default]
+    Png,
+    /// Vector graphics (text as `<text>` in the `sans-serif` family).
+    Svg,
+}
+
+impl ImageFormat {
+    /// The file extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            ImageFormat::Png => "png",
+            ImageFormat::Svg => "svg",
+        }
+    }
+
+    /// SVG for a path ending in `.svg` (any case), else PNG.
+    pub fn of_path(path: &Path) -> Self {
+        match path.extension() {
+            Some(e) if e.eq_ignore_ascii_case("svg") => ImageFormat::Svg,
+            _ => ImageFormat::Png,
+        }
+    }
+}
+
+/// Whether every value is a whole number (an axis of counts or list
+/// indices: drawn with whole-number ticks).
+fn whole_numbers(values: &mut dyn Iterator<Item = f64>) -> bool {
+    let mut any = false;
+    for v in values {
+        if !(v.abs() < 1e9 && v == v.round()) {
+            return false;
+        }
+        any = true;
+    }
+    any
+}
+
+/// The ticks of a whole-number axis over `(lo, hi)`: at most one per
+/// whole number (plotters picks steps of 1, 2, 5, 10, ... when it may draw
+/// no more ticks than there are whole numbers in the range), at most 10.
+fn whole_ticks((lo, hi): (f64, f64)) -> usize {
+    let count = (hi.floor() - lo.ceil()).max(0.0) as usize + 1;
+    count.clamp(1, 10)
+}
+
+/// The label of a tick on a whole-number axis: the number, or nothing
+/// between whole numbers.
+fn whole_label(v: &f64) -> String {
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{v:.0}")
+    } else {
+        String::new()
     }
 }
 
@@ -295,6 +405,17 @@ fn plot_error(path: &Path, message: impl Into<String>) -> Error {
 /// together. Every chart is checked with [`LineChart::validate`] before
 /// anything is written.
 pub fn write_stacked_png(path: &Path, charts: &[LineChart]) -> Result<()> {
+    write_stacked_as(path, charts, ImageFormat::Png)
+}
+
+/// [`write_stacked_png`] as SVG for a `.svg` path ([`ImageFormat::of_path`]),
+/// else PNG.
+pub fn write_stacked(path: &Path, charts: &[LineChart]) -> Result<()> {
+    write_stacked_as(path, charts, ImageFormat::of_path(path))
+}
+
+/// [`write_stacked_png`] in `format`, whatever the path's extension.
+pub fn write_stacked_as(path: &Path, charts: &[LineChart], format: ImageFormat) -> Result<()> {
     if charts.is_empty() {
         return Err(plot_error(path, "no charts to draw"));
     }
@@ -315,19 +436,36 @@ pub fn write_stacked_png(path: &Path, charts: &[LineChart]) -> Result<()> {
     }
     let height = height as u32;
     ensure_font().map_err(|m| plot_error(path, m))?;
-    write_atomic_with(path, |tmp| {
-        let err = |e: &dyn std::fmt::Display| plot_error(path, e.to_string());
-        let root = BitMapBackend::new(tmp, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let mut rest = root.clone();
-        for chart in charts {
-            let (top, bottom) = rest.split_vertically(chart.size.1);
-            draw_chart(&top, chart).map_err(|e| err(&e))?;
-            rest = bottom;
-        }
-        root.present().map_err(|e| err(&e))?;
-        Ok(())
+    write_atomic_with(path, |tmp| match format {
+        ImageFormat::Png => draw_stacked(
+            path,
+            BitMapBackend::new(tmp, (width, height)).into_drawing_area(),
+            charts,
+        ),
+        ImageFormat::Svg => draw_stacked(
+            path,
+            SVGBackend::new(tmp, (width, height)).into_drawing_area(),
+            charts,
+        ),
     })
+}
+
+/// Draws `charts` one above the other into `root` and presents it.
+fn draw_stacked<DB: DrawingBackend>(
+    path: &Path,
+    root: DrawingArea<DB, Shift>,
+    charts: &[LineChart],
+) -> Result<()> {
+    let err = |e: &dyn std::fmt::Display| plot_error(path, e.to_string());
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut rest = root.clone();
+    for chart in charts {
+        let (top, bottom) = rest.split_vertically(chart.size.1);
+        draw_chart(&top, chart).map_err(|e| err(&e))?;
+        rest = bottom;
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
 }
 
 type DrawResult<E> = std::result::Result<(), DrawingAreaErrorKind<E>>;
@@ -355,36 +493,76 @@ fn draw_chart<DB: DrawingBackend>(
         .x_label_area_size(56)
         .y_label_area_size(88)
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    ctx.configure_mesh()
-        .x_desc(chart.x_label.as_str())
+    let (x_whole, y_whole) = chart.whole_axes();
+    let mut mesh = ctx.configure_mesh();
+    mesh.x_desc(chart.x_label.as_str())
         .y_desc(chart.y_label.as_str())
         .label_style((FONT, 16))
         .axis_desc_style((FONT, 19))
         .light_line_style(RGBColor(235, 235, 235))
-        .bold_line_style(RGBColor(205, 205, 205))
-        .draw()?;
+        .bold_line_style(RGBColor(205, 205, 205));
+    // whole-number axes: ticks on whole numbers only, no lines between
+    if x_whole {
+        mesh.x_labels(whole_ticks((x0, x1)))
+            .x_label_formatter(&whole_label)
+            .x_max_light_lines(0);
+    }
+    if y_whole {
+        mesh.y_labels(whole_ticks((y0, y1)))
+            .y_label_formatter(&whole_label)
+            .y_max_light_lines(0);
+    }
+    mesh.draw()?;
     for series in &chart.series {
         let Rgb(r, g, b) = series.color;
         let style = RGBColor(r, g, b).stroke_width(2);
+        let fill = RGBColor(r, g, b).filled();
         let points = series.points.iter().copied();
-        match series.style {
+        let marked = series.marked && series.style != LineStyle::Markers;
+        let drawn = match series.style {
             LineStyle::Solid => ctx
                 .draw_series(LineSeries::new(points, style))?
-                .label(series.name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], style)),
+                .label(series.name.as_str()),
             LineStyle::Dashed => ctx
                 .draw_series(DashedLineSeries::new(points, 10, 6, style))?
-                .label(series.name.as_str())
-                .legend(move |(x, y)| {
-                    DashedPathElement::new(vec![(x, y), (x + 30, y)], 8, 4, style)
-                }),
-            LineStyle::Markers => {
-                let fill = RGBColor(r, g, b).filled();
-                ctx.draw_series(points.map(|p| Circle::new(p, 5, fill)))?
-                    .label(series.name.as_str())
-                    .legend(move |(x, y)| Circle::new((x + 15, y), 5, fill))
+                .label(series.name.as_str()),
+            LineStyle::Markers => ctx
+                .draw_series(points.map(|p| Circle::new(p, 5, fill)))?
+                .label(series.name.as_str()),
+        };
+        match (series.style, marked) {
+            (LineStyle::Solid, false) => {
+                drawn.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], style))
+            }
+            (LineStyle::Dashed, false) => drawn.legend(move |(x, y)| {
+                DashedPathElement::new(vec![(x, y), (x + 30, y)], 8, 4, style)
+            }),
+            (LineStyle::Solid, true) => drawn.legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (30, 0)], style)
+                    + Circle::new((15, 0), 4, fill)
+            }),
+            (LineStyle::Dashed, true) => drawn.legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + DashedPathElement::new(vec![(0, 0), (30, 0)], 8, 4, style)
+                    + Circle::new((15, 0), 4, style)
+            }),
+            (LineStyle::Markers, _) => {
+                drawn.legend(move |(x, y)| Circle::new((x + 15, y), 5, fill))
             }
         };
+        if marked {
+            // the markers of a dashed line are hollow, told apart from a solid one's
+            let points = series.points.iter().copied();
+            match series.style {
+                LineStyle::Dashed => {
+                    ctx.draw_series(points.map(|p| Circle::new(p, 4, style)))?;
+                }
+                _ => {
+                    ctx.draw_series(points.map(|p| Circle::new(p, 4, fill)))?;
+                }
+            }
+        }
     }
     let position = match chart.legend {
         LegendPosition::UpperLeft => SeriesLabelPosition::UpperLeft,
@@ -467,6 +645,56 @@ fn format_number(v: f64) -> String {
     } else {
         format!("{v:e}")
     }
+}
+
+/// A CSV field: as it is, or in double quotes (quotes doubled) when it
+/// holds a comma, a quote or a line break.
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+/// The header of [`charts_csv`].
+pub const CHARTS_CSV_HEADER: &str = "panel,x_label,y_label,series,x,y";
+
+/// The data of `charts` as one CSV table, one row per point: the panel
+/// (1 for the top chart of a stacked figure), its axis labels (with
+/// units), the series' legend name, x and y in the axes' units (the
+/// numbers as [`csv_string`] writes them). Text fields are quoted where
+/// they hold commas or quotes.
+pub fn charts_csv(charts: &[LineChart]) -> String {
+    let mut text = String::from(CHARTS_CSV_HEADER);
+    text.push('\n');
+    for (i, chart) in charts.iter().enumerate() {
+        let head = format!(
+            "{},{},{}",
+            i + 1,
+            csv_field(&chart.x_label),
+            csv_field(&chart.y_label)
+        );
+        for series in &chart.series {
+            let name = csv_field(&series.name);
+            for (x, y) in &series.points {
+                text.push_str(&format!(
+                    "{head},{name},{},{}\n",
+                    format_number(*x),
+                    format_number(*y)
+                ));
+            }
+        }
+    }
+    text
+}
+
+/// Writes `charts` as the image `path` ([`write_stacked`]: SVG for a
+/// `.svg` path) and their data ([`charts_csv`]) beside it, the same name
+/// ending in `.csv`. Every chart is checked before anything is written.
+pub fn write_stacked_with_csv(path: &Path, charts: &[LineChart]) -> Result<()> {
+    write_stacked(path, charts)?;
+    write_atomic(&path.with_extension("csv"), charts_csv(charts).as_bytes())
 }
 
 /// Writes a CSV table (see [`csv_string`]) to `path` atomically.
@@ -558,6 +786,69 @@ mod tests {
         }
         assert!(write_stacked_png(&path, &[]).is_err());
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn svg_for_an_svg_path_and_the_data_as_csv_beside_it() {
+        let dir = temp_dir("svg");
+        let svg = dir.join("chart.svg");
+        let chart = chart().with_series(
+            Series::new("a, quoted \"name\"", vec![(1.0, 2.0), (3.0, 1e-20)])
+                .marked()
+                .color(Rgb::GREEN),
+        );
+        write_stacked_with_csv(&svg, &[chart.clone(), chart.clone()]).unwrap();
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
+        assert!(text.contains("test chart") && text.contains("sans-serif"));
+        assert!(text.contains("<circle"), "marked points are circles");
+        let csv = std::fs::read_to_string(dir.join("chart.csv")).unwrap();
+        let mut lines = csv.lines();
+        assert_eq!(lines.next(), Some(CHARTS_CSV_HEADER));
+        let points: usize = chart.series.iter().map(|s| s.points.len()).sum();
+        assert_eq!(csv.lines().count(), 1 + 2 * points);
+        assert!(csv.contains("2,time t (s),speed v (m/s),\"a, quoted \"\"name\"\"\",3,1e-20\n"));
+        assert_eq!(ImageFormat::of_path(Path::new("a.SVG")), ImageFormat::Svg);
+        assert_eq!(ImageFormat::of_path(Path::new("a.png")), ImageFormat::Png);
+        // PNG for any other path
+        chart.write(&dir.join("chart.png")).unwrap();
+        let png = std::fs::read(dir.join("chart.png")).unwrap();
+        assert_eq!(png_size(&png), DEFAULT_SIZE);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn whole_number_axes_get_whole_number_ticks() {
+        assert!(whole_numbers(&mut [1.0, 2.0, 3.0].into_iter()));
+        assert!(!whole_numbers(&mut [1.0, 2.5].into_iter()));
+        assert!(!whole_numbers(&mut std::iter::empty()));
+        // 1, 2, 3 waves: three ticks, labelled without decimals
+        assert_eq!(whole_ticks((1.0, 3.0)), 3);
+        assert_eq!(whole_ticks((4.0, 44.0)), 10);
+        assert_eq!(whole_ticks((1.9, 2.1)), 1);
+        assert_eq!(whole_label(&2.0), "2");
+        assert_eq!(whole_label(&1.2), "");
+        // one value: one unit either side (not 1.9 to 2.1)
+        let one =
+            LineChart::new("t", "waves (-)", "y").with_series(Series::new("s", vec![(2.0, 0.5)]));
+        assert_eq!(one.ranges().0, (1.0, 3.0));
+        let chart = LineChart::new("waves", "waves (-)", "speed (m/s)")
+            .with_series(Series::new("s", vec![(1.0, 0.1), (2.0, 0.2), (3.0, 0.15)]).marked());
+        assert_eq!(chart.whole_axes(), (true, false));
+        let dir = temp_dir("whole");
+        let svg = dir.join("waves.svg");
+        chart.write(&svg).unwrap();
+        let text = std::fs::read_to_string(&svg).unwrap();
+        // the x ticks are 1, 2, 3: no label with a decimal point on that axis
+        // (plotters writes a text element's content on its own line)
+        let label = |l: &str| text.contains(&format!("\n{l}\n</text>"));
+        for l in ["1.5", "1.2", "2.5"] {
+            assert!(!label(l), "tick {l} in {svg:?}");
+        }
+        for l in ["1", "2", "3", "0.1", "0.2"] {
+            assert!(label(l), "no tick {l} in {svg:?}");
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
 

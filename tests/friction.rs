@@ -272,3 +272,34 @@ fn progress_stays_off_stderr_in_a_pipe_and_off_stdout() {
         lines[0]
     );
 }
+
+#[test]
+fn sweep_plots_as_svg_with_marked_values_whole_ticks_and_no_flat_inputs() {
+    let file = small_sweep("plots");
+    let out = file.parent().unwrap().join("out");
+    run_ok(support::cli::sweep_cmd(&file, &out).args(["--plot-format", "svg"]));
+    let plots = support::files::files_in(&out.join("plots"));
+    assert!(plots.iter().all(|p| p.ends_with(".svg")), "{plots:?}");
+    // the mass and the nodes do not depend on the number of waves
+    for flat in [
+        "mass_kg_vs_waves.svg",
+        "nodes_vs_waves.svg",
+        "body_length_m_vs_waves.svg",
+    ] {
+        assert!(!plots.iter().any(|p| p == flat), "{flat} drawn: {plots:?}");
+    }
+    let svg = support::files::read_text(&out.join("plots/speed_m_per_s_vs_waves.svg"));
+    assert!(svg.starts_with("<svg"), "not an SVG");
+    assert_eq!(
+        svg.matches("<circle").count(),
+        2 + 1,
+        "two values and the legend's"
+    );
+    // waves 2 and 3: whole-number ticks only (plotters writes a text
+    // element's content on its own line)
+    let label = |l: &str| svg.contains(&format!("\n{l}\n</text>"));
+    assert!(label("2") && label("3"));
+    for fraction in ["2.2", "2.5", "2.8"] {
+        assert!(!label(fraction), "tick {fraction}");
+    }
+}

@@ -88,7 +88,18 @@ fn quick_reproduction_reports_every_claim_with_verdicts_from_its_numbers() {
     for f in figures {
         assert_png(&out.join(f));
         assert!(report.contains(f.as_str()), "report.md does not link {f}");
+        // the same figure as SVG, and its data as CSV beside it
+        let svg = read_text(&out.join(f).with_extension("svg"));
+        assert!(svg.starts_with("<svg"), "{f}: no SVG beside it");
+        let csv = read_text(&out.join(f).with_extension("csv"));
+        assert!(
+            csv.starts_with(braidworm::plot::CHARTS_CSV_HEADER) && csv.lines().count() > 3,
+            "{f}: no data CSV beside it"
+        );
     }
+    // no progress in a pipe; the quick run's caveat on stdout
+    assert!(result.stderr.is_empty(), "{}", result.stderr);
+    assert!(result.stdout.contains(braidworm::reproduce::QUICK_CAVEAT));
 
     let list = &report_json.claims;
     let ids: Vec<u32> = list.iter().map(|c| c.id).collect();

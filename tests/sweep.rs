@@ -600,7 +600,13 @@ fn results_csv_has_units_and_quotes_lists() {
         .collect();
     assert!(plots.contains(&"speed_m_per_s_vs_failed_actuators.png".to_string()));
     assert!(plots.contains(&"cost_of_transport_vs_waveform.png".to_string()));
-    assert_eq!(plots.len(), 2 * 18, "{plots:?}");
+    // the 10 measured figures against both parameters; of the inputs only
+    // those that vary along the axis (the waveform's strain and ideal
+    // speed; the largest strand strain): no flat lines of mass or nodes
+    assert_eq!(plots.len(), 2 * 10 + 4, "{plots:?}");
+    assert!(!plots
+        .iter()
+        .any(|p| p.starts_with("mass_kg") || p.starts_with("nodes")));
     let png = std::fs::read(out.join("plots/speed_m_per_s_vs_waveform.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     let _ = std::fs::remove_dir_all(&dir);

@@ -11,11 +11,13 @@
 use super::run::{parse_overrides, BackendArg};
 use super::UsageError;
 use braidworm::output::ensure_dir;
+use braidworm::plot::ImageFormat;
 use braidworm::sweep::results::{
     read_existing, remove_stale_temporaries, write_results, RESULTS_CSV, RESULTS_JSON,
 };
 use braidworm::sweep::{
-    plot::write_plots, Observer, Override, ResultRow, RunOptions, Runner, Shard, Sweep, SweepError,
+    plot::write_plots_as, Observer, Override, ResultRow, RunOptions, Runner, Shard, Sweep,
+    SweepError,
 };
 use clap::Args;
 use indicatif::ProgressBar;
@@ -43,9 +45,13 @@ pub struct SweepArgs {
     /// Output folder (created if missing; resumed if it holds this sweep's results).
     #[arg(long)]
     pub out: PathBuf,
-    /// Also write DIR/plots/METRIC_vs_PARAMETER.png.
+    /// Also write DIR/plots/METRIC_vs_PARAMETER.png (or .svg: --plot-format).
     #[arg(long)]
     pub plot: bool,
+    /// Image format of the plots (implies --plot): `png` (960 x 600 px) or
+    /// `svg` (vector graphics).
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub plot_format: Option<PlotFormat>,
     /// Backend: `gpu`, `cpu`, or `auto` (a hardware GPU when one exists; the
     /// CPU reference instead of a software adapter such as lavapipe).
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
@@ -77,6 +83,24 @@ pub struct SweepArgs {
     /// solver.duration=S`; default: the sweep file's, else the base's).
     #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
+}
+
+/// `--plot-format` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlotFormat {
+    /// PNG images.
+    Png,
+    /// SVG vector graphics.
+    Svg,
+}
+
+impl From<PlotFormat> for ImageFormat {
+    fn from(f: PlotFormat) -> Self {
+        match f {
+            PlotFormat::Png => ImageFormat::Png,
+            PlotFormat::Svg => ImageFormat::Svg,
+        }
+    }
 }
 
 /// The `--set` and `--duration` values of a sweep, checked.
@@ -290,9 +314,10 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         args.out.display()
     );
     let progress_rows = progress.rows.len();
-    if args.plot {
+    if args.plot || args.plot_format.is_some() {
         let rows: Vec<ResultRow> = progress.rows.into_values().collect();
-        let plots = write_plots(&sweep, &rows, &args.out).map_err(cli_error)?;
+        let format = args.plot_format.map_or(ImageFormat::Png, ImageFormat::from);
+        let plots = write_plots_as(&sweep, &rows, &args.out, format).map_err(cli_error)?;
         outln!(
             "wrote {} plots to {}/plots/",
             plots.len(),

@@ -1,14 +1,29 @@
 //! The report's figures: Figs. 11–13 of the paper and the claims' sweeps,
 //! drawn with [`crate::plot`]. Each claim's own sweep plot is drawn by its
-//! `plot` (see [`super::claims`]) with [`xy_stacked`].
+//! `plot` (see [`super::claims`]) with [`xy_stacked`]. Every figure is
+//! written by [`write_figure`]: the PNG the report shows, the same charts
+//! as SVG, and their data as CSV beside it.
 
 use super::quasi_static::StrainPoint;
 use crate::analytic::alpha_sweep_deg;
 use crate::cam::Waveform;
 use crate::error::Result;
 use crate::metrics::trajectory::PointFit;
-use crate::plot::{write_stacked_png, LegendPosition, LineChart, Rgb, Series};
+use crate::output::write_atomic;
+use crate::plot::{
+    charts_csv, write_stacked_as, write_stacked_png, ImageFormat, LegendPosition, LineChart, Rgb,
+    Series,
+};
 use std::path::Path;
+
+/// Writes a figure of the report: `charts` stacked as the PNG `path`, as
+/// SVG beside it (the same name ending in `.svg`) and their data as CSV
+/// ([`charts_csv`]: panel, axis labels, series, x, y; `.csv`).
+pub fn write_figure(path: &Path, charts: &[LineChart]) -> Result<()> {
+    write_stacked_png(path, charts)?;
+    write_stacked_as(&path.with_extension("svg"), charts, ImageFormat::Svg)?;
+    write_atomic(&path.with_extension("csv"), charts_csv(charts).as_bytes())
+}
 
 /// Arm ratios `b / a` of the report's Fig. 11.
 pub const FIG11_ARM_RATIOS: [f64; 3] = [0.3, 0.6, 0.9];
@@ -45,7 +60,7 @@ pub fn fig11(path: &Path) -> Result<()> {
         .map(|&r| Ok((r, Waveform::cam(r)?)))
         .collect::<Result<Vec<_>>>()?;
     let phases: Vec<f64> = (0..=400).map(|k| k as f64 / 400.0).collect();
-    fig11_chart(&cams, &phases).write_png(path)
+    write_figure(path, &[fig11_chart(&cams, &phases)])
 }
 
 /// Fig. 12: eq. (8) against the initial angle at fixed `c / d`, with the
@@ -72,7 +87,7 @@ pub fn fig12(path: &Path, points: &[StrainPoint], c_ratio: f64) -> Result<()> {
         .markers()
         .color(Rgb::RED),
     );
-    write_stacked_png(path, std::slice::from_ref(&chart))
+    write_figure(path, &[chart])
 }
 
 /// Fig. 13: position (top) and velocity (bottom) of one point of the
@@ -140,16 +155,17 @@ pub fn fig13(
                 .color(Rgb::GREEN),
         );
     }
-    write_stacked_png(path, &[position, velocity])
+    write_figure(path, &[position, velocity])
 }
 
 /// One panel of [`xy_stacked`]: y label and `(name, points, dashed)` series.
 pub type Panel = (&'static str, Vec<(String, Vec<(f64, f64)>, bool)>);
 
 /// Charts stacked one above the other sharing the x label; the first
-/// carries `title`, series drawn in palette order (dashed when asked). With
-/// an empty `x_label` each panel's label reads `"Y vs X"` and gives both.
-/// Panels of amounts (speed, stride, tension, strain) include zero.
+/// carries `title`, series drawn in palette order (dashed when asked), each
+/// point of these sweeps marked. With an empty `x_label` each panel's label
+/// reads `"Y vs X"` and gives both. Panels of amounts (speed, stride,
+/// tension, strain) include zero. Written by [`write_figure`].
 pub fn xy_stacked(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<()> {
     let charts: Vec<LineChart> = panels
         .iter()
@@ -181,11 +197,13 @@ pub fn xy_stacked(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> 
                 chart.y_range = Some((lo.min(0.0) - 0.05 * (hi - lo.min(0.0)), 1.15 * hi));
             }
             for (k, (n, points, dashed)) in series.iter().enumerate() {
-                let s = Series::new(n.clone(), points.clone()).color(Rgb::palette(k));
+                let s = Series::new(n.clone(), points.clone())
+                    .color(Rgb::palette(k))
+                    .marked();
                 chart = chart.with_series(if *dashed { s.dashed() } else { s });
             }
             chart
         })
         .collect();
-    write_stacked_png(path, &charts)
+    write_figure(path, &charts)
 }

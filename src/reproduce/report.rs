@@ -72,6 +72,11 @@ pub fn markdown(report: &Report) -> String {
     for f in &report.figures {
         let _ = writeln!(md, "- [{f}]({f})");
     }
+    let _ = writeln!(
+        md,
+        "\nEach figure is also drawn as SVG (the same name ending in `.svg`), and its data \
+         is a CSV beside it (`.csv`: panel, axis labels, series, x, y)."
+    );
     if !report.notes.is_empty() {
         let _ = writeln!(md, "\n## Notes\n");
         for n in &report.notes {

@@ -1,18 +1,22 @@
-//! `--plot`: one PNG per metric and swept parameter, in `DIR/plots/`,
-//! named `METRIC_vs_PARAMETER.png`.
+//! `--plot`: one PNG (or SVG, `--plot-format svg`) per metric and swept
+//! parameter, in `DIR/plots/`, named `METRIC_vs_PARAMETER.png`.
 //!
 //! The x axis is the parameter (its values, or their index in the list
 //! when they are not numbers); with two parameters in a cartesian sweep
 //! there is one line per value of the other one; with more, one line per
 //! value of the next parameter in the file while the rest stay at their
-//! first values (named in the title). A zip sweep has one line. Failed
-//! variants and repeats past the first are left out (repeats are
-//! identical). Axis labels carry units.
+//! first values (named in the title). A zip sweep has one line. Each
+//! swept value is a marked point (the values are discrete), and a
+//! parameter of whole numbers (waves, actuators) or list indices has
+//! whole-number ticks. A figure that follows from the inputs alone (mass,
+//! nodes, the analytic ideal: not measured) is drawn only against a
+//! parameter it depends on, never as flat lines. Failed variants and repeats past the
+//! first are left out (repeats are identical). Axis labels carry units.
 
 use super::results::{ResultRow, METRICS};
 use super::{Mode, Sweep, SweepError};
 use crate::output::ensure_dir;
-use crate::plot::{LineChart, Rgb, Series};
+use crate::plot::{ImageFormat, LineChart, Rgb, Series};
 use std::path::{Path, PathBuf};
 
 /// Metrics that are not worth a plot (bookkeeping).
@@ -58,11 +62,32 @@ fn file_part(name: &str) -> String {
         .collect()
 }
 
-/// Writes the plots of `rows` into `dir/plots/`; returns their paths.
+/// Whether every line of `chart` is flat (its y the same at every x: the
+/// figure does not depend on the chart's parameter).
+fn flat(chart: &LineChart) -> bool {
+    chart.series.iter().all(|s| {
+        let first = s.points.first().map_or(0.0, |p| p.1);
+        s.points
+            .iter()
+            .all(|p| (p.1 - first).abs() <= 1e-12 * first.abs())
+    })
+}
+
+/// Writes the plots of `rows` into `dir/plots/` as PNG; returns their paths.
 pub fn write_plots(
     sweep: &Sweep,
     rows: &[ResultRow],
     dir: &Path,
+) -> Result<Vec<PathBuf>, SweepError> {
+    write_plots_as(sweep, rows, dir, ImageFormat::Png)
+}
+
+/// [`write_plots`] in `format` (`METRIC_vs_PARAMETER.png` or `.svg`).
+pub fn write_plots_as(
+    sweep: &Sweep,
+    rows: &[ResultRow],
+    dir: &Path,
+    format: ImageFormat,
 ) -> Result<Vec<PathBuf>, SweepError> {
     let plots = dir.join("plots");
     let p = sweep.parameters.len();
@@ -146,13 +171,29 @@ pub fn write_plots(
                     }
                     _ => metric.column.to_string(),
                 };
-                chart = chart.with_series(Series::new(name, points).color(Rgb::palette(colour)));
+                chart = chart.with_series(
+                    Series::new(name, points)
+                        .color(Rgb::palette(colour))
+                        .marked(),
+                );
             }
-            if chart.series.is_empty() {
+            // an input-derived figure (mass, nodes) that does not depend on
+            // this parameter: no flat lines
+            if chart.series.is_empty() || (!metric.measured && flat(&chart)) {
                 continue;
             }
-            let path = plots.join(format!("{}_vs_{}.png", metric.column, file_part(&px.name)));
-            chart.write_png(&path)?;
+            // ... and one line where it does not depend on the lines' parameter
+            if !metric.measured && chart.series.windows(2).all(|w| w[0].points == w[1].points) {
+                chart.series.truncate(1);
+                chart.series[0].name = metric.column.to_string();
+            }
+            let path = plots.join(format!(
+                "{}_vs_{}.{}",
+                metric.column,
+                file_part(&px.name),
+                format.extension()
+            ));
+            chart.write(&path)?;
             written.push(path);
         }
     }
