@@ -18,8 +18,9 @@ pub struct ReproduceArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Coarse meshes (8 strands per family, twice the substep) and two
-    /// steady cycles (under a minute; the test suite runs it) instead of
-    /// prototype-size robots and three.
+    /// steady cycles (35-65 s on 2 cores; the test suite runs it) instead
+    /// of prototype-size robots and three; a verdict can differ from the
+    /// full run's.
     #[arg(long)]
     pub quick: bool,
     /// Backend: `gpu`, `cpu`, or `auto` (a hardware GPU when one exists;
