@@ -18,7 +18,7 @@ pub struct ReproduceArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Coarse meshes (8 strands per family, twice the substep) and two
-    /// steady cycles (35-65 s on 2 cores; the test suite runs it) instead
+    /// steady cycles (25-65 s on 2 cores; the test suite runs it) instead
     /// of prototype-size robots and three; a verdict can differ from the
     /// full run's.
     #[arg(long)]

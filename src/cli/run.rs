@@ -113,16 +113,17 @@ fn is_bare_name(path: &Path) -> bool {
 }
 
 /// The text of the embedded scenario `name`, or a usage error (exit code
-/// 2) that lists the embedded names.
-pub fn embedded_text(name: &str) -> Result<&'static str, UsageError> {
+/// 2) that says `name` is `not` one (e.g. "neither a file nor") and lists
+/// the embedded names.
+pub fn embedded_text(name: &str, not: &str) -> Result<&'static str, UsageError> {
     EMBEDDED
         .iter()
         .find(|(n, _)| *n == name)
         .map(|(_, text)| *text)
         .ok_or_else(|| {
             UsageError(format!(
-                "{name:?} is neither a file nor an embedded scenario; the embedded scenarios \
-                 are {} (`braidworm scenarios` lists them)",
+                "{name:?} is {not} an embedded scenario; the embedded scenarios are {} \
+                 (`braidworm scenarios` lists them)",
                 embedded_names()
             ))
         })
@@ -136,7 +137,7 @@ pub fn scenario_text(path: Option<&Path>) -> Result<(String, String), UsageError
         Some(p) if !p.exists() && is_bare_name(p) => {
             let name = p.to_string_lossy();
             Ok((
-                embedded_text(&name)?.to_string(),
+                embedded_text(&name, "neither a file nor")?.to_string(),
                 format!("{name}.toml (embedded)"),
             ))
         }

@@ -48,7 +48,7 @@ pub fn run(args: ScenariosArgs) -> anyhow::Result<()> {
             }
         }
         Some(ScenariosCommand::Show { name }) => {
-            let text = embedded_text(&name)?;
+            let text = embedded_text(&name, "not")?;
             super::write_stdout(format_args!("{text}"));
         }
     }
