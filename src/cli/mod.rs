@@ -17,13 +17,15 @@ pub mod bench;
 pub mod converge;
 pub mod info;
 pub mod merge;
+pub mod progress;
 pub mod render;
 pub mod reproduce;
 pub mod run;
+pub mod scenarios;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
@@ -82,12 +84,17 @@ pub enum Command {
     /// Reproduce the paper: its figures and each of its claims, measured by
     /// batch simulation (DIR/report.md, DIR/claims.json, PNGs).
     Reproduce(reproduce::ReproduceArgs),
+    /// List the embedded scenarios (usable by name: `braidworm run
+    /// continuous`), or print one's TOML (`scenarios show NAME`).
+    Scenarios(scenarios::ScenariosArgs),
 }
 
 /// Runs the chosen subcommand.
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     // before any thread starts: keep Mesa's display probe off stderr
     braidworm::gpu::context::quiet_headless_vulkan();
+    // progress bars on a terminal only: pipes and CI logs stay quiet
+    braidworm::progress::enable(std::io::stderr().is_terminal());
     match cli.command {
         Command::Analytic(args) => analytic::run(args),
         Command::Run(args) => run::run(args),
@@ -98,6 +105,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Merge(args) => merge::run(args),
         Command::Render(args) => render::run(args),
         Command::Reproduce(args) => reproduce::run(args),
+        Command::Scenarios(args) => scenarios::run(args),
     }
 }
 

@@ -58,7 +58,8 @@ pub const DEFAULT_GRID: [&str; 3] = [
 /// simulated together as one batch.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// Scenario TOML file (default: the embedded prototype.toml).
+    /// Scenario TOML file, or the name of an embedded scenario
+    /// (`braidworm scenarios` lists them; default: the embedded prototype).
     pub scenario: Option<PathBuf>,
     /// Output folder for the frames (created if missing).
     #[arg(long)]
@@ -337,6 +338,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     let mut sim_frames = 0u64;
     let mut warned = false;
     let mut last_time = 0.0;
+    let bar = super::progress::simulated("render", duration);
     for k in 0..frames {
         let t = k as f64 / args.fps;
         // the first frame boundary at or after t
@@ -348,11 +350,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
             sim_frames = wanted;
         }
         if !warned && sim.failed.iter().any(|&f| f) {
-            eprintln!(
-                "warning: a robot failed its health check at t = {:.3} s (see `braidworm run`); \
-                 rendering goes on",
-                sim.time()
-            );
+            bar.suspend(|| {
+                eprintln!(
+                    "warning: a robot failed its health check at t = {:.3} s (see `braidworm \
+                     run`); rendering goes on",
+                    sim.time()
+                )
+            });
             warned = true;
         }
         let begun = Instant::now();
@@ -364,8 +368,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
             pixels: frame.pixels,
             overlay: frame.overlay,
         })?;
+        super::progress::set_time(&bar, last_time, duration);
     }
+    bar.set_message("encoding the last frames".to_string());
     let stats = sink.finish()?;
+    bar.finish_and_clear();
     let wall = started.elapsed();
 
     // ---- report ----

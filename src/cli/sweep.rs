@@ -8,15 +8,17 @@
 //! a killed run: Ctrl-C) always leaves valid files holding the finished
 //! variants, and rerunning the same command skips them.
 
-use super::run::BackendArg;
+use super::run::{parse_overrides, BackendArg};
 use super::UsageError;
 use braidworm::output::{ensure_dir, remove_stale_temporaries};
+use braidworm::plot::ImageFormat;
 use braidworm::sweep::results::{read_existing, write_results, RESULTS_CSV, RESULTS_JSON};
 use braidworm::sweep::{
-    plot::write_plots, Observer, ResultRow, RunOptions, Runner, Shard, Sweep, SweepError,
+    plot::write_plots_as, Observer, Override, ResultRow, RunOptions, Runner, Shard, Sweep,
+    SweepError,
 };
 use clap::Args;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::ProgressBar;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -41,9 +43,13 @@ pub struct SweepArgs {
     /// Output folder (created if missing; resumed if it holds this sweep's results).
     #[arg(long)]
     pub out: PathBuf,
-    /// Also write DIR/plots/METRIC_vs_PARAMETER.png.
+    /// Also write DIR/plots/METRIC_vs_PARAMETER.png (or .svg: --plot-format).
     #[arg(long)]
     pub plot: bool,
+    /// Image format of the plots (implies --plot): `png` (960 x 600 px) or
+    /// `svg` (vector graphics).
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub plot_format: Option<PlotFormat>,
     /// Backend: `gpu`, `cpu`, or `auto` (a hardware GPU when one exists; the
     /// CPU reference instead of a software adapter such as lavapipe).
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
@@ -66,6 +72,59 @@ pub struct SweepArgs {
     /// Only parse and validate the sweep, print its size, write nothing.
     #[arg(long)]
     pub check: bool,
+    /// Override a base scenario value by its dotted key or alias, e.g.
+    /// `--set geometry.length=0.3` (repeatable): applied after the sweep
+    /// file's [set], before its swept values (a swept key is refused).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Simulated duration of every variant in s (`--set
+    /// solver.duration=S`; default: the sweep file's, else the base's).
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+}
+
+/// `--plot-format` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlotFormat {
+    /// PNG images.
+    Png,
+    /// SVG vector graphics.
+    Svg,
+}
+
+impl From<PlotFormat> for ImageFormat {
+    fn from(f: PlotFormat) -> Self {
+        match f {
+            PlotFormat::Png => ImageFormat::Png,
+            PlotFormat::Svg => ImageFormat::Svg,
+        }
+    }
+}
+
+/// The `--set` and `--duration` values of a sweep, checked.
+fn overrides(args: &SweepArgs) -> anyhow::Result<Vec<Override>> {
+    let mut out: Vec<Override> = parse_overrides(&args.overrides)?
+        .into_iter()
+        .map(|(key, value)| Override {
+            option: format!("--set {key}={value}"),
+            key,
+            value,
+        })
+        .collect();
+    if let Some(d) = args.duration {
+        if !(d.is_finite() && d > 0.0 && d <= 1e5) {
+            return Err(UsageError(format!(
+                "--duration = {d} is out of range: 0 < duration <= 1e5 s"
+            ))
+            .into());
+        }
+        out.push(Override {
+            key: "solver.duration".into(),
+            value: format!("{d:?}"),
+            option: format!("--duration {d}"),
+        });
+    }
+    Ok(out)
 }
 
 /// A sweep error as the CLI reports it: user input exits with code 2.
@@ -89,7 +148,6 @@ struct Progress<'a> {
     failed: usize,
     total_seconds: f64,
     done_seconds: f64,
-    batches: usize,
     started: Instant,
 }
 
@@ -107,16 +165,6 @@ impl Progress<'_> {
 }
 
 impl Observer for Progress<'_> {
-    fn batch_started(&mut self, variants: usize) {
-        self.batches += 1;
-        if self.bar.is_hidden() {
-            eprintln!(
-                "sweep: batch {} of {variants} variants ({} done of {})",
-                self.batches, self.done_variants, self.total_variants
-            );
-        }
-    }
-
     fn simulated(&mut self, robot_seconds: f64) {
         self.done_seconds += robot_seconds;
         self.bar.set_position(self.position());
@@ -141,23 +189,13 @@ impl Observer for Progress<'_> {
         let rows: Vec<ResultRow> = self.rows.values().cloned().collect();
         write_results(self.dir, self.sweep, &rows, self.shard)?;
         self.bar.set_message(self.message());
-        if self.bar.is_hidden() {
-            let wall = self.started.elapsed().as_secs_f64();
-            let rate = self.done_seconds / wall.max(1e-9);
-            let eta = (self.total_seconds - self.done_seconds).max(0.0) / rate.max(1e-12);
-            eprintln!(
-                "sweep: {} ({} failed), {wall:.1} s wall, ETA {eta:.0} s",
-                self.message(),
-                self.failed
-            );
-        }
         Ok(())
     }
 }
 
 /// Runs `braidworm sweep`.
 pub fn run(args: SweepArgs) -> anyhow::Result<()> {
-    let sweep = Sweep::load(&args.sweep).map_err(cli_error)?;
+    let sweep = Sweep::load_with_overrides(&args.sweep, &overrides(&args)?).map_err(cli_error)?;
     let shard =
         Shard::resolve(args.shard.as_deref(), |k| std::env::var(k).ok()).map_err(cli_error)?;
     if args.batch_size == Some(0) {
@@ -217,15 +255,15 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         runner.device()
     );
     let total_seconds = sweep.simulated_seconds(&pending);
-    let bar = ProgressBar::with_draw_target(
-        Some((total_seconds * 1000.0).round() as u64),
-        ProgressDrawTarget::stderr(),
+    // on a terminal only (the line above is the log's record)
+    let bar = super::progress::bar(
+        "sweep",
+        super::progress::ms(total_seconds),
+        format!(
+            "0/{} variants, 0.0/{total_seconds:.1} robot-s simulated",
+            pending.len()
+        ),
     );
-    if let Ok(style) = ProgressStyle::with_template(
-        "{spinner} {elapsed_precise} [{wide_bar}] {msg}, ETA {eta_precise}",
-    ) {
-        bar.set_style(style.progress_chars("=> "));
-    }
     let mut progress = Progress {
         sweep: &sweep,
         dir: &args.out,
@@ -237,7 +275,6 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         failed: 0,
         total_seconds,
         done_seconds: 0.0,
-        batches: 0,
         started: Instant::now(),
     };
     progress.bar.set_message(progress.message());
@@ -291,9 +328,10 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         args.out.display()
     );
     let progress_rows = progress.rows.len();
-    if args.plot {
+    if args.plot || args.plot_format.is_some() {
         let rows: Vec<ResultRow> = progress.rows.into_values().collect();
-        let plots = write_plots(&sweep, &rows, &args.out).map_err(cli_error)?;
+        let format = args.plot_format.map_or(ImageFormat::Png, ImageFormat::from);
+        let plots = write_plots_as(&sweep, &rows, &args.out, format).map_err(cli_error)?;
         outln!(
             "wrote {} plots to {}/plots/",
             plots.len(),

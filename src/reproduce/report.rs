@@ -15,7 +15,9 @@ fn cell(text: &str) -> String {
 pub fn markdown(report: &Report) -> String {
     let mut md = String::new();
     let mode = match report.mode {
-        Mode::Quick => "quick (coarse meshes, two steady cycles)",
+        Mode::Quick => {
+            "quick (coarse meshes, two steady cycles; a verdict can differ from the full run's)"
+        }
         Mode::Full => "full (prototype-size robots, three steady cycles)",
     };
     let holding = report.claims.iter().filter(|c| c.verdict).count();
@@ -70,6 +72,11 @@ pub fn markdown(report: &Report) -> String {
     for f in &report.figures {
         let _ = writeln!(md, "- [{f}]({f})");
     }
+    let _ = writeln!(
+        md,
+        "\nEach figure is also drawn as SVG (the same name ending in `.svg`), and its data \
+         is a CSV beside it (`.csv`: panel, axis labels, series, x, y)."
+    );
     if !report.notes.is_empty() {
         let _ = writeln!(md, "\n## Notes\n");
         for n in &report.notes {
