@@ -415,7 +415,6 @@ pub fn colour_chains(
     chains: &[Range<u32>],
     node_count: usize,
 ) -> ColouredChains {
-    let mut used: Vec<u64> = vec![0; node_count];
     let nodes_of = |chain: &Range<u32>| {
         let segments = &stretch[chain.start as usize..chain.end as usize];
         for w in segments.windows(2) {
@@ -428,19 +427,7 @@ pub fn colour_chains(
         nodes.extend(segments.iter().map(|c| c.b));
         nodes
     };
-    let mut colour_of = Vec::with_capacity(chains.len());
-    let mut colours = 0usize;
-    for chain in chains {
-        let nodes = nodes_of(chain);
-        let taken = nodes.iter().fold(0u64, |acc, &n| acc | used[n as usize]);
-        let colour = (!taken).trailing_zeros() as usize;
-        assert!(colour < 64, "more than 64 chain colours needed");
-        for &n in &nodes {
-            used[n as usize] |= 1 << colour;
-        }
-        colour_of.push(colour);
-        colours = colours.max(colour + 1);
-    }
+    let (colour_of, colours) = greedy_colours(chains.iter().map(nodes_of), node_count);
     let mut out = ColouredChains {
         stretch: Vec::with_capacity(stretch.len()),
         chains: Vec::with_capacity(chains.len()),
@@ -463,6 +450,31 @@ pub fn colour_chains(
     out
 }
 
+/// The first colour free at every node of each item (`node_sets`: the
+/// nodes each item moves), so that no two items of one colour share a node;
+/// returns each item's colour and the number of colours.
+fn greedy_colours<N: AsRef<[u32]>>(
+    node_sets: impl Iterator<Item = N>,
+    node_count: usize,
+) -> (Vec<usize>, usize) {
+    // colours used at each node, as a bit set of up to 64 colours
+    let mut used: Vec<u64> = vec![0; node_count];
+    let mut colour_of = Vec::new();
+    let mut colours = 0usize;
+    for nodes in node_sets {
+        let nodes = nodes.as_ref();
+        let taken = nodes.iter().fold(0u64, |acc, &n| acc | used[n as usize]);
+        let colour = (!taken).trailing_zeros() as usize;
+        assert!(colour < 64, "more than 64 colours needed");
+        for &n in nodes {
+            used[n as usize] |= 1 << colour;
+        }
+        colour_of.push(colour);
+        colours = colours.max(colour + 1);
+    }
+    (colour_of, colours)
+}
+
 /// Greedy colouring so that no two constraints of one colour share a node.
 /// `nodes` lists the nodes a constraint moves. Returns the constraints
 /// reordered by colour and the colour ranges (indices local to the result).
@@ -471,21 +483,7 @@ pub fn colour_constraints<T: Copy, const K: usize>(
     node_count: usize,
     nodes: impl Fn(&T) -> [u32; K],
 ) -> (Vec<T>, Vec<Range<u32>>) {
-    // colours used at each node, as a bit set of up to 64 colours
-    let mut used: Vec<u64> = vec![0; node_count];
-    let mut colour_of = Vec::with_capacity(constraints.len());
-    let mut colours = 0usize;
-    for c in constraints {
-        let ns = nodes(c);
-        let taken = ns.iter().fold(0u64, |acc, &n| acc | used[n as usize]);
-        let colour = (!taken).trailing_zeros() as usize;
-        assert!(colour < 64, "more than 64 colours needed");
-        for &n in &ns {
-            used[n as usize] |= 1 << colour;
-        }
-        colour_of.push(colour);
-        colours = colours.max(colour + 1);
-    }
+    let (colour_of, colours) = greedy_colours(constraints.iter().map(nodes), node_count);
     let mut ordered = Vec::with_capacity(constraints.len());
     let mut ranges = Vec::with_capacity(colours);
     for colour in 0..colours {
