@@ -190,10 +190,13 @@ fn sma_1cm_matches_cpu_for_half_a_second() {
         on_gpu.samples[0].last().unwrap().com,
         on_cpu.samples[0].last().unwrap().com
     );
+    // the frame-filtered tension (the one-substep peak is a spike of the
+    // multiplier that differs by ~1 % between the backends; docs/physics.md,
+    // "Cable tension")
     let peak = |sim: &Simulation| {
         sim.samples[0]
             .iter()
-            .flat_map(|f| f.hoop_peak_tension.iter())
+            .flat_map(|f| f.hoop_mean_tension.iter())
             .fold(0.0f32, |a, &b| a.max(b))
     };
     eprintln!(

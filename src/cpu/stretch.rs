@@ -30,6 +30,14 @@ use glam::Vec3;
 /// in its scratch buffer).
 pub const MAX_CHAIN_SEGMENTS: usize = crate::layout::MAX_CHAIN_SEGMENTS as usize;
 
+/// The forward sweep's values per segment, reused from chain to chain.
+#[derive(Debug, Default)]
+pub struct ChainScratch {
+    normal: Vec<Vec3>,
+    c_prime: Vec<f32>,
+    d_prime: Vec<f32>,
+}
+
 /// Solves one strand chain (`segments`, in order along the strand) on the
 /// substep displacements; `base` is the robot's first global node.
 pub fn solve_chain(
@@ -40,16 +48,47 @@ pub fn solve_chain(
     inv_mass: &[f32],
     h: f32,
 ) {
+    let mut scratch = ChainScratch::default();
+    solve_chain_with(
+        segments,
+        base,
+        position,
+        displacement,
+        inv_mass,
+        h,
+        &mut scratch,
+    )
+}
+
+/// [`solve_chain`] with caller-owned scratch (no allocation once it has
+/// grown to the longest chain).
+pub fn solve_chain_with(
+    segments: &[DistanceConstraint],
+    base: u32,
+    position: &[[f32; 3]],
+    displacement: &mut [[f32; 3]],
+    inv_mass: &[f32],
+    h: f32,
+    scratch: &mut ChainScratch,
+) {
     let k = segments.len();
     assert!(
         k <= MAX_CHAIN_SEGMENTS,
         "strand chain longer than MAX_CHAIN_SEGMENTS"
     );
-    let mut normal = [Vec3::ZERO; MAX_CHAIN_SEGMENTS];
-    // Thomas algorithm: the forward sweep's modified super-diagonal c' and
-    // right-hand side d'.
-    let mut c_prime = [0.0f32; MAX_CHAIN_SEGMENTS];
-    let mut d_prime = [0.0f32; MAX_CHAIN_SEGMENTS];
+    // Thomas algorithm: each segment's direction, the forward sweep's
+    // modified super-diagonal c' and right-hand side d'.
+    scratch.normal.clear();
+    scratch.normal.resize(k, Vec3::ZERO);
+    scratch.c_prime.clear();
+    scratch.c_prime.resize(k, 0.0);
+    scratch.d_prime.clear();
+    scratch.d_prime.resize(k, 0.0);
+    let (normal, c_prime, d_prime) = (
+        &mut scratch.normal,
+        &mut scratch.c_prime,
+        &mut scratch.d_prime,
+    );
     let inv_h2 = 1.0 / (h * h);
     for (i, c) in segments.iter().enumerate() {
         let a = (c.a - base) as usize;
@@ -109,15 +148,17 @@ pub fn solve_chain(
 
 /// Solves every strand chain of one robot, chain colour by chain colour.
 pub fn stretch(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) {
+    let mut scratch = ChainScratch::default();
     for colour in &robot.chain_colours {
         for chain in &model.chains[colour.start as usize..colour.end as usize] {
-            solve_chain(
+            solve_chain_with(
                 &model.stretch[chain.start as usize..chain.end as usize],
                 robot.robot_node_start,
                 view.position,
                 view.displacement,
                 inv_mass,
                 h,
+                &mut scratch,
             );
         }
     }
