@@ -120,7 +120,10 @@ fn friction_on_an_incline_follows_coulomb() {
 fn prototype_at_rest_does_not_creep() {
     let s = scenario(PROTOTYPE_TOML, &[("actuation.c_max", "0.0")]);
     let mut sim = Simulation::new(model_of(&s), s.solver.substep, s.substeps_per_frame());
-    sim.run_for(5.0); // settle: it drops onto the ground and tips onto a stable contact line
+    // settle: it drops onto the ground and rolls 6.2 mm sideways onto a
+    // stable contact line, which takes it about 10 s (its centre moved
+    // 0.11 mm between 5 and 10 s, 6 um between 10 and 15 s, then < 1 um)
+    sim.run_for(10.0);
     let before = sim.samples[0].last().unwrap().com;
     sim.run_for(10.0);
     let after = sim.samples[0].last().unwrap().com;
