@@ -27,7 +27,7 @@ fn project_bend(c: BendConstraint, h: f32) {
     if length <= SAGITTA_EPSILON {
         return;
     }
-    let e = s / length;
+    let e = s * (1.0 / length);
     let violation = length - c.rest_sagitta;
     let ga = e * -0.5;
     let gb = e;
@@ -35,7 +35,7 @@ fn project_bend(c: BendConstraint, h: f32) {
     let wa = na.w;
     let wb = nb.w;
     let wc = nc.w;
-    let denominator = wb + 0.25 * (wa + wc) + c.compliance / (h * h);
+    let denominator = wb + 0.25 * (wa + wc) + c.compliance * (1.0 / (h * h));
     if denominator <= 0.0 {
         return;
     }

@@ -65,7 +65,7 @@ fn solve_chain(first: u32, last: u32, h: f32) {
         var n = vec3<f32>(0.0);
         var violation = 0.0;
         if length > 1e-12 {
-            n = delta / length;
+            n = delta * (1.0 / length);
             violation = length - c.rest_length;
         }
         let diagonal = na.w + nb.w + c.compliance * inv_h2;
@@ -84,8 +84,9 @@ fn solve_chain(first: u32, last: u32, h: f32) {
             previous_c = 0.0;
             previous_d = 0.0;
         } else {
-            previous_c = 1.0 / pivot;
-            previous_d = rhs / pivot;
+            let inv_pivot = 1.0 / pivot;
+            previous_c = inv_pivot;
+            previous_d = rhs * inv_pivot;
         }
     }
     if last > first {

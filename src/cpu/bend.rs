@@ -40,7 +40,7 @@ pub fn bend_gradient(xa: Vec3, xb: Vec3, xc: Vec3, rest_sagitta: f32) -> Option<
     if length <= SAGITTA_EPSILON {
         return None;
     }
-    let e = s / length;
+    let e = s * (1.0 / length);
     Some((length - rest_sagitta, [e * -0.5, e, e * -0.5]))
 }
 
@@ -81,7 +81,7 @@ pub fn project_bend(
         return 0.0;
     };
     let (wa, wb, wc) = (inv_mass[a], inv_mass[b], inv_mass[cc]);
-    let denominator = wb + 0.25 * (wa + wc) + c.compliance / (h * h);
+    let denominator = wb + 0.25 * (wa + wc) + c.compliance * (1.0 / (h * h));
     if denominator <= 0.0 {
         return 0.0;
     }

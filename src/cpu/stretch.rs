@@ -98,7 +98,7 @@ pub fn solve_chain_with(
         // A degenerate (zero-length) segment gets no direction: its row
         // decouples (its own diagonal, zero right-hand side).
         let (n, violation) = if length > 1e-12 {
-            (delta / length, length - c.rest_length)
+            (delta * (1.0 / length), length - c.rest_length)
         } else {
             (Vec3::ZERO, 0.0)
         };
@@ -123,8 +123,9 @@ pub fn solve_chain_with(
             d_prime[i] = 0.0;
             continue;
         }
-        c_prime[i] = 1.0 / pivot;
-        d_prime[i] = rhs / pivot;
+        let inv_pivot = 1.0 / pivot;
+        c_prime[i] = inv_pivot;
+        d_prime[i] = rhs * inv_pivot;
     }
     // Back substitution and the corrections, from the chain's end.
     let mut next = 0.0f32;
