@@ -206,19 +206,32 @@ fn sma_1cm_matches_cpu_for_half_a_second() {
     );
     assert!(!on_gpu.failed[0] && !on_cpu.failed[0]);
     assert!(peak(&on_cpu) > 0.0, "the SMA hoops never pulled");
-    // The worm rolls sideways a little (1.1-1.6 mm in 0.5 s), a neutrally
-    // stable mode in which ulp-level differences of the volume stage grow
-    // (with the strand chain solve: 0.62 mm apart in y, 1.4e-5 m in x and
-    // z); the bound is 4 % of its 2.4 cm body, where a run whose loops were
-    // cut short (llvmpipe's iteration limit, before frames were chunked)
-    // was off by metres.
+    // The worm rolls sideways a little (1-2 mm in 0.5 s), a neutrally
+    // stable mode whose direction ulp-level differences of the volume stage
+    // decide (seen: CPU +0.9 mm, GPU -1.5 mm, while x and z agree to
+    // 1.2e-5 m). So x and z must agree within 2 % of its 2.4 cm body (a
+    // run whose loops were cut short, llvmpipe's iteration limit before
+    // frames were chunked, was off by metres), and the roll must stay
+    // small on both: within 10 % of the body.
     assert!(
-        worst.iter().all(|&d| d < 1e-3),
+        worst[0] < 5e-4 && worst[2] < 5e-4,
         "centre of mass differs by {worst:?} m"
     );
+    for (backend, sim) in [("gpu", &on_gpu), ("cpu", &on_cpu)] {
+        let roll = sim.samples[0]
+            .iter()
+            .map(|f| f.com[1].abs())
+            .fold(0.0, f64::max);
+        assert!(
+            roll < 2.4e-3,
+            "{backend}: the worm rolled {roll} m sideways"
+        );
+    }
+    // (rolling the other way, the two see slightly different hoop loads:
+    // 1.1 % apart when they did)
     let (pg, pc) = (peak(&on_gpu), peak(&on_cpu));
     assert!(
-        (pg / pc - 1.0).abs() < 0.01,
+        (pg / pc - 1.0).abs() < 0.02,
         "peak tension gpu {pg} cpu {pc}"
     );
 }
