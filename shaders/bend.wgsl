@@ -48,7 +48,7 @@ fn project_bend(c: BendConstraint, h: f32) {
 /// Every bend colour of `robot`, in order, a barrier after each;
 /// `robot.bend_iterations` sweeps (`cpu::bend::bend`).
 fn bend_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
-    for (var sweep = 0u; sweep < max(robot.bend_iterations, 1u); sweep++) {
+    for (var sweep = 0u; sweep < robot.bend_iterations; sweep++) {
         for (var k = 0u; k < robot.bend_colour_count; k++) {
             let first = colours[robot.bend_colours + k].x;
             let last = colours[robot.bend_colours + k].y;

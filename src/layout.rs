@@ -150,8 +150,6 @@ shared_consts! {
     MAX_HOOP_PATH: u32 = 64;
     /// The most rings of a hydrostatic body.
     MAX_VOLUME_RINGS: u32 = 128;
-    /// The most segments one strand chain may have (src/cpu/stretch.rs).
-    MAX_CHAIN_SEGMENTS: u32 = 1024;
     /// Origin shifts are whole multiples of this, m: 2^-6 (src/state.rs).
     RECENTRE_QUANTUM: f32 = 0.015625;
     /// Re-centre when the mean node is farther than this from the origin, m.
@@ -411,8 +409,9 @@ shared_struct! {
         pub gravity: [f32; 3],
         /// Contact radius of every node, m.
         pub contact_radius: f32,
-        /// Velocity damping rate, 1/s.
-        pub damping: f32,
+        /// Padding (keeps `friction` at its offset; finalize reads the
+        /// damping through `velocity_scale`).
+        pub _pad2: f32,
         /// Ground and pipe wall friction (forward coefficients also for an
         /// isotropic robot).
         pub friction: Friction,

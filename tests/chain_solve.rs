@@ -4,7 +4,7 @@
 //! keeps the XPBD share `alpha~ / (w + alpha~)` of its violation; momentum
 //! is kept.
 
-use braidworm::cpu::stretch::solve_chain;
+use braidworm::cpu::stretch::{solve_chain, ChainScratch};
 use braidworm::model::DistanceConstraint;
 
 /// A chain of `n` nodes on the x axis at `x`, segments of rest length `rest`.
@@ -45,7 +45,15 @@ fn a_straight_rigid_chain_is_satisfied_in_one_solve() {
     let (position, segments) = chain(&x, 0.01, 0.0);
     let inv_mass: Vec<f32> = (0..n).map(|i| 50.0 + 30.0 * (i % 3) as f32).collect();
     let mut displacement = vec![[0.0f32; 3]; n];
-    solve_chain(&segments, 0, &position, &mut displacement, &inv_mass, 1e-4);
+    solve_chain(
+        &segments,
+        0,
+        &position,
+        &mut displacement,
+        &inv_mass,
+        1e-4,
+        &mut ChainScratch::default(),
+    );
     for (i, l) in lengths(&position, &displacement).iter().enumerate() {
         // (f32 spacing near x = 2 m is 2.4e-7 m; the strains were up to 2e-4 m)
         assert!((l - 0.01).abs() < 1e-6, "segment {i}: length {l}");
@@ -66,7 +74,15 @@ fn a_compliant_segment_keeps_the_xpbd_share_of_its_violation() {
     let (h, w, compliance) = (1e-3f32, 10.0f32, 2e-5f32);
     let (position, segments) = chain(&[0.0, 1.1], 1.0, compliance);
     let mut displacement = vec![[0.0f32; 3]; 2];
-    solve_chain(&segments, 0, &position, &mut displacement, &[0.0, w], h);
+    solve_chain(
+        &segments,
+        0,
+        &position,
+        &mut displacement,
+        &[0.0, w],
+        h,
+        &mut ChainScratch::default(),
+    );
     let alpha = compliance / (h * h);
     let expected = 0.1 * alpha / (w + alpha);
     let left = lengths(&position, &displacement)[0] - 1.0;
@@ -99,7 +115,15 @@ fn a_bent_chain_is_solved_to_first_order_and_a_fixed_end_stays() {
     let mut inv_mass = vec![100.0f32; n];
     inv_mass[0] = 0.0;
     let mut displacement = vec![[0.0f32; 3]; n];
-    solve_chain(&segments, 0, &position, &mut displacement, &inv_mass, 1e-4);
+    solve_chain(
+        &segments,
+        0,
+        &position,
+        &mut displacement,
+        &inv_mass,
+        1e-4,
+        &mut ChainScratch::default(),
+    );
     assert_eq!(displacement[0], [0.0; 3]);
     for c in &segments {
         let (a, b) = (c.a as usize, c.b as usize);

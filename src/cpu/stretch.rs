@@ -25,11 +25,6 @@ use super::{relative, RobotView};
 use crate::model::{DistanceConstraint, Model, RobotInfo};
 use glam::Vec3;
 
-/// The most segments one strand chain may have (the solve keeps one
-/// direction and two scalars per segment on the stack; the GPU keeps them
-/// in its scratch buffer).
-pub const MAX_CHAIN_SEGMENTS: usize = crate::layout::MAX_CHAIN_SEGMENTS as usize;
-
 /// The forward sweep's values per segment, reused from chain to chain.
 #[derive(Debug, Default)]
 pub struct ChainScratch {
@@ -40,29 +35,9 @@ pub struct ChainScratch {
 
 /// Solves one strand chain (`segments`, in order along the strand) on the
 /// substep displacements; `base` is the robot's first global node.
+/// `scratch` is the caller's, reused from chain to chain (no allocation
+/// once it has grown to the longest chain).
 pub fn solve_chain(
-    segments: &[DistanceConstraint],
-    base: u32,
-    position: &[[f32; 3]],
-    displacement: &mut [[f32; 3]],
-    inv_mass: &[f32],
-    h: f32,
-) {
-    let mut scratch = ChainScratch::default();
-    solve_chain_with(
-        segments,
-        base,
-        position,
-        displacement,
-        inv_mass,
-        h,
-        &mut scratch,
-    )
-}
-
-/// [`solve_chain`] with caller-owned scratch (no allocation once it has
-/// grown to the longest chain).
-pub fn solve_chain_with(
     segments: &[DistanceConstraint],
     base: u32,
     position: &[[f32; 3]],
@@ -72,10 +47,6 @@ pub fn solve_chain_with(
     scratch: &mut ChainScratch,
 ) {
     let k = segments.len();
-    assert!(
-        k <= MAX_CHAIN_SEGMENTS,
-        "strand chain longer than MAX_CHAIN_SEGMENTS"
-    );
     // Thomas algorithm: each segment's direction, the forward sweep's
     // modified super-diagonal c' and right-hand side d'.
     scratch.normal.clear();
@@ -152,7 +123,7 @@ pub fn stretch(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass:
     let mut scratch = ChainScratch::default();
     for colour in &robot.chain_colours {
         for chain in &model.chains[colour.start as usize..colour.end as usize] {
-            solve_chain_with(
+            solve_chain(
                 &model.stretch[chain.start as usize..chain.end as usize],
                 robot.robot_node_start,
                 view.position,

@@ -240,7 +240,6 @@ impl PackedBatch {
                 node_rings,
                 gravity: params.gravity,
                 contact_radius: params.contact_radius,
-                damping: params.damping,
                 bend_iterations: params.bend_iterations.max(1),
                 ground_drag: params.ground_drag,
                 // cpu::finalize's expression, in f32
