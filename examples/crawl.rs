@@ -32,11 +32,7 @@ fn main() -> Result<(), braidworm::Error> {
     );
 
     // 3. A simulation from rest: substep h, frames of whole substeps.
-    let mut sim = Simulation::new(
-        model,
-        scenario.solver.substep,
-        scenario.substeps_per_frame(),
-    );
+    let mut sim = Simulation::new(model, scenario.substep(), scenario.substeps_per_frame());
     sim.run_for(scenario.solver.duration);
 
     // 4. Per-variant figures over the steady cycles.

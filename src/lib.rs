@@ -52,6 +52,7 @@ pub mod scenario;
 pub mod sim;
 pub mod stages;
 pub mod state;
+pub mod substep;
 pub mod sweep;
 pub mod toml_keys;
 

@@ -518,7 +518,7 @@ impl Simulation {
         let spec = scenario.robot_spec()?;
         Ok(Self::new(
             build_batch(&[spec]),
-            scenario.solver.substep,
+            scenario.substep(),
             scenario.substeps_per_frame(),
         ))
     }

@@ -19,7 +19,7 @@ use support::scenarios::{models, scenario};
 /// Simulation of several variants of one scenario (same substep) side by side.
 fn batch(scenarios: &[Scenario]) -> Simulation {
     let s = &scenarios[0];
-    Simulation::new(models(scenarios), s.solver.substep, s.substeps_per_frame())
+    Simulation::new(models(scenarios), s.substep(), s.substeps_per_frame())
 }
 
 /// Volume of rings `range` of robot `r` at the simulation's positions.
@@ -123,7 +123,7 @@ fn sma_activation_lags_with_its_time_constant() {
     let model = models(std::slice::from_ref(&s));
     let robot = &model.robots[0];
     let tau = s.actuation.response_time;
-    let h = s.solver.substep;
+    let h = s.substep();
     let mut control = Control::slack(&model);
     let mut activation = vec![0.0f32; model.hoops.len()];
     let steps = (tau / h).round() as usize;

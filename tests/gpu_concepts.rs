@@ -216,7 +216,7 @@ fn long_frames_are_chunked_and_match_the_cpu() {
     };
     let s = scenario(SMA_1CM_TOML, &[]);
     let model = model_of(&s);
-    let h = s.solver.substep;
+    let h = s.substep();
     let substeps = 400;
     let state = State::at_rest(&model);
     let software = ctx.info.device_type == wgpu::DeviceType::Cpu;

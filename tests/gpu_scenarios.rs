@@ -34,18 +34,12 @@ fn run(s: &Scenario, gpu_backend: bool) -> Vec<FrameSample> {
         let Some((ctx, kernels)) = gpu() else {
             return Vec::new();
         };
-        match Simulation::on_gpu(
-            model,
-            s.solver.substep,
-            s.substeps_per_frame(),
-            ctx,
-            kernels,
-        ) {
+        match Simulation::on_gpu(model, s.substep(), s.substeps_per_frame(), ctx, kernels) {
             Ok(sim) => sim,
             Err(e) => panic!("GPU simulation: {e}"),
         }
     } else {
-        Simulation::new(model, s.solver.substep, s.substeps_per_frame())
+        Simulation::new(model, s.substep(), s.substeps_per_frame())
     };
     if let Err(e) = sim.try_run_for(DURATION) {
         panic!("run: {e}");
@@ -170,13 +164,13 @@ fn sma_1cm_matches_cpu_for_half_a_second() {
     let (ctx, kernels) = gpu().unwrap();
     let mut on_gpu = Simulation::on_gpu(
         model.clone(),
-        s.solver.substep,
+        s.substep(),
         s.substeps_per_frame(),
         ctx,
         kernels,
     )
     .expect("GPU simulation");
-    let mut on_cpu = Simulation::new(model, s.solver.substep, s.substeps_per_frame());
+    let mut on_cpu = Simulation::new(model, s.substep(), s.substeps_per_frame());
     on_gpu.try_run_for(0.5).expect("GPU run");
     on_cpu.run_for(0.5);
     let mut worst = [0.0f64; 3];

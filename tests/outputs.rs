@@ -261,7 +261,7 @@ fn a_failed_robot_stops_being_stepped() {
     let mut weak = fast.to_vec();
     weak.push(("material.youngs_modulus", "1e3"));
     let failing = scenario(SEGMENTED_2D_TOML, &weak);
-    let (h, substeps) = (healthy.solver.substep, healthy.substeps_per_frame());
+    let (h, substeps) = (healthy.substep(), healthy.substeps_per_frame());
     let mut sim = Simulation::new(models(&[failing.clone(), healthy.clone()]), h, substeps);
     sim.threads = 1;
     sim.run_for(0.5);

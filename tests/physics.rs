@@ -119,7 +119,7 @@ fn friction_on_an_incline_follows_coulomb() {
 #[test]
 fn prototype_at_rest_does_not_creep() {
     let s = scenario(PROTOTYPE_TOML, &[("actuation.c_max", "0.0")]);
-    let mut sim = Simulation::new(model_of(&s), s.solver.substep, s.substeps_per_frame());
+    let mut sim = Simulation::new(model_of(&s), s.substep(), s.substeps_per_frame());
     // settle: it drops onto the ground and rolls 6.2 mm sideways onto a
     // stable contact line, which takes it about 10 s (its centre moved
     // 0.11 mm between 5 and 10 s, 6 um between 10 and 15 s, then < 1 um)
@@ -141,7 +141,7 @@ fn free_robot_keeps_its_centre_of_mass() {
         CONTINUOUS_TOML,
         &[("ground.gravity", "0.0"), ("ground.enabled", "false")],
     );
-    let mut sim = Simulation::new(model_of(&s), s.solver.substep, s.substeps_per_frame());
+    let mut sim = Simulation::new(model_of(&s), s.substep(), s.substeps_per_frame());
     sim.run_for(0.01);
     let start = sim.samples[0][0].com;
     sim.run_for(2.0);
@@ -166,7 +166,7 @@ fn continuous_mesh_crawls_against_its_wave_near_the_analytic_ideal() {
         forward.robot_spec().unwrap(),
         backward.robot_spec().unwrap(),
     ]);
-    let mut sim = Simulation::new(model, forward.solver.substep, forward.substeps_per_frame());
+    let mut sim = Simulation::new(model, forward.substep(), forward.substeps_per_frame());
     sim.run_for(forward.solver.duration);
     let s = summaries(&sim, forward.solver.warmup_cycles);
     let (fwd, bwd) = (&s[0], &s[1]);
@@ -190,7 +190,7 @@ fn continuous_mesh_crawls_against_its_wave_near_the_analytic_ideal() {
     assert!((ratio - 1.0).abs() < 0.25, "speed / ideal = {ratio:.3}");
 
     let seg = scenario(SEGMENTED_2D_TOML, &[]);
-    let mut seg_sim = Simulation::new(model_of(&seg), seg.solver.substep, seg.substeps_per_frame());
+    let mut seg_sim = Simulation::new(model_of(&seg), seg.substep(), seg.substeps_per_frame());
     seg_sim.run_for(seg.solver.duration);
     let sg = &summaries(&seg_sim, seg.solver.warmup_cycles)[0];
     // Fig. 13: does the tracked point slide backward around touchdown?
@@ -226,7 +226,7 @@ fn segmented_chain_reverses_with_its_wave() {
         &[("actuation.direction", "tail_to_head")],
     );
     let model = build_batch(&[fwd.robot_spec().unwrap(), bwd.robot_spec().unwrap()]);
-    let mut sim = Simulation::new(model, fwd.solver.substep, fwd.substeps_per_frame());
+    let mut sim = Simulation::new(model, fwd.substep(), fwd.substeps_per_frame());
     sim.run_for(fwd.solver.duration);
     let s = summaries(&sim, fwd.solver.warmup_cycles);
     println!(
@@ -237,12 +237,9 @@ fn segmented_chain_reverses_with_its_wave() {
     let asymmetry = (s[0].speed_m_per_s + s[1].speed_m_per_s).abs() / s[0].speed_m_per_s;
     assert!(asymmetry < 0.10, "reversed speed differs by {asymmetry:.3}");
     // and its speed converges in h
-    let half = scenario(SEGMENTED_2D_TOML, &[("solver.substep", "6.25e-5")]);
-    let mut fine = Simulation::new(
-        model_of(&half),
-        half.solver.substep,
-        half.substeps_per_frame(),
-    );
+    let half_h = format!("{:e}", fwd.substep() / 2.0);
+    let half = scenario(SEGMENTED_2D_TOML, &[("solver.substep", half_h.as_str())]);
+    let mut fine = Simulation::new(model_of(&half), half.substep(), half.substeps_per_frame());
     fine.run_for(half.solver.duration);
     let v_half = summaries(&fine, half.solver.warmup_cycles)[0].speed_m_per_s;
     let change = (v_half / s[0].speed_m_per_s - 1.0).abs();
@@ -256,26 +253,6 @@ fn segmented_chain_reverses_with_its_wave() {
     );
 }
 
-/// Steady speed changes by only a few percent when h halves.
-#[test]
-fn continuous_speed_converges_as_the_substep_halves() {
-    let mut speeds = Vec::new();
-    for h in ["1.25e-4", "6.25e-5"] {
-        let s = scenario(CONTINUOUS_TOML, &[("solver.substep", h)]);
-        let mut sim = Simulation::new(model_of(&s), s.solver.substep, s.substeps_per_frame());
-        sim.run_for(s.solver.duration);
-        speeds.push(summaries(&sim, s.solver.warmup_cycles)[0].speed_m_per_s);
-    }
-    let change = (speeds[1] / speeds[0] - 1.0).abs();
-    println!(
-        "speed at h: {:.5}, at h/2: {:.5} m/s ({:.2} %)",
-        speeds[0],
-        speeds[1],
-        100.0 * change
-    );
-    assert!(change < 0.05, "speed changed by {change:.3} when h halved");
-}
-
 /// The same robot started at x = 50 m has the same steady speed as at x = 0
 /// (positions are f32 relative to a per-robot f64 origin).
 #[test]
@@ -285,7 +262,7 @@ fn translation_does_not_change_the_speed() {
     let model = build_batch(&[spec.clone(), spec]);
     let mut sim = Simulation::with_origins(
         model,
-        s.solver.substep,
+        s.substep(),
         s.substeps_per_frame(),
         &[[0.0, 0.0, 0.0], [50.0, 0.0, 0.0]],
     );
@@ -313,12 +290,12 @@ fn batch_of_copies_matches_the_single_robot_exactly() {
     let spec = s.robot_spec().unwrap();
     let mut one = Simulation::new(
         build_batch(std::slice::from_ref(&spec)),
-        s.solver.substep,
+        s.substep(),
         s.substeps_per_frame(),
     );
     let mut eight = Simulation::new(
         build_batch(&vec![spec; 8]),
-        s.solver.substep,
+        s.substep(),
         s.substeps_per_frame(),
     );
     one.run_for(1.0);

@@ -437,7 +437,7 @@ fn the_simulations_node_buffer_draws_like_a_host_upload() {
     let m = model_of(&s);
     let mut sim = match Simulation::on_gpu(
         m.clone(),
-        s.solver.substep,
+        s.substep(),
         s.substeps_per_frame(),
         ctx.clone(),
         kernels,

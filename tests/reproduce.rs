@@ -211,7 +211,7 @@ fn scaling_a_scenario_follows_its_similarity() {
     assert_eq!(same.ground.mu_static, base.ground.mu_static);
     let period = |s: &Scenario| s.wave(s.body_length()).unwrap().period();
     assert!(close(period(&same), period(&base)));
-    assert!(same.solver.substep <= base.solver.substep);
+    assert!(same.substep() <= base.substep());
 
     let small = scale_scenario(PROTOTYPE_TOML, "prototype", 0.04, Similarity::Elastic).unwrap();
     let s = &small.scenario;
@@ -224,8 +224,8 @@ fn scaling_a_scenario_follows_its_similarity() {
         0.04 * 0.04 * base.material.spring_stiffness
     ));
     // the substep follows sqrt(s) and stays a whole fraction of the frame
-    assert!(close(s.solver.substep, 0.2 * base.solver.substep));
-    let per_frame = s.solver.frame_dt / s.solver.substep;
+    assert!(close(s.substep(), 0.2 * base.substep()));
+    let per_frame = s.solver.frame_dt / s.substep();
     assert!((per_frame - per_frame.round()).abs() < 1e-9);
     assert!(small
         .scaled_keys

@@ -17,7 +17,7 @@ use braidworm::builder::build_batch;
 use braidworm::metrics::convergence::{richardson, Richardson};
 use braidworm::metrics::Summary;
 use braidworm::output::write_atomic;
-use braidworm::scenario::Scenario;
+use braidworm::scenario::{Scenario, Substep};
 use braidworm::sim::Device;
 use clap::Args;
 use indicatif::ProgressBar;
@@ -130,11 +130,7 @@ fn simulate(
     k: usize,
 ) -> anyhow::Result<Summary> {
     let model = build_batch(&[scenario.robot_spec()?]);
-    let mut sim = device.simulation(
-        model,
-        scenario.solver.substep,
-        scenario.substeps_per_frame(),
-    )?;
+    let mut sim = device.simulation(model, scenario.substep(), scenario.substeps_per_frame())?;
     sim.threads = 1;
     braidworm::progress::run_for(&mut sim, scenario.solver.duration, |s| {
         progress.set(k, s.time())
@@ -147,7 +143,7 @@ fn simulate(
     if let Some(failure) = &summary.failure {
         anyhow::bail!(
             "at substep {} s the robot failed its health check ({} at {:.3} s: {})",
-            scenario.solver.substep,
+            scenario.substep(),
             failure.check,
             failure.time,
             failure.detail
@@ -173,11 +169,15 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
             return Err(UsageError(format!("--json {}: is a folder", path.display())).into());
         }
     }
-    let h = base.solver.substep;
+    let choice = base.substep_choice();
+    let h = choice.seconds;
+    if let Some(warning) = choice.warning() {
+        eprintln!("{warning}");
+    }
     let scenarios: Vec<Scenario> = (0..3)
         .map(|k| {
             let mut s = base.clone();
-            s.solver.substep = h / f64::from(1u32 << k);
+            s.solver.substep = Substep::Seconds(h / f64::from(1u32 << k));
             s
         })
         .collect();
@@ -235,6 +235,7 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
         base.solver.duration,
         device.backend_name()
     );
+    println!("  {}", choice.reason);
     println!(
         "  {:<20} {:>13} {:>13} {:>13} {:>13} {:>6} {:>9}",
         "figure", "h", "h/2", "h/4", "estimate", "order", "error(h)"

@@ -233,10 +233,17 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         )));
     }
     let frames = frames as u64;
-    let (h, frame_dt) = (variants[0].0.solver.substep, variants[0].0.solver.frame_dt);
-    let substeps = variants[0].0.substeps_per_frame();
+    // the variants run as one batch at one substep: the finest that any
+    // "auto" variant needs (finer is as accurate), else the explicit one
+    let frame_dt = variants[0].0.solver.frame_dt;
+    let h = variants
+        .iter()
+        .map(|(s, _)| s.substep())
+        .fold(f64::INFINITY, f64::min);
+    let substeps = (frame_dt / h).round().max(1.0) as u32;
     for (s, label) in &variants {
-        if s.solver.substep != h || s.substeps_per_frame() != substeps {
+        let explicit_differs = s.solver.substep.seconds().is_some_and(|own| own != h);
+        if explicit_differs || s.solver.frame_dt != frame_dt {
             return Err(usage(format!(
                 "variant {label}: every variant of --grid must share solver.substep and \
                  solver.frame_dt (they are simulated as one batch)"

@@ -172,6 +172,9 @@ struct SummaryFile<'a> {
     simulated_s: f64,
     wall_s: f64,
     backend: &'static str,
+    /// the substep used, s, and why (`"auto"`: the accuracy rule's)
+    substep_s: f64,
+    substep_reason: &'a str,
     summary: &'a Summary,
 }
 
@@ -365,10 +368,18 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         snapshot_check(path)?;
     }
     let model = build_batch(&[scenario.robot_spec()?]);
+    let choice = braidworm::substep::choose(
+        &model,
+        scenario.solver.frame_dt,
+        scenario.solver.substep.seconds(),
+    );
+    if let Some(warning) = choice.warning() {
+        eprintln!("{warning}");
+    }
     let mut sim = Simulation::with_backend(
         model,
-        scenario.solver.substep,
-        scenario.substeps_per_frame(),
+        choice.seconds,
+        (scenario.solver.frame_dt / choice.seconds).round().max(1.0) as u32,
         args.backend.into(),
     )?;
     if let Some(warning) = sim.fallback_warning() {
@@ -412,6 +423,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         sim.device(),
         width = 25
     );
+    outln!("  {:<width$}  {}", "substep", choice.reason, width = 25);
     let file = SummaryFile {
         braidworm_version: braidworm::VERSION,
         git_revision: braidworm::GIT_REVISION,
@@ -419,6 +431,8 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         simulated_s: sim.time(),
         wall_s: wall,
         backend: sim.backend_name(),
+        substep_s: choice.seconds,
+        substep_reason: &choice.reason,
         summary: &summary,
     };
     let json = serde_json::to_string_pretty(&file)?;

@@ -242,6 +242,23 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     if let Some(warning) = runner.fallback_warning() {
         eprintln!("warning: {warning}");
     }
+    // one line for every variant set to a substep coarser than its mesh's
+    // accuracy bound (src/substep.rs), naming the first
+    let coarse: Vec<(usize, braidworm::substep::SubstepChoice)> = pending
+        .iter()
+        .filter_map(|&id| sweep.scenario(id).ok().map(|s| (id, s)))
+        .filter(|(_, s)| s.solver.substep.seconds().is_some())
+        .map(|(id, s)| (id, s.substep_choice()))
+        .filter(|(_, c)| c.warning().is_some())
+        .collect();
+    if let Some((id, choice)) = coarse.first() {
+        eprintln!(
+            "{} [{} of {} variants; the first is variant {id}]",
+            choice.warning().unwrap_or_default(),
+            coarse.len(),
+            pending.len()
+        );
+    }
     remove_stale_temporaries(&args.out);
     remove_stale_temporaries(&args.out.join("plots"));
     write_results(&args.out, &sweep, &existing, shard).map_err(cli_error)?;

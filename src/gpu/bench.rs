@@ -106,13 +106,9 @@ pub fn bench_model(variants: usize) -> Result<(Model, f64, u32, f64), crate::Err
         )?;
         specs.push(s.robot_spec()?);
     }
-    let frame_dt = base.substeps_per_frame() as f64 * base.solver.substep;
-    Ok((
-        build_batch(&specs),
-        base.solver.substep,
-        base.substeps_per_frame(),
-        frame_dt,
-    ))
+    let h = base.substep();
+    let frame_dt = base.substeps_per_frame() as f64 * h;
+    Ok((build_batch(&specs), h, base.substeps_per_frame(), frame_dt))
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

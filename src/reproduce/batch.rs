@@ -83,7 +83,7 @@ pub fn run(
     // group by (substep, frame interval)
     let mut groups: Vec<((u64, u64), Vec<usize>)> = Vec::new();
     for (i, s) in scenarios.iter().enumerate() {
-        let key = (s.solver.substep.to_bits(), s.solver.frame_dt.to_bits());
+        let key = (s.substep().to_bits(), s.solver.frame_dt.to_bits());
         match groups.iter_mut().find(|(k, _)| *k == key) {
             Some((_, members)) => members.push(i),
             None => groups.push((key, vec![i])),
@@ -97,8 +97,7 @@ pub fn run(
             .collect::<crate::Result<Vec<_>>>()?;
         let first = group[0];
         let model = build_batch(&specs);
-        let mut sim =
-            backend.simulation(model, first.solver.substep, first.substeps_per_frame())?;
+        let mut sim = backend.simulation(model, first.substep(), first.substeps_per_frame())?;
         sim.threads = options.threads;
         // (progress::run_for steps the same frames, counting robot-seconds)
         crate::progress::run_for(&mut sim, duration, |_| ())?;

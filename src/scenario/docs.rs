@@ -74,6 +74,7 @@ pub fn render_markdown() -> String {
             Allowed::Real(r) => format!("`{}`", r.real()),
             Allowed::Int(r) => format!("`{}`", r.int()),
             Allowed::CountOr(r, name) => format!("`{}` or `\"{name}\"`", r.int()),
+            Allowed::RealOr(r, name) => format!("`{}` or `\"{name}\"`", r.real()),
             Allowed::Relation(text) => text.to_string(),
         };
         out.push_str(&format!(

@@ -37,7 +37,7 @@ fn cylinder(s: &Scenario) -> bool {
     s.geometry.kind == BodyKind::BraidedCylinder
 }
 
-use Allowed::{Any, CountOr, Int, OneOf, Real, Relation};
+use Allowed::{Any, CountOr, Int, OneOf, Real, RealOr, Relation};
 use DefaultValue::{Required, Schema, Unset};
 
 /// Every key of a scenario, in the order of the sections.
@@ -429,9 +429,12 @@ pub static KEYS: &[Entry] = &[
         "solver.substep",
         "s",
         Schema,
-        Real(Range::closed(1e-7, 1e-2)),
-        "s; XPBD with small steps needs h <= 1e-2 s",
-        |s| Some(s.solver.substep),
+        RealOr(Range::closed(1e-7, 1e-2), "auto"),
+        "s; auto: the accuracy rule's substep for the built model (omega_max h <= 1 over the \
+         elastic sets, 0.2 for a hydrostat, at most 1e-4 s, a whole fraction of the frame; docs/physics.md \
+         \"Choosing the substep\"); an explicit value coarser than the rule's bound runs with a \
+         warning; XPBD with small steps needs h <= 1e-2 s",
+        |s| s.solver.substep.seconds(),
     ),
     row(
         "solver.frame_dt",

@@ -33,7 +33,9 @@ pub use choices::{ActuatorCount, BodyKind, Direction, HoopModeKind, WaveformKind
 pub use docs::render_markdown;
 pub use keys::KEYS;
 pub use ranges::{Allowed, Bound, DefaultValue, Entry, Range};
-pub use sections::{Actuation, Geometry, Ground, MaterialConfig, PipeConfig, Solver, VolumeConfig};
+pub use sections::{
+    Actuation, Geometry, Ground, MaterialConfig, PipeConfig, Solver, Substep, VolumeConfig, AUTO,
+};
 
 use crate::builder::{
     ActuatorLayout, Body, BraidedCylinder, Material, PlanarChain, RobotSpec, VolumeSpec,
@@ -330,11 +332,39 @@ impl Scenario {
         })
     }
 
+    /// The substep this scenario runs at, s: `solver.substep` if it is
+    /// set, else the accuracy rule's for the built model
+    /// ([`Scenario::substep_choice`]).
+    pub fn substep(&self) -> f64 {
+        match self.solver.substep {
+            Substep::Seconds(h) => h,
+            Substep::Auto => self.substep_choice().seconds,
+        }
+    }
+
+    /// The substep, the accuracy rule's bound for this model and why
+    /// (src/substep.rs). Builds the robot's model (about a millisecond).
+    pub fn substep_choice(&self) -> crate::substep::SubstepChoice {
+        let explicit = self.solver.substep.seconds();
+        match self.robot_spec() {
+            Ok(spec) => crate::substep::choose(
+                &crate::builder::build_batch(&[spec]),
+                self.solver.frame_dt,
+                explicit,
+            ),
+            // (a scenario that does not build fails where it is built; its
+            // substep is then only the explicit one or the rule's cap)
+            Err(_) => crate::substep::choose(
+                &crate::model::Model::default(),
+                self.solver.frame_dt,
+                explicit,
+            ),
+        }
+    }
+
     /// Substeps per frame.
     pub fn substeps_per_frame(&self) -> u32 {
-        (self.solver.frame_dt / self.solver.substep)
-            .round()
-            .max(1.0) as u32
+        (self.solver.frame_dt / self.substep()).round().max(1.0) as u32
     }
 }
 

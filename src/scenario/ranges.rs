@@ -143,6 +143,8 @@ pub enum Allowed {
     Int(Range),
     /// An integer count in the range, or the name.
     CountOr(Range, &'static str),
+    /// A real number in the range, or the name.
+    RealOr(Range, &'static str),
     /// A range that depends on other keys, checked in code (`validate.rs`);
     /// the text says it.
     Relation(&'static str),
@@ -191,6 +193,9 @@ impl Entry {
             Allowed::CountOr(r, name) => {
                 format!("allowed range {} or \"{name}\"; {reason}", r.int())
             }
+            Allowed::RealOr(r, name) => {
+                format!("allowed range {} or \"{name}\"; {reason}", r.real())
+            }
             Allowed::Relation(text) => format!("allowed {text}; {reason}"),
         }
     }
@@ -204,7 +209,9 @@ impl Entry {
             return Ok(());
         };
         let ok = match self.allowed {
-            Allowed::Real(r) | Allowed::Int(r) | Allowed::CountOr(r, _) => r.contains(v),
+            Allowed::Real(r) | Allowed::Int(r) | Allowed::CountOr(r, _) | Allowed::RealOr(r, _) => {
+                r.contains(v)
+            }
             Allowed::Any | Allowed::OneOf(_) | Allowed::Relation(_) => true,
         };
         if ok {
@@ -270,13 +277,15 @@ pub fn keyed_error(e: &toml::de::Error) -> Option<Error> {
     let entry = entry(&key);
     if let Some(value) = unknown_variant(e) {
         let entry = entry?;
-        return matches!(entry.allowed, Allowed::OneOf(_) | Allowed::CountOr(..)).then(|| {
-            Error::InvalidScenario {
-                location: String::new(),
-                key,
-                value,
-                reason: entry.message(),
-            }
+        return matches!(
+            entry.allowed,
+            Allowed::OneOf(_) | Allowed::CountOr(..) | Allowed::RealOr(..)
+        )
+        .then(|| Error::InvalidScenario {
+            location: String::new(),
+            key,
+            value,
+            reason: entry.message(),
         });
     }
     let (value, expected) = wrong_type(e.message().trim())?;
@@ -284,7 +293,7 @@ pub fn keyed_error(e: &toml::de::Error) -> Option<Error> {
         // the count's own message says what it takes
         Some(
             entry @ Entry {
-                allowed: Allowed::CountOr(..) | Allowed::OneOf(_),
+                allowed: Allowed::CountOr(..) | Allowed::RealOr(..) | Allowed::OneOf(_),
                 ..
             },
         ) => entry.message(),

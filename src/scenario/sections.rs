@@ -245,13 +245,75 @@ impl Default for Ground {
     }
 }
 
+/// `solver.substep`: `"auto"` or a substep in seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Substep {
+    /// The accuracy rule's substep for the built model (src/substep.rs).
+    #[default]
+    Auto,
+    /// This many seconds.
+    Seconds(f64),
+}
+
+/// The spelling of [`Substep::Auto`].
+pub const AUTO: &str = "auto";
+
+impl Substep {
+    /// The explicit substep, s, if one is set.
+    pub fn seconds(self) -> Option<f64> {
+        match self {
+            Substep::Auto => None,
+            Substep::Seconds(h) => Some(h),
+        }
+    }
+}
+
+impl Serialize for Substep {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Substep::Auto => serializer.serialize_str(AUTO),
+            Substep::Seconds(h) => serializer.serialize_f64(*h),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Substep {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = Substep;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(f, "a substep in seconds or \"{AUTO}\"")
+            }
+            fn visit_f64<E: serde::de::Error>(self, h: f64) -> Result<Substep, E> {
+                Ok(Substep::Seconds(h))
+            }
+            fn visit_i64<E: serde::de::Error>(self, h: i64) -> Result<Substep, E> {
+                Ok(Substep::Seconds(h as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, h: u64) -> Result<Substep, E> {
+                Ok(Substep::Seconds(h as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<Substep, E> {
+                if s == AUTO {
+                    Ok(Substep::Auto)
+                } else {
+                    Err(E::unknown_variant(s, &[AUTO]))
+                }
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
 /// `[solver]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Solver {
-    /// Substep h, s.
-    #[serde(default = "d_substep")]
-    pub substep: f64,
+    /// Substep h: `"auto"` (the accuracy rule of src/substep.rs, from the
+    /// built model) or seconds.
+    #[serde(default)]
+    pub substep: Substep,
     /// Frame (sample) interval, s; a whole number of substeps.
     #[serde(default = "d_frame")]
     pub frame_dt: f64,
@@ -280,9 +342,6 @@ fn d_ramp() -> f64 {
     0.5
 }
 
-fn d_substep() -> f64 {
-    1.25e-4
-}
 fn d_frame() -> f64 {
     0.01
 }
@@ -296,7 +355,7 @@ fn d_warmup() -> u32 {
 impl Default for Solver {
     fn default() -> Self {
         Solver {
-            substep: d_substep(),
+            substep: Substep::Auto,
             frame_dt: d_frame(),
             duration: d_duration(),
             warmup_cycles: d_warmup(),

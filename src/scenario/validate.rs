@@ -345,7 +345,7 @@ impl Scenario {
     /// cycles), with the wave period and the frame interval in s.
     fn run_frames(&self) -> Result<(u64, u64, f64, f64)> {
         let period = self.wave(self.body_length())?.period();
-        let frame_dt = self.substeps_per_frame() as f64 * self.solver.substep;
+        let frame_dt = self.substeps_per_frame() as f64 * self.substep();
         let cycles = self.solver.warmup_cycles as f64 + 1.0;
         let covers = |frames: u64| frames as f64 * frame_dt / period + 1e-9 >= cycles;
         let mut needed = (cycles * period / frame_dt).ceil().max(1.0) as u64;
@@ -396,21 +396,24 @@ impl Scenario {
 
     fn check_solver(&self) -> Result<()> {
         let s = &self.solver;
+        // ("auto" divides the frame into whole substeps by construction)
+        let Some(substep) = s.substep.seconds() else {
+            return Ok(());
+        };
         check_range(
             "solver.frame_dt",
             s.frame_dt,
-            Range::closed(s.substep, 10.0),
+            Range::closed(substep, 10.0),
             "s, at least one substep",
         )?;
-        let ratio = s.frame_dt / s.substep;
+        let ratio = s.frame_dt / substep;
         if (ratio - ratio.round()).abs() > 1e-6 * ratio {
             return Err(invalid(
                 "solver.frame_dt",
                 s.frame_dt,
                 format!(
-                    "allowed: a whole number of substeps (substep = {}); each frame ends on a \
-                     substep",
-                    s.substep
+                    "allowed: a whole number of substeps (substep = {substep}); each frame ends \
+                     on a substep"
                 ),
             ));
         }

@@ -48,7 +48,7 @@ impl ClaimSpec for Claim1 {
             .map(|d| ctx.prototype(&[("actuation.direction", d.to_string())]))
             .collect::<Result<Vec<_>>>()?;
         // a convergence check beside the claim: the forward robot at half the substep
-        let h = scenarios[0].solver.substep;
+        let h = scenarios[0].substep();
         scenarios.push(ctx.prototype(&[("solver.substep", (0.5 * h).to_string())])?);
         let mut outcomes = ctx.run(&scenarios)?;
         let half = outcomes

@@ -126,7 +126,7 @@ impl ClaimSpec for Claim8 {
             same_material_contact_fraction: contact[2],
             same_material_failed: failed[2],
             same_material_failure,
-            substep_s: scenarios.iter().map(|s| s.solver.substep).collect(),
+            substep_s: scenarios.iter().map(|s| s.substep()).collect(),
         })
     }
 

@@ -135,8 +135,15 @@ impl Sweep {
                 )
             })?;
             let solver = &scenario.solver;
-            let substeps_per_frame = scenario.substeps_per_frame();
-            let frame_dt = substeps_per_frame as f64 * solver.substep;
+            let substep = scenario.substep();
+            let substeps_per_frame = (solver.frame_dt / substep).round().max(1.0) as u32;
+            let frame_dt = substeps_per_frame as f64 * substep;
+            // ("auto" resolves to the rule's substep of this build: it is
+            // part of what the variant is)
+            let canonical = match solver.substep {
+                crate::scenario::Substep::Auto => format!("{canonical}\n# substep = {substep:e}\n"),
+                crate::scenario::Substep::Seconds(_) => canonical,
+            };
             let frames = (solver.duration / frame_dt).round().max(1.0) as u64;
             for r in 0..self.repeat {
                 let id = c * self.repeat as usize + r as usize;
@@ -145,7 +152,7 @@ impl Sweep {
                     repeat: r,
                     combination: c,
                     fingerprint: fingerprint(format!("{canonical}\nrepeat = {r}\n").as_bytes()),
-                    substep: solver.substep,
+                    substep,
                     substeps_per_frame,
                     frames,
                     warmup_cycles: solver.warmup_cycles,

@@ -1,0 +1,183 @@
+//! `solver.substep = "auto"` (src/substep.rs, docs/physics.md "Choosing
+//! the substep"): the stiffest modes against closed forms, the fit to the
+//! frame, the warning for a coarser explicit step, and the record of the
+//! substep in `summary.json`.
+
+mod support;
+
+use braidworm::layout::{BendConstraint, DistanceConstraint};
+use braidworm::model::Model;
+use braidworm::scenario::{Scenario, Substep};
+use braidworm::substep::{choose, stiffest_modes, MAX_AUTO_SUBSTEP, OMEGA_H};
+use support::cli::{braidworm, run};
+use support::files::{read_json, temp_dir};
+use support::scenarios::{model_of, prototype};
+
+/// A three-node strand of masses m_a, m_b, m_c with one bend triple and
+/// one spring, by hand.
+fn three_nodes(masses: [f32; 3], bend_compliance: f32, spring_compliance: f32) -> Model {
+    let mut model = Model::default();
+    let prototype = model_of(&prototype(&[]));
+    let mut robot = prototype.robots[0].clone();
+    robot.robot_node_start = 0;
+    robot.node_count = 3;
+    robot.hoops = 0..0;
+    robot.chambers = 0..0;
+    model.robots = vec![robot];
+    model.rest_position = vec![[0.0, 0.0, 0.0], [0.01, 0.001, 0.0], [0.02, 0.0, 0.0]];
+    model.inv_mass = masses.iter().map(|m| 1.0 / m).collect();
+    model.bend = vec![BendConstraint {
+        a: 0,
+        b: 1,
+        c: 2,
+        rest_sagitta: 0.001,
+        compliance: bend_compliance,
+    }];
+    model.springs = vec![DistanceConstraint {
+        a: 0,
+        b: 2,
+        rest_length: 0.02,
+        compliance: spring_compliance,
+    }];
+    model
+}
+
+#[test]
+fn stiffest_modes_match_closed_forms() {
+    let (m_a, m_b, m_c) = (2e-3f32, 1e-3f32, 4e-3f32);
+    let model = three_nodes([m_a, m_b, m_c], 1e-5, 1e-3);
+    let modes = stiffest_modes(&model, &model.robots[0]);
+    // sagitta: gradient n at b, -n/2 at a and c
+    let w_bend = 1.0 / m_b as f64 + 0.25 * (1.0 / m_a as f64 + 1.0 / m_c as f64);
+    let bend = (w_bend / 1e-5f32 as f64).sqrt();
+    let spring = ((1.0 / m_a as f64 + 1.0 / m_c as f64) / 1e-3f32 as f64).sqrt();
+    assert!(
+        (modes.bend / bend - 1.0).abs() < 1e-9,
+        "{modes:?} vs {bend}"
+    );
+    assert!(
+        (modes.springs / spring - 1.0).abs() < 1e-9,
+        "{modes:?} vs {spring}"
+    );
+    assert_eq!(modes.max().1, "bending");
+}
+
+#[test]
+fn auto_fits_whole_substeps_under_the_bound() {
+    // omega = 2e4 rad/s: the bound is 5e-5 s, and 0.01 s holds 200 of it
+    // exactly; at omega = 2.1e4 the bound 4.76e-5 s gives 211 substeps
+    for (compliance, per_frame) in [
+        (1.0 / (2e4f64 * 2e4) as f32, 200.0),
+        (1.0 / (2.1e4f64 * 2.1e4) as f32, 211.0),
+    ] {
+        // unit masses: w_eff = 1.5
+        let model = three_nodes([1.0, 1.0, 1.0], 1.5 * compliance, 0.0);
+        let choice = choose(&model, 0.01, None);
+        let omega = (1.5 / (1.5 * compliance) as f64).sqrt();
+        assert!(
+            (choice.bound / (OMEGA_H / omega) - 1.0).abs() < 1e-6,
+            "{choice:?}"
+        );
+        assert!(choice.seconds <= choice.bound * (1.0 + 1e-12));
+        assert!(
+            (0.01 / choice.seconds - per_frame).abs() < 1e-6,
+            "{choice:?}"
+        );
+        assert!(choice.auto && choice.warning().is_none());
+    }
+    // a soft mesh: the cap
+    let soft = three_nodes([1.0, 1.0, 1.0], 1.0, 1.0);
+    assert_eq!(choose(&soft, 0.01, None).seconds, MAX_AUTO_SUBSTEP);
+}
+
+#[test]
+fn shipped_scenarios_run_at_the_rule() {
+    for (name, _) in braidworm::scenario::EMBEDDED {
+        let s = Scenario::embedded(name).unwrap();
+        assert_eq!(
+            s.solver.substep,
+            Substep::Auto,
+            "{name} ships substep = \"auto\""
+        );
+        let choice = s.substep_choice();
+        assert_eq!(s.substep(), choice.seconds);
+        let per_frame = s.solver.frame_dt / choice.seconds;
+        assert!(
+            (per_frame - per_frame.round()).abs() < 1e-9,
+            "{name}: {choice:?}"
+        );
+        assert!(choice.seconds <= choice.bound * (1.0 + 1e-12));
+    }
+    // a finer mesh gets a finer step (stiffer, lighter bend triples)
+    let fine = prototype(&[("geometry.segments_per_bar", "4")]);
+    assert!(fine.substep() < 0.5 * prototype(&[]).substep());
+}
+
+#[test]
+fn a_coarser_explicit_substep_warns_once_and_the_summary_says_why() {
+    let dir = temp_dir("substep-warning");
+    let out = run(braidworm()
+        .args([
+            "run",
+            "prototype",
+            "--backend",
+            "cpu",
+            "--set",
+            "solver.substep=2.5e-4",
+            "--set",
+            "solver.warmup_cycles=0",
+            "--duration",
+            "2.02",
+            "--out",
+        ])
+        .arg(&dir));
+    let warnings: Vec<&str> = out
+        .stderr
+        .lines()
+        .filter(|l| l.starts_with("warning: solver.substep"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{}", out.stderr);
+    let bound = prototype(&[]).substep_choice().bound;
+    assert!(
+        warnings[0].contains(&format!("{bound:.3e}")),
+        "{}",
+        warnings[0]
+    );
+    let summary = read_json(&dir.join("summary.json"));
+    assert_eq!(summary["substep_s"].as_f64(), Some(2.5e-4));
+    assert!(summary["substep_reason"]
+        .as_str()
+        .unwrap()
+        .contains("set in the scenario"));
+
+    // at "auto": no warning, the rule's substep and its reason
+    let out = run(braidworm()
+        .args([
+            "run",
+            "prototype",
+            "--backend",
+            "cpu",
+            "--set",
+            "solver.warmup_cycles=0",
+            "--duration",
+            "2.02",
+            "--out",
+        ])
+        .arg(&dir));
+    assert!(
+        !out.stderr.contains("warning: solver.substep"),
+        "{}",
+        out.stderr
+    );
+    let summary = read_json(&dir.join("summary.json"));
+    assert_eq!(
+        summary["substep_s"].as_f64(),
+        Some(prototype(&[]).substep())
+    );
+    assert!(summary["substep_reason"]
+        .as_str()
+        .unwrap()
+        .contains("auto: bending omega_max"));
+    assert!(out.stdout.contains("substep"), "{}", out.stdout);
+    let _ = std::fs::remove_dir_all(&dir);
+}
