@@ -8,7 +8,9 @@
 //! `claims.json` keeps the numbers beside it so that a run can be judged
 //! again offline ([`claims::judge_value`]). Nothing is forced to hold: a
 //! claim the physics does not bear out is reported as not holding, with its
-//! numbers and a one-line reason.
+//! numbers and a one-line reason; one whose verdict would flip within the
+//! numerical error band of its numbers ([`claims::uncertainty`]) is
+//! reported as uncertain.
 //!
 //! - [`batch`]: runs a list of scenarios, grouped by substep, on a backend.
 //! - [`quasi_static`]: the axial strain of a free mesh contracted slowly
@@ -111,14 +113,20 @@ pub struct Claim {
     /// [`claims::claim1::Numbers`]; named scalars and arrays, SI units in
     /// the names).
     pub numbers: serde_json::Value,
-    /// The measured numbers in words, for the table.
+    /// The measured numbers in words, for the table, each with its ± band.
     pub headline: String,
-    /// Whether the claim holds by the criterion.
-    pub verdict: bool,
+    /// The numerical error band of the numbers and where it comes from
+    /// (absent in files written before the error bands).
+    #[serde(default)]
+    pub error_band: String,
+    /// Holds, does not hold or uncertain by the criterion and the error
+    /// band (a boolean in files written before the error bands, read as
+    /// holds or does not hold).
+    pub verdict: claims::Finding,
     /// The parts of the criterion, each passed or not, with the numbers
-    /// they compare.
+    /// they compare and their margins.
     pub checks: Vec<claims::Check>,
-    /// Why it holds or does not (one line).
+    /// Why it holds, does not or is uncertain (one line).
     pub reason: String,
     /// PNGs of this claim (file names in the report folder).
     pub figures: Vec<String>,

@@ -100,17 +100,14 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let report = report?;
     for c in &report.claims {
-        outln!(
-            "claim {}: {} — {}",
-            c.id,
-            if c.verdict { "holds" } else { "does not hold" },
-            c.reason
-        );
+        outln!("claim {}: {} — {}", c.id, c.verdict, c.reason);
     }
+    // a claim that does not hold, or is uncertain, is a finding, not a
+    // failure of the run: the exit code is 0 either way
     outln!(
-        "{} of {} claims hold; wall time {:.1} s",
-        report.claims.iter().filter(|c| c.verdict).count(),
+        "of {} claims: {}; wall time {:.1} s",
         report.claims.len(),
+        braidworm::reproduce::report::tally(&report),
         report.wall_time_s
     );
     if args.quick {

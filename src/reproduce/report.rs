@@ -1,6 +1,7 @@
 //! `report.md` (the claims table, each claim's criterion, the figures) and
 //! `claims.json` (the same, machine-readable), both written atomically.
 
+use super::claims::{sig, Finding};
 use super::{Mode, Report, Result};
 use crate::output::write_atomic;
 use std::fmt::Write as _;
@@ -9,6 +10,20 @@ use std::path::Path;
 /// Markdown table cell: no line breaks or pipes.
 fn cell(text: &str) -> String {
     text.replace('|', "/").replace('\n', " ")
+}
+
+/// How many claims hold, do not hold and are uncertain, in words
+/// (`2 hold, 1 does not hold, 6 uncertain`).
+pub fn tally(report: &Report) -> String {
+    let count = |o: Finding| report.claims.iter().filter(|c| c.verdict == o).count();
+    let does = |n: usize| if n == 1 { "does" } else { "do" };
+    format!(
+        "{} hold, {} {} not hold, {} uncertain",
+        count(Finding::Holds),
+        count(Finding::DoesNotHold),
+        does(count(Finding::DoesNotHold)),
+        count(Finding::Uncertain)
+    )
 }
 
 /// The report as Markdown.
@@ -20,14 +35,16 @@ pub fn markdown(report: &Report) -> String {
         }
         Mode::Full => "full (prototype-size robots, three steady cycles)",
     };
-    let holding = report.claims.iter().filter(|c| c.verdict).count();
     let _ = writeln!(md, "# Reproducing Boxerbaum, Chiel & Quinn\n");
     let _ = writeln!(
         md,
-        "Run: {mode}; device: {}; wall time {:.0} s. {holding} of {} claims hold by their criteria.\n",
+        "Run: {mode}; device: {}; wall time {:.0} s. Of {} claims, by their criteria: {}. \
+         A claim is uncertain when no part of its criterion fails by more than the numerical \
+         error band of its numbers but one lies within that band of its bound.\n",
         report.device,
         report.wall_time_s,
-        report.claims.len()
+        report.claims.len(),
+        tally(report)
     );
     let _ = writeln!(
         md,
@@ -44,11 +61,7 @@ pub fn markdown(report: &Report) -> String {
             cell(&c.parameter),
             cell(&c.values),
             cell(&c.headline),
-            if c.verdict {
-                "**holds**"
-            } else {
-                "**does not hold**"
-            }
+            format_args!("**{}**", c.verdict)
         );
     }
     let _ = writeln!(md, "\n## Claims\n");
@@ -57,12 +70,16 @@ pub fn markdown(report: &Report) -> String {
         let _ = writeln!(md, "- Method: {}", c.method);
         let _ = writeln!(md, "- Criterion: {}", c.criterion);
         let _ = writeln!(md, "- Measured: {}", c.headline);
+        if !c.error_band.is_empty() {
+            let _ = writeln!(md, "- Error band: {}", c.error_band);
+        }
+        let checks: Vec<String> = c.checks.iter().map(|k| k.describe(sig)).collect();
         let _ = writeln!(
             md,
-            "- Verdict: **{}** — {}",
-            if c.verdict { "holds" } else { "does not hold" },
-            c.reason
+            "- Checks (the criterion's units; value ± margin, the bound): {}",
+            checks.join("; ")
         );
+        let _ = writeln!(md, "- Verdict: **{}** — {}", c.verdict, c.reason);
         for f in &c.figures {
             let _ = writeln!(md, "\n![{f}]({f})");
         }

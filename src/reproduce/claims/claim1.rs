@@ -1,9 +1,10 @@
 //! Claim 1: the waves travel opposite to the robot, and reversing the cam
 //! reverses the robot.
 
+use super::uncertainty::{self, percent};
 use super::{
-    failed, failure_reason, failures, healthy, mm, speeds, Check, ClaimSpec, Context, Description,
-    HealthFailure, Verdict,
+    failed, failure_reason, failures, healthy, mm, mm_pm, speeds, Check, ClaimSpec, Comparison,
+    Context, Description, HealthFailure, Verdict,
 };
 use crate::reproduce::Result;
 use serde::{Deserialize, Serialize};
@@ -34,6 +35,23 @@ pub struct Numbers {
     /// The forward robot's steady speed at half the substep (a convergence
     /// check beside the claim), m/s.
     pub half_substep_speed_m_per_s: f64,
+}
+
+impl Numbers {
+    /// The forward robot's relative change when the substep halves (NaN
+    /// without a twin).
+    fn half_substep_change(&self) -> f64 {
+        match self.speed_m_per_s.first() {
+            Some(&fwd) => self.half_substep_speed_m_per_s / fwd - 1.0,
+            None => f64::NAN,
+        }
+    }
+
+    /// The speeds' relative uncertainty: the constant, or the half-substep
+    /// twin's difference where that is larger.
+    fn band(&self) -> f64 {
+        uncertainty::speed_band(self.half_substep_change())
+    }
 }
 
 impl ClaimSpec for Claim1 {
@@ -72,26 +90,49 @@ impl ClaimSpec for Claim1 {
 
     fn judge(n: &Numbers) -> Verdict {
         let v = &n.speed_m_per_s;
-        let opposite = v.len() == 2
-            && n.wave_travel_sign_x.len() == 2
-            && v.iter()
-                .zip(&n.wave_travel_sign_x)
-                .all(|(v, t)| v * t < 0.0);
-        let (gap, bound) = match v[..] {
-            [fwd, rev] => ((fwd + rev).abs(), REVERSAL_TOLERANCE * fwd.abs()),
-            _ => (f64::NAN, f64::NAN),
+        let u = n.band();
+        let complete = v.len() == 2 && n.wave_travel_sign_x.len() == 2;
+        // each speed times its wave's sign must be negative; its error is the speed's
+        let opposite = if complete {
+            Check::every(
+                "opposite",
+                v.iter()
+                    .zip(&n.wave_travel_sign_x)
+                    .map(|(v, t)| {
+                        Check::compare(
+                            "opposite",
+                            v * t,
+                            Comparison::Below,
+                            0.0,
+                            uncertainty::of_value(*v, u),
+                        )
+                    })
+                    .collect(),
+            )
+        } else {
+            Check::flag("opposite", false)
+        };
+        // gap = |v_fwd + v_rev| against 0.1 |v_fwd|: the two speeds' errors in
+        // quadrature, and the bound's (0.1 of v_fwd's) beside them
+        let (gap, bound, margin) = match v[..] {
+            [fwd, rev] => (
+                (fwd + rev).abs(),
+                REVERSAL_TOLERANCE * fwd.abs(),
+                u * fwd.hypot(rev).hypot(REVERSAL_TOLERANCE * fwd),
+            ),
+            _ => (f64::NAN, f64::NAN, f64::NAN),
         };
         Verdict::from_checks(vec![
             healthy(&n.failed),
-            Check::flag("opposite", opposite),
-            Check::compare("mirror", gap <= bound, gap, bound),
+            opposite,
+            Check::compare("mirror", gap, Comparison::AtMost, bound, margin),
         ])
     }
 
     fn describe(n: &Numbers, verdict: &Verdict) -> Description {
         let v = &n.speed_m_per_s;
         let reason = failure_reason(&n.direction, &n.failed, &n.failures).unwrap_or_else(|| {
-            if verdict.holds {
+            if verdict.all_passed() {
                 format!(
                     "each robot moves against its wave; reversing the cam reverses the speed ({} vs {} mm/s)",
                     mm(v[0]),
@@ -119,8 +160,17 @@ impl ClaimSpec for Claim1 {
             ),
             headline: format!(
                 "wave toward -x: {} mm/s; wave toward +x: {} mm/s",
+                mm_pm(v[0], n.band()),
+                mm_pm(v[1], n.band())
+            ),
+            error_band: format!(
+                "speeds {}: the larger of the speed's numerical uncertainty ({}, src/reproduce/claims/uncertainty.rs) and its change when the substep halves ({:+.1} %, {} -> {} mm/s); mirror gap ± {} mm/s (both speeds in quadrature)",
+                percent(n.band()),
+                percent(uncertainty::SPEED_RELATIVE_UNCERTAINTY),
+                100.0 * n.half_substep_change(),
                 mm(v[0]),
-                mm(v[1])
+                mm(half),
+                verdict.check("mirror").margin.map_or("-".into(), mm)
             ),
             reason,
             figures: vec![],

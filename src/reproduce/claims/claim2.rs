@@ -1,8 +1,9 @@
 //! Claim 2: friction limits the acceleration, not the speed.
 
+use super::uncertainty::{self, percent, SPEED_RELATIVE_UNCERTAINTY};
 use super::{
-    failed, failure_reason, failures, healthy, list, mm, points, speeds, Check, ClaimSpec, Context,
-    Description, HealthFailure, Verdict,
+    failed, failure_reason, failures, healthy, list, mm, points, speeds, Check, ClaimSpec,
+    Comparison, Context, Description, HealthFailure, Verdict,
 };
 use crate::metrics::trajectory::settling_time;
 use crate::reproduce::batch::Outcome;
@@ -116,27 +117,56 @@ impl ClaimSpec for Claim2 {
     }
 
     fn judge(n: &Numbers) -> Verdict {
+        let u = SPEED_RELATIVE_UNCERTAINTY;
         let flat: Vec<f64> = n.flat_range(&n.speed_m_per_s).collect();
         let mean = flat.iter().sum::<f64>() / flat.len() as f64;
-        let spread = flat
-            .iter()
-            .map(|x| (x / mean - 1.0).abs())
-            .fold(0.0, f64::max);
-        let speed_flat = mean > 0.0 && spread <= FRICTION_FLAT_TOLERANCE;
-        // the lowest friction against the slowest-settling robot of the flat range
+        // the spread is the largest |v_i / mean - 1|; its margin is that
+        // speed's deviation's error, the mean's share of the errors included
+        // (uncertainty::of_deviation_from_mean)
+        let widest = (0..flat.len())
+            .max_by(|&a, &b| {
+                (flat[a] / mean - 1.0)
+                    .abs()
+                    .total_cmp(&(flat[b] / mean - 1.0).abs())
+            })
+            .filter(|_| mean > 0.0);
+        let speed_flat = match widest {
+            Some(i) => Check::compare(
+                "speed_flat",
+                (flat[i] / mean - 1.0).abs(),
+                Comparison::AtMost,
+                FRICTION_FLAT_TOLERANCE,
+                uncertainty::of_deviation_from_mean(&flat, i, u),
+            ),
+            // no flat range, or speeds that do not move forward on average
+            None => Check::compare(
+                "speed_flat",
+                f64::NAN,
+                Comparison::AtMost,
+                FRICTION_FLAT_TOLERANCE,
+                f64::NAN,
+            ),
+        };
+        // the lowest friction against the slowest-settling robot of the flat
+        // range. A settling time is where the one-cycle speed crosses 90 % of
+        // the steady speed; with that speed off by u, and the one-cycle speed
+        // rising from rest roughly in proportion to time, the crossing moves by
+        // about u t: the two times' errors in quadrature
         let flat_settle = n
             .flat_range(&n.t_steady_s)
             .fold(f64::NEG_INFINITY, f64::max);
-        let settle_gap = n.t_steady_s.first().map_or(f64::NAN, |t| t - flat_settle);
+        let first = n.t_steady_s.first().copied().unwrap_or(f64::NAN);
+        let settle_gap = first - flat_settle;
         let gap_bound = SETTLING_DIFFERENCE_CYCLES * n.cycle_time_s;
         Verdict::from_checks(vec![
             healthy(&n.failed),
-            Check::compare("speed_flat", speed_flat, spread, FRICTION_FLAT_TOLERANCE),
+            speed_flat,
             Check::compare(
                 "settling_depends",
-                settle_gap >= gap_bound,
                 settle_gap,
+                Comparison::AtLeast,
                 gap_bound,
+                uncertainty::of_difference(first, flat_settle, u),
             ),
         ])
     }
@@ -208,10 +238,19 @@ impl ClaimSpec for Claim2 {
                 100.0 * FRICTION_FLAT_TOLERANCE
             ),
             headline: format!(
-                "speed (mm/s) at mu_s {}: {}; time to steady (s): {}",
+                "speed (mm/s, {} each) at mu_s {}: {}; time to steady (s, {} each): {}",
+                percent(SPEED_RELATIVE_UNCERTAINTY),
                 list(mu_s, |m| m.to_string()),
                 list(v, mm),
+                percent(SPEED_RELATIVE_UNCERTAINTY),
                 list(&n.t_steady_s, |t| format!("{t:.2}"))
+            ),
+            error_band: format!(
+                "speeds {} each (SPEED_RELATIVE_UNCERTAINTY); spread {} (the widest speed's deviation from the mean, the mean's share included); times to steady speed {} each (the 90 % threshold moves with the steady speed), their gap {} s",
+                percent(SPEED_RELATIVE_UNCERTAINTY),
+                flat.margin.map_or("-".into(), |m| format!("± {:.1} points", 100.0 * m)),
+                percent(SPEED_RELATIVE_UNCERTAINTY),
+                settling.margin.map_or("-".into(), |m| format!("± {m:.3}"))
             ),
             reason,
             figures: vec![],

@@ -1,9 +1,10 @@
 //! Claim 3: more waves on the body at the same wave speed shorten the
 //! stride but do not speed the robot up.
 
+use super::uncertainty::{self, percent, SPEED_RELATIVE_UNCERTAINTY};
 use super::{
-    decreasing, failed, failure_reason, failures, healthy, list, mm, points, speeds, Check,
-    ClaimSpec, Context, Description, HealthFailure, Verdict,
+    failed, failure_reason, failures, healthy, list, mm, monotone, points, speeds, Check,
+    ClaimSpec, Comparison, Context, Description, HealthFailure, Verdict,
 };
 use crate::reproduce::batch::Outcome;
 use crate::reproduce::{figures, Result};
@@ -89,13 +90,34 @@ impl ClaimSpec for Claim3 {
     }
 
     fn judge(n: &Numbers) -> Verdict {
+        let u = SPEED_RELATIVE_UNCERTAINTY;
         let v = &n.speed_m_per_s;
-        let fastest = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let bound = (1.0 + WAVES_SPEEDUP_TOLERANCE) * v.first().copied().unwrap_or(f64::NAN);
+        // every other wave count's speed against (1 + tol) v_1: the two speeds'
+        // errors in quadrature (the stride is speed x cycle time: the same u)
+        let no_speedup = if v.is_empty() {
+            Check::compare("no_speedup", f64::NAN, Comparison::AtMost, bound, f64::NAN)
+        } else {
+            Check::every(
+                "no_speedup",
+                v[1..]
+                    .iter()
+                    .map(|&x| {
+                        Check::compare(
+                            "no_speedup",
+                            x,
+                            Comparison::AtMost,
+                            bound,
+                            uncertainty::of_difference(x, bound, u),
+                        )
+                    })
+                    .collect(),
+            )
+        };
         Verdict::from_checks(vec![
             healthy(&n.failed),
-            Check::flag("stride_shorter", decreasing(&n.stride_per_cycle_m)),
-            Check::compare("no_speedup", fastest <= bound, fastest, bound),
+            monotone("stride_shorter", &n.stride_per_cycle_m, Comparison::Below, u),
+            no_speedup,
         ])
     }
 
@@ -103,7 +125,7 @@ impl ClaimSpec for Claim3 {
         let (waves, v) = (&n.waves, &n.speed_m_per_s);
         let stride = &n.stride_per_cycle_m;
         let labels: Vec<String> = waves.iter().map(|w| format!("{w} waves")).collect();
-        let fastest = verdict.check("no_speedup").value.unwrap_or(f64::NAN);
+        let fastest = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let share = |travel: &[f64]| {
             let shares: Vec<f64> = travel
                 .iter()
@@ -139,9 +161,14 @@ impl ClaimSpec for Claim3 {
                 "all robots healthy; stride strictly decreasing with waves; no speed above (1 + {WAVES_SPEEDUP_TOLERANCE}) x the one-wave speed"
             ),
             headline: format!(
-                "stride (mm) {}; speed (mm/s) {}",
+                "stride (mm, {band} each) {}; speed (mm/s, {band} each) {}",
                 list(stride, |s| format!("{:.1}", 1000.0 * s)),
-                list(v, mm)
+                list(v, mm),
+                band = percent(SPEED_RELATIVE_UNCERTAINTY)
+            ),
+            error_band: format!(
+                "speeds and strides {} each (SPEED_RELATIVE_UNCERTAINTY); each comparison of two of them: their errors in quadrature",
+                percent(SPEED_RELATIVE_UNCERTAINTY)
             ),
             reason,
             figures: vec![],

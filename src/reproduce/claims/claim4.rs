@@ -1,9 +1,10 @@
 //! Claim 4: the speed grows with the wave speed (and with the strain of
 //! the waveform).
 
+use super::uncertainty::{percent, SPEED_RELATIVE_UNCERTAINTY};
 use super::{
-    failed, failure_reason, failures, healthy, increasing, list, mm, points, speeds, Check,
-    ClaimSpec, Context, Description, HealthFailure, Verdict,
+    failed, failure_reason, failures, healthy, list, mm, monotone, points, speeds, ClaimSpec,
+    Comparison, Context, Description, HealthFailure, Verdict,
 };
 use crate::reproduce::{figures, Result};
 use serde::{Deserialize, Serialize};
@@ -67,13 +68,22 @@ impl ClaimSpec for Claim4 {
     }
 
     fn judge(n: &Numbers) -> Verdict {
+        let u = SPEED_RELATIVE_UNCERTAINTY;
+        // every step of the speed against 0, the two speeds' errors in quadrature
         Verdict::from_checks(vec![
             healthy(&n.failed),
-            Check::flag(
+            monotone(
                 "grows_with_wave_speed",
-                increasing(&n.speed_vs_wave_speed_m_per_s),
+                &n.speed_vs_wave_speed_m_per_s,
+                Comparison::Above,
+                u,
             ),
-            Check::flag("grows_with_c_max", increasing(&n.speed_vs_c_max_m_per_s)),
+            monotone(
+                "grows_with_c_max",
+                &n.speed_vs_c_max_m_per_s,
+                Comparison::Above,
+                u,
+            ),
         ])
     }
 
@@ -112,11 +122,16 @@ impl ClaimSpec for Claim4 {
             method: "steady speed at each wave speed, and at each peak contraction (more contraction = more strain per cycle, eq. 8)".into(),
             criterion: "all robots healthy; speed strictly increasing in wave speed and in c_max".into(),
             headline: format!(
-                "speed (mm/s) at V_wave {} m/s: {}; at c_max {}: {}",
+                "speed (mm/s, {} each) at V_wave {} m/s: {}; at c_max {}: {}",
+                percent(SPEED_RELATIVE_UNCERTAINTY),
                 list(wave_speeds, |v| v.to_string()),
                 list(by_speed, mm),
                 list(c_max, |c| c.to_string()),
                 list(by_c, mm)
+            ),
+            error_band: format!(
+                "speeds {} each (SPEED_RELATIVE_UNCERTAINTY); each step between two speeds: their errors in quadrature",
+                percent(SPEED_RELATIVE_UNCERTAINTY)
             ),
             reason,
             figures: vec![],

@@ -2,9 +2,10 @@
 //! segmented prototype and closer to the analytic ideal; the fitted Q falls
 //! as the actuators get denser.
 
+use super::uncertainty::{self, percent, SPEED_RELATIVE_UNCERTAINTY};
 use super::{
-    failed, failure_reason, failures, healthy, list, mm, points, speeds, Check, ClaimSpec, Context,
-    Description, HealthFailure, Verdict,
+    failed, failure_reason, failures, healthy, list, mm, points, speeds, Check, ClaimSpec,
+    Comparison, Context, Description, HealthFailure, Verdict,
 };
 use crate::reproduce::{figures, Result};
 use serde::{Deserialize, Serialize};
@@ -33,6 +34,10 @@ pub struct Numbers {
     pub ideal_speed_m_per_s: Vec<f64>,
     /// Fitted strain loss `Q = <eps> - v / V_wave` (eq. 12), -.
     pub fitted_q: Vec<f64>,
+    /// Wave speed `V_wave` of each robot, m/s (absent in files written
+    /// before the error bands: Q then has no band).
+    #[serde(default)]
+    pub wave_speed_m_per_s: Vec<f64>,
     /// Whether each robot failed its health check.
     pub failed: Vec<bool>,
     /// Each robot's failed health check (`None` where healthy).
@@ -72,6 +77,10 @@ impl ClaimSpec for Claim5 {
                 .map(|o| o.summary.ideal_speed_m_per_s)
                 .collect(),
             fitted_q: outcomes.iter().map(|o| o.summary.fitted_q).collect(),
+            wave_speed_m_per_s: outcomes
+                .iter()
+                .map(|o| o.summary.wave_speed_m_per_s)
+                .collect(),
             failed: failed(&outcomes),
             failures: failures(&outcomes),
         })
@@ -84,13 +93,49 @@ impl ClaimSpec for Claim5 {
         if !complete {
             return Verdict::from_checks(vec![healthy(&n.failed), Check::flag("complete", false)]);
         }
+        let u = SPEED_RELATIVE_UNCERTAINTY;
+        // the ideal speed is analytic: |1 - v / v_ideal| carries v's error alone
         let slip = |i: usize| (1.0 - v[i] / ideal[i]).abs();
-        let q_falls = q[last] < q[0] && q.windows(2).all(|w| w[1] <= w[0] + Q_RISE_TOLERANCE);
+        let slip_error = |i: usize| uncertainty::of_value(v[i] / ideal[i], u);
+        // Q = <eps> - v / V_wave with <eps> and V_wave exact: its error is
+        // u v / V_wave (none without the wave speeds)
+        let q_error = |i: usize| match n.wave_speed_m_per_s.get(i) {
+            Some(&w) if n.wave_speed_m_per_s.len() == v.len() => uncertainty::of_value(v[i] / w, u),
+            _ => f64::NAN,
+        };
+        let mut q_parts = vec![Check::compare(
+            "q_falls",
+            q[last],
+            Comparison::Below,
+            q[0],
+            q_error(last).hypot(q_error(0)),
+        )];
+        q_parts.extend((1..q.len()).map(|i| {
+            Check::compare(
+                "q_falls",
+                q[i],
+                Comparison::AtMost,
+                q[i - 1] + Q_RISE_TOLERANCE,
+                q_error(i).hypot(q_error(i - 1)),
+            )
+        }));
         Verdict::from_checks(vec![
             healthy(&n.failed),
-            Check::compare("faster", v[last] > v[s], v[last], v[s]),
-            Check::compare("closer", slip(last) < slip(s), slip(last), slip(s)),
-            Check::flag("q_falls", q_falls),
+            Check::compare(
+                "faster",
+                v[last],
+                Comparison::Above,
+                v[s],
+                uncertainty::of_difference(v[last], v[s], u),
+            ),
+            Check::compare(
+                "closer",
+                slip(last),
+                Comparison::Below,
+                slip(s),
+                slip_error(last).hypot(slip_error(s)),
+            ),
+            Check::every("q_falls", q_parts),
         ])
     }
 
@@ -104,7 +149,7 @@ impl ClaimSpec for Claim5 {
             .map(|c| format!("{c} actuators"))
             .collect();
         let reason = failure_reason(&labels, &n.failed, &n.failures).unwrap_or_else(|| {
-            if verdict.holds {
+            if verdict.all_passed() {
                 format!(
                     "continuous mesh {} mm/s ({:.0} % of ideal) vs segmented {} mm/s ({:.0} %); Q falls from {:.3} to {:.3}",
                     mm(v[last]),
@@ -138,11 +183,28 @@ impl ClaimSpec for Claim5 {
                 "all robots healthy; v(every ring) > v(segmented); |1 - v/v_ideal| smaller for every ring; Q(every ring) < Q(fewest) and Q never rises by more than {Q_RISE_TOLERANCE} from one count to the next"
             ),
             headline: format!(
-                "speed (mm/s) {} for {} hoops (ideal {}); Q {}",
+                "speed (mm/s, {} each) {} for {} hoops (ideal {}); Q {}",
+                percent(SPEED_RELATIVE_UNCERTAINTY),
                 list(v, mm),
                 list(&n.hoops, |h| h.to_string()),
                 mm(ideal[last]),
-                list(q, |x| format!("{x:.3}"))
+                (0..q.len())
+                    .map(|i| match n.wave_speed_m_per_s.get(i) {
+                        Some(w) => format!(
+                            "{:.3} ± {:.3}",
+                            q[i],
+                            uncertainty::of_value(v[i] / w, SPEED_RELATIVE_UNCERTAINTY)
+                        ),
+                        None => format!("{:.3}", q[i]),
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            error_band: format!(
+                "speeds {} each (SPEED_RELATIVE_UNCERTAINTY); the analytic ideal and <eps> exact, so |1 - v/v_ideal| carries {} of v/v_ideal and Q = <eps> - v/V_wave carries {} of v/V_wave; comparisons of two robots: their errors in quadrature",
+                percent(SPEED_RELATIVE_UNCERTAINTY),
+                percent(SPEED_RELATIVE_UNCERTAINTY),
+                percent(SPEED_RELATIVE_UNCERTAINTY)
             ),
             reason,
             figures: vec![],

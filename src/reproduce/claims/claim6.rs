@@ -3,9 +3,10 @@
 //! of Fig. 13 (the segmented 2-D robot) and claim 5 (the prototype).
 
 use super::fig13::FIG13;
+use super::uncertainty::{self, percent, SPEED_RELATIVE_UNCERTAINTY};
 use super::{
-    failed, failure_reason, failures, healthy, list, mm, speeds, Check, ClaimSpec, Context,
-    Description, HealthFailure, Verdict,
+    failed, failure_reason, failures, healthy, list, mm, speeds, Check, ClaimSpec, Comparison,
+    Context, Description, HealthFailure, Verdict,
 };
 use crate::reproduce::batch::Outcome;
 use crate::reproduce::Result;
@@ -87,19 +88,53 @@ impl ClaimSpec for Claim6 {
         ]
         .iter()
         .all(|x| x.len() == v.len());
-        let all = |f: &dyn Fn(usize) -> bool| complete && robots.clone().all(f);
+        let u = SPEED_RELATIVE_UNCERTAINTY;
+        // the part `name` for every robot (failed when the lists do not match)
+        let all = |name: &str, part: &dyn Fn(usize) -> Check| {
+            if complete {
+                Check::every(name, robots.clone().map(part).collect())
+            } else {
+                Check::flag(name, false)
+            }
+        };
         Verdict::from_checks(vec![
             Check::flag("robots", !v.is_empty()),
             healthy(&n.failed),
-            Check::flag(
-                "quillin_overestimates",
-                all(&|i| n.quillin_speed_m_per_s[i] >= (1.0 + QUILLIN_OVERESTIMATE) * v[i]),
-            ),
-            Check::flag(
-                "eq12_speed",
-                all(&|i| (n.eq12_speed_m_per_s[i] / v[i] - 1.0).abs() <= EQ12_TOLERANCE),
-            ),
-            Check::flag("eq12_path", all(&|i| n.rms_eq12_m[i] < n.rms_q0_m[i])),
+            // Quillin's speed is the designed stride over the cycle time
+            // (analytic): the bound (1 + m) v carries v's error alone
+            all("quillin_overestimates", &|i| {
+                let bound = (1.0 + QUILLIN_OVERESTIMATE) * v[i];
+                Check::compare(
+                    "quillin_overestimates",
+                    n.quillin_speed_m_per_s[i],
+                    Comparison::AtLeast,
+                    bound,
+                    uncertainty::of_value(bound, u),
+                )
+            }),
+            // eq. (12)'s mean speed is the fitted path's, as uncertain as the
+            // measured one: a ratio of two speeds
+            all("eq12_speed", &|i| {
+                let (fit, x) = (n.eq12_speed_m_per_s[i], v[i]);
+                Check::compare(
+                    "eq12_speed",
+                    (fit / x - 1.0).abs(),
+                    Comparison::AtMost,
+                    EQ12_TOLERANCE,
+                    uncertainty::of_ratio(fit, x, u),
+                )
+            }),
+            // the residuals are lengths on the path of a point whose travel
+            // carries the speed's relative error: taken to carry it too
+            all("eq12_path", &|i| {
+                Check::compare(
+                    "eq12_path",
+                    n.rms_eq12_m[i],
+                    Comparison::Below,
+                    n.rms_q0_m[i],
+                    uncertainty::of_difference(n.rms_eq12_m[i], n.rms_q0_m[i], u),
+                )
+            }),
         ])
     }
 
@@ -107,7 +142,7 @@ impl ClaimSpec for Claim6 {
         let v = &n.speed_m_per_s;
         let (quillin, eq12) = (&n.quillin_speed_m_per_s, &n.eq12_speed_m_per_s);
         let reason = failure_reason(&n.robot, &n.failed, &n.failures).unwrap_or_else(|| {
-            if verdict.holds {
+            if verdict.all_passed() {
                 format!(
                     "Quillin's no-slip model gives {} mm/s against measured {} mm/s; eq. (12) with the fitted Q gives {} mm/s",
                     list(quillin, mm),
@@ -134,11 +169,16 @@ impl ClaimSpec for Claim6 {
                 "all robots healthy; for every robot: v_Quillin >= (1 + {QUILLIN_OVERESTIMATE}) v; |v_eq12 / v - 1| <= {EQ12_TOLERANCE}; RMS path error of eq. (12) < that of Q = 0"
             ),
             headline: format!(
-                "measured {} mm/s; Quillin {} mm/s; eq. (12) {} mm/s (Q {})",
+                "measured {} mm/s ({band} each); Quillin {} mm/s (analytic); eq. (12) {} mm/s ({band} each) (Q {})",
                 list(v, mm),
                 list(quillin, mm),
                 list(eq12, mm),
-                list(&n.fitted_q, |x| format!("{x:.3}"))
+                list(&n.fitted_q, |x| format!("{x:.3}")),
+                band = percent(SPEED_RELATIVE_UNCERTAINTY)
+            ),
+            error_band: format!(
+                "measured and fitted speeds and the path residuals {} each (SPEED_RELATIVE_UNCERTAINTY); Quillin's speed analytic; ratios and comparisons of two of them: their errors in quadrature",
+                percent(SPEED_RELATIVE_UNCERTAINTY)
             ),
             reason,
             figures: vec![FIG13.into()],

@@ -1,9 +1,10 @@
 //! Claim 7: with failed actuators the robot still moves forward, more
 //! slowly.
 
+use super::uncertainty::{self, percent, SPEED_RELATIVE_UNCERTAINTY};
 use super::{
-    failed, failure_reason, failures, healthy, list, mm, points, speeds, Check, ClaimSpec, Context,
-    Description, HealthFailure, Verdict,
+    failed, failure_reason, failures, healthy, list, mm, points, speeds, Check, ClaimSpec,
+    Comparison, Context, Description, HealthFailure, Verdict,
 };
 use crate::reproduce::{figures, Result};
 use serde::{Deserialize, Serialize};
@@ -55,16 +56,43 @@ impl ClaimSpec for Claim7 {
     }
 
     fn judge(n: &Numbers) -> Verdict {
+        let u = SPEED_RELATIVE_UNCERTAINTY;
         let v = &n.speed_m_per_s;
+        // each speed against 0: its own error, taken as proportional to the
+        // speed like the prototype's (so only a standstill is uncertain)
+        let forward = Check::every(
+            "forward",
+            v.iter()
+                .map(|&x| {
+                    Check::compare(
+                        "forward",
+                        x,
+                        Comparison::Above,
+                        0.0,
+                        uncertainty::of_value(x, u),
+                    )
+                })
+                .collect(),
+        );
+        // each damaged robot against the intact one: both errors in quadrature
         let slower = match v.split_first() {
-            Some((intact, rest)) => rest.iter().all(|&x| x < *intact),
-            None => false,
+            Some((&intact, rest)) => Check::every(
+                "slower",
+                rest.iter()
+                    .map(|&x| {
+                        Check::compare(
+                            "slower",
+                            x,
+                            Comparison::Below,
+                            intact,
+                            uncertainty::of_difference(x, intact, u),
+                        )
+                    })
+                    .collect(),
+            ),
+            None => Check::flag("slower", false),
         };
-        Verdict::from_checks(vec![
-            healthy(&n.failed),
-            Check::flag("forward", v.iter().all(|&x| x > 0.0)),
-            Check::flag("slower", slower),
-        ])
+        Verdict::from_checks(vec![healthy(&n.failed), forward, slower])
     }
 
     fn describe(n: &Numbers, verdict: &Verdict) -> Description {
@@ -90,7 +118,15 @@ impl ClaimSpec for Claim7 {
             values: sets.iter().map(|s| format!("{s:?}")).collect::<Vec<_>>().join(", "),
             method: "steady speed with 0 to 3 slack actuators (0-based, tail to head)".into(),
             criterion: "all robots healthy; every speed > 0; every robot with failed actuators slower than the intact one".into(),
-            headline: format!("speed (mm/s) with 0, 1, 2, 3 failed: {}", list(v, mm)),
+            headline: format!(
+                "speed (mm/s, {} each) with 0, 1, 2, 3 failed: {}",
+                percent(SPEED_RELATIVE_UNCERTAINTY),
+                list(v, mm)
+            ),
+            error_band: format!(
+                "speeds {} each (SPEED_RELATIVE_UNCERTAINTY); each damaged robot against the intact one: both errors in quadrature",
+                percent(SPEED_RELATIVE_UNCERTAINTY)
+            ),
             reason,
             figures: vec![],
             notes: vec![],

@@ -1,9 +1,10 @@
 //! Claim 8: the kinematics are scale invariant: the 1 cm SMA worm and its
 //! 25 cm copy move the same body lengths per cycle.
 
+use super::uncertainty::{self, percent, SPEED_RELATIVE_UNCERTAINTY};
 use super::{
-    failed, failure_reason, failures, healthy, speeds, Check, ClaimSpec, Context, Description,
-    HealthFailure, Verdict,
+    failed, failure_reason, failures, healthy, speeds, Check, ClaimSpec, Comparison, Context,
+    Description, HealthFailure, Verdict,
 };
 use crate::reproduce::scale::{scale_scenario, Similarity};
 use crate::reproduce::{Result, SMA_1CM_TOML};
@@ -131,16 +132,41 @@ impl ClaimSpec for Claim8 {
     }
 
     fn judge(n: &Numbers) -> Verdict {
+        // body lengths per cycle are a speed x cycle time / length: the
+        // speed's relative error (measured on the prototype; the worm and its
+        // copy crawl by the same stick-slip contact)
+        let u = SPEED_RELATIVE_UNCERTAINTY;
         let bl = &n.body_lengths_per_cycle;
-        let moving = bl.len() == 2 && bl.iter().all(|&b| b > 0.0);
-        let gap = match bl[..] {
-            [small, large] => (small / large - 1.0).abs(),
-            _ => f64::NAN,
+        let moving = if bl.len() == 2 {
+            Check::every(
+                "moving",
+                bl.iter()
+                    .map(|&b| {
+                        Check::compare(
+                            "moving",
+                            b,
+                            Comparison::Above,
+                            0.0,
+                            uncertainty::of_value(b, u),
+                        )
+                    })
+                    .collect(),
+            )
+        } else {
+            Check::flag("moving", false)
+        };
+        // |small / large - 1|: a ratio of two such figures
+        let (gap, margin) = match bl[..] {
+            [small, large] => (
+                (small / large - 1.0).abs(),
+                uncertainty::of_ratio(small, large, u),
+            ),
+            _ => (f64::NAN, f64::NAN),
         };
         Verdict::from_checks(vec![
             healthy(&n.failed),
-            Check::flag("moving", moving),
-            Check::compare("agree", gap <= SCALE_TOLERANCE, gap, SCALE_TOLERANCE),
+            moving,
+            Check::compare("agree", gap, Comparison::AtMost, SCALE_TOLERANCE, margin),
         ])
     }
 
@@ -163,7 +189,7 @@ impl ClaimSpec for Claim8 {
         };
         let labels = vec!["1 cm worm".to_string(), "25 cm elastic copy".to_string()];
         let reason = failure_reason(&labels, &n.failed, &n.failures).unwrap_or_else(|| {
-            if verdict.holds {
+            if verdict.all_passed() {
                 format!(
                     "{:.4} vs {:.4} body lengths per cycle ({:+.1} %) with the mesh's stiffness scaled with its size; {same_note}",
                     bl[0],
@@ -192,14 +218,29 @@ impl ClaimSpec for Claim8 {
                 100.0 * SCALE_TOLERANCE
             ),
             headline: format!(
-                "body lengths per cycle: 1 cm {:.4}, 25 cm (stiffness scaled) {:.4}, 25 cm (same material) {}",
+                "body lengths per cycle: 1 cm {:.4} ± {:.4}, 25 cm (stiffness scaled) {:.4} ± {:.4}, 25 cm (same material) {}",
                 bl[0],
+                uncertainty::of_value(bl[0], SPEED_RELATIVE_UNCERTAINTY),
                 bl[1],
+                uncertainty::of_value(bl[1], SPEED_RELATIVE_UNCERTAINTY),
                 if n.same_material_failed {
                     "failed".to_string()
                 } else {
                     format!("{:.4}", n.same_material_body_lengths_per_cycle)
                 }
+            ),
+            error_band: format!(
+                "body lengths per cycle {} each (SPEED_RELATIVE_UNCERTAINTY, measured on the prototype; the worm and its copy run at their own substeps {} s); their ratio: {} points (both in quadrature)",
+                percent(SPEED_RELATIVE_UNCERTAINTY),
+                n.substep_s
+                    .iter()
+                    .map(|h| format!("{h:.3e}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                verdict
+                    .check("agree")
+                    .margin
+                    .map_or("-".into(), |m| format!("± {:.1}", 100.0 * m))
             ),
             reason,
             figures: vec![],

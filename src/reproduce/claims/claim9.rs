@@ -3,9 +3,10 @@
 //! tension the crawling prototype's.
 
 use super::fig12::FIG12;
+use super::uncertainty::{self, percent, TENSION_RELATIVE_UNCERTAINTY};
 use super::{
-    decreasing, failed, failure_reason, failures, healthy, list, Check, ClaimSpec, Context,
-    Description, HealthFailure, Verdict,
+    decreasing, failed, failure_reason, failures, healthy, list, Check, ClaimSpec, Comparison,
+    Context, Description, HealthFailure, Verdict,
 };
 use crate::reproduce::quasi_static::StrainPoint;
 use crate::reproduce::{figures, Result};
@@ -68,19 +69,38 @@ impl ClaimSpec for Claim9 {
         let strain = &n.strain_simulated;
         let tension = &n.peak_tension_n;
         let strain_falls = strain.len() == n.alpha_deg.len() && decreasing(strain);
+        let ut = TENSION_RELATIVE_UNCERTAINTY;
+        // the widest angle's tension below the narrowest's, and no step rising
+        // by more than the tolerance: each pair's errors in quadrature
         let tension_falls = match (tension.first(), tension.last()) {
-            (Some(narrow), Some(wide)) => {
-                narrow > wide
-                    && tension
-                        .windows(2)
-                        .all(|w| w[1] <= (1.0 + TENSION_RISE_TOLERANCE) * w[0])
+            (Some(&narrow), Some(&wide)) => {
+                let mut parts = vec![Check::compare(
+                    "tension_falls",
+                    wide,
+                    Comparison::Below,
+                    narrow,
+                    uncertainty::of_difference(wide, narrow, ut),
+                )];
+                parts.extend(tension.windows(2).map(|w| {
+                    let bound = (1.0 + TENSION_RISE_TOLERANCE) * w[0];
+                    Check::compare(
+                        "tension_falls",
+                        w[1],
+                        Comparison::AtMost,
+                        bound,
+                        uncertainty::of_difference(w[1], bound, ut),
+                    )
+                }));
+                Check::every("tension_falls", parts)
             }
-            _ => false,
+            _ => Check::flag("tension_falls", false),
         };
+        // the quasi-static strain of Fig. 12 has no measured error band: its
+        // steps are compared at face value
         Verdict::from_checks(vec![
             healthy(&n.failed),
             Check::flag("strain_falls", strain_falls),
-            Check::flag("tension_falls", tension_falls),
+            tension_falls,
         ])
     }
 
@@ -114,10 +134,15 @@ impl ClaimSpec for Claim9 {
                 100.0 * TENSION_RISE_TOLERANCE
             ),
             headline: format!(
-                "alpha {} deg: strain {}; peak tension {} N",
+                "alpha {} deg: strain {}; peak tension (N, {} each) {}",
                 list(alphas, |a| a.to_string()),
                 list(strain_sim, |s| format!("{s:.3}")),
+                percent(TENSION_RELATIVE_UNCERTAINTY),
                 list(tension, |t| format!("{t:.1}"))
+            ),
+            error_band: format!(
+                "peak cable tension {} each (TENSION_RELATIVE_UNCERTAINTY: the frame-filtered peak is still below its h -> 0 limit); comparisons of two tensions: their errors in quadrature; the quasi-static strain of Fig. 12 has no measured band and is compared at face value",
+                percent(TENSION_RELATIVE_UNCERTAINTY)
             ),
             reason,
             figures: vec![FIG12.into()],
