@@ -2,15 +2,18 @@
 //! exist; every claim's verdict is the one its own criterion (`judge`,
 //! run again here on the numbers read back from claims.json, never on a
 //! string) gives; each criterion, on hand-made numbers just inside and just
-//! outside it, holds and fails where it should; bad input exits with code 2
-//! and one line.
+//! outside it, passes and fails where it should, and its error band makes a
+//! value near a bound uncertain, one clearly past it a failure and one
+//! clearly within it a pass; a claims.json written before the error bands
+//! still reads; bad input exits with code 2 and one line.
 
 mod support;
 
 use braidworm::reproduce::claims::{
-    self, judge_value, Check, ClaimSpec, HealthFailure, Verdict, EQ12_TOLERANCE,
-    FRICTION_FLAT_FROM, FRICTION_FLAT_TOLERANCE, QUILLIN_OVERESTIMATE, Q_RISE_TOLERANCE,
-    REVERSAL_TOLERANCE, SCALE_TOLERANCE, SETTLING_DIFFERENCE_CYCLES, TENSION_RISE_TOLERANCE,
+    self, judge_value, Check, ClaimSpec, Comparison, Finding, HealthFailure, Verdict,
+    EQ12_TOLERANCE, FRICTION_FLAT_FROM, FRICTION_FLAT_TOLERANCE, QUILLIN_OVERESTIMATE,
+    Q_RISE_TOLERANCE, REVERSAL_TOLERANCE, SCALE_TOLERANCE, SETTLING_DIFFERENCE_CYCLES,
+    SPEED_RELATIVE_UNCERTAINTY, TENSION_RELATIVE_UNCERTAINTY, TENSION_RISE_TOLERANCE,
     WAVES_SPEEDUP_TOLERANCE,
 };
 use braidworm::reproduce::Report;
@@ -34,8 +37,12 @@ fn same_checks(id: u32, reported: &[Check], judged: &[Check]) {
     assert_eq!(names(reported), names(judged), "claim {id}: check names");
     for (r, j) in reported.iter().zip(judged) {
         assert_eq!(r.passed, j.passed, "claim {id}: check {}", r.name);
+        assert_eq!(r.uncertain, j.uncertain, "claim {id}: check {}", r.name);
+        assert_eq!(r.comparison, j.comparison, "claim {id}: check {}", r.name);
         assert!(
-            same_number(r.value, j.value) && same_number(r.bound, j.bound),
+            same_number(r.value, j.value)
+                && same_number(r.bound, j.bound)
+                && same_number(r.margin, j.margin),
             "claim {id}: check {}: reported {r:?}, judged again {j:?}",
             r.name
         );
@@ -110,34 +117,69 @@ fn quick_reproduction_reports_every_claim_with_verdicts_from_its_numbers() {
         let judged = judge_value(id, &c.numbers)
             .unwrap_or_else(|e| panic!("claim {id}: numbers do not read back: {e}"));
         assert_eq!(
-            c.verdict, judged.holds,
+            c.verdict, judged.outcome,
             "claim {id}: reported {}, its numbers give {}: {}",
-            c.verdict, judged.holds, c.numbers
+            c.verdict, judged.outcome, c.numbers
         );
         assert!(!judged.checks.is_empty(), "claim {id} has no checks");
-        assert_eq!(
-            judged.holds,
-            judged.checks.iter().all(|k| k.passed),
-            "claim {id}: {judged:?}"
+        // the outcome follows from the checks: a clear failure decides, then
+        // a value within its band, else it holds
+        let clear_failure = judged.checks.iter().any(|k| !k.passed && !k.uncertain);
+        let within_band = judged.checks.iter().any(|k| k.uncertain);
+        let expected = if clear_failure {
+            Finding::DoesNotHold
+        } else if within_band {
+            Finding::Uncertain
+        } else {
+            Finding::Holds
+        };
+        assert_eq!(judged.outcome, expected, "claim {id}: {judged:?}");
+        for k in &judged.checks {
+            if k.uncertain {
+                let (v, b, m) = (k.value.unwrap(), k.bound.unwrap(), k.margin.unwrap());
+                assert!((v - b).abs() <= m, "claim {id}: {k:?}");
+            }
+        }
+        // every claim compares at least one number within a stated band
+        assert!(
+            judged.checks.iter().any(|k| k.margin.is_some()),
+            "claim {id} states no error band: {judged:?}"
         );
+        assert!(!c.error_band.is_empty(), "claim {id} has no error band");
+        assert!(c.headline.contains('±'), "claim {id}: {}", c.headline);
+        if judged.outcome == Finding::Uncertain {
+            assert!(
+                c.reason.contains("within the numerical error band"),
+                "claim {id}: {}",
+                c.reason
+            );
+        }
         same_checks(id, &c.checks, &judged.checks);
         // every robot's health is in the numbers, and no claim holds with a failed robot
         let failed = c.numbers["failed"].as_array().expect("failed list");
         assert!(!failed.is_empty(), "claim {id}: empty failed list");
         if failed.iter().any(|f| f != &serde_json::Value::Bool(false)) {
-            assert!(!judged.holds, "claim {id} holds with a failed robot");
+            assert_eq!(
+                judged.outcome,
+                Finding::DoesNotHold,
+                "claim {id} is not refuted with a failed robot"
+            );
         }
         // the table states the verdict the numbers give
         let row = report
             .lines()
             .find(|l| l.starts_with(&format!("| {id} |")))
             .unwrap_or_else(|| panic!("no table row for claim {id}"));
-        let said = if judged.holds {
-            "**holds**"
-        } else {
-            "**does not hold**"
+        let said = match judged.outcome {
+            Finding::Holds => "**holds**",
+            Finding::DoesNotHold => "**does not hold**",
+            Finding::Uncertain => "**uncertain**",
         };
         assert!(row.ends_with(&format!("{said} |")), "claim {id} row: {row}");
+        assert!(
+            report.contains(&format!("- Verdict: {said} — ")),
+            "claim {id}: no verdict line"
+        );
         for (key, text) in [
             ("criterion", &c.criterion),
             ("method", &c.method),
@@ -148,6 +190,21 @@ fn quick_reproduction_reports_every_claim_with_verdicts_from_its_numbers() {
         }
     }
     assert!(judge_value(10, &list[0].numbers).is_err());
+    // the summary counts the three outcomes, in report.md and on stdout
+    let count = |o: Finding| list.iter().filter(|c| c.verdict == o).count();
+    let tally = format!(
+        "{} hold, {} {} not hold, {} uncertain",
+        count(Finding::Holds),
+        count(Finding::DoesNotHold),
+        if count(Finding::DoesNotHold) == 1 {
+            "does"
+        } else {
+            "do"
+        },
+        count(Finding::Uncertain)
+    );
+    assert!(report.contains(&tally), "report.md lacks {tally:?}");
+    assert!(result.stdout.contains(&tally), "stdout lacks {tally:?}");
 }
 
 fn one_line_exit_2(args: &[&str]) {
@@ -235,20 +292,44 @@ fn scaling_a_scenario_follows_its_similarity() {
 }
 
 // ---------------------------------------------------------------------------
-// Each criterion on hand-made numbers: just inside it the claim holds; just
-// outside one part of it, that part (and only that one) fails.
+// Each criterion on hand-made numbers: just inside it every part passes at
+// face value; just outside one part of it, that part (and only that one)
+// fails. Right at a bound the error band may leave the claim uncertain,
+// never decided the other way; the `*_error_band` tests pin the three
+// outcomes.
 
-/// Every check passed.
+/// Every check passed at face value, and the claim is not refuted (it may be
+/// uncertain when a value lies within its band of a bound).
 fn assert_holds(v: &Verdict) {
-    assert!(v.holds && v.checks.iter().all(|c| c.passed), "{v:?}");
+    assert!(v.all_passed(), "{v:?}");
+    assert_ne!(v.outcome, Finding::DoesNotHold, "{v:?}");
 }
 
-/// The claim does not hold, and `name` is the one check that failed.
+/// `name` is the one check that failed at face value, and the claim does
+/// not hold (or is uncertain, when the failure lies within its band).
 fn assert_fails_only(v: &Verdict, name: &str) {
-    assert!(!v.holds, "holds although {name} should fail: {v:?}");
+    assert_ne!(
+        v.outcome,
+        Finding::Holds,
+        "holds although {name} should fail: {v:?}"
+    );
     assert!(v.checks.iter().any(|c| c.name == name), "no check {name}");
     for c in &v.checks {
         assert_eq!(c.passed, c.name != name, "{name}: check {c:?} in {v:?}");
+    }
+}
+
+/// The claim's outcome is `outcome`, decided by the check `name` (the only
+/// one not clearly passed, unless it holds).
+fn assert_outcome(v: &Verdict, outcome: Finding, name: &str) {
+    assert_eq!(v.outcome, outcome, "{name}: {v:?}");
+    for c in &v.checks {
+        let expected = if c.name == name {
+            outcome
+        } else {
+            Finding::Holds
+        };
+        assert_eq!(c.outcome(), expected, "{name}: check {c:?} in {v:?}");
     }
 }
 
@@ -453,6 +534,7 @@ fn claim5_numbers() -> claims::claim5::Numbers {
         speed_m_per_s: vec![0.010, 0.012, 0.014, 0.016, 0.020],
         ideal_speed_m_per_s: vec![0.024; 5],
         fitted_q: vec![0.15, 0.12, 0.10, 0.06, 0.03],
+        wave_speed_m_per_s: vec![0.15; 5],
         failed,
         failures,
     }
@@ -677,4 +759,306 @@ fn hand_made_numbers_read_back_as_claims_json_stores_them() {
     let mut broken = serde_json::to_value(claim7_numbers([0.01; 4])).unwrap();
     broken.as_object_mut().unwrap().remove("speed_m_per_s");
     assert!(judge_value(7, &broken).is_err());
+}
+
+// ---------------------------------------------------------------------------
+// The error band: a value within its margin of a bound is uncertain; one
+// past it by more than the margin fails the claim; one within it by more
+// than the margin passes.
+
+#[test]
+fn a_check_is_uncertain_within_its_margin_of_its_bound() {
+    let at_most = |v: f64| Check::compare("x", v, Comparison::AtMost, 1.0, 0.1);
+    assert_eq!(at_most(0.85).outcome(), Finding::Holds);
+    assert_eq!(at_most(0.95).outcome(), Finding::Uncertain);
+    assert!(at_most(0.95).passed);
+    assert_eq!(at_most(1.05).outcome(), Finding::Uncertain);
+    assert!(!at_most(1.05).passed);
+    assert_eq!(at_most(1.15).outcome(), Finding::DoesNotHold);
+    let above = |v: f64| Check::compare("x", v, Comparison::Above, 0.0, 0.1);
+    assert_eq!(above(0.2).outcome(), Finding::Holds);
+    assert_eq!(above(0.0).outcome(), Finding::Uncertain);
+    assert_eq!(above(-0.2).outcome(), Finding::DoesNotHold);
+    // no band (NaN or zero margin): decided at face value
+    let bare = Check::compare("x", 1.0, Comparison::Below, 1.0, f64::NAN);
+    assert_eq!((bare.margin, bare.outcome()), (None, Finding::DoesNotHold));
+    let bare = Check::compare("x", 0.99, Comparison::Below, 1.0, 0.0);
+    assert_eq!((bare.margin, bare.outcome()), (None, Finding::Holds));
+    // a NaN value fails clearly
+    let nan = Check::compare("x", f64::NAN, Comparison::AtLeast, 1.0, 0.1);
+    assert_eq!(nan.outcome(), Finding::DoesNotHold);
+    // every part: the one nearest to failing speaks for all
+    let parts = |values: &[f64]| Check::every("x", values.iter().map(|&v| at_most(v)).collect());
+    let c = parts(&[0.5, 0.97, 0.8]);
+    assert_eq!(
+        (c.outcome(), c.value, c.passed),
+        (Finding::Uncertain, Some(0.97), true)
+    );
+    let c = parts(&[0.5, 1.03, 0.98]);
+    assert_eq!(
+        (c.outcome(), c.value, c.passed),
+        (Finding::Uncertain, Some(1.03), false)
+    );
+    let c = parts(&[0.95, 1.3, 0.5]);
+    assert_eq!((c.outcome(), c.value), (Finding::DoesNotHold, Some(1.3)));
+    let c = parts(&[0.5, 0.85]);
+    assert_eq!((c.outcome(), c.value), (Finding::Holds, Some(0.85)));
+    assert_eq!(parts(&[]).outcome(), Finding::Holds);
+    // a clear failure outweighs a check within its band
+    let v = Verdict::from_checks(vec![at_most(0.95), Check::flag("healthy", false)]);
+    assert_eq!(v.outcome, Finding::DoesNotHold);
+    let v = Verdict::from_checks(vec![at_most(0.95), Check::flag("healthy", true)]);
+    assert_eq!(v.outcome, Finding::Uncertain);
+    assert!(v
+        .uncertain_reason(|x| format!("{x}"))
+        .unwrap()
+        .contains("x: 0.95 ± 0.1, <= 1"));
+}
+
+/// Claim 1's numbers with the forward robot at 10 mm/s, the reversed one
+/// at `reversed` and the forward one at half the substep at `half`.
+fn claim1_twin(reversed: f64, half: f64) -> claims::claim1::Numbers {
+    claims::claim1::Numbers {
+        half_substep_speed_m_per_s: half,
+        ..claim1_numbers(reversed)
+    }
+}
+
+#[test]
+fn claim1_error_band() {
+    use claims::Claim1 as C;
+    // the twin within 1 %: the band is SPEED_RELATIVE_UNCERTAINTY
+    let half = 0.0101;
+    let bound = REVERSAL_TOLERANCE * 0.01;
+    let v = C::judge(&claim1_twin(-0.01, half));
+    assert_outcome(&v, Finding::Holds, "mirror");
+    // the gap's margin: both speeds and the bound's share in quadrature
+    let margin = v.check("mirror").margin.unwrap();
+    let expected = SPEED_RELATIVE_UNCERTAINTY * (0.01f64.hypot(0.01).hypot(bound));
+    assert!((margin - expected).abs() < 1e-12, "{margin} vs {expected}");
+    // a gap just inside or just outside the tolerance: within the band
+    for gap in [bound - 0.5 * margin, bound + 0.5 * margin] {
+        let v = C::judge(&claim1_twin(-0.01 + gap, half));
+        assert_outcome(&v, Finding::Uncertain, "mirror");
+    }
+    // past it by more than the band
+    let v = C::judge(&claim1_twin(-0.01 + bound + 2.0 * margin, half));
+    assert_outcome(&v, Finding::DoesNotHold, "mirror");
+    // a twin that moves by 10 % widens the band to 10 %: the same gap is uncertain
+    let v = C::judge(&claim1_twin(-0.01 + bound + 2.0 * margin, 0.011));
+    assert_outcome(&v, Finding::Uncertain, "mirror");
+    // the headline carries the band
+    let n = claim1_twin(-0.01, half);
+    let d = C::describe(&n, &C::judge(&n));
+    assert!(d.headline.contains("10.00 ± 0.20 mm/s"), "{}", d.headline);
+    assert!(d.error_band.contains("± 2.0 %"), "{}", d.error_band);
+}
+
+#[test]
+fn claim2_error_band() {
+    use claims::Claim2 as C;
+    let t = FRICTION_FLAT_TOLERANCE;
+    // a settling gap of 0.5 s against 0.1 s is clear either way
+    // one speed off the mean by a, the other three by a / 3 the other way
+    let flat = |a: f64| {
+        let b = 1.0 - a / 3.0;
+        claim2_numbers([1.0 + a, b, b, b], 1.5)
+    };
+    assert_outcome(&C::judge(&flat(0.4 * t)), Finding::Holds, "speed_flat");
+    // the spread of four equal-ish speeds is known to about u sqrt(3/4)
+    let v = C::judge(&flat(t));
+    let margin = v.check("speed_flat").margin.unwrap();
+    let expected = SPEED_RELATIVE_UNCERTAINTY * (1.0 + t) * (0.75f64).sqrt();
+    assert!(
+        (margin / expected - 1.0).abs() < 0.05,
+        "{margin} vs {expected}"
+    );
+    for a in [t - 0.5 * margin, t + 0.5 * margin] {
+        assert_outcome(&C::judge(&flat(a)), Finding::Uncertain, "speed_flat");
+    }
+    assert_outcome(
+        &C::judge(&flat(t + 2.0 * margin)),
+        Finding::DoesNotHold,
+        "speed_flat",
+    );
+    // the settling gap: the two times' errors in quadrature
+    let gap = SETTLING_DIFFERENCE_CYCLES;
+    let late = |t_flat: f64| claim2_numbers([1.0; 4], t_flat);
+    let v = C::judge(&late(2.0 - gap - 0.01));
+    assert_outcome(&v, Finding::Uncertain, "settling_depends");
+    let margin = v.check("settling_depends").margin.unwrap();
+    let expected = SPEED_RELATIVE_UNCERTAINTY * 2.0f64.hypot(2.0 - gap - 0.01);
+    assert!((margin - expected).abs() < 1e-12, "{margin} vs {expected}");
+    assert_outcome(
+        &C::judge(&late(2.0 - gap + 2.0 * margin)),
+        Finding::DoesNotHold,
+        "settling_depends",
+    );
+}
+
+#[test]
+fn claim3_error_band() {
+    use claims::Claim3 as C;
+    let stride = [0.04, 0.02, 0.013];
+    let v0 = 0.01;
+    let bound = (1.0 + WAVES_SPEEDUP_TOLERANCE) * v0;
+    // the margin of v_2 - (1 + tol) v_1 at v_2 = bound
+    let margin = SPEED_RELATIVE_UNCERTAINTY * bound.hypot(bound);
+    let judge = |v2: f64| C::judge(&claim3_numbers([v0, v2, 0.0095], stride));
+    assert_outcome(&judge(bound - 3.0 * margin), Finding::Holds, "no_speedup");
+    // faster than the tolerance at face value, but within the band: uncertain
+    let v = judge(bound + 0.3 * margin);
+    assert_outcome(&v, Finding::Uncertain, "no_speedup");
+    assert!(!v.check("no_speedup").passed);
+    assert_outcome(
+        &judge(bound - 0.3 * margin),
+        Finding::Uncertain,
+        "no_speedup",
+    );
+    assert_outcome(
+        &judge(bound + 3.0 * margin),
+        Finding::DoesNotHold,
+        "no_speedup",
+    );
+    // a stride that shortens by less than its error
+    let v = C::judge(&claim3_numbers([v0, 0.0099, 0.0095], [0.04, 0.0395, 0.013]));
+    assert_outcome(&v, Finding::Uncertain, "stride_shorter");
+    assert_eq!(v.check("stride_shorter").value, Some(0.0395 - 0.04));
+    // ... or lengthens by more than it
+    let v = C::judge(&claim3_numbers(
+        [v0, 0.0099, 0.0095],
+        [0.04, 0.0395, 0.0450],
+    ));
+    assert_outcome(&v, Finding::DoesNotHold, "stride_shorter");
+}
+
+#[test]
+fn claim7_error_band() {
+    use claims::Claim7 as C;
+    let intact = 0.0139;
+    let judge = |one: f64| C::judge(&claim7_numbers([intact, one, 0.0099, 0.0037]));
+    let margin = SPEED_RELATIVE_UNCERTAINTY * intact.hypot(intact);
+    assert_outcome(&judge(intact - 3.0 * margin), Finding::Holds, "slower");
+    assert_outcome(&judge(intact - 0.5 * margin), Finding::Uncertain, "slower");
+    assert_outcome(&judge(intact + 0.5 * margin), Finding::Uncertain, "slower");
+    assert_outcome(
+        &judge(intact + 3.0 * margin),
+        Finding::DoesNotHold,
+        "slower",
+    );
+    // a standstill is within the band of 0 (the fastest robot's error), a
+    // slow crawl backward past it
+    assert_outcome(
+        &C::judge(&claim7_numbers([intact, 0.0129, 0.0099, 0.0])),
+        Finding::Uncertain,
+        "forward",
+    );
+    assert_outcome(
+        &C::judge(&claim7_numbers([intact, 0.0129, 0.0099, -0.001])),
+        Finding::DoesNotHold,
+        "forward",
+    );
+    // 1 mm/s forward is clear of it
+    assert_outcome(
+        &C::judge(&claim7_numbers([intact, 0.0129, 0.0099, 0.001])),
+        Finding::Holds,
+        "forward",
+    );
+    assert_outcome(
+        &C::judge(&claim7_numbers([intact, 0.0129, 0.0099, -0.0001])),
+        Finding::Uncertain,
+        "forward",
+    );
+    assert_outcome(
+        &C::judge(&claim7_numbers([intact, 0.0129, 0.0099, -0.001])),
+        Finding::DoesNotHold,
+        "forward",
+    );
+}
+
+#[test]
+fn claim9_error_band() {
+    use claims::Claim9 as C;
+    let strain = [0.735, 0.5, 0.35, 0.25, 0.171];
+    let judge = |t3: f64| C::judge(&claim9_numbers(&strain, [17.6, 12.0, t3, 6.0, 4.7]));
+    let bound = (1.0 + TENSION_RISE_TOLERANCE) * 12.0;
+    let margin = TENSION_RELATIVE_UNCERTAINTY * bound.hypot(bound);
+    assert_outcome(&judge(9.0), Finding::Holds, "tension_falls");
+    let v = judge(bound - 0.5 * margin);
+    assert_outcome(&v, Finding::Uncertain, "tension_falls");
+    assert_eq!(v.check("tension_falls").bound, Some(bound));
+    assert_outcome(
+        &judge(bound + 0.5 * margin),
+        Finding::Uncertain,
+        "tension_falls",
+    );
+    assert_outcome(
+        &judge(bound + 3.0 * margin),
+        Finding::DoesNotHold,
+        "tension_falls",
+    );
+}
+
+#[test]
+fn claims_json_written_before_the_error_bands_still_reads_and_judges() {
+    // claims.json as written before the error bands: a boolean verdict,
+    // checks without comparison, margin or uncertain, claim 5 without the
+    // wave speeds, no error_band
+    let old = r#"{
+      "mode": "quick", "device": "cpu", "wall_time_s": 31.5,
+      "claims": [
+        {"id": 7, "title": "t", "scenario": "prototype", "parameter": "p", "values": "v",
+         "method": "m", "criterion": "c",
+         "numbers": {"actuators": 10, "failed_actuators": [[], [9], [8, 9], [7, 8, 9]],
+                     "speed_m_per_s": [0.0139, 0.0129, 0.0099, 0.0037],
+                     "failed": [false, false, false, false],
+                     "failures": [null, null, null, null]},
+         "headline": "h", "verdict": true,
+         "checks": [{"name": "healthy", "passed": true, "value": null, "bound": null},
+                    {"name": "forward", "passed": true, "value": null, "bound": null},
+                    {"name": "slower", "passed": true, "value": null, "bound": null}],
+         "reason": "r", "figures": ["speed_vs_failed.png"]},
+        {"id": 5, "title": "t", "scenario": "s", "parameter": "p", "values": "v",
+         "method": "m", "criterion": "c",
+         "numbers": {"actuators": ["4", "6", "10", "14", "every_ring"],
+                     "hoops": [4.0, 6.0, 10.0, 14.0, 24.0], "segmented_index": 2,
+                     "speed_m_per_s": [0.010, 0.012, 0.014, 0.016, 0.013],
+                     "ideal_speed_m_per_s": [0.024, 0.024, 0.024, 0.024, 0.024],
+                     "fitted_q": [0.15, 0.12, 0.10, 0.06, 0.03],
+                     "failed": [false, false, false, false, false]},
+         "headline": "h", "verdict": false,
+         "checks": [{"name": "faster", "passed": false, "value": 0.013, "bound": 0.014}],
+         "reason": "r", "figures": []}
+      ],
+      "figures": [], "notes": []
+    }"#;
+    let report: Report = serde_json::from_str(old).expect("an old claims.json reads");
+    let (c7, c5) = (&report.claims[0], &report.claims[1]);
+    assert_eq!(
+        (c7.verdict, c5.verdict),
+        (Finding::Holds, Finding::DoesNotHold)
+    );
+    assert!(c7.error_band.is_empty());
+    let faster = &c5.checks[0];
+    assert_eq!(
+        (faster.margin, faster.comparison, faster.uncertain),
+        (None, None, false)
+    );
+    assert_eq!(faster.outcome(), Finding::DoesNotHold);
+    // judged again by today's criteria, with today's bands
+    assert_eq!(judge_value(7, &c7.numbers).unwrap().outcome, Finding::Holds);
+    let v5 = judge_value(5, &c5.numbers).unwrap();
+    assert_eq!(v5.outcome, Finding::DoesNotHold);
+    assert_eq!(v5.check("faster").outcome(), Finding::DoesNotHold);
+    // without the wave speeds Q has no band
+    assert_eq!(v5.check("q_falls").margin, None);
+    // and what is written now reads back as written
+    let now = serde_json::to_string(&report).unwrap();
+    assert!(now.contains(r#""verdict":"holds""#) && now.contains(r#""verdict":"does_not_hold""#));
+    let back: Report = serde_json::from_str(&now).unwrap();
+    assert_eq!(back.claims[1].checks, c5.checks);
+    assert_eq!(
+        serde_json::from_str::<Finding>(r#""uncertain""#).unwrap(),
+        Finding::Uncertain
+    );
 }

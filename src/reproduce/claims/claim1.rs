@@ -92,20 +92,16 @@ impl ClaimSpec for Claim1 {
         let v = &n.speed_m_per_s;
         let u = n.band();
         let complete = v.len() == 2 && n.wave_travel_sign_x.len() == 2;
-        // each speed times its wave's sign must be negative; its error is the speed's
+        // each speed times its wave's sign must be negative; near a standstill
+        // its error is the faster speed's (uncertainty::of_sign)
+        let sign_margin = uncertainty::of_sign(v, u);
         let opposite = if complete {
             Check::every(
                 "opposite",
                 v.iter()
                     .zip(&n.wave_travel_sign_x)
                     .map(|(v, t)| {
-                        Check::compare(
-                            "opposite",
-                            v * t,
-                            Comparison::Below,
-                            0.0,
-                            uncertainty::of_value(*v, u),
-                        )
+                        Check::compare("opposite", v * t, Comparison::Below, 0.0, sign_margin)
                     })
                     .collect(),
             )

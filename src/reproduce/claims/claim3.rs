@@ -116,7 +116,12 @@ impl ClaimSpec for Claim3 {
         };
         Verdict::from_checks(vec![
             healthy(&n.failed),
-            monotone("stride_shorter", &n.stride_per_cycle_m, Comparison::Below, u),
+            monotone(
+                "stride_shorter",
+                &n.stride_per_cycle_m,
+                Comparison::Below,
+                u,
+            ),
             no_speedup,
         ])
     }

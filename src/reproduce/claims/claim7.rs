@@ -58,20 +58,13 @@ impl ClaimSpec for Claim7 {
     fn judge(n: &Numbers) -> Verdict {
         let u = SPEED_RELATIVE_UNCERTAINTY;
         let v = &n.speed_m_per_s;
-        // each speed against 0: its own error, taken as proportional to the
-        // speed like the prototype's (so only a standstill is uncertain)
+        // each speed against 0: near a standstill the error is the fastest
+        // robot's (uncertainty::of_sign)
+        let sign_margin = uncertainty::of_sign(v, u);
         let forward = Check::every(
             "forward",
             v.iter()
-                .map(|&x| {
-                    Check::compare(
-                        "forward",
-                        x,
-                        Comparison::Above,
-                        0.0,
-                        uncertainty::of_value(x, u),
-                    )
-                })
+                .map(|&x| Check::compare("forward", x, Comparison::Above, 0.0, sign_margin))
                 .collect(),
         );
         // each damaged robot against the intact one: both errors in quadrature

@@ -137,19 +137,13 @@ impl ClaimSpec for Claim8 {
         // copy crawl by the same stick-slip contact)
         let u = SPEED_RELATIVE_UNCERTAINTY;
         let bl = &n.body_lengths_per_cycle;
+        // near a standstill the error is the faster robot's (uncertainty::of_sign)
+        let sign_margin = uncertainty::of_sign(bl, u);
         let moving = if bl.len() == 2 {
             Check::every(
                 "moving",
                 bl.iter()
-                    .map(|&b| {
-                        Check::compare(
-                            "moving",
-                            b,
-                            Comparison::Above,
-                            0.0,
-                            uncertainty::of_value(b, u),
-                        )
-                    })
+                    .map(|&b| Check::compare("moving", b, Comparison::Above, 0.0, sign_margin))
                     .collect(),
             )
         } else {

@@ -243,7 +243,13 @@ impl Check {
     /// A part that compares `value` with `bound` by `comparison`, where
     /// `value - bound` is known to within `margin` (a margin that is not a
     /// positive finite number is no band: the part is never uncertain).
-    pub fn compare(name: &str, value: f64, comparison: Comparison, bound: f64, margin: f64) -> Self {
+    pub fn compare(
+        name: &str,
+        value: f64,
+        comparison: Comparison,
+        bound: f64,
+        margin: f64,
+    ) -> Self {
         let margin = (margin.is_finite() && margin > 0.0).then_some(margin);
         let slack = comparison.slack(value, bound);
         Check {
@@ -312,9 +318,17 @@ impl Check {
     pub fn describe(&self, f: impl Fn(f64) -> String) -> String {
         match (self.value, self.bound) {
             (Some(v), Some(b)) => {
-                let band = self.margin.map_or(String::new(), |m| format!(" ± {}", f(m)));
+                let band = self
+                    .margin
+                    .map_or(String::new(), |m| format!(" ± {}", f(m)));
                 let cmp = self.comparison.map_or("vs", Comparison::symbol);
-                format!("{}: {}{band}, {cmp} {} ({})", self.name, f(v), f(b), self.outcome())
+                format!(
+                    "{}: {}{band}, {cmp} {} ({})",
+                    self.name,
+                    f(v),
+                    f(b),
+                    self.outcome()
+                )
             }
             _ => format!("{}: {}", self.name, self.outcome()),
         }

@@ -42,6 +42,13 @@ pub fn of_value(v: f64, rel: f64) -> f64 {
     rel * v.abs()
 }
 
+/// Uncertainty of the sign of each of `v`: a relative error vanishes at a
+/// standstill, but the gait's scatter does not, so it is taken at the
+/// largest `|v|` of the set, `rel max |v|` (one margin for all of them).
+pub fn of_sign(v: &[f64], rel: f64) -> f64 {
+    rel * v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
+}
+
 /// Uncertainty of `a - b` (or `a + b`) of two independent values with
 /// relative uncertainty `rel`: their errors in quadrature,
 /// `rel sqrt(a^2 + b^2)`.
