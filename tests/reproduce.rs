@@ -1062,3 +1062,29 @@ fn claims_json_written_before_the_error_bands_still_reads_and_judges() {
         Finding::Uncertain
     );
 }
+
+#[test]
+fn claim9_strain_error_band() {
+    use braidworm::reproduce::claims::STRAIN_RELATIVE_UNCERTAINTY;
+    use claims::Claim9 as C;
+    let tension = [17.6, 12.0, 8.0, 6.0, 4.7];
+    let judge = |s3: f64| C::judge(&claim9_numbers(&[0.735, 0.5, s3, 0.25, 0.171], tension));
+    // the step from 0.5 to s3, both within 2 % of their values
+    let margin = STRAIN_RELATIVE_UNCERTAINTY * 0.5f64.hypot(0.5);
+    assert_outcome(&judge(0.35), Finding::Holds, "strain_falls");
+    assert_outcome(
+        &judge(0.5 - 0.5 * margin),
+        Finding::Uncertain,
+        "strain_falls",
+    );
+    assert_outcome(
+        &judge(0.5 + 0.5 * margin),
+        Finding::Uncertain,
+        "strain_falls",
+    );
+    assert_outcome(
+        &judge(0.5 + 3.0 * margin),
+        Finding::DoesNotHold,
+        "strain_falls",
+    );
+}

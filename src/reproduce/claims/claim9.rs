@@ -3,9 +3,11 @@
 //! tension the crawling prototype's.
 
 use super::fig12::FIG12;
-use super::uncertainty::{self, percent, TENSION_RELATIVE_UNCERTAINTY};
+use super::uncertainty::{
+    self, percent, STRAIN_RELATIVE_UNCERTAINTY, TENSION_RELATIVE_UNCERTAINTY,
+};
 use super::{
-    decreasing, failed, failure_reason, failures, healthy, list, Check, ClaimSpec, Comparison,
+    failed, failure_reason, failures, healthy, list, monotone, Check, ClaimSpec, Comparison,
     Context, Description, HealthFailure, Verdict,
 };
 use crate::reproduce::quasi_static::StrainPoint;
@@ -68,7 +70,18 @@ impl ClaimSpec for Claim9 {
     fn judge(n: &Numbers) -> Verdict {
         let strain = &n.strain_simulated;
         let tension = &n.peak_tension_n;
-        let strain_falls = strain.len() == n.alpha_deg.len() && decreasing(strain);
+        // every step of the strain against 0, the two strains' errors in
+        // quadrature (a missing Fig. 12 point fails)
+        let strain_falls = if strain.len() == n.alpha_deg.len() {
+            monotone(
+                "strain_falls",
+                strain,
+                Comparison::Below,
+                STRAIN_RELATIVE_UNCERTAINTY,
+            )
+        } else {
+            Check::flag("strain_falls", false)
+        };
         let ut = TENSION_RELATIVE_UNCERTAINTY;
         // the widest angle's tension below the narrowest's, and no step rising
         // by more than the tolerance: each pair's errors in quadrature
@@ -95,13 +108,7 @@ impl ClaimSpec for Claim9 {
             }
             _ => Check::flag("tension_falls", false),
         };
-        // the quasi-static strain of Fig. 12 has no measured error band: its
-        // steps are compared at face value
-        Verdict::from_checks(vec![
-            healthy(&n.failed),
-            Check::flag("strain_falls", strain_falls),
-            tension_falls,
-        ])
+        Verdict::from_checks(vec![healthy(&n.failed), strain_falls, tension_falls])
     }
 
     fn describe(n: &Numbers, verdict: &Verdict) -> Description {
@@ -134,15 +141,17 @@ impl ClaimSpec for Claim9 {
                 100.0 * TENSION_RISE_TOLERANCE
             ),
             headline: format!(
-                "alpha {} deg: strain {}; peak tension (N, {} each) {}",
+                "alpha {} deg: strain ({} each) {}; peak tension (N, {} each) {}",
                 list(alphas, |a| a.to_string()),
+                percent(STRAIN_RELATIVE_UNCERTAINTY),
                 list(strain_sim, |s| format!("{s:.3}")),
                 percent(TENSION_RELATIVE_UNCERTAINTY),
                 list(tension, |t| format!("{t:.1}"))
             ),
             error_band: format!(
-                "peak cable tension {} each (TENSION_RELATIVE_UNCERTAINTY: the frame-filtered peak is still below its h -> 0 limit); comparisons of two tensions: their errors in quadrature; the quasi-static strain of Fig. 12 has no measured band and is compared at face value",
-                percent(TENSION_RELATIVE_UNCERTAINTY)
+                "peak cable tension {} each (TENSION_RELATIVE_UNCERTAINTY: the frame-filtered peak is still below its h -> 0 limit); quasi-static strain {} each (STRAIN_RELATIVE_UNCERTAINTY: Fig. 12's full setup matches eq. (8) within 1.2 %); comparisons of two of them: their errors in quadrature",
+                percent(TENSION_RELATIVE_UNCERTAINTY),
+                percent(STRAIN_RELATIVE_UNCERTAINTY)
             ),
             reason,
             figures: vec![FIG12.into()],

@@ -40,7 +40,9 @@ pub use claim6::{Claim6, EQ12_TOLERANCE, QUILLIN_OVERESTIMATE};
 pub use claim7::Claim7;
 pub use claim8::{Claim8, SCALE_TOLERANCE};
 pub use claim9::{Claim9, TENSION_RISE_TOLERANCE};
-pub use uncertainty::{SPEED_RELATIVE_UNCERTAINTY, TENSION_RELATIVE_UNCERTAINTY};
+pub use uncertainty::{
+    SPEED_RELATIVE_UNCERTAINTY, STRAIN_RELATIVE_UNCERTAINTY, TENSION_RELATIVE_UNCERTAINTY,
+};
 
 use super::batch::{self, duration_for, Outcome};
 use super::quasi_static::StrainPoint;
@@ -617,11 +619,6 @@ pub(crate) fn sig(x: f64) -> String {
 
 fn list(values: &[f64], f: impl Fn(f64) -> String) -> String {
     values.iter().map(|&v| f(v)).collect::<Vec<_>>().join(", ")
-}
-
-/// Strictly decreasing.
-fn decreasing(v: &[f64]) -> bool {
-    v.windows(2).all(|w| w[1] < w[0])
 }
 
 /// The check `name` that `v` rises (`Comparison::Above`) or falls
