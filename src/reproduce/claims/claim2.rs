@@ -120,32 +120,33 @@ impl ClaimSpec for Claim2 {
         let u = SPEED_RELATIVE_UNCERTAINTY;
         let flat: Vec<f64> = n.flat_range(&n.speed_m_per_s).collect();
         let mean = flat.iter().sum::<f64>() / flat.len() as f64;
-        // the spread is the largest |v_i / mean - 1|; its margin is that
-        // speed's deviation's error, the mean's share of the errors included
-        // (uncertainty::of_deviation_from_mean)
-        let widest = (0..flat.len())
-            .max_by(|&a, &b| {
-                (flat[a] / mean - 1.0)
-                    .abs()
-                    .total_cmp(&(flat[b] / mean - 1.0).abs())
-            })
-            .filter(|_| mean > 0.0);
-        let speed_flat = match widest {
-            Some(i) => Check::compare(
+        // every |v_i / mean - 1| within the tolerance, each with its error, the
+        // mean's share of the errors included (uncertainty::of_deviation_from_mean);
+        // the check reports the one nearest to failing (the spread)
+        let speed_flat = if mean > 0.0 {
+            Check::every(
                 "speed_flat",
-                (flat[i] / mean - 1.0).abs(),
-                Comparison::AtMost,
-                FRICTION_FLAT_TOLERANCE,
-                uncertainty::of_deviation_from_mean(&flat, i, u),
-            ),
+                (0..flat.len())
+                    .map(|i| {
+                        Check::compare(
+                            "speed_flat",
+                            (flat[i] / mean - 1.0).abs(),
+                            Comparison::AtMost,
+                            FRICTION_FLAT_TOLERANCE,
+                            uncertainty::of_deviation_from_mean(&flat, i, u),
+                        )
+                    })
+                    .collect(),
+            )
+        } else {
             // no flat range, or speeds that do not move forward on average
-            None => Check::compare(
+            Check::compare(
                 "speed_flat",
                 f64::NAN,
                 Comparison::AtMost,
                 FRICTION_FLAT_TOLERANCE,
                 f64::NAN,
-            ),
+            )
         };
         // the lowest friction against the slowest-settling robot of the flat
         // range. A settling time is where the one-cycle speed crosses 90 % of
@@ -181,7 +182,12 @@ impl ClaimSpec for Claim2 {
                 (a.min(x), b.max(x))
             });
         let flat = verdict.check("speed_flat");
-        let spread = flat.value.unwrap_or(f64::NAN);
+        let flat_speeds: Vec<f64> = n.flat_range(v).collect();
+        let mean = flat_speeds.iter().sum::<f64>() / flat_speeds.len() as f64;
+        let spread = flat_speeds
+            .iter()
+            .map(|x| (x / mean - 1.0).abs())
+            .fold(f64::NAN, f64::max);
         let settling = verdict.check("settling_depends");
         let settle_gap = settling.value.unwrap_or(f64::NAN);
         let reason = failure_reason(&labels, &n.failed, &n.failures).unwrap_or_else(|| {
