@@ -31,7 +31,8 @@ use std::sync::Mutex;
 
 /// Exit codes, as `--help` lists them (and README.md, "Exit codes").
 pub const EXIT_CODES: &str = "Exit codes:
-  0  success
+  0  success (reproduce: whatever its verdicts; a claim that does not hold
+     or is uncertain is a finding, not a failure)
   1  an error that is not the input's (I/O, GPU, a failed write)
   2  bad input: a value out of range or of the wrong type, an unknown key,
      an --out folder another braidworm is writing (one line on stderr;
