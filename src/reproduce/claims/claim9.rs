@@ -3,9 +3,12 @@
 //! tension the crawling prototype's.
 
 use super::fig12::FIG12;
+use super::uncertainty::{
+    self, percent, STRAIN_RELATIVE_UNCERTAINTY, TENSION_RELATIVE_UNCERTAINTY,
+};
 use super::{
-    decreasing, failed, failure_reason, failures, healthy, list, Check, ClaimSpec, Context,
-    Description, HealthFailure, Verdict,
+    failed, failure_reason, failures, healthy, list, monotone, Check, ClaimSpec, Comparison,
+    Context, Description, HealthFailure, Verdict,
 };
 use crate::reproduce::quasi_static::StrainPoint;
 use crate::reproduce::{figures, Result};
@@ -67,21 +70,45 @@ impl ClaimSpec for Claim9 {
     fn judge(n: &Numbers) -> Verdict {
         let strain = &n.strain_simulated;
         let tension = &n.peak_tension_n;
-        let strain_falls = strain.len() == n.alpha_deg.len() && decreasing(strain);
-        let tension_falls = match (tension.first(), tension.last()) {
-            (Some(narrow), Some(wide)) => {
-                narrow > wide
-                    && tension
-                        .windows(2)
-                        .all(|w| w[1] <= (1.0 + TENSION_RISE_TOLERANCE) * w[0])
-            }
-            _ => false,
+        // every step of the strain against 0, the two strains' errors in
+        // quadrature (a missing Fig. 12 point fails)
+        let strain_falls = if strain.len() == n.alpha_deg.len() {
+            monotone(
+                "strain_falls",
+                strain,
+                Comparison::Below,
+                STRAIN_RELATIVE_UNCERTAINTY,
+            )
+        } else {
+            Check::flag("strain_falls", false)
         };
-        Verdict::from_checks(vec![
-            healthy(&n.failed),
-            Check::flag("strain_falls", strain_falls),
-            Check::flag("tension_falls", tension_falls),
-        ])
+        let ut = TENSION_RELATIVE_UNCERTAINTY;
+        // the widest angle's tension below the narrowest's, and no step rising
+        // by more than the tolerance: each pair's errors in quadrature
+        let tension_falls = match (tension.first(), tension.last()) {
+            (Some(&narrow), Some(&wide)) => {
+                let mut parts = vec![Check::compare(
+                    "tension_falls",
+                    wide,
+                    Comparison::Below,
+                    narrow,
+                    uncertainty::of_difference(wide, narrow, ut),
+                )];
+                parts.extend(tension.windows(2).map(|w| {
+                    let bound = (1.0 + TENSION_RISE_TOLERANCE) * w[0];
+                    Check::compare(
+                        "tension_falls",
+                        w[1],
+                        Comparison::AtMost,
+                        bound,
+                        uncertainty::of_difference(w[1], bound, ut),
+                    )
+                }));
+                Check::every("tension_falls", parts)
+            }
+            _ => Check::flag("tension_falls", false),
+        };
+        Verdict::from_checks(vec![healthy(&n.failed), strain_falls, tension_falls])
     }
 
     fn describe(n: &Numbers, verdict: &Verdict) -> Description {
@@ -114,10 +141,17 @@ impl ClaimSpec for Claim9 {
                 100.0 * TENSION_RISE_TOLERANCE
             ),
             headline: format!(
-                "alpha {} deg: strain {}; peak tension {} N",
+                "alpha {} deg: strain ({} each) {}; peak tension (N, {} each) {}",
                 list(alphas, |a| a.to_string()),
+                percent(STRAIN_RELATIVE_UNCERTAINTY),
                 list(strain_sim, |s| format!("{s:.3}")),
+                percent(TENSION_RELATIVE_UNCERTAINTY),
                 list(tension, |t| format!("{t:.1}"))
+            ),
+            error_band: format!(
+                "peak cable tension {} each (TENSION_RELATIVE_UNCERTAINTY: the frame-filtered peak is still below its h -> 0 limit); quasi-static strain {} each (STRAIN_RELATIVE_UNCERTAINTY: Fig. 12's full setup matches eq. (8) within 1.2 %); comparisons of two of them: their errors in quadrature",
+                percent(TENSION_RELATIVE_UNCERTAINTY),
+                percent(STRAIN_RELATIVE_UNCERTAINTY)
             ),
             reason,
             figures: vec![FIG12.into()],
