@@ -9,6 +9,8 @@
 //! writes is locked ([`lock_dir`]), so that a second command on the same
 //! folder is refused instead of overwriting the first one's files.
 
+pub mod table;
+
 use crate::error::{Error, Result};
 use std::fs::File;
 use std::io::{Read, Write};

@@ -1,4 +1,4 @@
-//! Line charts written as PNG or SVG files, and a small CSV writer, for the
+//! Line charts written as PNG or SVG files, and their data as CSV, for the
 //! paper's figures and for sweeps of the simulator.
 //!
 //! A [`LineChart`] has a title, axis labels (with units), and any number of
@@ -16,6 +16,7 @@
 //! never sees half a file.
 
 use crate::error::{Error, Result};
+use crate::output::table::{number, numbers_csv, Table};
 use crate::output::{write_atomic, write_atomic_with};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
@@ -583,110 +584,34 @@ fn draw_chart<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Formats a CSV table: `header` then one line per row, values in Rust's
-/// shortest round-trip form (exponent notation below 1e-5 and from 1e16). Every row must have `header.len()` finite
-/// values; header names must not contain commas, quotes or line breaks.
-pub fn csv_string(header: &[&str], rows: &[Vec<f64>]) -> Result<String> {
-    if header.is_empty() {
-        return Err(Error::out_of_domain(
-            "csv header",
-            "(empty)",
-            "at least one column",
-            "a table needs columns",
-        ));
-    }
-    if let Some(bad) = header
-        .iter()
-        .find(|h| h.is_empty() || h.contains([',', '"', '\n', '\r']))
-    {
-        return Err(Error::out_of_domain(
-            "csv header",
-            format!("{bad:?}"),
-            "non-empty names without commas, quotes or line breaks",
-            "names are written unquoted",
-        ));
-    }
-    let mut text = header.join(",");
-    text.push('\n');
-    for (i, row) in rows.iter().enumerate() {
-        if row.len() != header.len() {
-            return Err(Error::out_of_domain(
-                format!("csv row {i}"),
-                format!("{} values", row.len()),
-                format!("{} values, one per column", header.len()),
-                "every row fills every column",
-            ));
-        }
-        for (j, v) in row.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(Error::out_of_domain(
-                    format!("csv row {i} column {}", header[j]),
-                    v,
-                    "a finite number",
-                    "NaN and infinity have no physical meaning",
-                ));
-            }
-            if j > 0 {
-                text.push(',');
-            }
-            text.push_str(&format_number(*v));
-        }
-        text.push('\n');
-    }
-    Ok(text)
-}
-
-/// Shortest round-trip form of `v`, in exponent notation when very small or
-/// very large (`1e-20`, not twenty zeros).
-fn format_number(v: f64) -> String {
-    let magnitude = v.abs();
-    if v == 0.0 || (1e-5..1e16).contains(&magnitude) {
-        v.to_string()
-    } else {
-        format!("{v:e}")
-    }
-}
-
-/// A CSV field: as it is, or in double quotes (quotes doubled) when it
-/// holds a comma, a quote or a line break.
-fn csv_field(text: &str) -> String {
-    if text.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_string()
-    }
-}
-
 /// The header of [`charts_csv`].
 pub const CHARTS_CSV_HEADER: &str = "panel,x_label,y_label,series,x,y";
 
 /// The data of `charts` as one CSV table, one row per point: the panel
 /// (1 for the top chart of a stacked figure), its axis labels (with
-/// units), the series' legend name, x and y in the axes' units (the
-/// numbers as [`csv_string`] writes them). Text fields are quoted where
-/// they hold commas or quotes.
+/// units), the series' legend name, x and y in the axes' units, in the
+/// dialect of [`crate::output::table`] (numbers in shortest round-trip form;
+/// a label with commas, quotes or line breaks is quoted).
 pub fn charts_csv(charts: &[LineChart]) -> String {
-    let mut text = String::from(CHARTS_CSV_HEADER);
-    text.push('\n');
+    let mut table = Table::new(CHARTS_CSV_HEADER.split(',')).expect("the header has columns");
     for (i, chart) in charts.iter().enumerate() {
-        let head = format!(
-            "{},{},{}",
-            i + 1,
-            csv_field(&chart.x_label),
-            csv_field(&chart.y_label)
-        );
+        let panel = (i + 1).to_string();
         for series in &chart.series {
-            let name = csv_field(&series.name);
             for (x, y) in &series.points {
-                text.push_str(&format!(
-                    "{head},{name},{},{}\n",
-                    format_number(*x),
-                    format_number(*y)
-                ));
+                table
+                    .row([
+                        panel.as_str(),
+                        &chart.x_label,
+                        &chart.y_label,
+                        &series.name,
+                        &number(*x),
+                        &number(*y),
+                    ])
+                    .expect("six fields");
             }
         }
     }
-    text
+    table.finish()
 }
 
 /// Writes `charts` as the image `path` ([`write_stacked`]: SVG for a
@@ -697,9 +622,10 @@ pub fn write_stacked_with_csv(path: &Path, charts: &[LineChart]) -> Result<()> {
     write_atomic(&path.with_extension("csv"), charts_csv(charts).as_bytes())
 }
 
-/// Writes a CSV table (see [`csv_string`]) to `path` atomically.
+/// Writes a table of numbers ([`numbers_csv`]: finite values, shortest
+/// round-trip form) to `path` atomically.
 pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<f64>]) -> Result<()> {
-    let text = csv_string(header, rows)?;
+    let text = numbers_csv(header, rows)?;
     write_atomic(path, text.as_bytes())
 }
 
@@ -850,15 +776,5 @@ mod tests {
             assert!(label(l), "no tick {l} in {svg:?}");
         }
         let _ = std::fs::remove_dir_all(&dir);
-    }
-
-    #[test]
-    fn csv_rows_are_checked() {
-        let text = csv_string(&["a", "b"], &[vec![1.0, 0.25], vec![-2.5, 1e-20]]).unwrap();
-        assert_eq!(text, "a,b\n1,0.25\n-2.5,1e-20\n");
-        assert!(csv_string(&["a", "b"], &[vec![1.0]]).is_err());
-        assert!(csv_string(&["a"], &[vec![f64::NAN]]).is_err());
-        assert!(csv_string(&["a,b"], &[]).is_err());
-        assert!(csv_string(&[], &[]).is_err());
     }
 }

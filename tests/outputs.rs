@@ -352,3 +352,186 @@ fn outputs_record_version_revision_set_and_base_and_round_their_numbers() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+// ---- Issue 14, records: one CSV dialect (the `csv` crate) for every table.
+
+use braidworm::metrics::{timeseries, Failure, FrameSample};
+use braidworm::output::table::{self, Table};
+use braidworm::plot::{charts_csv, LineChart, Series};
+use braidworm::sweep::results::{read_existing, write_results};
+use braidworm::sweep::{ResultRow, Sweep, METRICS};
+
+/// Text no CSV writer may garble: commas, quotes, line breaks (LF and
+/// CRLF), leading space.
+const AWKWARD: [&str; 5] = [
+    "a, b",
+    "say \"hi\"",
+    "two\nlines",
+    " leading space",
+    "cr\r\nlf",
+];
+
+/// `text` is what the dialect writes for the records it reads as.
+#[track_caller]
+fn assert_in_the_dialect(text: &str) {
+    let records = table::parse(text).unwrap();
+    let mut again = Table::new(&records[0]).unwrap();
+    for r in &records[1..] {
+        again.row(r).unwrap();
+    }
+    assert_eq!(again.finish(), text, "not the one CSV dialect");
+}
+
+/// The same number, NaN equal to NaN.
+fn same(a: f64, b: f64) -> bool {
+    a == b || (a.is_nan() && b.is_nan())
+}
+
+#[test]
+fn results_csv_round_trips_awkward_text_and_nan_through_resume_and_merge() {
+    let sweep = Sweep::from_toml_str(
+        "name = \"awkward\"\nbase = \"segmented_2d\"\n[sweep]\nwaves = [1, 2, 3, 1, 2]\n",
+        "awkward.toml",
+        Path::new("."),
+    )
+    .unwrap();
+    let rows: Vec<ResultRow> = sweep
+        .variants
+        .iter()
+        .enumerate()
+        .map(|(i, v)| ResultRow {
+            id: v.id,
+            repeat: v.repeat,
+            fingerprint: v.fingerprint.clone(),
+            metrics: METRICS
+                .iter()
+                .enumerate()
+                .map(|(j, m)| match (j + i) % 3 {
+                    _ if m.integer => Some(j as f64),
+                    0 => Some(f64::NAN),
+                    1 => Some(0.1 + 0.2 * i as f64 - 1e-20),
+                    _ => None,
+                })
+                .collect(),
+            failure: (i % 2 == 0).then(|| Failure {
+                check: AWKWARD[i].to_string(),
+                time: 0.25 * i as f64,
+                detail: AWKWARD[(i + 1) % AWKWARD.len()].to_string(),
+            }),
+            backend: AWKWARD[(i + 2) % AWKWARD.len()].to_string(),
+        })
+        .collect();
+    let dir = support::files::fresh_dir("csv-results-awkward");
+    write_results(&dir, &sweep, &rows, None).unwrap();
+    let text = read_text(&dir.join("results.csv"));
+    assert_in_the_dialect(&text);
+    let back = read_existing(&dir, &sweep, None).unwrap();
+    assert_eq!(back.len(), rows.len());
+    for (a, b) in rows.iter().zip(&back) {
+        assert_eq!(
+            (a.id, a.repeat, &a.fingerprint),
+            (b.id, b.repeat, &b.fingerprint)
+        );
+        assert_eq!(a.backend, b.backend);
+        assert_eq!(a.failure.is_some(), b.failure.is_some());
+        if let (Some(fa), Some(fb)) = (&a.failure, &b.failure) {
+            assert_eq!((&fa.check, &fa.detail), (&fb.check, &fb.detail));
+            assert!(same(fa.time, fb.time));
+        }
+        for (x, y) in a.metrics.iter().zip(&b.metrics) {
+            assert_eq!(x.is_some(), y.is_some());
+            assert!(same(x.unwrap_or(0.0), y.unwrap_or(0.0)), "{x:?} {y:?}");
+        }
+    }
+    // merge reads the folder and writes the same bytes again
+    let merged = braidworm::sweep::merge(&[dir.as_path()]).unwrap();
+    assert_eq!(merged.csv, text);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn timeseries_csv_round_trips_nan_and_rounds_each_column() {
+    let sample = |t: f64, x: f64| FrameSample {
+        time: t,
+        com: [x, -2e-17, f64::NAN],
+        tracked_position: [1.0 / 3.0, 0.0, f64::INFINITY],
+        tracked_velocity: [-0.0, 1e-3, 2.5],
+        hoop_peak_tension: vec![12.345_678_9, f32::NAN],
+        hoop_mean_tension: vec![1.0, 2.0],
+        actuator_work: 1.234_567_890_123_4e-9,
+        contact_fraction: 0.5,
+        max_strand_strain: 0.01,
+        finite: false,
+    };
+    let samples = vec![sample(0.02, 0.1), sample(0.04, f64::NAN)];
+    let text = timeseries::timeseries_csv(&samples);
+    assert_in_the_dialect(&text);
+    let records = table::parse(&text).unwrap();
+    let columns = timeseries::columns(&samples);
+    assert_eq!(
+        records[0],
+        columns.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>()
+    );
+    assert_eq!(records.len(), 3);
+    for (i, record) in records[1..].iter().enumerate() {
+        for ((name, values), cell) in columns.iter().zip(record) {
+            let read: f64 = cell.parse().unwrap_or_else(|_| panic!("{name} = {cell:?}"));
+            let places = timeseries::decimals(name) as i32;
+            let want = values[i];
+            assert!(
+                same(read, want) || (read - want).abs() <= 0.5 * 10f64.powi(-places),
+                "{name}: {read} vs {want}"
+            );
+            assert_ne!(cell, "-0", "{name}");
+        }
+    }
+}
+
+#[test]
+fn chart_data_round_trips_awkward_labels_and_nan() {
+    let charts: Vec<LineChart> = AWKWARD
+        .iter()
+        .enumerate()
+        .map(|(i, label)| {
+            LineChart::new(*label, *label, AWKWARD[(i + 1) % AWKWARD.len()]).with_series(
+                Series::new(
+                    AWKWARD[(i + 2) % AWKWARD.len()],
+                    vec![(i as f64, f64::NAN), (0.1 + 0.2, 1e-20)],
+                ),
+            )
+        })
+        .collect();
+    let text = charts_csv(&charts);
+    assert_in_the_dialect(&text);
+    let records = table::parse(&text).unwrap();
+    assert_eq!(records[0].join(","), braidworm::plot::CHARTS_CSV_HEADER);
+    assert_eq!(records.len(), 1 + 2 * AWKWARD.len());
+    for (k, r) in records[1..].iter().enumerate() {
+        let (i, p) = (k / 2, k % 2);
+        let chart = &charts[i];
+        assert_eq!(r[0], (i + 1).to_string());
+        assert_eq!((&r[1], &r[2]), (&chart.x_label, &chart.y_label));
+        assert_eq!(r[3], chart.series[0].name);
+        let (x, y) = chart.series[0].points[p];
+        assert!(same(r[4].parse().unwrap(), x) && same(r[5].parse().unwrap(), y));
+    }
+}
+
+#[test]
+fn number_tables_round_trip_awkward_column_names_and_refuse_nan() {
+    let header: Vec<String> = AWKWARD.iter().map(|s| format!("{s} (m)")).collect();
+    let rows = vec![vec![0.1 + 0.2, -2.5, 1e-20, 6.02e23, 0.0]];
+    let dir = support::files::fresh_dir("csv-numbers-awkward");
+    let path = dir.join("t.csv");
+    let names: Vec<&str> = header.iter().map(String::as_str).collect();
+    braidworm::plot::write_csv(&path, &names, &rows).unwrap();
+    let text = read_text(&path);
+    assert_in_the_dialect(&text);
+    let records = table::parse(&text).unwrap();
+    assert_eq!(records[0], header);
+    let back: Vec<f64> = records[1].iter().map(|c| c.parse().unwrap()).collect();
+    assert_eq!(back, rows[0]);
+    let nan = braidworm::plot::write_csv(&path, &names[..1], &[vec![f64::NAN]]).unwrap_err();
+    assert!(nan.to_string().contains("finite"), "{nan}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

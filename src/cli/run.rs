@@ -8,7 +8,7 @@
 use super::UsageError;
 use anyhow::Context;
 use braidworm::builder::build_batch;
-use braidworm::metrics::{FrameSample, Summary};
+use braidworm::metrics::Summary;
 use braidworm::output::{ensure_dir, remove_stale_temporaries, write_all_atomic};
 use braidworm::scenario::{Scenario, EMBEDDED, PROTOTYPE_TOML};
 use braidworm::sim::{Backend, Simulation};
@@ -175,90 +175,6 @@ struct SummaryFile<'a> {
     summary: &'a Summary,
 }
 
-/// `v` with `decimals` decimals, trailing zeros dropped, `-0` written `0`
-/// (`0.0000003669755445265262` at 9 decimals: `0.000000367`; `-2e-17`:
-/// `0`); NaN and infinities as Rust writes them (`NaN`, `inf`, `-inf`).
-pub fn fixed(v: f64, decimals: usize) -> String {
-    if !v.is_finite() {
-        return v.to_string();
-    }
-    let text = format!("{v:.decimals$}");
-    let text = if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.')
-    } else {
-        &text
-    };
-    match text {
-        "-0" => "0".to_string(),
-        t => t.to_string(),
-    }
-}
-
-/// Decimals of `timeseries.csv`'s columns: times, lengths (m), speeds
-/// (m/s), fractions and strains to 1e-9 (a nanometre; the f32 positions
-/// hold about 7 digits), work to 1e-12 J (a 1 cm robot's work per frame
-/// is about 1e-9 J), tensions to 1e-6 N (f32's digits at 10 N).
-const DECIMALS: usize = 9;
-const WORK_DECIMALS: usize = 12;
-const TENSION_DECIMALS: usize = 6;
-
-/// The per-frame CSV of one robot (numbers rounded as `DECIMALS` says:
-/// below those digits the values are rounding noise).
-pub fn timeseries_csv(samples: &[FrameSample]) -> String {
-    let hoops = samples.first().map_or(0, |s| s.hoop_peak_tension.len());
-    let mut header = vec![
-        "time_s",
-        "com_x_m",
-        "com_y_m",
-        "com_z_m",
-        "tracked_x_m",
-        "tracked_y_m",
-        "tracked_z_m",
-        "tracked_vx_m_per_s",
-        "tracked_vy_m_per_s",
-        "tracked_vz_m_per_s",
-        "contact_fraction",
-        "actuator_work_j",
-        "max_strand_strain",
-    ]
-    .into_iter()
-    .map(String::from)
-    .collect::<Vec<_>>();
-    for k in 0..hoops {
-        header.push(format!("hoop{k}_tension_n"));
-    }
-    let mut out = header.join(",");
-    out.push('\n');
-    for s in samples {
-        let mut row: Vec<String> = [
-            s.time,
-            s.com[0],
-            s.com[1],
-            s.com[2],
-            s.tracked_position[0],
-            s.tracked_position[1],
-            s.tracked_position[2],
-            s.tracked_velocity[0],
-            s.tracked_velocity[1],
-            s.tracked_velocity[2],
-            s.contact_fraction,
-        ]
-        .iter()
-        .map(|&v| fixed(v, DECIMALS))
-        .collect();
-        row.push(fixed(s.actuator_work, WORK_DECIMALS));
-        row.push(fixed(s.max_strand_strain as f64, DECIMALS));
-        row.extend(
-            s.hoop_peak_tension
-                .iter()
-                .map(|&t| fixed(t as f64, TENSION_DECIMALS)),
-        );
-        out.push_str(&row.join(","));
-        out.push('\n');
-    }
-    out
-}
-
 /// Prints the summary as an aligned table.
 pub fn print_summary(name: &str, s: &Summary) {
     outln!("braidworm run: {name}");
@@ -422,7 +338,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         summary: &summary,
     };
     let json = serde_json::to_string_pretty(&file)?;
-    let csv = timeseries_csv(&sim.samples[0]);
+    let csv = braidworm::metrics::timeseries::timeseries_csv(&sim.samples[0]);
     // both written before either is renamed, the summary last: a failed
     // write leaves the folder's earlier pair as it was
     write_all_atomic(&[
@@ -448,20 +364,4 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         .into());
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::fixed;
-
-    #[test]
-    fn fixed_rounds_trims_and_has_no_negative_zero() {
-        assert_eq!(fixed(-0.000000000000000022962126831610672, 9), "0");
-        assert_eq!(fixed(-0.0, 9), "0");
-        assert_eq!(fixed(0.0000003669755445265262, 9), "0.000000367");
-        assert_eq!(fixed(0.01, 9), "0.01");
-        assert_eq!(fixed(-1.5, 9), "-1.5");
-        assert_eq!(fixed(12.0, 6), "12");
-        assert_eq!(fixed(f64::NAN, 9), "NaN");
-    }
 }

@@ -21,6 +21,7 @@ use serde::Serialize;
 
 pub mod convergence;
 pub mod reduce;
+pub mod timeseries;
 
 /// Strand strain past which a robot is flagged as overstretched.
 pub const OVERSTRETCH_LIMIT: f32 = 0.05;

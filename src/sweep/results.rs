@@ -1,7 +1,7 @@
-//! Results of a sweep: one row per variant, written as `results.csv` (plain
-//! comma-separated, a header row, strings with commas or quotes quoted as
-//! RFC 4180 says, numbers in Rust's shortest round-trip form, an empty cell
-//! for a value that does not exist) and `results.json`; reading them back to
+//! Results of a sweep: one row per variant, written as `results.csv` (the
+//! CSV dialect of [`crate::output::table`]: a header row, a field quoted
+//! where it holds a comma, a quote or a line break, numbers in Rust's
+//! shortest round-trip form, an empty cell for a value that does not exist) and `results.json`; reading them back to
 //! resume; shards; and merging shard outputs.
 //!
 //! Columns of `results.csv`: `id`, `repeat`, every swept parameter by the
@@ -12,8 +12,8 @@
 //! failed variant (speed, slip, work, ...) are empty: its state was not
 //! physical.
 //!
-//! This file holds the columns and writes both files; `results/` holds the
-//! CSV dialect (`csv.rs`), shards (`shard.rs`), reading back to resume
+//! This file holds the columns and writes both files; `results/` holds
+//! shards (`shard.rs`), reading back to resume
 //! (`resume.rs`) and `braidworm merge` (`merge.rs`).
 
 use super::{Sweep, SweepError, Variant};
@@ -22,13 +22,11 @@ use crate::output::write_all_atomic;
 use serde_json::{json, Map, Value};
 use std::path::Path;
 
-mod csv;
 mod merge;
 mod resume;
 mod shard;
 
-use csv::csv_line;
-pub use csv::{format_number, parse_csv};
+use crate::output::table::{number as format_number, Table};
 pub use merge::{id_ranges, merge, Merged};
 pub use resume::read_existing;
 pub use shard::Shard;
@@ -238,16 +236,18 @@ fn cells(sweep: &Sweep, row: &ResultRow) -> Vec<String> {
     c
 }
 
-/// `results.csv` of `rows` (sorted by id).
+/// `results.csv` of `rows` (sorted by id), in the CSV dialect of
+/// [`crate::output::table`].
 pub fn csv_text(sweep: &Sweep, rows: &[ResultRow]) -> String {
-    let mut out = String::new();
-    csv_line(&mut out, &header(sweep));
+    let mut table = Table::new(header(sweep)).expect("a sweep has columns");
     let mut sorted: Vec<&ResultRow> = rows.iter().collect();
     sorted.sort_by_key(|r| r.id);
     for row in sorted {
-        csv_line(&mut out, &cells(sweep, row));
+        table
+            .row(cells(sweep, row))
+            .expect("a row has one cell per column");
     }
-    out
+    table.finish()
 }
 
 /// The `sweep` object of `results.json`.

@@ -99,7 +99,7 @@ pub fn read_csv_numbers(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 #[track_caller]
 pub fn read_csv_fields(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = read_text(path);
-    let mut records = braidworm::sweep::results::parse_csv(&text)
+    let mut records = braidworm::output::table::parse(&text)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     assert!(!records.is_empty(), "{}: no header", path.display());
     let header = records.remove(0);

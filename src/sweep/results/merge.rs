@@ -1,7 +1,7 @@
 //! `braidworm merge`: joining the results folders of a sweep's shards.
 
-use super::csv::csv_line;
-use super::{parse_csv, pretty, RESULTS_CSV, RESULTS_JSON};
+use super::{pretty, RESULTS_CSV, RESULTS_JSON};
+use crate::output::table::{parse as parse_csv, Table};
 use crate::sweep::SweepError;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -169,21 +169,21 @@ pub fn merge(dirs: &[&Path]) -> Result<Merged, SweepError> {
         )));
     }
     let status_col = head.iter().position(|h| h == "status");
-    let mut csv = String::new();
-    csv_line(&mut csv, &head);
+    let bad_table = |e: crate::Error| SweepError::Merge(format!("results.csv: {e}"));
+    let mut csv = Table::new(&head).map_err(bad_table)?;
     let mut failed = 0;
     let mut records = Vec::with_capacity(rows.len());
     for (record, json_record, _) in rows.into_values() {
         if status_col.map(|c| record[c] == "failed").unwrap_or(false) {
             failed += 1;
         }
-        csv_line(&mut csv, &record);
+        csv.row(&record).map_err(bad_table)?;
         records.push(json_record);
     }
     sweep_meta["shard"] = Value::Null;
     let json = pretty(&json!({"sweep": sweep_meta, "variants": records}));
     Ok(Merged {
-        csv,
+        csv: csv.finish(),
         json,
         variants: total,
         failed,

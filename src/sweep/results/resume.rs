@@ -1,8 +1,9 @@
 //! Reading back the results a folder already holds, to resume a sweep:
 //! refuses another sweep's or another shard's results.
 
-use super::{header, parse_csv, ResultRow, Shard, METRICS, RESULTS_CSV, RESULTS_JSON};
+use super::{header, ResultRow, Shard, METRICS, RESULTS_CSV, RESULTS_JSON};
 use crate::metrics::Failure;
+use crate::output::table::parse as parse_csv;
 use crate::sweep::{Sweep, SweepError};
 use serde_json::Value;
 use std::path::Path;
