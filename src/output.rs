@@ -3,9 +3,10 @@
 //! an interrupted run never destroys an earlier result. A set of files that
 //! belong together ([`write_all_atomic`]) is written whole before the first
 //! rename, so a failed write (a full disk) leaves the old set as it was.
-//! Temporary files are named `.NAME.tmp-PID` (`.NAME.tmp-PID.EXT` where
-//! the extension matters); those of a process that is gone (a killed run)
-//! are removed by [`remove_stale_temporaries`]. A folder that one command
+//! Temporary files are made by the `tempfile` crate, named
+//! `.NAME.tmp-PID.RANDOM` (`.NAME.tmp-PID.RANDOM.EXT` where the extension
+//! matters; [`temporary_file`]); those of a process that is gone (a killed
+//! run) are removed by [`remove_stale_temporaries`]. A folder that one command
 //! writes is locked ([`lock_dir`]), so that a second command on the same
 //! folder is refused instead of overwriting the first one's files.
 
@@ -23,36 +24,32 @@ fn io_err(path: &Path, source: std::io::Error) -> Error {
     }
 }
 
-/// Temporary sibling of `path` used while writing it (hidden, same folder,
-/// so the final rename is atomic on one file system): `.NAME.tmp-PID`.
-pub fn temporary_path(path: &Path) -> PathBuf {
+/// A new, empty temporary sibling of `path` (hidden, same folder, so the
+/// final rename is atomic on one file system), made by the `tempfile`
+/// crate with a name no other writer (thread or process) can share:
+/// `.NAME.tmp-PID.RANDOM`, or `.NAME.tmp-PID.RANDOM.EXT` when
+/// `keep_extension` (for encoders that pick the format by it). It is
+/// removed when dropped unless persisted; a killed process leaves it, and
+/// the PID in its name lets [`remove_stale_temporaries`] tell it is stale.
+pub fn temporary_file(path: &Path, keep_extension: bool) -> Result<tempfile::NamedTempFile> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "output".to_string());
-    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
-}
-
-/// [`temporary_path`] ending in `path`'s extension, for encoders that pick
-/// the format by it: `.NAME.tmp-PID.EXT`.
-pub fn temporary_path_with_extension(path: &Path) -> PathBuf {
-    let tmp = temporary_path(path);
-    match path.extension() {
-        Some(ext) => {
-            let mut name = tmp.file_name().unwrap_or_default().to_os_string();
-            name.push(".");
-            name.push(ext);
-            tmp.with_file_name(name)
-        }
-        None => tmp,
-    }
-}
-
-/// Writes `bytes` to a new file `tmp` and flushes it to the disk.
-fn write_synced(tmp: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let mut file = File::create(tmp)?;
-    file.write_all(bytes)?;
-    file.sync_all()
+    let suffix = match path.extension() {
+        Some(ext) if keep_extension => format!(".{}", ext.to_string_lossy()),
+        _ => String::new(),
+    };
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    tempfile::Builder::new()
+        .prefix(&format!(".{name}.tmp-{}.", std::process::id()))
+        .suffix(&suffix)
+        .rand_bytes(6)
+        .tempfile_in(dir)
+        .map_err(|e| io_err(path, e))
 }
 
 /// Writes `bytes` to `path` atomically (temporary file, fsync, rename).
@@ -61,49 +58,38 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// Writes a set of files that belong together (a run's `timeseries.csv`
-/// and `summary.json`): every one to its temporary file first, and only
-/// when all are written and flushed are they renamed into place, in the
-/// order given (put last the file that readers take as the mark of a
-/// complete set). A failed write (a full disk) removes the temporary files
-/// and leaves the old set untouched.
+/// and `summary.json`): every one to its temporary file
+/// ([`temporary_file`]) first, and only when all are written and flushed
+/// are they renamed into place (`NamedTempFile::persist`), in the order
+/// given (put last the file that readers take as the mark of a complete
+/// set). A failed write (a full disk) removes the temporary files and
+/// leaves the old set untouched.
 pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<()> {
-    let temporaries: Vec<PathBuf> = files.iter().map(|(p, _)| temporary_path(p)).collect();
-    let remove_all = |from: usize| {
-        for tmp in &temporaries[from..] {
-            let _ = std::fs::remove_file(tmp);
-        }
-    };
-    for ((path, bytes), tmp) in files.iter().zip(&temporaries) {
-        if let Err(e) = write_synced(tmp, bytes) {
-            remove_all(0);
-            return Err(io_err(path, e));
-        }
+    let mut written = Vec::with_capacity(files.len());
+    for (path, bytes) in files {
+        // on an error the files made so far are dropped, which removes them
+        let mut tmp = temporary_file(path, false)?;
+        tmp.write_all(bytes)
+            .and_then(|()| tmp.as_file().sync_all())
+            .map_err(|e| io_err(path, e))?;
+        written.push(tmp);
     }
-    for (i, ((path, _), tmp)) in files.iter().zip(&temporaries).enumerate() {
-        if let Err(e) = std::fs::rename(tmp, path) {
-            remove_all(i);
-            return Err(io_err(path, e));
-        }
+    for ((path, _), tmp) in files.iter().zip(written) {
+        // on an error the rest are dropped (removed) with the iterator
+        tmp.persist(path).map_err(|e| io_err(path, e.error))?;
     }
     Ok(())
 }
 
-/// Runs `write` on a temporary sibling of `path`, then renames it into place.
-/// `write` receives the temporary path (for libraries that write files
-/// themselves, such as the PNG encoder); it keeps `path`'s extension. On
-/// error the temporary is removed.
+/// Runs `write` on a temporary sibling of `path` ([`temporary_file`],
+/// keeping `path`'s extension), then renames it into place. `write`
+/// receives the temporary path (for libraries that write files
+/// themselves, such as the PNG encoder). On error the temporary is
+/// removed.
 pub fn write_atomic_with(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    let tmp = temporary_path_with_extension(path);
-    match write(&tmp) {
-        Ok(()) => std::fs::rename(&tmp, path).map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            io_err(path, e)
-        }),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
-    }
+    let tmp = temporary_file(path, true)?.into_temp_path();
+    write(&tmp)?;
+    tmp.persist(path).map_err(|e| io_err(path, e.error))
 }
 
 /// Creates the output directory `dir` (and parents) or says why it cannot.
@@ -116,19 +102,27 @@ pub fn ensure_dir(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The process id a temporary file name carries: `.NAME.tmp-PID` or
-/// `.NAME.tmp-PID.EXT`; `None` for any other name.
+/// The process id a temporary file name carries: `.NAME.tmp-PID`,
+/// `.NAME.tmp-PID.EXT`, `.NAME.tmp-PID.RANDOM` or `.NAME.tmp-PID.RANDOM.EXT`
+/// ([`temporary_file`]'s names, and those of braidworm before it); `None`
+/// for any other name.
 pub fn temporary_owner(file_name: &str) -> Option<u32> {
     if !file_name.starts_with('.') {
         return None;
     }
     let (_, rest) = file_name.rsplit_once(".tmp-")?;
-    let digits = rest.split('.').next()?;
+    let mut parts = rest.split('.');
+    let digits = parts.next()?;
     if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
         return None;
     }
-    // nothing but an extension after the PID
-    if rest.len() > digits.len() && rest[digits.len() + 1..].contains('.') {
+    // at most a random part and an extension after the PID, both plain
+    let tail: Vec<&str> = parts.collect();
+    if tail.len() > 2
+        || tail
+            .iter()
+            .any(|t| t.is_empty() || !t.bytes().all(|b| b.is_ascii_alphanumeric()))
+    {
         return None;
     }
     digits.parse().ok()
@@ -159,7 +153,7 @@ pub fn process_alive(pid: u32) -> bool {
     }
 }
 
-/// Removes the temporary files (`.NAME.tmp-PID`, `.NAME.tmp-PID.EXT`)
+/// Removes the temporary files ([`temporary_owner`]'s names)
 /// that a process which is gone left in `dir` (a run killed while writing);
 /// those of a live process (a run still writing) stay. Returns the names
 /// removed.
@@ -343,23 +337,57 @@ mod tests {
     #[test]
     fn temporary_names_carry_their_process() {
         let pid = std::process::id();
-        let tmp = temporary_path(Path::new("out/summary.json"));
-        assert_eq!(tmp, PathBuf::from(format!("out/.summary.json.tmp-{pid}")));
-        let png = temporary_path_with_extension(Path::new("out/a.png"));
-        assert_eq!(png, PathBuf::from(format!("out/.a.png.tmp-{pid}.png")));
+        let dir = std::env::temp_dir().join(format!("braidworm-tmpnames-{pid}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let json = temporary_file(&dir.join("summary.json"), false).unwrap();
+        let png = temporary_file(&dir.join("a.png"), true).unwrap();
+        let json_name = json
+            .path()
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .to_string();
+        let png_name = png
+            .path()
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .to_string();
+        assert!(
+            json_name.starts_with(&format!(".summary.json.tmp-{pid}.")),
+            "{json_name}"
+        );
+        assert!(
+            png_name.starts_with(&format!(".a.png.tmp-{pid}.")),
+            "{png_name}"
+        );
+        assert!(png_name.ends_with(".png"), "{png_name}");
         for name in [
+            json_name,
+            png_name,
             format!(".summary.json.tmp-{pid}"),
             format!(".a.png.tmp-{pid}.png"),
         ] {
             assert_eq!(temporary_owner(&name), Some(pid), "{name}");
         }
+        drop((json, png));
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            0,
+            "dropped: removed"
+        );
+        let _ = std::fs::remove_dir(&dir);
         for name in [
             "summary.json",
             ".braidworm.lock",
             ".x.tmp-",
             ".x.tmp-12a",
             "x.tmp-12",
-            ".x.tmp-12.a.b",
+            ".x.tmp-12.a.b.c",
+            ".x.tmp-12..png",
+            ".x.tmp-12.a-b",
         ] {
             assert_eq!(temporary_owner(name), None, "{name}");
         }

@@ -76,7 +76,10 @@ fn temporaries_of_killed_runs_are_removed_and_those_of_live_ones_kept() {
     let dead = dead_pid();
     let live = std::process::id();
     let stale = [
-        format!(".timeseries.csv.tmp-{dead}"),
+        // as braidworm names them now (tempfile's random part) ...
+        format!(".timeseries.csv.tmp-{dead}.Ab3xYz"),
+        format!(".final.png.tmp-{dead}.q9Rst0.png"),
+        // ... and as it did before
         format!(".summary.json.tmp-{dead}"),
         format!(".final.png.tmp-{dead}.png"),
     ];
@@ -533,5 +536,38 @@ fn number_tables_round_trip_awkward_column_names_and_refuse_nan() {
     assert_eq!(back, rows[0]);
     let nan = braidworm::plot::write_csv(&path, &names[..1], &[vec![f64::NAN]]).unwrap_err();
     assert!(nan.to_string().contains("finite"), "{nan}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Threads of one process writing the same file at once (a notebook's
+/// workers; the temporaries once shared the name `.NAME.tmp-PID`, so one
+/// writer's rename took the other's half-written file or failed): every
+/// write succeeds, the file is one writer's whole content, no temporary
+/// is left.
+#[test]
+fn concurrent_atomic_writes_of_one_file_never_mix_or_fail() {
+    let dir = fresh_dir("concurrent-writes");
+    let path = dir.join("summary.json");
+    let contents: Vec<Vec<u8>> = (0..4u8).map(|t| vec![b'a' + t; 64 * 1024]).collect();
+    std::thread::scope(|scope| {
+        for content in &contents {
+            let (path, content) = (&path, content);
+            scope.spawn(move || {
+                for _ in 0..40 {
+                    braidworm::output::write_atomic(path, content).unwrap();
+                    braidworm::output::write_atomic_with(path, |tmp| {
+                        std::fs::write(tmp, content).map_err(|source| braidworm::Error::Io {
+                            path: tmp.display().to_string(),
+                            source,
+                        })
+                    })
+                    .unwrap();
+                }
+            });
+        }
+    });
+    let bytes = std::fs::read(&path).unwrap();
+    assert!(contents.contains(&bytes), "a mix of writers' bytes");
+    assert_eq!(files_in(&dir), ["summary.json"]);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -65,9 +65,10 @@ pub fn check_video_path(path: &Path) -> Result<VideoFormat, RenderError> {
     Ok(format)
 }
 
-/// Temporary sibling of `path` that keeps its extension.
-fn temporary(path: &Path) -> PathBuf {
-    crate::output::temporary_path_with_extension(path)
+/// A new temporary sibling of `path` that keeps its extension
+/// ([`crate::output::temporary_file`]; removed when dropped).
+fn temporary(path: &Path) -> Result<tempfile::TempPath, RenderError> {
+    Ok(crate::output::temporary_file(path, true)?.into_temp_path())
 }
 
 /// ffmpeg reading raw RGBA frames from a pipe.
@@ -75,13 +76,13 @@ struct FfmpegPipe {
     child: Option<Child>,
     stdin: Option<BufWriter<ChildStdin>>,
     stderr: Option<std::thread::JoinHandle<String>>,
-    tmp: PathBuf,
+    tmp: tempfile::TempPath,
     path: PathBuf,
 }
 
 impl FfmpegPipe {
     fn start(path: &Path, width: u32, height: u32, fps: f64) -> Result<Self, RenderError> {
-        let tmp = temporary(path);
+        let tmp = temporary(path)?;
         let has_x264 = Command::new("ffmpeg")
             .args(["-hide_banner", "-encoders"])
             .stdin(Stdio::null())
@@ -216,7 +217,7 @@ impl Drop for FfmpegPipe {
 /// An animated GIF being written.
 struct GifWriter {
     encoder: Option<image::codecs::gif::GifEncoder<BufWriter<std::fs::File>>>,
-    tmp: PathBuf,
+    tmp: tempfile::TempPath,
     path: PathBuf,
     width: u32,
     height: u32,
@@ -237,7 +238,7 @@ impl GifWriter {
                 path.display()
             )));
         }
-        let tmp = temporary(path);
+        let tmp = temporary(path)?;
         let file = std::fs::File::create(&tmp).map_err(|source| RenderError::Io {
             path: tmp.display().to_string(),
             source,
