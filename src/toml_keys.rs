@@ -1,8 +1,8 @@
 //! Generic helpers for TOML documents addressed by dotted keys
 //! (`geometry.alpha_deg`): `file:line:column` of a byte offset or of a key's
 //! value, parsing a value written on its own (a `--set` override), setting a
-//! dotted key in a table, applying a list of overrides, and the dotted key a
-//! serde error of a document is about. Nothing here knows the scenario's
+//! dotted key in a table, applying a list of overrides, and deserializing
+//! with the dotted key an error is about (`serde_path_to_error`). Nothing here knows the scenario's
 //! schema; [`crate::scenario`] and [`crate::sweep`] build on these.
 
 #![warn(missing_docs)]
@@ -118,18 +118,84 @@ pub fn apply_overrides(text: &str, origin: &str, overrides: &[(String, String)])
     toml::to_string(&table).map_err(|e| invalid("(overrides)", "", e.to_string()))
 }
 
-/// The dotted key a serde error of a TOML document is about (the path toml
-/// records while deserializing, e.g. `actuation.waveform`), or `None` when
-/// the error is not inside a key.
-pub fn error_key(e: &toml::de::Error) -> Option<String> {
-    // toml prints the path only when it has no source text to quote.
-    let mut bare = e.clone();
-    bare.set_input(None);
-    bare.to_string()
-        .lines()
-        .rev()
-        .find_map(|l| l.strip_prefix("in `").and_then(|l| l.strip_suffix('`')))
-        .map(str::to_string)
+/// A serde error of a TOML document with the dotted key it happened at
+/// (`actuation.waveform`, `actuation.failed_actuators[2]`), recorded by
+/// `serde_path_to_error` while deserializing (`None`: not inside a key).
+#[derive(Debug)]
+pub struct KeyedError {
+    /// The key path, if the error is inside one.
+    pub key: Option<String>,
+    /// The value at that key as TOML text (`[[1], 2]`), where it is known.
+    pub value: Option<String>,
+    /// The error (its span, where toml knows it, points into the text).
+    pub error: toml::de::Error,
+}
+
+impl From<serde_path_to_error::Error<toml::de::Error>> for KeyedError {
+    fn from(e: serde_path_to_error::Error<toml::de::Error>) -> Self {
+        let path = e.path().to_string();
+        // `.` is the document itself; `?` a segment serde could not name
+        let key = (path != "." && !path.contains('?')).then_some(path);
+        KeyedError {
+            key,
+            value: None,
+            error: e.into_inner(),
+        }
+    }
+}
+
+/// Deserializes `T` from the TOML document `text`, with the key of an error.
+pub fn from_str_keyed<T: serde::de::DeserializeOwned>(
+    text: &str,
+) -> std::result::Result<T, KeyedError> {
+    let de = toml::Deserializer::parse(text).map_err(|error| KeyedError {
+        key: None,
+        value: None,
+        error,
+    })?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let mut e = KeyedError::from(e);
+        e.value = e
+            .error
+            .span()
+            .and_then(|span| text.get(span))
+            .map(|v| v.trim().to_string());
+        e
+    })
+}
+
+/// Deserializes `T` from a TOML table, with the key of an error.
+pub fn from_table_keyed<T: serde::de::DeserializeOwned>(
+    table: toml::Table,
+) -> std::result::Result<T, KeyedError> {
+    let copy = table.clone();
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let mut e = KeyedError::from(e);
+        e.value = e
+            .key
+            .as_deref()
+            .and_then(|k| lookup(&copy, k))
+            .map(|v| v.to_string());
+        e
+    })
+}
+
+/// The value at a key path of `table` (`a.b`, `a.list[2]`).
+fn lookup<'t>(table: &'t toml::Table, path: &str) -> Option<&'t toml::Value> {
+    let mut parts = path.split('.');
+    let mut value = table.get(parts.next()?.split('[').next()?)?;
+    let index = |v: &'t toml::Value, segment: &str| {
+        segment
+            .split('[')
+            .skip(1)
+            .try_fold(v, |v, i| v.get(i.strip_suffix(']')?.parse::<usize>().ok()?))
+    };
+    value = index(value, path.split('.').next()?)?;
+    for segment in parts {
+        value = value.get(segment.split('[').next()?)?;
+        value = index(value, segment)?;
+    }
+    Some(value)
 }
 
 /// The value serde names in an `unknown variant `X`, expected ...` error
@@ -192,12 +258,15 @@ mod tests {
 
     #[test]
     fn errors_name_their_key_and_unknown_spelling() {
-        let e = toml::from_str::<Doc>("[section]\nchoice = \"three\"\n").unwrap_err();
-        assert_eq!(error_key(&e).as_deref(), Some("section.choice"));
-        assert_eq!(unknown_variant(&e).as_deref(), Some("three"));
+        let e = from_str_keyed::<Doc>("[section]\nchoice = \"three\"\n").unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("section.choice"));
+        assert_eq!(unknown_variant(&e.error).as_deref(), Some("three"));
         let table: toml::Table = toml::from_str("[section]\nchoice = \"four\"\n").unwrap();
-        let e = <Doc as serde::Deserialize>::deserialize(toml::Value::Table(table)).unwrap_err();
-        assert_eq!(error_key(&e).as_deref(), Some("section.choice"));
-        assert_eq!(unknown_variant(&e).as_deref(), Some("four"));
+        let e = from_table_keyed::<Doc>(table).unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("section.choice"));
+        assert_eq!(unknown_variant(&e.error).as_deref(), Some("four"));
+        // toml names no key for a list where a word belongs; the path does
+        let e = from_str_keyed::<Doc>("[section]\nchoice = [[1], 2]\n").unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("section.choice"));
     }
 }

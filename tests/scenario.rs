@@ -129,3 +129,44 @@ fn docs_key_list_is_rendered_from_the_table() {
         path.display()
     );
 }
+
+/// Issue 14.7: a value of the wrong type for any key of the key table (a
+/// table where a number, word or list belongs, or a list where a number
+/// does) is the error of that key — its name, the value, what it takes
+/// (exit 2 in the CLI) — in a scenario file and through `--set`, for
+/// every section, the optional ones (`[pipe]`, `[volume]`) too.
+#[test]
+fn a_wrong_type_at_any_key_names_that_key() {
+    use braidworm::scenario::KEYS;
+    let mut failures = Vec::new();
+    for entry in KEYS {
+        for wrong in ["{ x = 1 }", "[[1], 2]"] {
+            let e = Scenario::from_toml_with_overrides(
+                EMBEDDED[0].1,
+                "prototype.toml",
+                &[(entry.key.to_string(), wrong.to_string())],
+            );
+            // a list is a fine value for a list key
+            let list_key = wrong.starts_with('[')
+                && matches!(&e, Err(Error::InvalidScenario { key, .. }) if key == entry.key);
+            match e {
+                Err(Error::InvalidScenario { key, value, .. })
+                    if key == entry.key && !value.is_empty() => {}
+                Err(other) if list_key => failures.push(format!("{}: {other}", entry.key)),
+                Err(other) => failures.push(format!("{} = {wrong}: {other}", entry.key)),
+                Ok(_) if wrong.starts_with('[') => {}
+                Ok(_) => failures.push(format!("{} = {wrong}: accepted", entry.key)),
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // a sweep resolves its variants from a table: the same key and value
+    let sweep = "base = \"prototype\"\n[sweep]\nwaveform = [\"sine\", [[1], 2]]\n";
+    let e = braidworm::sweep::Sweep::from_toml_str(sweep, "s.toml", std::path::Path::new("."))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("actuation.waveform = [[1], 2]") && e.contains("cam, sine, table"),
+        "{e}"
+    );
+}

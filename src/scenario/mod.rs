@@ -111,10 +111,11 @@ impl Scenario {
                 .map(|span| location(origin, text, span.start))
                 .unwrap_or_else(|| format!("{origin}: "))
         };
-        let scenario: Scenario = toml::from_str(text).map_err(|e| {
-            if let Some(choice) = ranges::keyed_error(&e) {
+        let scenario: Scenario = crate::toml_keys::from_str_keyed(text).map_err(|keyed| {
+            if let Some(choice) = ranges::keyed_error(&keyed) {
                 return relocate(choice, at_key);
             }
+            let e = keyed.error;
             let location = e
                 .span()
                 .filter(|_| with_lines)

@@ -6,7 +6,7 @@
 use super::keys::KEYS;
 use super::Scenario;
 use crate::error::Error;
-use crate::toml_keys::{error_key, unknown_variant};
+use crate::toml_keys::{unknown_variant, KeyedError};
 
 /// One end of a [`Range`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -260,8 +260,9 @@ pub fn entry(key: &str) -> Option<&'static Entry> {
 /// (`actuation.waves = "abc"`, `actuation.actuators = -1` or `2.5`), with
 /// the value, the type expected, the allowed values and why. `None` for
 /// any other error (syntax, unknown or missing keys).
-pub fn keyed_error(e: &toml::de::Error) -> Option<Error> {
-    let key = error_key(e)?;
+pub fn keyed_error(keyed: &KeyedError) -> Option<Error> {
+    let e = &keyed.error;
+    let key = keyed.key.clone()?;
     // (an element of a list: the list's key)
     let key = match key.find('[') {
         Some(i) => key[..i].to_string(),
@@ -279,7 +280,17 @@ pub fn keyed_error(e: &toml::de::Error) -> Option<Error> {
             }
         });
     }
-    let (value, expected) = wrong_type(e.message().trim())?;
+    let Some((value, expected)) = wrong_type(e.message().trim()) else {
+        // a message of toml's own (`wanted string or table` for a list
+        // where a word belongs): the key's value and what it takes
+        let entry = entry?;
+        return Some(Error::InvalidScenario {
+            location: String::new(),
+            key,
+            value: keyed.value.clone()?,
+            reason: entry.message(),
+        });
+    };
     let reason = match entry {
         // the count's own message says what it takes
         Some(
@@ -294,7 +305,9 @@ pub fn keyed_error(e: &toml::de::Error) -> Option<Error> {
     Some(Error::InvalidScenario {
         location: String::new(),
         key,
-        value,
+        // the value as written where it is known (serde's words for it
+        // may be only its type: `sequence`, `unit variant`)
+        value: keyed.value.clone().unwrap_or(value),
         reason,
     })
 }

@@ -10,8 +10,7 @@ use crate::scenario::ranges::keyed_error;
 use crate::scenario::scaling::{is_scaled, Similarity};
 use crate::scenario::Scenario;
 use crate::sweep::{SweepError, SCALE};
-use crate::toml_keys::{error_key, set_dotted, value_span};
-use serde::Deserialize;
+use crate::toml_keys::{from_table_keyed, set_dotted, value_span, KeyedError};
 use std::ops::Range;
 
 /// Sets `key` in a scenario table; `frequency` and `wave_speed` replace
@@ -42,22 +41,23 @@ pub(super) fn scenario_error_key(e: &Error) -> (Option<String>, String) {
     }
 }
 
-/// The dotted key a serde error of a scenario table is about: toml's
-/// message ends `in `path``; unknown and missing fields add the field.
+/// The dotted key a serde error of a scenario table is about (its path,
+/// `serde_path_to_error`'s); unknown and missing fields add the field.
 /// A spelling outside a closed set or a value of the wrong type is the
 /// error of its key, as a range error is.
-fn structural_error(e: &toml::de::Error) -> (Option<String>, String) {
+fn structural_error(e: &KeyedError) -> (Option<String>, String) {
     if let Some(choice) = keyed_error(e) {
         return scenario_error_key(&choice);
     }
-    let message = e.message().trim().to_string();
-    let path = error_key(e);
+    let message = e.error.message().trim().to_string();
+    let path = e.key.clone();
     let field = ["unknown field `", "missing field `"]
         .iter()
         .find_map(|p| message.strip_prefix(p))
         .and_then(|rest| rest.split('`').next())
         .map(str::to_string);
     let key = match (&path, field) {
+        (Some(p), Some(f)) if *p == f || p.ends_with(&format!(".{f}")) => Some(p.clone()),
         (Some(p), Some(f)) => Some(format!("{p}.{f}")),
         (None, Some(f)) => Some(f),
         (Some(p), None) => Some(p.clone()),
@@ -106,7 +106,7 @@ impl Sweep {
             let (key, message) = scenario_error_key(&e);
             (self.locate(key.as_deref(), &indices), message)
         })?;
-        let mut scenario = Scenario::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let mut scenario = from_table_keyed::<Scenario>(table).map_err(|e| {
             let (key, message) = structural_error(&e);
             (self.locate(key.as_deref(), &indices), message)
         })?;
