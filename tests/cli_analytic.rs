@@ -78,9 +78,14 @@ fn alpha_sweep_writes_fig12() {
         "strain must fall with alpha"
     );
     assert_eq!(png_size(&out.join("fig12_strain_vs_alpha.png")), CHART_SIZE);
+    assert_svg(&out.join("fig12_strain_vs_alpha.svg"), "strain");
     assert_eq!(
         files_in(&out),
-        ["fig12_strain_vs_alpha.csv", "fig12_strain_vs_alpha.png"],
+        [
+            "fig12_strain_vs_alpha.csv",
+            "fig12_strain_vs_alpha.png",
+            "fig12_strain_vs_alpha.svg"
+        ],
         "no temporaries left"
     );
     let _ = std::fs::remove_dir_all(&out);
@@ -176,7 +181,30 @@ fn cam_writes_fig11() {
         "peak curvature of b/a = 0.3 is about 28.2: {stdout}"
     );
     assert_eq!(png_size(&out.join("fig11_cam_waveforms.png")), CHART_SIZE);
+    assert_svg(&out.join("fig11_cam_waveforms.svg"), "b/a");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `path` is an SVG drawing (as `reproduce` writes beside its PNGs) whose
+/// text holds `label` (an axis label or legend entry of the chart).
+#[track_caller]
+fn assert_svg(path: &std::path::Path, label: &str) {
+    let svg = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+        "{}: not an SVG",
+        path.display()
+    );
+    assert!(
+        svg.contains("<polyline") || svg.contains("<path"),
+        "{}: no lines drawn",
+        path.display()
+    );
+    assert!(
+        svg.contains(label),
+        "{}: no {label:?} in its text",
+        path.display()
+    );
 }
 
 /// Reads the number after `label` on the first stdout line that contains it.
@@ -274,6 +302,7 @@ fn kinematics_writes_fig13() {
         png_size(&out.join("fig13_kinematics.png")),
         (CHART_SIZE.0, 2 * CHART_SIZE.1)
     );
+    assert_svg(&out.join("fig13_kinematics.svg"), "velocity");
     let _ = std::fs::remove_dir_all(&out);
 }
 

@@ -10,7 +10,10 @@ use super::UsageError;
 use braidworm::analytic::{self, FourBar, Kinematics};
 use braidworm::cam::{TravellingWave, WaveDirection, Waveform};
 use braidworm::output::ensure_dir;
-use braidworm::plot::{write_csv, write_stacked_png, LegendPosition, LineChart, Rgb, Series};
+use braidworm::plot::{
+    write_csv, write_stacked_as, write_stacked_png, ImageFormat, LegendPosition, LineChart, Rgb,
+    Series,
+};
 use braidworm::reproduce::figures::fig11_chart;
 use braidworm::Error;
 use clap::{Args, Subcommand, ValueEnum};
@@ -44,7 +47,7 @@ pub enum AnalyticCommand {
     ///
     /// Writes DIR/fig12_strain_vs_alpha.csv (columns alpha_deg, strain,
     /// axial_length, rest_axial_length; lengths in the unit of --d) and
-    /// DIR/fig12_strain_vs_alpha.png. Small start angles give the most
+    /// DIR/fig12_strain_vs_alpha.png and .svg. Small start angles give the most
     /// strain (but need the largest actuator forces).
     AlphaSweep(AlphaSweepArgs),
     /// Fig. 11: cam waveforms, one line per cam arm ratio b/a.
@@ -56,7 +59,7 @@ pub enum AnalyticCommand {
     /// turn through full contraction (phi = 0) sharpens into a near-singularity
     /// (its curvature grows like 1 / (1 - b/a); the steepest slope stays pi
     /// per cycle). Writes
-    /// DIR/fig11_cam_waveforms.csv and .png and prints each waveform's mean,
+    /// DIR/fig11_cam_waveforms.csv, .png and .svg and prints each waveform's mean,
     /// peak curvature and slopes.
     Cam(CamArgs),
     /// Fig. 13 (dashed lines): position and velocity of one point of the
@@ -67,9 +70,17 @@ pub enum AnalyticCommand {
     /// time integral of V (eqs. 10, 12). The frequency is
     /// f = V_wave n_waves / body_length. Writes DIR/fig13_kinematics.csv
     /// (time, phase, contraction, strain, position and velocity with Q and
-    /// with Q = 0) and DIR/fig13_kinematics.png (position on top, velocity
-    /// below), and prints the mean speed, stride per cycle and cycle time.
+    /// with Q = 0) and DIR/fig13_kinematics.png and .svg (position on top,
+    /// velocity below), and prints the mean speed, stride per cycle and cycle time.
     Kinematics(KinematicsArgs),
+}
+
+/// Writes `charts` stacked as the PNG `png` and as SVG beside it (the
+/// same name ending in `.svg`), as `reproduce` writes its figures
+/// (`src/reproduce/figures.rs`).
+fn write_png_and_svg(png: &Path, charts: &[LineChart]) -> Result<(), Error> {
+    write_stacked_png(png, charts)?;
+    write_stacked_as(&png.with_extension("svg"), charts, ImageFormat::Svg)
 }
 
 /// Options of `braidworm analytic strain`.
@@ -374,7 +385,7 @@ fn run_alpha_sweep(a: AlphaSweepArgs) -> anyhow::Result<()> {
         &["alpha_deg", "strain", "axial_length", "rest_axial_length"],
         &rows,
     )?;
-    write_stacked_png(&png, std::slice::from_ref(&chart))?;
+    write_png_and_svg(&png, std::slice::from_ref(&chart))?;
     let (first, last) = (&points[0], &points[points.len() - 1]);
     outln!(
         "strain at c = {} (d = {}): {} at alpha = {} deg down to {} at {} deg",
@@ -446,7 +457,7 @@ fn run_cam(a: CamArgs) -> anyhow::Result<()> {
     let csv = a.out.join("fig11_cam_waveforms.csv");
     let png = a.out.join("fig11_cam_waveforms.png");
     write_csv(&csv, &header, &rows)?;
-    chart.write_png(&png)?;
+    write_png_and_svg(&png, std::slice::from_ref(&chart))?;
     outln!(
         "{:>8}  {:>10}  {:>26}  {:>22}",
         "b/a",
@@ -644,7 +655,7 @@ fn run_kinematics(a: KinematicsArgs) -> anyhow::Result<()> {
         ],
         &rows,
     )?;
-    write_stacked_png(&png, &[position, velocity])?;
+    write_png_and_svg(&png, &[position, velocity])?;
 
     let min_velocity = |path: &[analytic::KinematicSample]| {
         path.iter()
