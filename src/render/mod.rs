@@ -554,9 +554,25 @@ pub fn check_parent_writable(path: &Path) -> Result<(), RenderError> {
 /// Renders the simulation as it is now (iso view, 1280 x 720, with the
 /// overlay) into `path` (`braidworm run --snapshot`).
 pub fn snapshot_png(sim: &Simulation, path: &Path) -> Result<(), RenderError> {
+    let d = RenderOptions::default();
+    snapshot_png_with(sim, path, d.camera, d.width, d.height)
+}
+
+/// [`snapshot_png`] from `camera`, `width` x `height` pixels (the Python
+/// package's `Batch.render`, `python/src/lib.rs`).
+pub fn snapshot_png_with(
+    sim: &Simulation,
+    path: &Path,
+    camera: CameraKind,
+    width: u32,
+    height: u32,
+) -> Result<(), RenderError> {
     let ctx = render_context(sim)?;
     let options = RenderOptions {
         overlay: true,
+        camera,
+        width,
+        height,
         ..RenderOptions::default()
     };
     let mut animator = Animator::new(ctx, sim, options)?;

@@ -1,0 +1,116 @@
+"""Type stubs of braidworm (units in the docstrings; SI throughout)."""
+
+from os import PathLike
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from . import analytic as analytic
+
+_Path = Union[str, "PathLike[str]"]
+_Value = Union[bool, int, float, str, Sequence[Any]]
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used.
+
+    ``key``: the dotted key (``"geometry.alpha_deg"``), None for a TOML syntax error;
+    ``value``: the value as written; ``range``: the allowed values
+    (``"[10, 179]"``, ``"1..=64 or \\"every_ring\\""``, ``"cam, sine, table"``), or None;
+    ``reason``: the message without location; ``location``: ``file:line:column``.
+    """
+
+    key: Optional[str]
+    value: Optional[str]
+    range: Optional[str]
+    reason: str
+    location: str
+
+class BackendError(RuntimeError):
+    """The GPU backend could not be opened, or failed while stepping."""
+
+class Scenario:
+    """A validated scenario (TOML; every key in docs/scenario-keys.md)."""
+
+    @staticmethod
+    def load(path_or_name: _Path) -> "Scenario":
+        """A scenario file, or an embedded scenario by name (``scenarios()``).
+
+        Raises FileNotFoundError (neither a file nor a name) or ScenarioError."""
+    @staticmethod
+    def from_toml(text: str, origin: str = "scenario.toml") -> "Scenario":
+        """Parses TOML text; ``origin`` names it in errors."""
+    def to_toml(self) -> str:
+        """The TOML it came from with the overrides applied (keys left out take
+        their defaults); ``Scenario.from_toml(s.to_toml()) == s``."""
+    def with_overrides(self, overrides: Mapping[str, _Value]) -> "Scenario":
+        """A validated copy with dotted keys set (``{"geometry.alpha_deg": 45}``;
+        values in the key's unit, as ``braidworm run --set`` takes them)."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The scenario as nested dicts of sections."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def duration(self) -> float:
+        """``solver.duration``, s."""
+    def __eq__(self, other: object) -> bool: ...
+
+class Batch:
+    """Many variants (one robot per scenario) stepped together on one backend."""
+
+    def __init__(
+        self, scenarios: Sequence[Scenario], backend: str = "auto", threads: int = 0
+    ) -> None:
+        """``backend``: "auto" (a hardware GPU, else the CPU), "cpu" or "gpu"
+        (any adapter, lavapipe too). The scenarios share ``solver.substep`` (s)
+        and ``solver.frame_dt`` (s). ``threads``: CPU workers, 0 = all cores."""
+    def step(self, frames: int = 1) -> None:
+        """Steps ``frames`` frames of ``solver.frame_dt`` s without the GIL; Ctrl-C
+        raises KeyboardInterrupt between frames, the batch left at a whole frame."""
+    def run_for(self, duration: float) -> None:
+        """Steps until ``duration`` s have passed since the start (as ``braidworm run``)."""
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+    @property
+    def backend(self) -> str:
+        """"cpu" or "gpu"."""
+    @property
+    def fallback_warning(self) -> Optional[str]:
+        """Why "auto" fell back to the CPU."""
+    @property
+    def failed(self) -> List[bool]:
+        """Per robot: failed its health check (no longer stepped)."""
+    def __len__(self) -> int: ...
+    def positions(self) -> npt.NDArray[np.float64]:
+        """World node positions, m: shape (robots, nodes, 3), float64, a copy (on the
+        GPU read back from the device); robots with fewer nodes padded with NaN."""
+    def summaries(self) -> List[Dict[str, Any]]:
+        """Per robot: steady speed (m/s), slip, fitted Q, cost of transport,
+        peak cable tension (N), health, ... (units in the key names)."""
+    def timeseries(self) -> List[Dict[str, npt.NDArray[np.float64]]]:
+        """Per robot, per frame: the columns of ``timeseries.csv`` (time_s, com_x_m,
+        ..., hoop{k}_tension_n), as float64 arrays."""
+    def render(
+        self, path: _Path, camera: str = "iso", width: int = 1280, height: int = 720
+    ) -> None:
+        """A PNG of the batch now (camera "side", "iso", "top" or "follow"; pixels)."""
+
+def scenarios() -> List[str]:
+    """Names of the embedded scenarios."""
+
+def sweep(
+    path: _Path,
+    out: _Path,
+    backend: str = "auto",
+    overrides: Optional[Mapping[str, _Value]] = None,
+    duration: Optional[float] = None,
+) -> Dict[str, Any]:
+    """Runs a sweep file into ``out`` (results.csv, results.json; resumes a folder
+    holding part of it). ``duration`` in s. Returns variants, ran, failed, results_csv."""
+
+def reproduce(out: _Path, quick: bool = True, backend: str = "auto") -> Dict[str, Any]:
+    """``braidworm reproduce``: the paper's figures and claims into ``out``; the report."""
+
+def version() -> str:
+    """The library's version and git revision."""

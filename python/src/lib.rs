@@ -1,0 +1,760 @@
+//! `braidworm._braidworm`: the Python extension module of braidworm
+//! (pyo3 + numpy, an abi3 wheel built by maturin from `python/`). The
+//! package `python/braidworm/` re-exports it; its types and units are in
+//! `python/braidworm/__init__.pyi`. Everything here is a thin layer over the
+//! library: scenarios (`src/scenario/`), a batch simulation (`src/sim.rs`),
+//! the analytic model (`src/analytic/`), sweeps (`src/sweep/`) and
+//! `reproduce` (`src/reproduce.rs`).
+
+use braidworm::builder::build_batch;
+use braidworm::scenario::{Allowed, Scenario as RsScenario, EMBEDDED, KEYS};
+use braidworm::sim::{Backend, Device, Simulation};
+use numpy::{PyArray1, PyArray3, PyArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+create_exception!(
+    braidworm,
+    ScenarioError,
+    PyValueError,
+    "A scenario that cannot be used: a value out of range or of the wrong type \
+     (attributes key, value, range and reason), or TOML that does not parse (key None)."
+);
+create_exception!(
+    braidworm,
+    BackendError,
+    PyRuntimeError,
+    "The GPU backend could not be opened or failed while stepping."
+);
+
+/// The allowed values of `key` as the key table gives them (`[10, 179]`,
+/// `1..=64 or "every_ring"`, `cam, sine, table`), or `None`.
+fn allowed_range(key: &str) -> Option<String> {
+    let entry = KEYS.iter().find(|e| e.key == key)?;
+    match entry.combined() {
+        Allowed::Real(r) => Some(r.real()),
+        Allowed::Int(r) => Some(r.int()),
+        Allowed::CountOr(r, name) => Some(format!("{} or \"{name}\"", r.int())),
+        Allowed::OneOf(names) => Some(names.join(", ")),
+        Allowed::Relation(text) => Some(text.to_string()),
+        Allowed::Any => None,
+    }
+}
+
+/// A library error as the Python exception it is.
+fn py_err(e: braidworm::Error) -> PyErr {
+    Python::attach(|py| match e {
+        braidworm::Error::InvalidScenario {
+            ref location,
+            ref key,
+            ref value,
+            ref reason,
+        } => {
+            let err = ScenarioError::new_err(e.to_string());
+            let v = err.value(py);
+            let _ = v.setattr("key", key.as_str());
+            let _ = v.setattr("value", value.as_str());
+            let _ = v.setattr("reason", reason.as_str());
+            let _ = v.setattr("location", location.trim_end_matches([':', ' ']));
+            let _ = v.setattr("range", allowed_range(key));
+            err
+        }
+        braidworm::Error::ScenarioSyntax { ref location, .. } => {
+            let err = ScenarioError::new_err(e.to_string());
+            let v = err.value(py);
+            let _ = v.setattr("key", py.None());
+            let _ = v.setattr("value", py.None());
+            let _ = v.setattr("range", py.None());
+            let _ = v.setattr("reason", e.to_string());
+            let _ = v.setattr("location", location.trim_end_matches([':', ' ']));
+            err
+        }
+        braidworm::Error::OutOfDomain { .. } => PyValueError::new_err(e.to_string()),
+        braidworm::Error::Io { ref source, .. }
+            if source.kind() == std::io::ErrorKind::NotFound =>
+        {
+            PyFileNotFoundError::new_err(e.to_string())
+        }
+        braidworm::Error::Io { .. } => PyOSError::new_err(e.to_string()),
+        other => PyRuntimeError::new_err(other.to_string()),
+    })
+}
+
+fn gpu_err(e: braidworm::gpu::GpuError) -> PyErr {
+    BackendError::new_err(e.to_string())
+}
+
+/// A Python value as TOML value text (for an override).
+fn toml_text(value: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(b) = value.extract::<bool>() {
+        return Ok(b.to_string());
+    }
+    if let Ok(i) = value.extract::<i64>() {
+        return Ok(i.to_string());
+    }
+    if let Ok(f) = value.extract::<f64>() {
+        return Ok(match f {
+            f if f.is_nan() => "nan".to_string(),
+            f if f == f64::INFINITY => "inf".to_string(),
+            f if f == f64::NEG_INFINITY => "-inf".to_string(),
+            // `{:?}` keeps a decimal point (`45.0`) and every digit
+            f => format!("{f:?}"),
+        });
+    }
+    if let Ok(s) = value.extract::<String>() {
+        return Ok(toml::Value::String(s).to_string());
+    }
+    if let Ok(list) = value.cast::<PyList>() {
+        let items: PyResult<Vec<String>> = list.iter().map(|v| toml_text(&v)).collect();
+        return Ok(format!("[{}]", items?.join(", ")));
+    }
+    if let Ok(t) = value.cast::<pyo3::types::PyTuple>() {
+        let items: PyResult<Vec<String>> = t.iter().map(|v| toml_text(&v)).collect();
+        return Ok(format!("[{}]", items?.join(", ")));
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(format!(
+        "an override value must be a bool, int, float, str or list, not {}",
+        value.get_type().name()?
+    )))
+}
+
+/// A JSON value as a Python object (dicts, lists, floats, ints, str, None).
+fn json_to_py(py: Python<'_>, v: &serde_json::Value) -> PyResult<Py<PyAny>> {
+    Ok(match v {
+        serde_json::Value::Null => py.None(),
+        serde_json::Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any().unbind(),
+        serde_json::Value::Number(n) => match (n.as_i64(), n.as_f64()) {
+            (Some(i), _) => i.into_pyobject(py)?.into_any().unbind(),
+            (None, Some(f)) => f.into_pyobject(py)?.into_any().unbind(),
+            _ => py.None(),
+        },
+        serde_json::Value::String(s) => s.into_pyobject(py)?.into_any().unbind(),
+        serde_json::Value::Array(items) => {
+            let list = PyList::empty(py);
+            for item in items {
+                list.append(json_to_py(py, item)?)?;
+            }
+            list.into_any().unbind()
+        }
+        serde_json::Value::Object(map) => {
+            let dict = PyDict::new(py);
+            for (k, item) in map {
+                dict.set_item(k, json_to_py(py, item)?)?;
+            }
+            dict.into_any().unbind()
+        }
+    })
+}
+
+fn to_py<T: serde::Serialize>(py: Python<'_>, value: &T) -> PyResult<Py<PyAny>> {
+    let json = serde_json::to_value(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    json_to_py(py, &json)
+}
+
+/// A scenario: the robot, its actuation, ground and solver (a validated
+/// TOML scenario of `assets/scenarios/`; keys in `docs/scenario-keys.md`).
+#[pyclass(module = "braidworm", frozen)]
+#[derive(Clone)]
+struct Scenario {
+    inner: RsScenario,
+    /// The TOML it was parsed from (a file's text with overrides applied).
+    text: String,
+    origin: String,
+}
+
+#[pymethods]
+impl Scenario {
+    /// Loads a scenario file, or an embedded scenario by name
+    /// (`braidworm.scenarios()`), as `braidworm run` does.
+    #[staticmethod]
+    fn load(path_or_name: PathBuf) -> PyResult<Self> {
+        let p = path_or_name.as_path();
+        let bare = p.components().count() == 1 && p.extension().is_none();
+        if !p.exists() && bare {
+            let name = p.to_string_lossy();
+            let Some((_, text)) = EMBEDDED.iter().find(|(n, _)| *n == name) else {
+                let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
+                return Err(PyFileNotFoundError::new_err(format!(
+                    "{name}: neither a file nor an embedded scenario ({})",
+                    names.join(", ")
+                )));
+            };
+            let origin = format!("{name}.toml (embedded)");
+            let inner = RsScenario::from_toml_str(text, &origin).map_err(py_err)?;
+            return Ok(Scenario {
+                inner,
+                text: text.to_string(),
+                origin,
+            });
+        }
+        let text = std::fs::read_to_string(p).map_err(|source| {
+            py_err(braidworm::Error::Io {
+                path: p.display().to_string(),
+                source,
+            })
+        })?;
+        Self::from_toml(&text, &p.display().to_string())
+    }
+
+    /// Parses a scenario from TOML text; `origin` names it in errors.
+    #[staticmethod]
+    #[pyo3(signature = (text, origin = "scenario.toml"))]
+    fn from_toml(text: &str, origin: &str) -> PyResult<Self> {
+        let inner = RsScenario::from_toml_str(text, origin).map_err(py_err)?;
+        Ok(Scenario {
+            inner,
+            text: text.to_string(),
+            origin: origin.to_string(),
+        })
+    }
+
+    /// The scenario as TOML text: the file's (or embedded scenario's)
+    /// text with the overrides applied, keys left out taking their
+    /// defaults (`docs/scenario-keys.md`); `Scenario.from_toml(s.to_toml())
+    /// == s`.
+    fn to_toml(&self) -> String {
+        self.text.clone()
+    }
+
+    /// A copy with `overrides` applied: `{"geometry.alpha_deg": 45, ...}`
+    /// (dotted keys as `braidworm run --set` takes them), validated.
+    fn with_overrides(&self, overrides: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut pairs = Vec::with_capacity(overrides.len());
+        for (k, v) in overrides.iter() {
+            let name = k.extract::<String>()?;
+            // dotted keys, or the short names sweeps take (`waves`)
+            let Some((key, _unit)) = braidworm::sweep::canonical_key(&name) else {
+                return Err(Python::attach(|py| {
+                    let err = ScenarioError::new_err(format!(
+                        "unknown scenario key `{name}` (did you mean `{}`?)",
+                        braidworm::sweep::closest_key(&name)
+                    ));
+                    let e = err.value(py);
+                    let _ = e.setattr("key", name.as_str());
+                    let _ = e.setattr("value", py.None());
+                    let _ = e.setattr("range", py.None());
+                    let _ = e.setattr("reason", "unknown key");
+                    let _ = e.setattr("location", "");
+                    err
+                }));
+            };
+            pairs.push((key.to_string(), toml_text(&v)?));
+        }
+        let inner = RsScenario::from_toml_with_overrides(&self.text, &self.origin, &pairs)
+            .map_err(py_err)?;
+        let text = braidworm::toml_keys::apply_overrides(&self.text, &self.origin, &pairs)
+            .map_err(py_err)?;
+        Ok(Scenario {
+            inner,
+            text,
+            origin: self.origin.clone(),
+        })
+    }
+
+    /// The scenario's `name`.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    /// The scenario as nested dicts (sections of keys; SI units, degrees
+    /// where the key ends in `_deg`).
+    fn to_dict(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        to_py(py, &self.inner)
+    }
+
+    /// Simulated duration of a run, s (`solver.duration`).
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.solver.duration
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.inner == other.inner
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Scenario({:?} from {})", self.inner.name, self.origin)
+    }
+}
+
+/// The embedded scenarios' names (usable wherever a scenario file goes).
+#[pyfunction]
+fn scenarios() -> Vec<&'static str> {
+    EMBEDDED.iter().map(|(n, _)| *n).collect()
+}
+
+fn parse_backend(backend: &str) -> PyResult<Backend> {
+    backend.parse().map_err(PyValueError::new_err)
+}
+
+/// Many variants stepped together on one backend (`src/sim.rs`).
+#[pyclass(module = "braidworm")]
+struct Batch {
+    sim: Simulation,
+    scenarios: Vec<Scenario>,
+}
+
+/// Wall time a chunk of frames stepped without the GIL aims at: signals
+/// (Ctrl-C) are checked between chunks.
+const CHUNK_WALL: Duration = Duration::from_millis(100);
+
+#[pymethods]
+impl Batch {
+    /// A batch of `scenarios` (one robot each) from rest, on `backend`
+    /// ("auto", "cpu" or "gpu"; auto takes a hardware GPU, else the CPU).
+    /// Every scenario must share `solver.substep` and `solver.frame_dt`.
+    #[new]
+    #[pyo3(signature = (scenarios, backend = "auto", threads = 0))]
+    fn new(
+        py: Python<'_>,
+        scenarios: Vec<Scenario>,
+        backend: &str,
+        threads: usize,
+    ) -> PyResult<Self> {
+        let backend = parse_backend(backend)?;
+        let Some(first) = scenarios.first() else {
+            return Err(PyValueError::new_err("a batch needs at least one scenario"));
+        };
+        let (h, substeps) = (first.inner.solver.substep, first.inner.substeps_per_frame());
+        for s in &scenarios {
+            if s.inner.solver.substep != h || s.inner.substeps_per_frame() != substeps {
+                return Err(PyValueError::new_err(format!(
+                    "{:?} steps solver.substep = {} s with {} substeps a frame, {:?} {h} s with \
+                     {substeps}: a batch steps every robot with one substep and frame (make \
+                     one batch per substep)",
+                    s.inner.name,
+                    s.inner.solver.substep,
+                    s.inner.substeps_per_frame(),
+                    first.inner.name
+                )));
+            }
+        }
+        let specs = scenarios
+            .iter()
+            .map(|s| s.inner.robot_spec())
+            .collect::<braidworm::Result<Vec<_>>>()
+            .map_err(py_err)?;
+        let mut sim = py
+            .detach(|| {
+                let device = Device::open(backend)?;
+                device.simulation(build_batch(&specs), h, substeps)
+            })
+            .map_err(gpu_err)?;
+        sim.threads = threads;
+        Ok(Batch { sim, scenarios })
+    }
+
+    /// Steps `frames` frames (`solver.frame_dt` each) without holding the
+    /// GIL; Ctrl-C (KeyboardInterrupt) stops it between frames, leaving
+    /// the batch at the last whole frame (`time` says where).
+    #[pyo3(signature = (frames = 1))]
+    fn step(&mut self, py: Python<'_>, frames: u64) -> PyResult<()> {
+        let mut left = frames;
+        let mut chunk = 1u64;
+        while left > 0 && !self.sim.all_failed() {
+            let n = chunk.min(left);
+            let sim = &mut self.sim;
+            let started = Instant::now();
+            py.detach(|| sim.try_step_frames(n)).map_err(gpu_err)?;
+            left -= n;
+            py.check_signals()?;
+            // chunks of about CHUNK_WALL: few returns to Python, a quick Ctrl-C
+            let took = started.elapsed().max(Duration::from_micros(1));
+            let per_frame = took.as_secs_f64() / n as f64;
+            chunk = ((CHUNK_WALL.as_secs_f64() / per_frame) as u64).clamp(1, 4096);
+        }
+        Ok(())
+    }
+
+    /// Steps until `duration` s of simulated time have passed since the
+    /// start (the frames `braidworm run` steps for `solver.duration`).
+    fn run_for(&mut self, py: Python<'_>, duration: f64) -> PyResult<()> {
+        let frames = braidworm::progress::frames_for(&self.sim, duration);
+        let done = self.sim.state.step / self.sim.substeps_per_frame as u64;
+        self.step(py, frames.saturating_sub(done))
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.sim.time()
+    }
+
+    /// Robots in the batch.
+    fn __len__(&self) -> usize {
+        self.sim.model.robots.len()
+    }
+
+    /// `"cpu"` or `"gpu"`.
+    #[getter]
+    fn backend(&self) -> &'static str {
+        self.sim.backend_name()
+    }
+
+    /// Why backend "auto" fell back to the CPU, if it did.
+    #[getter]
+    fn fallback_warning(&self) -> Option<String> {
+        self.sim.fallback_warning().map(str::to_string)
+    }
+
+    /// Which robots failed their health check (no longer stepped).
+    #[getter]
+    fn failed(&self) -> Vec<bool> {
+        self.sim.failed.clone()
+    }
+
+    /// World node positions, m: a `(robots, nodes, 3)` float64 array (a
+    /// copy; on the GPU backend read back from the device). Robots with
+    /// fewer nodes than the largest are padded with NaN.
+    fn positions<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let sim = &mut self.sim;
+        py.detach(|| sim.sync_state()).map_err(gpu_err)?;
+        let robots = &self.sim.model.robots;
+        let nodes = robots
+            .iter()
+            .map(|r| r.node_count as usize)
+            .max()
+            .unwrap_or(0);
+        let mut out = vec![f64::NAN; robots.len() * nodes * 3];
+        let state = &self.sim.state;
+        for (r, robot) in robots.iter().enumerate() {
+            let origin = state.origin[r];
+            let start = robot.robot_node_start as usize;
+            for n in 0..robot.node_count as usize {
+                let p = state.position[start + n];
+                for k in 0..3 {
+                    out[(r * nodes + n) * 3 + k] = origin[k] + p[k] as f64;
+                }
+            }
+        }
+        let flat = PyArray1::from_vec(py, out);
+        flat.reshape([robots.len(), nodes, 3])
+    }
+
+    /// Per-robot figures (speed, slip, Q, cost of transport, health, ...;
+    /// units in the key names), one dict per robot, each over its own
+    /// scenario's `solver.warmup_cycles`.
+    fn summaries(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
+        let mut out = Vec::with_capacity(self.scenarios.len());
+        for (r, s) in self.scenarios.iter().enumerate() {
+            let summary = braidworm::metrics::summarise(
+                &self.sim.model.robots[r],
+                &self.sim.samples[r],
+                s.inner.solver.warmup_cycles,
+            );
+            out.push(to_py(py, &summary)?);
+        }
+        Ok(out)
+    }
+
+    /// Per-frame samples, one dict per robot of column name (units in the
+    /// names, as `timeseries.csv`) to a float64 array.
+    fn timeseries(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
+        let mut out = Vec::new();
+        for samples in &self.sim.samples {
+            let dict = PyDict::new(py);
+            for (name, values) in braidworm::metrics::timeseries::columns(samples) {
+                dict.set_item(name, PyArray1::from_vec(py, values))?;
+            }
+            out.push(dict.into_any().unbind());
+        }
+        Ok(out)
+    }
+
+    /// Renders the batch as it is now into the PNG `path` (headless wgpu;
+    /// camera "side", "iso", "top" or "follow"; width and height in
+    /// pixels; the overlay names time and speed).
+    #[pyo3(signature = (path, camera = "iso", width = 1280, height = 720))]
+    fn render(
+        &mut self,
+        py: Python<'_>,
+        path: PathBuf,
+        camera: &str,
+        width: u32,
+        height: u32,
+    ) -> PyResult<()> {
+        let camera: braidworm::render::CameraKind = camera
+            .parse()
+            .map_err(|e: String| PyValueError::new_err(e))?;
+        braidworm::render::check_png_name(&path)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let sim = &mut self.sim;
+        py.detach(|| {
+            sim.sync_state()
+                .map_err(|e| braidworm::render::RenderError::Usage(e.to_string()))?;
+            braidworm::render::snapshot_png_with(sim, &path, camera, width, height)
+        })
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Batch({} robots, t = {:.3} s, backend {})",
+            self.sim.model.robots.len(),
+            self.sim.time(),
+            self.sim.backend_name()
+        )
+    }
+}
+
+// ---- the analytic model (src/analytic/)
+
+/// Axial strain of a four-bar cell, eq. (8): `(e' - e) / e` for hoop
+/// contraction `c` (m), cell width `d` (m) and initial angle `alpha_deg`.
+#[pyfunction]
+fn analytic_strain(alpha_deg: f64, d: f64, contraction: f64) -> PyResult<f64> {
+    braidworm::analytic::FourBar::from_degrees(d, alpha_deg)
+        .and_then(|cell| cell.strain(contraction))
+        .map_err(py_err)
+}
+
+fn kinematics_of(
+    alpha_deg: f64,
+    d: f64,
+    contraction: f64,
+    waves: f64,
+    wave_speed: f64,
+    body_length: f64,
+    q: f64,
+) -> PyResult<braidworm::analytic::Kinematics> {
+    let cell = braidworm::analytic::FourBar::from_degrees(d, alpha_deg).map_err(py_err)?;
+    let wave = braidworm::cam::TravellingWave::from_wave_speed(
+        braidworm::cam::Waveform::Sine,
+        waves,
+        body_length,
+        wave_speed,
+        braidworm::cam::WaveDirection::HeadToTail,
+    )
+    .map_err(py_err)?;
+    braidworm::analytic::Kinematics::new(cell, contraction, wave, q).map_err(py_err)
+}
+
+/// Kinematics of a point of the body under a sine wave (eqs. 10-12):
+/// a dict of mean speed (m/s), ideal mean speed (Q = 0, m/s), stride per
+/// cycle (m), cycle time (s), frequency (Hz), mean strain, and the arrays
+/// `t` (s), `position` (m) and `velocity` (m/s) at `samples` times over
+/// `cycles` cycles.
+#[pyfunction]
+#[pyo3(signature = (alpha_deg, d, contraction, waves, wave_speed, body_length, q = 0.0, cycles = 1.0, samples = 200))]
+#[allow(clippy::too_many_arguments)]
+fn analytic_kinematics(
+    py: Python<'_>,
+    alpha_deg: f64,
+    d: f64,
+    contraction: f64,
+    waves: f64,
+    wave_speed: f64,
+    body_length: f64,
+    q: f64,
+    cycles: f64,
+    samples: usize,
+) -> PyResult<Py<PyAny>> {
+    let k = kinematics_of(alpha_deg, d, contraction, waves, wave_speed, body_length, q)?;
+    let samples = samples.max(2);
+    let t: Vec<f64> = (0..samples)
+        .map(|i| cycles * k.cycle_time() * i as f64 / (samples - 1) as f64)
+        .collect();
+    let position = t
+        .iter()
+        .map(|&t| k.position(t))
+        .collect::<braidworm::Result<Vec<_>>>()
+        .map_err(py_err)?;
+    let velocity = t
+        .iter()
+        .map(|&t| k.velocity(t))
+        .collect::<braidworm::Result<Vec<_>>>()
+        .map_err(py_err)?;
+    let dict = PyDict::new(py);
+    dict.set_item("mean_speed_m_per_s", k.mean_speed())?;
+    dict.set_item("ideal_mean_speed_m_per_s", k.ideal_mean_speed())?;
+    dict.set_item("stride_per_cycle_m", k.stride_per_cycle())?;
+    dict.set_item("cycle_time_s", k.cycle_time())?;
+    dict.set_item("frequency_hz", k.frequency())?;
+    dict.set_item("mean_strain", k.mean_strain())?;
+    dict.set_item("t", PyArray1::from_vec(py, t))?;
+    dict.set_item("position", PyArray1::from_vec(py, position))?;
+    dict.set_item("velocity", PyArray1::from_vec(py, velocity))?;
+    Ok(dict.into_any().unbind())
+}
+
+/// Fits eq. (12)'s strain loss Q to a measured trajectory of a point
+/// (times in s, positions in m) for the cell and sine wave given: a dict
+/// of `q`, `offset` (m) and `rms_residual` (m).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn analytic_fit_q(
+    py: Python<'_>,
+    times: Vec<f64>,
+    positions: Vec<f64>,
+    alpha_deg: f64,
+    d: f64,
+    contraction: f64,
+    waves: f64,
+    wave_speed: f64,
+    body_length: f64,
+) -> PyResult<Py<PyAny>> {
+    let k = kinematics_of(
+        alpha_deg,
+        d,
+        contraction,
+        waves,
+        wave_speed,
+        body_length,
+        0.0,
+    )?;
+    let fit = k.fit_q(&times, &positions).map_err(py_err)?;
+    let dict = PyDict::new(py);
+    dict.set_item("q", fit.q)?;
+    dict.set_item("offset", fit.offset)?;
+    dict.set_item("rms_residual", fit.rms_residual)?;
+    Ok(dict.into_any().unbind())
+}
+
+// ---- sweeps and reproduce
+
+/// Collects a sweep's rows and rewrites `results.csv`/`results.json`
+/// after every batch (as `braidworm sweep` does, `src/cli/sweep.rs`).
+struct Writer<'a> {
+    sweep: &'a braidworm::sweep::Sweep,
+    dir: &'a Path,
+    rows: std::collections::BTreeMap<usize, braidworm::sweep::ResultRow>,
+}
+
+impl braidworm::sweep::Observer for Writer<'_> {
+    fn batch_done(
+        &mut self,
+        rows: Vec<braidworm::sweep::ResultRow>,
+    ) -> Result<(), braidworm::sweep::SweepError> {
+        for row in rows {
+            self.rows.insert(row.id, row);
+        }
+        let rows: Vec<_> = self.rows.values().cloned().collect();
+        braidworm::sweep::results::write_results(self.dir, self.sweep, &rows, None)
+    }
+}
+
+fn sweep_err(e: braidworm::sweep::SweepError) -> PyErr {
+    match e {
+        braidworm::sweep::SweepError::Invalid { .. }
+        | braidworm::sweep::SweepError::Variant { .. }
+        | braidworm::sweep::SweepError::Usage(_)
+        | braidworm::sweep::SweepError::Results { .. } => ScenarioError::new_err(e.to_string()),
+        other => PyRuntimeError::new_err(other.to_string()),
+    }
+}
+
+/// Runs the sweep file `path` into the folder `out` (`results.csv`,
+/// `results.json`; a folder holding part of the same sweep is resumed, as
+/// `braidworm sweep` does; the folder is locked meanwhile). `overrides`
+/// are `--set` values (`{"waves": 3}`), `duration` in s. Returns a dict
+/// of `variants`, `ran`, `failed` and the `results_csv` path.
+#[pyfunction]
+#[pyo3(signature = (path, out, backend = "auto", overrides = None, duration = None))]
+fn sweep(
+    py: Python<'_>,
+    path: PathBuf,
+    out: PathBuf,
+    backend: &str,
+    overrides: Option<&Bound<'_, PyDict>>,
+    duration: Option<f64>,
+) -> PyResult<Py<PyAny>> {
+    use braidworm::sweep::{results, Override, RunOptions, Runner, Sweep};
+    let backend = parse_backend(backend)?;
+    let mut list = Vec::new();
+    if let Some(o) = overrides {
+        for (k, v) in o.iter() {
+            let (key, value) = (k.extract::<String>()?, toml_text(&v)?);
+            list.push(Override {
+                option: format!("overrides[{key:?}]"),
+                key,
+                value,
+            });
+        }
+    }
+    if let Some(d) = duration {
+        list.push(Override {
+            key: "solver.duration".into(),
+            value: format!("{d:?}"),
+            option: format!("duration={d}"),
+        });
+    }
+    let sweep = Sweep::load_with_overrides(&path, &list).map_err(sweep_err)?;
+    results::read_existing(&out, &sweep, None).map_err(sweep_err)?;
+    braidworm::output::ensure_dir(&out).map_err(py_err)?;
+    let _lock = braidworm::output::lock_dir(&out).map_err(|e| PyOSError::new_err(e.to_string()))?;
+    let existing = results::read_existing(&out, &sweep, None).map_err(sweep_err)?;
+    let done: std::collections::BTreeSet<usize> = existing.iter().map(|r| r.id).collect();
+    let pending: Vec<usize> = (0..sweep.variants.len())
+        .filter(|id| !done.contains(id))
+        .collect();
+    braidworm::output::remove_stale_temporaries(&out);
+    results::write_results(&out, &sweep, &existing, None).map_err(sweep_err)?;
+    let mut writer = Writer {
+        sweep: &sweep,
+        dir: &out,
+        rows: existing.into_iter().map(|r| (r.id, r)).collect(),
+    };
+    let options = RunOptions {
+        batch_size: None,
+        threads: 0,
+    };
+    py.detach(|| {
+        let runner = Runner::open(backend)?;
+        runner.run(&sweep, &pending, &options, &mut writer)
+    })
+    .map_err(sweep_err)?;
+    let dict = PyDict::new(py);
+    dict.set_item("variants", sweep.variants.len())?;
+    dict.set_item("ran", pending.len())?;
+    dict.set_item(
+        "failed",
+        writer.rows.values().filter(|r| r.failure.is_some()).count(),
+    )?;
+    dict.set_item("results_csv", out.join(results::RESULTS_CSV))?;
+    Ok(dict.into_any().unbind())
+}
+
+/// `braidworm reproduce`: the paper's figures and nine claims into `out`
+/// (`report.md`, `claims.json`, figures). Returns the report as a dict
+/// (claims with their numbers and verdicts, figures, wall time in s).
+#[pyfunction]
+#[pyo3(signature = (out, quick = true, backend = "auto"))]
+fn reproduce(py: Python<'_>, out: PathBuf, quick: bool, backend: &str) -> PyResult<Py<PyAny>> {
+    use braidworm::reproduce::{Mode, Options};
+    let options = Options {
+        mode: if quick { Mode::Quick } else { Mode::Full },
+        backend: parse_backend(backend)?,
+        threads: 0,
+    };
+    let report = py
+        .detach(|| braidworm::reproduce::reproduce(&out, &options, &mut |_| {}))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    to_py(py, &report)
+}
+
+/// The braidworm library's version and the git revision it was built from.
+#[pyfunction]
+fn version() -> &'static str {
+    braidworm::LONG_VERSION
+}
+
+#[pymodule]
+fn _braidworm(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Scenario>()?;
+    m.add_class::<Batch>()?;
+    m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
+    m.add("BackendError", m.py().get_type::<BackendError>())?;
+    m.add_function(wrap_pyfunction!(scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(analytic_strain, m)?)?;
+    m.add_function(wrap_pyfunction!(analytic_kinematics, m)?)?;
+    m.add_function(wrap_pyfunction!(analytic_fit_q, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce, m)?)?;
+    m.add_function(wrap_pyfunction!(version, m)?)?;
+    Ok(())
+}
