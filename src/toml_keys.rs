@@ -147,14 +147,16 @@ impl From<serde_path_to_error::Error<toml::de::Error>> for KeyedError {
 /// Deserializes `T` from the TOML document `text`, with the key of an error.
 pub fn from_str_keyed<T: serde::de::DeserializeOwned>(
     text: &str,
-) -> std::result::Result<T, KeyedError> {
-    let de = toml::Deserializer::parse(text).map_err(|error| KeyedError {
-        key: None,
-        value: None,
-        error,
+) -> std::result::Result<T, Box<KeyedError>> {
+    let de = toml::Deserializer::parse(text).map_err(|error| {
+        Box::new(KeyedError {
+            key: None,
+            value: None,
+            error,
+        })
     })?;
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let mut e = KeyedError::from(e);
+        let mut e = Box::new(KeyedError::from(e));
         e.value = e
             .error
             .span()
@@ -167,10 +169,10 @@ pub fn from_str_keyed<T: serde::de::DeserializeOwned>(
 /// Deserializes `T` from a TOML table, with the key of an error.
 pub fn from_table_keyed<T: serde::de::DeserializeOwned>(
     table: toml::Table,
-) -> std::result::Result<T, KeyedError> {
+) -> std::result::Result<T, Box<KeyedError>> {
     let copy = table.clone();
     serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-        let mut e = KeyedError::from(e);
+        let mut e = Box::new(KeyedError::from(e));
         e.value = e
             .key
             .as_deref()

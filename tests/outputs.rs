@@ -459,7 +459,7 @@ fn timeseries_csv_round_trips_nan_and_rounds_each_column() {
         com: [x, -2e-17, f64::NAN],
         tracked_position: [1.0 / 3.0, 0.0, f64::INFINITY],
         tracked_velocity: [-0.0, 1e-3, 2.5],
-        hoop_peak_tension: vec![12.345_678_9, f32::NAN],
+        hoop_peak_tension: vec![12.345_67, f32::NAN],
         hoop_mean_tension: vec![1.0, 2.0],
         actuator_work: 1.234_567_890_123_4e-9,
         contact_fraction: 0.5,
