@@ -239,3 +239,31 @@ def test_reproduce_refuses_a_file_as_its_folder(tmp_path):
     with pytest.raises(Exception) as e:
         braidworm.reproduce(out=f / "inner", quick=True, backend="cpu")
     assert "file" in str(e.value)
+
+
+def test_stepping_releases_the_gil():
+    # Another thread runs Python code while the step is in progress: it
+    # finds the batch borrowed by the step (pyo3 refuses a second borrow),
+    # which it could not see were the GIL held throughout the step.
+    s = braidworm.Scenario.load("prototype")
+    b = braidworm.Batch([s], backend="cpu")
+    seen = []
+    running = threading.Event()
+    stop = threading.Event()
+
+    def probe():
+        running.set()
+        while not stop.is_set():
+            try:
+                b.time
+            except RuntimeError as e:
+                seen.append(str(e))
+                return
+
+    t = threading.Thread(target=probe)
+    t.start()
+    running.wait()
+    b.step(frames=50)
+    stop.set()
+    t.join()
+    assert seen and "borrow" in seen[0], seen
