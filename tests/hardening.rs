@@ -202,7 +202,11 @@ fn a_closed_stdout_pipe_is_no_panic_and_run_still_writes_its_folder() {
     }
     assert_eq!(
         support::files::files_in(&cam),
-        ["fig11_cam_waveforms.csv", "fig11_cam_waveforms.png"]
+        [
+            "fig11_cam_waveforms.csv",
+            "fig11_cam_waveforms.png",
+            "fig11_cam_waveforms.svg"
+        ]
     );
 
     // `run` goes on and writes its folder completely.
