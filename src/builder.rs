@@ -361,10 +361,33 @@ fn build_cylinder(geo: &BraidedCylinder, spec: &RobotSpec) -> Built {
         }
         ActuatorLayout::Rings(v) => v.iter().copied().filter(|&i| i < ring_count).collect(),
     };
-    let hoops = hoop_rings
-        .iter()
-        .map(|&i| (rings[i].clone(), true, n as f64, i as f64 * dz))
-        .collect::<Vec<_>>();
+    let sectors = (spec.params.control.sectors as usize).max(1);
+    let hoops = if sectors == 1 {
+        hoop_rings
+            .iter()
+            .map(|&i| (rings[i].clone(), true, n as f64, i as f64 * dz))
+            .collect::<Vec<_>>()
+    } else {
+        // Each hoop split into `sectors` open cables along its ring, from
+        // the ring's top crossing (largest z) on: 2 = right and left
+        // halves, 4 = quadrants. Neighbouring sectors share their end
+        // crossings (the cables' anchors). A ring with no crossing on top
+        // (every other ring of the braid) starts at the first of its two
+        // highest.
+        let m = n / sectors;
+        let mut v = Vec::new();
+        for &i in &hoop_rings {
+            let ring = &rings[i];
+            let z = |j: usize| sketch.position[ring[j] as usize].z;
+            let highest = (0..n).map(z).fold(f64::NEG_INFINITY, f64::max);
+            let top = (0..n).find(|&j| highest - z(j) < 1e-9 * r).unwrap_or(0);
+            for s in 0..sectors {
+                let path: Vec<u32> = (0..=m).map(|q| ring[(top + s * m + q) % n]).collect();
+                v.push((path, false, m as f64, i as f64 * dz));
+            }
+        }
+        v
+    };
     for &i in &hoop_rings {
         for &node in &rings[i] {
             sketch.mass[node as usize] += material.hoop_mass / n as f64;
@@ -564,6 +587,19 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
             } else {
                 0.0
             },
+            lateral: if *closed || planar {
+                0.0
+            } else {
+                // the mean rest y of the sector's nodes (the rest ring is
+                // centred on y = 0)
+                let y: f32 = path.iter().map(|&p| rest_array[p as usize][1]).sum::<f32>()
+                    / path.len() as f32;
+                if y.abs() < 1e-6 {
+                    0.0
+                } else {
+                    y.signum()
+                }
+            },
         });
     }
     let chambers = match (&spec.volume, planar) {
@@ -684,5 +720,6 @@ pub fn default_params(wave: TravellingWave, c_max_ratio: f64) -> RobotParams {
         bend_iterations: 1,
         ground_drag: 0.0,
         actuation_ramp: 0.0,
+        control: crate::controller::ControlParams::default(),
     }
 }

@@ -52,6 +52,10 @@ pub struct Hoop {
     /// XPBD compliance of the actuator along its path, m/N (0 = rigid, a
     /// cable on a cam; an SMA coil is a spring of stiffness 1 / compliance).
     pub compliance: f32,
+    /// Which side of the body a hoop sector is on (`control.sectors`): the
+    /// sign of its nodes' mean rest y, +1 left, -1 right, 0 for a whole
+    /// hoop (or a sector on the centre line).
+    pub lateral: f32,
 }
 
 /// Which way a hoop acts.
@@ -117,6 +121,9 @@ pub struct RobotParams {
     /// Time over which the contraction amplitude ramps from 0 to `c_max`
     /// at the start of a run (smoothstep), s; 0 = none.
     pub actuation_ramp: f64,
+    /// Who commands the actuators, and their servo limit (`[control]`,
+    /// [`crate::controller`]).
+    pub control: crate::controller::ControlParams,
 }
 
 /// The rest geometry of the four-bar cell of a robot (for the analytic model).

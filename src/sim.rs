@@ -11,12 +11,14 @@
 
 use crate::builder::build_batch;
 use crate::control::Control;
+use crate::controller::ControlSet;
 use crate::cpu;
 use crate::error::Result;
 use crate::gpu::{GpuBatch, GpuContext, GpuError, GpuKernels};
 use crate::metrics::{health_check, summarise, FrameSample, Summary};
 use crate::model::{Model, RobotInfo};
 use crate::scenario::Scenario;
+use crate::sensors::{BatchSensors, SensorMap};
 use crate::state::State;
 use std::sync::Arc;
 
@@ -80,6 +82,17 @@ pub struct Simulation {
     fallback: Option<String>,
     /// The first GPU error of `step_frame`/`run_for` (stepping stops there).
     gpu_error: Option<GpuError>,
+    /// The batch's controllers (called before every frame; each acts on
+    /// its robots at the start of their control periods).
+    pub controllers: ControlSet,
+    /// Which ring each node's contact force counts on.
+    pub sensor_map: SensorMap,
+    /// The sensors at the end of the last frame (CPU backend).
+    pub sensors: BatchSensors,
+    /// `sensor_log[robot][frame]`: the sensors and commands of the robots
+    /// that record them (`ControlParams::records_sensors`), in the order of
+    /// [`BatchSensors::names`]; empty for the others.
+    pub sensor_log: Vec<Vec<Vec<f64>>>,
 }
 
 /// The backend a program runs its simulations on, opened once: the GPU
@@ -237,9 +250,22 @@ impl Device {
         h: f64,
         substeps: u32,
     ) -> std::result::Result<Simulation, GpuError> {
+        let closed_loop = model
+            .robots
+            .iter()
+            .any(|r| r.params.control.is_closed_loop());
         let mut sim = match &self.gpu {
-            Some((ctx, kernels)) => {
+            Some((ctx, kernels)) if !closed_loop => {
                 Simulation::on_gpu(model, h, substeps, ctx.clone(), kernels.clone())?
+            }
+            Some(_) => {
+                let mut sim = Simulation::new(model, h, substeps);
+                sim.fallback = Some(
+                    "closed-loop control (a controller other than the plain cam, hoop sectors \
+                     or a servo rate limit) runs on the CPU reference only: simulating on the CPU"
+                        .to_string(),
+                );
+                return Ok(sim);
             }
             None => Simulation::new(model, h, substeps),
         };
@@ -254,7 +280,14 @@ impl Simulation {
         let state = State::at_rest(&model);
         let control = Control::slack(&model);
         let n = model.robots.len();
+        let controllers = ControlSet::new(&model, h * substeps_per_frame as f64);
+        let sensor_map = SensorMap::new(&model);
+        let sensors = BatchSensors::measure(&model, &sensor_map, &state, substeps_per_frame);
         Simulation {
+            controllers,
+            sensor_map,
+            sensors,
+            sensor_log: vec![Vec::new(); n],
             model,
             state,
             control,
@@ -291,6 +324,16 @@ impl Simulation {
         ctx: Arc<GpuContext>,
         kernels: Arc<GpuKernels>,
     ) -> std::result::Result<Self, GpuError> {
+        if let Some(r) = model
+            .robots
+            .iter()
+            .position(|r| r.params.control.is_closed_loop())
+        {
+            return Err(GpuError::Mismatch(format!(
+                "robot {r}: closed-loop control (a controller other than the plain cam, hoop \
+                 sectors or a servo rate limit) runs on the CPU reference only"
+            )));
+        }
         let mut sim = Self::new(model, h, substeps_per_frame);
         let batch = GpuBatch::new(ctx, kernels, &sim.model, &sim.state, h, substeps_per_frame)?;
         sim.engine = Engine::Gpu(Box::new(batch));
@@ -383,6 +426,31 @@ impl Simulation {
     /// One frame on the CPU of the robots that have not failed (all of
     /// them through [`cpu::step_frame`] while none has).
     fn step_cpu_frame(&mut self) {
+        let frame = self.state.step / self.substeps_per_frame.max(1) as u64;
+        self.controllers.command(
+            frame,
+            self.time(),
+            &self.sensors,
+            &mut self.state.hoop_command,
+        );
+        self.step_cpu_frame_robots();
+        self.sensors = BatchSensors::measure(
+            &self.model,
+            &self.sensor_map,
+            &self.state,
+            self.substeps_per_frame,
+        );
+        for (r, robot) in self.model.robots.iter().enumerate() {
+            if robot.params.control.records_sensors() && !self.failed[r] {
+                let values =
+                    self.sensors
+                        .values(&self.model, &self.sensor_map, r, &self.state.hoop_command);
+                self.sensor_log[r].push(values);
+            }
+        }
+    }
+
+    fn step_cpu_frame_robots(&mut self) {
         if !self.failed.contains(&true) {
             let frame = cpu::step_frame(
                 &self.model,

@@ -55,6 +55,13 @@ pub struct State {
     /// `(total_hoops,)` target path length of the substep before the last,
     /// m (`f32::INFINITY` = slack): the cam's pull-in is its change.
     pub hoop_prev_target: Vec<f32>,
+    /// `(total_hoops,)` the actuators' commands of this control period
+    /// ([`crate::controller`]; the cam's by default).
+    pub hoop_command: Vec<crate::controller::HoopCommand>,
+    /// `(total_nodes,)` normal contact force on each node (ground and pipe
+    /// wall), N, summed over the substeps of the last frame
+    /// ([`crate::sensors`]).
+    pub contact_force: Vec<[f32; 3]>,
     /// Substeps taken.
     pub step: u64,
 }
@@ -78,6 +85,8 @@ impl State {
             hoop_shortening: vec![0.0; model.hoops.len()],
             hoop_activation: vec![0.0; model.hoops.len()],
             hoop_prev_target: vec![f32::INFINITY; model.hoops.len()],
+            hoop_command: vec![crate::controller::HoopCommand::WAVE; model.hoops.len()],
+            contact_force: vec![[0.0; 3]; n],
             step: 0,
         }
     }

@@ -134,6 +134,7 @@ fn sma_activation_lags_with_its_time_constant() {
             robot,
             n as f64 * h,
             h as f32 as f64,
+            &vec![braidworm::controller::HoopCommand::WAVE; k.len()],
             &mut control.hoop_target[k.clone()],
             &mut activation[k],
         );

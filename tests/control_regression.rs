@@ -112,7 +112,13 @@ fn column_hashes(path: &Path) -> Map<String, Value> {
 fn summary(path: &Path) -> Value {
     let mut json = support::files::read_json(path);
     if let Some(object) = json.as_object_mut() {
-        for key in ["wall_s", "backend", "device", "fallback_warning", "git_revision"] {
+        for key in [
+            "wall_s",
+            "backend",
+            "device",
+            "fallback_warning",
+            "git_revision",
+        ] {
             object.remove(key);
         }
     }
@@ -178,6 +184,10 @@ fn the_cam_controller_gives_the_bits_of_the_open_loop_cam() {
                 "{name}: timeseries.csv column {column} differs from f1d6448's"
             );
         }
-        assert_contains(&now["summary"], &then["summary"], &format!("{name}: summary.json"));
+        assert_contains(
+            &now["summary"],
+            &then["summary"],
+            &format!("{name}: summary.json"),
+        );
     }
 }

@@ -173,6 +173,61 @@ struct SummaryFile<'a> {
     wall_s: f64,
     backend: &'static str,
     summary: &'a Summary,
+    /// heading and turning radius, for a robot whose sensors are recorded
+    /// (docs/control.md)
+    #[serde(skip_serializing_if = "Option::is_none")]
+    steering: Option<braidworm::metrics::steering::Steering>,
+}
+
+/// `csv` (from [`timeseries_csv`]) with the robot's sensor and command
+/// columns (`names`, one row of `log` per frame) appended.
+pub fn with_sensor_columns(csv: &str, names: &[String], log: &[Vec<f64>]) -> String {
+    let mut out = String::with_capacity(csv.len() * 3);
+    for (i, line) in csv.lines().enumerate() {
+        out.push_str(line);
+        if i == 0 {
+            for n in names {
+                out.push(',');
+                out.push_str(n);
+            }
+        } else if let Some(row) = log.get(i - 1) {
+            for v in row {
+                out.push(',');
+                out.push_str(&fixed(*v, DECIMALS));
+            }
+        } else {
+            // a frame without sensors (the robot failed in it)
+            for _ in names {
+                out.push(',');
+            }
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The steering figures of robot `r` from its recorded sensors, fitted
+/// after `warmup` s.
+pub fn steering_of(
+    sim: &Simulation,
+    r: usize,
+    warmup: f64,
+) -> Option<braidworm::metrics::steering::Steering> {
+    let log = &sim.sensor_log[r];
+    if log.is_empty() {
+        return None;
+    }
+    let names = braidworm::sensors::BatchSensors::names(&sim.model, &sim.sensor_map, r);
+    let heading = names.iter().position(|n| n == "heading_rad")?;
+    let samples = &sim.samples[r];
+    let n = log.len().min(samples.len());
+    let times: Vec<f64> = samples[..n].iter().map(|s| s.time).collect();
+    let headings: Vec<f64> = log[..n].iter().map(|row| row[heading]).collect();
+    let com: Vec<[f64; 2]> = samples[..n].iter().map(|s| [s.com[0], s.com[1]]).collect();
+    let first = times.iter().position(|&t| t >= warmup).unwrap_or(0);
+    Some(braidworm::metrics::steering::steering(
+        &times, &headings, &com, first,
+    ))
 }
 
 /// `v` with `decimals` decimals, trailing zeros dropped, `-0` written `0`
@@ -420,9 +475,24 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         wall_s: wall,
         backend: sim.backend_name(),
         summary: &summary,
+        steering: steering_of(&sim, 0, summary.warmup_cycles as f64 * summary.cycle_time_s),
     };
     let json = serde_json::to_string_pretty(&file)?;
-    let csv = timeseries_csv(&sim.samples[0]);
+    let mut csv = timeseries_csv(&sim.samples[0]);
+    if !sim.sensor_log[0].is_empty() {
+        let names = braidworm::sensors::BatchSensors::names(&sim.model, &sim.sensor_map, 0);
+        csv = with_sensor_columns(&csv, &names, &sim.sensor_log[0]);
+    }
+    if let Some(s) = &file.steering {
+        outln!(
+            "  {:<width$}  {:.1} deg at the end ({:+.1} deg turned), turning radius {:.3} m",
+            "heading",
+            s.final_heading_rad.to_degrees(),
+            s.heading_change_rad.to_degrees(),
+            s.turning_radius_m,
+            width = 25
+        );
+    }
     // both written before either is renamed, the summary last: a failed
     // write leaves the folder's earlier pair as it was
     write_all_atomic(&[

@@ -90,7 +90,7 @@ pub fn anisotropic_keep(f: &Friction, forward: f32, lateral: f32, penetration: f
 
 /// Resolves ground contact for every node of one robot; returns the number
 /// of nodes in contact.
-pub fn contact(robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32]) -> u32 {
+pub fn contact(robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) -> u32 {
     let params = &robot.params;
     if !params.ground {
         return 0;
@@ -111,6 +111,8 @@ pub fn contact(robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32]) -> u32
         }
         count += 1;
         d[2] = r - start_z;
+        // the normal force of this substep, m p / h^2 (crate::sensors)
+        view.contact_force[i][2] += penetration / (inv_mass[i] * h * h);
         // the substep's tangential motion is the displacement itself
         let keep = friction_keep(params, d[0], d[1], penetration);
         if keep != 1.0 {

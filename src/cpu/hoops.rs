@@ -97,8 +97,18 @@ pub fn hoops(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &
     let base = robot.robot_node_start;
     let push = robot.params.hoop_mode == HoopMode::Push;
     let mut unit = [Vec3::ZERO; MAX_HOOP_PATH];
-    for k in robot.hoops.start as usize..robot.hoops.end as usize {
-        let local = k - robot.hoops.start as usize;
+    // Sectored hoops (`control.sectors` > 1) share their end crossings with
+    // their neighbours: even sectors first, then odd (two colours); whole
+    // hoops share no node and run in order.
+    let count = (robot.hoops.end - robot.hoops.start) as usize;
+    let colours = if robot.params.control.sectors > 1 {
+        2
+    } else {
+        1
+    };
+    let order = (0..colours).flat_map(|c| (c..count).step_by(colours));
+    for local in order {
+        let k = robot.hoops.start as usize + local;
         view.hoop_tension[local] = 0.0;
         view.hoop_shortening[local] = 0.0;
         let hoop = &model.hoops[k];

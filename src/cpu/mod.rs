@@ -68,6 +68,10 @@ pub struct RobotView<'a> {
     pub hoop_activation: &'a mut [f32],
     /// Target path length of the previous substep per hoop, m.
     pub hoop_prev_target: &'a mut [f32],
+    /// The actuators' commands of the control period.
+    pub hoop_command: &'a [crate::controller::HoopCommand],
+    /// Normal contact force per node, N, summed over the frame's substeps.
+    pub contact_force: &'a mut [[f32; 3]],
     /// World origin of the robot.
     pub origin: &'a mut [f64; 3],
 }
@@ -88,6 +92,8 @@ pub fn robot_views<'a>(
     let mut target = control.hoop_target.as_mut_slice();
     let mut activation = state.hoop_activation.as_mut_slice();
     let mut prev_target = state.hoop_prev_target.as_mut_slice();
+    let mut command = state.hoop_command.as_slice();
+    let mut contact_force = state.contact_force.as_mut_slice();
     let mut origins = state.origin.iter_mut();
     for robot in &model.robots {
         let n = robot.node_count as usize;
@@ -110,6 +116,10 @@ pub fn robot_views<'a>(
         activation = rest;
         let (pt, rest) = std::mem::take(&mut prev_target).split_at_mut(k);
         prev_target = rest;
+        let (c, rest) = command.split_at(k);
+        command = rest;
+        let (f, rest) = std::mem::take(&mut contact_force).split_at_mut(n);
+        contact_force = rest;
         views.push(RobotView {
             position: p,
             displacement: d,
@@ -120,6 +130,8 @@ pub fn robot_views<'a>(
             hoop_target: g,
             hoop_activation: a,
             hoop_prev_target: pt,
+            hoop_command: c,
+            contact_force: f,
             origin: origins.next().expect("one origin per robot"),
         });
     }
@@ -137,6 +149,7 @@ pub fn control(model: &Model, robot: &RobotInfo, view: &mut RobotView, t_end: f6
         robot,
         t_end,
         h as f64,
+        view.hoop_command,
         view.hoop_target,
         view.hoop_activation,
     );
@@ -220,6 +233,7 @@ pub fn step_robot_frame(
     let hf = h as f32;
     let mut hoop_frames = vec![HoopFrame::default(); view.hoop_tension.len()];
     let mut contacts = 0u32;
+    view.contact_force.fill([0.0; 3]);
     for s in 0..substeps {
         let t_end = (step0 + s as u64 + 1) as f64 * h;
         contacts += substep(model, robot, view, t_end, hf);

@@ -19,7 +19,7 @@ use crate::model::RobotInfo;
 
 /// Resolves pipe contact for every node of one robot; returns the number of
 /// nodes touching the wall.
-pub fn pipe(robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32]) -> u32 {
+pub fn pipe(robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) -> u32 {
     let params = &robot.params;
     let Some(pipe) = params.pipe else {
         return 0;
@@ -42,6 +42,10 @@ pub fn pipe(robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32]) -> u32 {
         }
         count += 1;
         let (ny, nz) = (qy / rho, qz / rho);
+        // the wall's normal force of this substep, inward, m p / h^2 (crate::sensors)
+        let normal = penetration / (inv_mass[i] * h * h);
+        view.contact_force[i][1] -= ny * normal;
+        view.contact_force[i][2] -= nz * normal;
         // back onto the wall along the normal
         let dy = d[1] - ny * penetration;
         let dz = d[2] - nz * penetration;

@@ -13,6 +13,7 @@
 //! - peak cable tension, mean ground-contact fraction, health (finite state,
 //!   largest strand strain).
 
+pub mod steering;
 pub mod trajectory;
 use crate::analytic::{FourBar, Kinematics};
 use crate::layout::{HoopFrame, RobotFrame};

@@ -122,3 +122,24 @@ impl<'de> Deserialize<'de> for ActuatorCount {
         deserializer.deserialize_any(Visitor)
     }
 }
+
+/// `control.controller`: what commands the actuators every control period
+/// (docs/control.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// `cam`: the open-loop travelling wave of `[actuation]` (today's
+    /// behaviour), with an optional constant left/right difference
+    /// (`control.turn`).
+    #[default]
+    Cam,
+    /// `oscillator`: a phase oscillator whose frequency, amplitude and
+    /// direction are commanded (`control.frequency`, `control.amplitude`,
+    /// `control.direction`).
+    Oscillator,
+    /// `heading`: the cam's wave, steered toward `control.goal_heading_deg`.
+    Heading,
+    /// `contact_turning`: the cam's wave, turning away from a wall with an
+    /// intensity scaled by the head's contact force.
+    ContactTurning,
+}

@@ -33,6 +33,10 @@ fn none(_: &Scenario) -> Option<f64> {
     None
 }
 
+fn control(s: &Scenario) -> Option<&super::sections::ControlConfig> {
+    s.control.as_ref()
+}
+
 fn cylinder(s: &Scenario) -> bool {
     s.geometry.kind == BodyKind::BraidedCylinder
 }
@@ -484,5 +488,109 @@ pub static KEYS: &[Entry] = &[
         Real(Range::closed(0.0, 100.0)),
         "cycles over which the contraction ramps in at the start",
         |s| Some(s.solver.actuation_ramp_cycles),
+    ),
+    row(
+        "control.controller",
+        "-",
+        Schema,
+        OneOf(&["cam", "oscillator", "heading", "contact_turning"]),
+        "what commands the actuators every control period (docs/control.md)",
+        none,
+    ),
+    row(
+        "control.period",
+        "s",
+        Unset("one frame"),
+        Relation("range [frame_dt, 100], a whole number of frames"),
+        "s between two calls of the controller; its commands hold in between",
+        none,
+    ),
+    row(
+        "control.sectors",
+        "-",
+        Schema,
+        OneOf(&["1", "2", "4"]),
+        "sectors of each hoop, each its own actuator (2 = left/right, 4 = quadrants);          must divide the nodes of the hoop's path",
+        |s| control(s).map(|c| c.sectors as f64),
+    ),
+    row(
+        "control.min_stroke_time",
+        "s",
+        Schema,
+        Real(Range::closed(0.0, 100.0)),
+        "s, a servo's least time for a full stroke (0 = no rate limit); not with          actuation.response_time",
+        |s| control(s).map(|c| c.min_stroke_time),
+    ),
+    row(
+        "control.turn",
+        "-",
+        Schema,
+        Real(Range::closed(-1.0, 1.0)),
+        "left/right difference of the wave's amplitude: > 0 weakens the right sectors, < 0          the left",
+        |s| control(s).map(|c| c.turn),
+    ),
+    row(
+        "control.frequency",
+        "Hz",
+        Unset("= the wave's frequency"),
+        Real(Range::above(0.0, 100.0)),
+        "Hz, the oscillator's frequency (default the wave's)",
+        |s| control(s).and_then(|c| c.frequency),
+    ),
+    row(
+        "control.amplitude",
+        "-",
+        Schema,
+        Real(Range::closed(0.0, 1.0)),
+        "the oscillator's activation at the crest, a fraction of c_max",
+        |s| control(s).map(|c| c.amplitude),
+    ),
+    row(
+        "control.direction",
+        "-",
+        Schema,
+        OneOf(&["head_to_tail", "tail_to_head"]),
+        "the oscillator's wave direction",
+        none,
+    ),
+    row(
+        "control.goal_heading_deg",
+        "deg",
+        Schema,
+        Real(Range::closed(-360.0, 360.0)),
+        "the heading controller's goal, deg from +x toward +y",
+        |s| control(s).map(|c| c.goal_heading_deg),
+    ),
+    row(
+        "control.heading_gain",
+        "1/rad",
+        Schema,
+        Real(Range::closed(0.0, 100.0)),
+        "turn per radian of heading error (heading controller)",
+        |s| control(s).map(|c| c.heading_gain),
+    ),
+    row(
+        "control.contact_gain",
+        "1/N",
+        Schema,
+        Real(Range::closed(0.0, 100.0)),
+        "turn per newton of head contact force across the body (contact_turning)",
+        |s| control(s).map(|c| c.contact_gain),
+    ),
+    row(
+        "control.max_turn",
+        "-",
+        Schema,
+        Real(Range::closed(0.0, 1.0)),
+        "the largest turn the heading and contact controllers command",
+        |s| control(s).map(|c| c.max_turn),
+    ),
+    row(
+        "control.record_sensors",
+        "-",
+        Schema,
+        Any,
+        "write sensors and commands into timeseries.csv (always for a controller other          than the cam, or sectors > 1)",
+        none,
     ),
 ];

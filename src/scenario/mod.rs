@@ -29,11 +29,15 @@ pub mod sections;
 mod validate;
 
 pub use crate::toml_keys::{line_col, parse_value, set_dotted, value_span};
-pub use choices::{ActuatorCount, BodyKind, Direction, HoopModeKind, WaveformKind, EVERY_RING};
+pub use choices::{
+    ActuatorCount, BodyKind, ControllerKind, Direction, HoopModeKind, WaveformKind, EVERY_RING,
+};
 pub use docs::render_markdown;
 pub use keys::KEYS;
 pub use ranges::{Allowed, Bound, DefaultValue, Entry, Range};
-pub use sections::{Actuation, Geometry, Ground, MaterialConfig, PipeConfig, Solver, VolumeConfig};
+pub use sections::{
+    Actuation, ControlConfig, Geometry, Ground, MaterialConfig, PipeConfig, Solver, VolumeConfig,
+};
 
 use crate::builder::{
     ActuatorLayout, Body, BraidedCylinder, Material, PlanarChain, RobotSpec, VolumeSpec,
@@ -96,6 +100,10 @@ pub struct Scenario {
     /// `[volume]`, if the body is a hydrostat.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub volume: Option<VolumeConfig>,
+    /// `[control]`, if anything but the open-loop cam commands the
+    /// actuators (docs/control.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control: Option<ControlConfig>,
 }
 
 impl Scenario {
@@ -326,8 +334,33 @@ impl Scenario {
                 ground_drag: gr.viscous_drag as f32,
                 actuation_ramp: self.solver.actuation_ramp_cycles
                     * self.wave(self.body_length())?.period(),
+                control: self.control_params(),
             },
         })
+    }
+
+    /// The robot's control parameters (`[control]`; absent: the cam).
+    pub fn control_params(&self) -> crate::controller::ControlParams {
+        let Some(c) = &self.control else {
+            return crate::controller::ControlParams::default();
+        };
+        crate::controller::ControlParams {
+            kind: c.controller,
+            period_frames: c
+                .period
+                .map_or(1, |p| (p / self.solver.frame_dt).round().max(1.0) as u32),
+            sectors: c.sectors as u32,
+            min_stroke_time: c.min_stroke_time,
+            turn: c.turn,
+            frequency: c.frequency,
+            amplitude: c.amplitude,
+            direction: c.direction.into(),
+            goal_heading: c.goal_heading_deg.to_radians(),
+            heading_gain: c.heading_gain,
+            contact_gain: c.contact_gain,
+            max_turn: c.max_turn,
+            record_sensors: c.record_sensors,
+        }
     }
 
     /// Substeps per frame.

@@ -1,7 +1,9 @@
 //! The sections of a scenario file, `[geometry]` to `[solver]`, with their
 //! defaults. Ranges and reasons of every key are in [`super::keys::KEYS`].
 
-use super::choices::{ActuatorCount, BodyKind, Direction, HoopModeKind, WaveformKind};
+use super::choices::{
+    ActuatorCount, BodyKind, ControllerKind, Direction, HoopModeKind, WaveformKind,
+};
 use serde::{Deserialize, Serialize};
 
 /// `[geometry]`.
@@ -303,6 +305,93 @@ impl Default for Solver {
             damping: 0.0,
             actuation_ramp_cycles: d_ramp(),
             bend_iterations: d_bend_iterations(),
+        }
+    }
+}
+
+/// `[control]`: who commands the actuators, how often, and the actuators'
+/// own limits (docs/control.md). Absent: the open-loop cam.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlConfig {
+    /// `cam`, `oscillator`, `heading` or `contact_turning`.
+    #[serde(default)]
+    pub controller: ControllerKind,
+    /// Control period, s (a whole number of frames; default one frame).
+    #[serde(default)]
+    pub period: Option<f64>,
+    /// Sectors each hoop is split into along its path, each its own
+    /// actuator (1, 2 = left/right, 4 = quadrants).
+    #[serde(default = "one_usize")]
+    pub sectors: usize,
+    /// Servo rate limit: the least time of a full stroke (activation 0 to
+    /// 1), s; 0 = none.
+    #[serde(default)]
+    pub min_stroke_time: f64,
+    /// Left/right difference of the wave's amplitude: the right sectors'
+    /// gain is `1 - turn` for `turn > 0`, the left's `1 + turn` for
+    /// `turn < 0` (cam controller; the heading and contact controllers
+    /// command it).
+    #[serde(default)]
+    pub turn: f64,
+    /// Oscillator frequency, Hz (default: the wave's).
+    #[serde(default)]
+    pub frequency: Option<f64>,
+    /// Oscillator amplitude, activation at the wave's crest.
+    #[serde(default = "one")]
+    pub amplitude: f64,
+    /// Oscillator direction.
+    #[serde(default)]
+    pub direction: Direction,
+    /// Heading controller: the goal direction in the ground plane, deg
+    /// from +x toward +y.
+    #[serde(default)]
+    pub goal_heading_deg: f64,
+    /// Heading controller: turn per radian of heading error.
+    #[serde(default = "d_heading_gain")]
+    pub heading_gain: f64,
+    /// Contact-feedback turning: turn per newton of head contact force
+    /// across the body, 1/N.
+    #[serde(default = "d_contact_gain")]
+    pub contact_gain: f64,
+    /// The largest turn the heading and contact controllers command.
+    #[serde(default = "d_max_turn")]
+    pub max_turn: f64,
+    /// Write the sensors and commands into `timeseries.csv` (always for a
+    /// controller other than the cam or sectored hoops).
+    #[serde(default)]
+    pub record_sensors: bool,
+}
+
+fn one_usize() -> usize {
+    1
+}
+fn d_heading_gain() -> f64 {
+    2.0
+}
+fn d_contact_gain() -> f64 {
+    0.5
+}
+fn d_max_turn() -> f64 {
+    0.8
+}
+
+impl Default for ControlConfig {
+    fn default() -> Self {
+        ControlConfig {
+            controller: ControllerKind::Cam,
+            period: None,
+            sectors: 1,
+            min_stroke_time: 0.0,
+            turn: 0.0,
+            frequency: None,
+            amplitude: 1.0,
+            direction: Direction::HeadToTail,
+            goal_heading_deg: 0.0,
+            heading_gain: d_heading_gain(),
+            contact_gain: d_contact_gain(),
+            max_turn: d_max_turn(),
+            record_sensors: false,
         }
     }
 }

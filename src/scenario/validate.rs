@@ -92,7 +92,75 @@ impl Scenario {
         self.check_actuation()?;
         self.check_ground()?;
         self.check_pipe_and_volume()?;
-        self.check_solver()
+        self.check_solver()?;
+        self.check_control()
+    }
+
+    /// `[control]` against the rest: the sector count against the hoops'
+    /// paths, the control period against the frame, the servo against an
+    /// actuator lag.
+    fn check_control(&self) -> Result<()> {
+        let Some(c) = &self.control else {
+            return Ok(());
+        };
+        let path = match self.geometry.kind {
+            // a ring of the braided cylinder has one crossing per strand of a family
+            BodyKind::BraidedCylinder => self.geometry.strands_per_family,
+            BodyKind::PlanarChain => 2,
+        };
+        if !matches!(c.sectors, 1 | 2 | 4) || path % c.sectors != 0 {
+            let allowed: Vec<String> = [1usize, 2, 4]
+                .iter()
+                .filter(|&&n| {
+                    path % n == 0 && (n == 1 || self.geometry.kind == BodyKind::BraidedCylinder)
+                })
+                .map(|n| n.to_string())
+                .collect();
+            return Err(invalid(
+                "control.sectors",
+                c.sectors,
+                format!(
+                    "allowed {}; the sectors must divide the {path} nodes of each hoop's \
+                     path (1 = whole hoops, 2 = left/right, 4 = quadrants)",
+                    allowed.join(", ")
+                ),
+            ));
+        }
+        if c.sectors > 1 && self.geometry.kind == BodyKind::PlanarChain {
+            return Err(invalid(
+                "control.sectors",
+                c.sectors,
+                "allowed 1 for a planar_chain; its actuators are single cables across a cell",
+            ));
+        }
+        if c.min_stroke_time > 0.0 && self.actuation.response_time > 0.0 {
+            return Err(invalid(
+                "control.min_stroke_time",
+                c.min_stroke_time,
+                format!(
+                    "allowed range [0, 0] with actuation.response_time = {} s; an actuator \
+                     is either a rate-limited servo or a first-order (SMA) lag, not both",
+                    self.actuation.response_time
+                ),
+            ));
+        }
+        if let Some(period) = c.period {
+            let frame = self.solver.frame_dt;
+            let frames = period / frame;
+            if !(period.is_finite() && frames >= 1.0 - 1e-9 && period <= 100.0)
+                || (frames - frames.round()).abs() > 1e-6
+            {
+                return Err(invalid(
+                    "control.period",
+                    period,
+                    format!(
+                        "allowed range [{frame}, 100], a whole number of frames of \
+                         solver.frame_dt = {frame} s; the controller runs between frames"
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn check_geometry(&self) -> Result<()> {
