@@ -622,6 +622,27 @@ impl Simulation {
         }
     }
 
+    /// The steering figures of robot `r` from its recorded sensors
+    /// (`None` when it records none), fitted after `warmup` s
+    /// ([`crate::metrics::steering`]).
+    pub fn steering(&self, r: usize, warmup: f64) -> Option<crate::metrics::steering::Steering> {
+        let log = &self.sensor_log[r];
+        if log.is_empty() {
+            return None;
+        }
+        let names = BatchSensors::names(&self.model, &self.sensor_map, r);
+        let heading = names.iter().position(|n| n == "heading_rad")?;
+        let samples = &self.samples[r];
+        let n = log.len().min(samples.len());
+        let times: Vec<f64> = samples[..n].iter().map(|s| s.time).collect();
+        let headings: Vec<f64> = log[..n].iter().map(|row| row[heading]).collect();
+        let com: Vec<[f64; 2]> = samples[..n].iter().map(|s| [s.com[0], s.com[1]]).collect();
+        let first = times.iter().position(|&t| t >= warmup).unwrap_or(0);
+        Some(crate::metrics::steering::steering(
+            &times, &headings, &com, first,
+        ))
+    }
+
     /// Summaries per robot.
     pub fn summaries(&self, warmup_cycles: u32) -> Vec<Summary> {
         self.model

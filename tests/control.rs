@@ -311,3 +311,21 @@ fn bad_control_input_exits_2_naming_the_key_the_value_and_the_range() {
         assert!(line.contains(part), "{part:?} not in {line:?}");
     }
 }
+
+#[test]
+fn closed_loop_robots_run_on_the_cpu_and_the_gpu_backend_refuses_them() {
+    let model = model_of(&prototype(&[("control.sectors", "2")]));
+    let Some((ctx, kernels)) = support::gpu::gpu() else {
+        return;
+    };
+    let device = braidworm::sim::Device::gpu(ctx.clone(), kernels.clone());
+    let sim = device
+        .simulation(model.clone(), 1.25e-4, 80)
+        .expect("a simulation");
+    assert_eq!(sim.backend_name(), "cpu");
+    assert!(sim
+        .fallback_warning()
+        .is_some_and(|w| w.contains("CPU reference only")));
+    let refused = Simulation::on_gpu(model, 1.25e-4, 80, ctx, kernels);
+    assert!(refused.is_err());
+}

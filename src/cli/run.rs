@@ -206,30 +206,6 @@ pub fn with_sensor_columns(csv: &str, names: &[String], log: &[Vec<f64>]) -> Str
     out
 }
 
-/// The steering figures of robot `r` from its recorded sensors, fitted
-/// after `warmup` s.
-pub fn steering_of(
-    sim: &Simulation,
-    r: usize,
-    warmup: f64,
-) -> Option<braidworm::metrics::steering::Steering> {
-    let log = &sim.sensor_log[r];
-    if log.is_empty() {
-        return None;
-    }
-    let names = braidworm::sensors::BatchSensors::names(&sim.model, &sim.sensor_map, r);
-    let heading = names.iter().position(|n| n == "heading_rad")?;
-    let samples = &sim.samples[r];
-    let n = log.len().min(samples.len());
-    let times: Vec<f64> = samples[..n].iter().map(|s| s.time).collect();
-    let headings: Vec<f64> = log[..n].iter().map(|row| row[heading]).collect();
-    let com: Vec<[f64; 2]> = samples[..n].iter().map(|s| [s.com[0], s.com[1]]).collect();
-    let first = times.iter().position(|&t| t >= warmup).unwrap_or(0);
-    Some(braidworm::metrics::steering::steering(
-        &times, &headings, &com, first,
-    ))
-}
-
 /// `v` with `decimals` decimals, trailing zeros dropped, `-0` written `0`
 /// (`0.0000003669755445265262` at 9 decimals: `0.000000367`; `-2e-17`:
 /// `0`); NaN and infinities as Rust writes them (`NaN`, `inf`, `-inf`).
@@ -475,7 +451,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         wall_s: wall,
         backend: sim.backend_name(),
         summary: &summary,
-        steering: steering_of(&sim, 0, summary.warmup_cycles as f64 * summary.cycle_time_s),
+        steering: sim.steering(0, summary.warmup_cycles as f64 * summary.cycle_time_s),
     };
     let json = serde_json::to_string_pretty(&file)?;
     let mut csv = timeseries_csv(&sim.samples[0]);
