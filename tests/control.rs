@@ -255,7 +255,7 @@ fn the_oscillators_direction_reverses_the_crawl() {
     let backward = run(
         &[
             ("control.controller", "\"oscillator\""),
-            ("control.direction", "\"tail_to_head\""),
+            ("control.oscillator_direction", "\"tail_to_head\""),
         ],
         2.5,
     );

@@ -136,6 +136,10 @@ fn changed(key: &str, v: &toml::Value) -> toml::Value {
         "geometry.kind" => return V::String("planar_chain".into()),
         "actuation.direction" => return V::String("tail_to_head".into()),
         "actuation.hoop_mode" => return V::String("push".into()),
+        "control.controller" => return V::String("heading".into()),
+        "control.oscillator_direction" => return V::String("tail_to_head".into()),
+        "control.amplitude" => return V::Float(0.5),
+        "control.period" => return V::Float(0.03),
         "material.spring_preload" => return V::Float(0.1),
         "actuation.waveform" => return V::String("sine".into()),
         "actuation.actuators" => return V::Integer(8),
@@ -170,8 +174,10 @@ fn every_dotted_key_of_the_scenario_is_sweepable() {
     // Every key of a parsed scenario's TOML table (defaults included), plus
     // `actuation.frequency`, which the prototype leaves out (it gives
     // wave_speed; a scenario gives one of the two).
-    let table: toml::Table =
-        toml::from_str(&toml::to_string(&Scenario::prototype()).unwrap()).unwrap();
+    // (with the optional `[control]` section, all its keys defaulted)
+    let mut prototype = Scenario::prototype();
+    prototype.control = Some(braidworm::scenario::ControlConfig::default());
+    let table: toml::Table = toml::from_str(&toml::to_string(&prototype).unwrap()).unwrap();
     let mut keys = Vec::new();
     flatten(&table, "", &mut keys);
     keys.push(("actuation.frequency".into(), toml::Value::Float(0.25)));
@@ -183,6 +189,8 @@ fn every_dotted_key_of_the_scenario_is_sweepable() {
         ("ground.mu_kinetic_lateral", 0.5),
         ("pipe.radius", 0.2),
         ("volume.bulk_modulus", 1e6),
+        ("control.period", 0.02),
+        ("control.oscillator_frequency", 0.25),
     ] {
         keys.push((key.into(), toml::Value::Float(value)));
     }

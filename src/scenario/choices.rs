@@ -134,8 +134,8 @@ pub enum ControllerKind {
     #[default]
     Cam,
     /// `oscillator`: a phase oscillator whose frequency, amplitude and
-    /// direction are commanded (`control.frequency`, `control.amplitude`,
-    /// `control.direction`).
+    /// direction are commanded (`control.oscillator_frequency`,
+    /// `control.amplitude`, `control.oscillator_direction`).
     Oscillator,
     /// `heading`: the cam's wave, steered toward `control.goal_heading_deg`.
     Heading,

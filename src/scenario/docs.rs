@@ -26,7 +26,9 @@ radius = 1.0
 
 /// The serde defaults of every key that has one, as a TOML table.
 fn schema_defaults() -> toml::Table {
-    let scenario: Scenario = toml::from_str(REQUIRED_ONLY).expect("the required keys parse");
+    let mut scenario: Scenario = toml::from_str(REQUIRED_ONLY).expect("the required keys parse");
+    // `[control]` is optional and every key of it has a default
+    scenario.control = Some(super::ControlConfig::default());
     toml::Table::try_from(&scenario).expect("a scenario serializes")
 }
 
@@ -163,6 +165,19 @@ mod tests {
                 "actuation.hoop_mode",
                 spellings(&[HoopModeKind::Pull, HoopModeKind::Push]),
             ),
+            (
+                "control.controller",
+                spellings(&[
+                    super::super::ControllerKind::Cam,
+                    super::super::ControllerKind::Oscillator,
+                    super::super::ControllerKind::Heading,
+                    super::super::ControllerKind::ContactTurning,
+                ]),
+            ),
+            (
+                "control.oscillator_direction",
+                spellings(&[Direction::HeadToTail, Direction::TailToHead]),
+            ),
         ];
         for (key, names) in expect {
             let Some(Entry {
@@ -181,6 +196,6 @@ mod tests {
             .iter()
             .filter(|e| matches!(e.allowed, Allowed::OneOf(_)))
             .count();
-        assert_eq!(closed, 4, "every closed set is checked above");
+        assert_eq!(closed, 6, "every closed set is checked above");
     }
 }

@@ -216,8 +216,8 @@ pub static KEYS: &[Entry] = &[
          between rings each (every_ring: one on each ring); a planar chain takes exactly \
          geometry.cells",
         |s| match s.actuation.actuators {
-            ActuatorCount::Count(n) => Some(n as f64),
-            ActuatorCount::EveryRing => None,
+ ActuatorCount::Count(n) => Some(n as f64),
+ ActuatorCount::EveryRing => None,
         },
     ),
     row(
@@ -509,16 +509,16 @@ pub static KEYS: &[Entry] = &[
         "control.sectors",
         "-",
         Schema,
-        OneOf(&["1", "2", "4"]),
-        "sectors of each hoop, each its own actuator (2 = left/right, 4 = quadrants);          must divide the nodes of the hoop's path",
-        |s| control(s).map(|c| c.sectors as f64),
+        Relation("1, 2 or 4, dividing the nodes of the hoop's path"),
+        "sectors of each hoop, each its own actuator (2 = left/right, 4 = quadrants)",
+        none,
     ),
     row(
         "control.min_stroke_time",
         "s",
         Schema,
         Real(Range::closed(0.0, 100.0)),
-        "s, a servo's least time for a full stroke (0 = no rate limit); not with          actuation.response_time",
+        "s, a servo's least time for a full stroke (0 = no rate limit); not with actuation.response_time",
         |s| control(s).map(|c| c.min_stroke_time),
     ),
     row(
@@ -526,16 +526,16 @@ pub static KEYS: &[Entry] = &[
         "-",
         Schema,
         Real(Range::closed(-1.0, 1.0)),
-        "left/right difference of the wave's amplitude: > 0 weakens the right sectors, < 0          the left",
+        "left/right difference of the wave's amplitude: > 0 weakens the right sectors, < 0 the left",
         |s| control(s).map(|c| c.turn),
     ),
     row(
-        "control.frequency",
+        "control.oscillator_frequency",
         "Hz",
         Unset("= the wave's frequency"),
         Real(Range::above(0.0, 100.0)),
         "Hz, the oscillator's frequency (default the wave's)",
-        |s| control(s).and_then(|c| c.frequency),
+        |s| control(s).and_then(|c| c.oscillator_frequency),
     ),
     row(
         "control.amplitude",
@@ -546,7 +546,7 @@ pub static KEYS: &[Entry] = &[
         |s| control(s).map(|c| c.amplitude),
     ),
     row(
-        "control.direction",
+        "control.oscillator_direction",
         "-",
         Schema,
         OneOf(&["head_to_tail", "tail_to_head"]),
@@ -590,7 +590,7 @@ pub static KEYS: &[Entry] = &[
         "-",
         Schema,
         Any,
-        "write sensors and commands into timeseries.csv (always for a controller other          than the cam, or sectors > 1)",
+        "write sensors and commands into timeseries.csv (always for a controller other than the cam, or sectors > 1)",
         none,
     ),
 ];

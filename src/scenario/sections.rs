@@ -336,13 +336,13 @@ pub struct ControlConfig {
     pub turn: f64,
     /// Oscillator frequency, Hz (default: the wave's).
     #[serde(default)]
-    pub frequency: Option<f64>,
+    pub oscillator_frequency: Option<f64>,
     /// Oscillator amplitude, activation at the wave's crest.
     #[serde(default = "one")]
     pub amplitude: f64,
     /// Oscillator direction.
     #[serde(default)]
-    pub direction: Direction,
+    pub oscillator_direction: Direction,
     /// Heading controller: the goal direction in the ground plane, deg
     /// from +x toward +y.
     #[serde(default)]
@@ -384,9 +384,9 @@ impl Default for ControlConfig {
             sectors: 1,
             min_stroke_time: 0.0,
             turn: 0.0,
-            frequency: None,
+            oscillator_frequency: None,
             amplitude: 1.0,
-            direction: Direction::HeadToTail,
+            oscillator_direction: Direction::HeadToTail,
             goal_heading_deg: 0.0,
             heading_gain: d_heading_gain(),
             contact_gain: d_contact_gain(),
