@@ -176,6 +176,38 @@ struct SummaryFile<'a> {
     substep_s: f64,
     substep_reason: &'a str,
     summary: &'a Summary,
+    /// heading and turning radius, for a robot whose sensors are recorded
+    /// (docs/control.md)
+    #[serde(skip_serializing_if = "Option::is_none")]
+    steering: Option<braidworm::metrics::steering::Steering>,
+}
+
+/// `csv` (from [`timeseries_csv`]) with the robot's sensor and command
+/// columns (`names`, one row of `log` per frame) appended.
+pub fn with_sensor_columns(csv: &str, names: &[String], log: &[Vec<f64>]) -> String {
+    let mut out = String::with_capacity(csv.len() * 3);
+    for (i, line) in csv.lines().enumerate() {
+        out.push_str(line);
+        if i == 0 {
+            for n in names {
+                out.push(',');
+                out.push_str(n);
+            }
+        } else if let Some(row) = log.get(i - 1) {
+            for v in row {
+                out.push(',');
+                // (sensor and command columns to 1e-9, as the lengths and strains)
+                out.push_str(&braidworm::output::table::rounded(*v, 9));
+            }
+        } else {
+            // a frame without sensors (the robot failed in it)
+            for _ in names {
+                out.push(',');
+            }
+        }
+        out.push('\n');
+    }
+    out
 }
 
 /// Prints the summary as an aligned table.
@@ -350,9 +382,24 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         substep_s: choice.seconds,
         substep_reason: &choice.reason,
         summary: &summary,
+        steering: sim.steering(0, summary.warmup_cycles as f64 * summary.cycle_time_s),
     };
     let json = serde_json::to_string_pretty(&file)?;
-    let csv = braidworm::metrics::timeseries::timeseries_csv(&sim.samples[0]);
+    let mut csv = braidworm::metrics::timeseries::timeseries_csv(&sim.samples[0]);
+    if !sim.sensor_log[0].is_empty() {
+        let names = braidworm::sensors::BatchSensors::names(&sim.model, &sim.sensor_map, 0);
+        csv = with_sensor_columns(&csv, &names, &sim.sensor_log[0]);
+    }
+    if let Some(s) = &file.steering {
+        outln!(
+            "  {:<width$}  {:.1} deg at the end ({:+.1} deg turned), turning radius {:.3} m",
+            "heading",
+            s.final_heading_rad.to_degrees(),
+            s.heading_change_rad.to_degrees(),
+            s.turning_radius_m,
+            width = 25
+        );
+    }
     // both written before either is renamed, the summary last: a failed
     // write leaves the folder's earlier pair as it was
     write_all_atomic(&[
