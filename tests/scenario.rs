@@ -54,7 +54,11 @@ fn out_of_range_values_name_key_value_and_range() {
     );
     let e = error_of(&[("ground.mu_kinetic", "0.9")]);
     assert!(e.contains("mu_kinetic") && e.contains("mu_static"), "{e}");
-    let e = error_of(&[("solver.frame_dt", "0.01001")]);
+    // (an explicit substep: "auto" divides any frame into whole substeps)
+    let e = error_of(&[
+        ("solver.substep", "1.25e-4"),
+        ("solver.frame_dt", "0.01001"),
+    ]);
     assert!(e.contains("whole number of substeps"), "{e}");
     let e = error_of(&[("actuation.waveform", "square")]);
     assert!(e.contains("cam, sine, table"), "{e}");

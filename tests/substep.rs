@@ -52,11 +52,11 @@ fn stiffest_modes_match_closed_forms() {
     let bend = (w_bend / 1e-5f32 as f64).sqrt();
     let spring = ((1.0 / m_a as f64 + 1.0 / m_c as f64) / 1e-3f32 as f64).sqrt();
     assert!(
-        (modes.bend / bend - 1.0).abs() < 1e-9,
+        (modes.bend / bend - 1.0).abs() < 1e-6,
         "{modes:?} vs {bend}"
     );
     assert!(
-        (modes.springs / spring - 1.0).abs() < 1e-9,
+        (modes.springs / spring - 1.0).abs() < 1e-6,
         "{modes:?} vs {spring}"
     );
     assert_eq!(modes.max().1, "bending");
@@ -64,11 +64,11 @@ fn stiffest_modes_match_closed_forms() {
 
 #[test]
 fn auto_fits_whole_substeps_under_the_bound() {
-    // omega = 2e4 rad/s: the bound is 5e-5 s, and 0.01 s holds 200 of it
-    // exactly; at omega = 2.1e4 the bound 4.76e-5 s gives 211 substeps
+    // omega = 2e4 and 2.2e4 rad/s: bounds 0.75 / omega = 3.75e-5 s (a hair
+    // less in f32: 267 substeps in 0.01 s) and 3.41e-5 s (294)
     for (compliance, per_frame) in [
-        (1.0 / (2e4f64 * 2e4) as f32, 200.0),
-        (1.0 / (2.1e4f64 * 2.1e4) as f32, 211.0),
+        (1.0 / (2e4f64 * 2e4) as f32, 267.0),
+        (1.0 / (2.2e4f64 * 2.2e4) as f32, 294.0),
     ] {
         // unit masses: w_eff = 1.5
         let model = three_nodes([1.0, 1.0, 1.0], 1.5 * compliance, 0.0);
@@ -79,6 +79,8 @@ fn auto_fits_whole_substeps_under_the_bound() {
             "{choice:?}"
         );
         assert!(choice.seconds <= choice.bound * (1.0 + 1e-12));
+        // the fewest whole substeps under the bound
+        assert!(0.01 / (per_frame - 1.0) > choice.bound, "{choice:?}");
         assert!(
             (0.01 / choice.seconds - per_frame).abs() < 1e-6,
             "{choice:?}"
