@@ -40,7 +40,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let s = &scenarios[0];
     let mut sim = Simulation::new(
         build_batch(&specs),
-        s.solver.substep,
+        s.substep(),
         s.substeps_per_frame(),
     );
     sim.run_for(seconds);
