@@ -675,6 +675,7 @@ pub fn default_params(wave: TravellingWave, c_max_ratio: f64) -> RobotParams {
         mu_kinetic: 0.6,
         friction: None,
         pipe: None,
+        route: None,
         contact_radius: 0.003,
         wave,
         c_max_ratio,

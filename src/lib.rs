@@ -48,6 +48,7 @@ pub mod plot;
 pub mod progress;
 pub mod render;
 pub mod reproduce;
+pub mod route;
 pub mod scenario;
 pub mod sim;
 pub mod stages;

@@ -22,7 +22,8 @@
 //!   tube through the crossing rings stays at its rest value (`C = V - V_0`,
 //!   see [`crate::cpu::volume`]);
 //! - ground contact: plane `z = 0`, contact radius = strand radius;
-//! - pipe contact: inside of a straight pipe along x ([`Pipe`]).
+//! - pipe contact: inside of a straight pipe along x ([`Pipe`]) or of a
+//!   pipe route ([`crate::route::Route`]).
 
 use crate::cam::TravellingWave;
 pub use crate::layout::{
@@ -90,8 +91,11 @@ pub struct RobotParams {
     /// Direction-dependent coefficients (setae); `None` = isotropic
     /// `mu_static`, `mu_kinetic`. Used by the ground and the pipe wall.
     pub friction: Option<Friction>,
-    /// The pipe the robot is in, if any.
+    /// The straight pipe the robot is in, if any.
     pub pipe: Option<Pipe>,
+    /// The pipe route the robot is in, if any (build frame: the frame of
+    /// the rest positions; [`crate::cpu::pipe`]).
+    pub route: Option<std::sync::Arc<crate::route::Route>>,
     /// Contact radius of every node (the strand radius), m.
     pub contact_radius: f32,
     /// The travelling wave driving the hoops.

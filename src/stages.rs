@@ -349,9 +349,9 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
     },
     StageDesc {
         name: "pipe",
-        summary: "inside of a straight pipe along x, same friction rule",
+        summary: "inside of a straight pipe along x (or of a pipe route, CPU), same friction rule",
         pass: Pass::Nodes,
-        cpu: |c, v| cpu::pipe::pipe(c.robot, v, c.inv_mass),
+        cpu: |c, v| cpu::pipe::pipe(c.robot, v, c.inv_mass, c.h),
         wgsl: include_str!("../shaders/pipe.wgsl"),
         reads: &[Buffer::Nodes],
         writes: &[Buffer::Nodes],

@@ -43,6 +43,12 @@ pub struct State {
     pub velocity: Vec<[f32; 3]>,
     /// `(robots,)` world position of each robot's local origin, m (f64).
     pub origin: Vec<[f64; 3]>,
+    /// `(robots,)` the origin at rest: where the robot's build frame (its
+    /// rest positions' frame, that of a pipe route) lies in the world, m.
+    pub frame_origin: Vec<[f64; 3]>,
+    /// `(robots,)` the largest normal force of a pipe route's wall on one
+    /// node during the last frame, N (CPU reference; 0 without a route).
+    pub wall_peak_force: Vec<f32>,
     /// `(total_hoops,)` cable tension of the last substep, N (pull > 0).
     pub hoop_tension: Vec<f32>,
     /// `(total_hoops,)` cable pulled in by the cam in the last substep while
@@ -74,6 +80,8 @@ impl State {
             position_residual: vec![[0.0; 3]; n],
             velocity: vec![[0.0; 3]; n],
             origin: origins.to_vec(),
+            frame_origin: origins.to_vec(),
+            wall_peak_force: vec![0.0; model.robots.len()],
             hoop_tension: vec![0.0; model.hoops.len()],
             hoop_shortening: vec![0.0; model.hoops.len()],
             hoop_activation: vec![0.0; model.hoops.len()],

@@ -76,6 +76,11 @@ use thiserror::Error;
 pub static SCENARIO_KEYS: LazyLock<Vec<(&'static str, &'static str)>> = LazyLock::new(|| {
     let mut keys: Vec<(&'static str, &'static str)> = Vec::new();
     for e in crate::scenario::KEYS {
+        // a pipe route's sections are tables of an array and its radius
+        // table an array of pairs: no dotted key names one number of them
+        if e.key.starts_with("pipe.route") || e.key == "pipe.radius_table" {
+            continue;
+        }
         if !keys.iter().any(|(k, _)| *k == e.key) {
             keys.push((e.key, e.unit));
         }

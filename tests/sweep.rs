@@ -182,6 +182,16 @@ fn every_dotted_key_of_the_scenario_is_sweepable() {
         ("ground.mu_static_lateral", 0.9),
         ("ground.mu_kinetic_lateral", 0.5),
         ("pipe.radius", 0.2),
+        // a pipe route's keys, each swept over a shipped route (below)
+        ("pipe.start", 0.2),
+        ("pipe.bend_radius", 1.0),
+        ("pipe.bend_angle_deg", 90.0),
+        ("pipe.end_radius", 0.11),
+        ("pipe.taper_start", 0.85),
+        ("pipe.taper_length", 0.4),
+        ("pipe.throat_radius", 0.13),
+        ("pipe.waist_centre", 1.25),
+        ("pipe.waist_length", 0.8),
         ("volume.bulk_modulus", 1e6),
     ] {
         keys.push((key.into(), toml::Value::Float(value)));
@@ -220,6 +230,15 @@ fn every_dotted_key_of_the_scenario_is_sweepable() {
                     "base = \"segmented_2d\"\n",
                     "[set]\nactuation.actuators = \"every_ring\"\n",
                 ),
+                "pipe.start" | "pipe.bend_radius" | "pipe.bend_angle_deg" => {
+                    ("base = \"elbow_90\"\n", "")
+                }
+                "pipe.end_radius" | "pipe.taper_start" | "pipe.taper_length" => {
+                    ("base = \"taper\"\n", "")
+                }
+                "pipe.throat_radius" | "pipe.waist_centre" | "pipe.waist_length" => {
+                    ("base = \"hourglass\"\n", "")
+                }
                 _ => ("base = \"prototype\"\n", ""),
             };
             let text = format!(

@@ -227,6 +227,13 @@ pub fn timeseries_csv(samples: &[FrameSample]) -> String {
     for k in 0..hoops {
         header.push(format!("hoop{k}_tension_n"));
     }
+    // a robot in a pipe route: its progress along it
+    let routed = samples.first().is_some_and(|s| s.route.is_some());
+    if routed {
+        for c in ["tail_s_m", "com_s_m", "head_s_m", "peak_wall_force_n"] {
+            header.push(c.to_string());
+        }
+    }
     let mut out = header.join(",");
     out.push('\n');
     for s in samples {
@@ -253,6 +260,10 @@ pub fn timeseries_csv(samples: &[FrameSample]) -> String {
                 .iter()
                 .map(|&t| fixed(t as f64, TENSION_DECIMALS)),
         );
+        if let Some(r) = s.route.filter(|_| routed) {
+            row.extend([r.tail_s, r.com_s, r.head_s].map(|v| fixed(v, DECIMALS)));
+            row.push(fixed(r.peak_wall_force as f64, TENSION_DECIMALS));
+        }
         out.push_str(&row.join(","));
         out.push('\n');
     }
@@ -317,10 +328,78 @@ pub fn print_summary(name: &str, s: &Summary) {
             },
         ),
     ];
+    let mut rows = rows;
+    if let Some(r) = &s.route {
+        rows.extend(route_rows(s, r));
+    }
     let width = rows.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
     for (k, v) in rows {
         outln!("  {k:<width$}  {v}");
     }
+}
+
+/// The summary rows of a robot in a pipe route.
+fn route_rows(
+    s: &Summary,
+    r: &braidworm::metrics::route::RouteSummary,
+) -> Vec<(&'static str, String)> {
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
+    let mut rows = vec![
+        (
+            "route",
+            format!(
+                "{:.3} m; tail / com / head at s = {:.3} / {:.3} / {:.3} m",
+                r.route_length_m, r.final_tail_s_m, r.final_com_s_m, r.final_head_s_m
+            ),
+        ),
+        (
+            "speed along route",
+            format!("{:.5} m/s (steady cycles)", s.route_speed_m_per_s),
+        ),
+        (
+            "traversed",
+            if s.traverse_time_s.is_nan() {
+                "no (the tail did not pass the last bend or radius change)".to_string()
+            } else {
+                format!("at t = {:.2} s", s.traverse_time_s)
+            },
+        ),
+        (
+            "stuck",
+            match &r.stuck {
+                None => "no".to_string(),
+                Some(k) => format!(
+                    "at t = {:.2} s, com at s = {:.3} m, head at s = {:.3} m (section {})",
+                    k.time_s,
+                    k.com_s_m,
+                    k.head_s_m,
+                    k.head_section.map_or("-".to_string(), |i| i.to_string())
+                ),
+            },
+        ),
+        (
+            "peak wall force",
+            format!("{:.2} N on a node", r.peak_wall_force_n),
+        ),
+    ];
+    for (i, sec) in r.sections.iter().enumerate() {
+        rows.push((
+            "section",
+            format!(
+                "{i} {:?} s [{:.3}, {:.3}] m: head in {} s, com in {} / out {} s, tail out {} s, com speed {} m/s",
+                sec.kind,
+                sec.s_start_m,
+                sec.s_end_m,
+                opt(sec.head_in_s),
+                opt(sec.com_in_s),
+                opt(sec.com_out_s),
+                opt(sec.tail_out_s),
+                sec.com_speed_m_per_s
+                    .map_or("-".to_string(), |v| format!("{v:.5}"))
+            ),
+        ));
+    }
+    rows
 }
 
 /// Runs `braidworm run`.

@@ -33,7 +33,7 @@ pub mod volume;
 
 use crate::control::{robot_hoop_targets, Control};
 use crate::layout::HoopFrame;
-use crate::metrics::{reduce, FrameSample};
+use crate::metrics::{reduce, FrameSample, RouteSample};
 use crate::model::{Model, RobotInfo};
 use crate::stages::{StageContext, SUBSTEP_STAGES};
 use crate::state::{State, RECENTRE_QUANTUM};
@@ -70,6 +70,10 @@ pub struct RobotView<'a> {
     pub hoop_prev_target: &'a mut [f32],
     /// World origin of the robot.
     pub origin: &'a mut [f64; 3],
+    /// World position of the robot's build frame (its origin at rest).
+    pub frame_origin: &'a [f64; 3],
+    /// Largest normal force of a pipe route's wall on a node this frame, N.
+    pub wall_peak_force: &'a mut f32,
 }
 
 /// Splits the batch state into one view per robot.
@@ -89,6 +93,8 @@ pub fn robot_views<'a>(
     let mut activation = state.hoop_activation.as_mut_slice();
     let mut prev_target = state.hoop_prev_target.as_mut_slice();
     let mut origins = state.origin.iter_mut();
+    let mut frame_origins = state.frame_origin.iter();
+    let mut wall_forces = state.wall_peak_force.iter_mut();
     for robot in &model.robots {
         let n = robot.node_count as usize;
         let k = (robot.hoops.end - robot.hoops.start) as usize;
@@ -121,6 +127,8 @@ pub fn robot_views<'a>(
             hoop_activation: a,
             hoop_prev_target: pt,
             origin: origins.next().expect("one origin per robot"),
+            frame_origin: frame_origins.next().expect("one frame origin per robot"),
+            wall_peak_force: wall_forces.next().expect("one wall force per robot"),
         });
     }
     views
@@ -196,7 +204,7 @@ pub fn end_frame(
         inv_mass,
     };
     let report = reduce::robot_frame(model, robot, nodes, quanta, step, contacts);
-    FrameSample::from_report(
+    let mut sample = FrameSample::from_report(
         robot,
         *view.origin,
         reduce::free_mass(inv_mass),
@@ -204,7 +212,48 @@ pub fn end_frame(
         hoop_frames,
         substeps,
         h,
-    )
+    );
+    if let Some(route) = &robot.params.route {
+        sample.route = Some(route_progress(route, view, inv_mass, &sample));
+    }
+    sample
+}
+
+/// Where a robot is along its pipe route at the end of a frame: the
+/// arclength of its hindmost and foremost free node and of its centre of
+/// mass, and the frame's peak wall force.
+pub fn route_progress(
+    route: &crate::route::Route,
+    view: &RobotView,
+    inv_mass: &[f32],
+    sample: &FrameSample,
+) -> RouteSample {
+    let frame = glam::DVec3::from_array(*view.frame_origin);
+    let shift = glam::DVec3::from_array(*view.origin) - frame;
+    let (mut tail, mut head) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (i, (p, r)) in view
+        .position
+        .iter()
+        .zip(view.position_residual.iter())
+        .enumerate()
+    {
+        if inv_mass[i] == 0.0 {
+            continue;
+        }
+        let q = shift
+            + glam::DVec3::from_array(p.map(f64::from))
+            + glam::DVec3::from_array(r.map(f64::from));
+        let s = route.nearest(q).s;
+        tail = tail.min(s);
+        head = head.max(s);
+    }
+    let com = route.nearest(glam::DVec3::from_array(sample.com) - frame).s;
+    RouteSample {
+        tail_s: tail,
+        com_s: com,
+        head_s: head,
+        peak_wall_force: *view.wall_peak_force,
+    }
 }
 
 /// Steps one robot by a frame of `substeps` substeps, starting at substep
@@ -218,6 +267,7 @@ pub fn step_robot_frame(
     h: f64,
 ) -> FrameSample {
     let hf = h as f32;
+    *view.wall_peak_force = 0.0;
     let mut hoop_frames = vec![HoopFrame::default(); view.hoop_tension.len()];
     let mut contacts = 0u32;
     for s in 0..substeps {

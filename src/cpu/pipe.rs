@@ -13,14 +13,118 @@
 //! around, not only at the bottom, and a node pressed against any part of
 //! it obeys the same stick/slide test as on the ground.
 
+//!
+//! **A pipe route** ([`crate::route::Route`], [`route_wall`]): the same
+//! projection against the local wall. A node's nearest centreline point
+//! `c(s)` (tangent `t`) gives the radial direction `e_rho` (perpendicular
+//! to `t`) and distance `rho`; the wall there is the surface of radius
+//! `R(s)` of the profile, a cone of slope `R' = dR/ds` locally, whose
+//! inward normal in the meridian plane is `n = (e_rho - R' t) / sqrt(1 + R'^2)`.
+//! The penetration is `p = (rho - R(s)) / sqrt(1 + R'^2) + r` (exact for a
+//! torus, `R' = 0`, and for a cone). The node moves back by `p` along `n`;
+//! its motion along the wall's meridian `m = (t + R' e_rho) / sqrt(1 + R'^2)`
+//! (forward for the setae: toward the route's end) and around
+//! `e_theta = t x e_rho` sticks or slides by the same rule. The route is in
+//! the robot's build frame: a node's position there is
+//! `(origin - frame_origin) + position + displacement`, formed in f64.
+
 use super::contact::friction_keep;
 use super::RobotView;
 use crate::model::RobotInfo;
+use crate::route::Route;
+use glam::DVec3;
+
+/// The local wall of a route at a node (build frame): the outward unit
+/// normal, the penetration of a node of contact radius `r` (m, > 0 when it
+/// touches), the unit tangent along the wall's meridian and the
+/// centreline arclength.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wall {
+    /// Outward unit normal.
+    pub normal: DVec3,
+    /// Penetration, m (> 0: touching).
+    pub penetration: f64,
+    /// Unit tangent along the meridian, toward the route's end.
+    pub meridian: DVec3,
+    /// Arclength of the nearest centreline point, m.
+    pub s: f64,
+}
+
+/// The wall of `route` at `q` (build frame) for a node of contact radius
+/// `r`; `None` on the centreline itself (no radial direction).
+pub fn route_wall(route: &Route, q: DVec3, r: f64) -> Option<Wall> {
+    let near = route.nearest(q);
+    let radial = q - near.point;
+    // the nearest point's offset is perpendicular to the tangent; drop
+    // what rounding leaves along it
+    let radial = radial - near.tangent * radial.dot(near.tangent);
+    let rho = radial.length();
+    if rho == 0.0 || !rho.is_finite() {
+        return None;
+    }
+    let e_rho = radial / rho;
+    let (radius, slope) = route.profile.radius(near.s);
+    let norm = (1.0 + slope * slope).sqrt();
+    Some(Wall {
+        normal: (e_rho - slope * near.tangent) / norm,
+        penetration: (rho - radius) / norm + r,
+        meridian: (near.tangent + slope * e_rho) / norm,
+        s: near.s,
+    })
+}
+
+/// Resolves route-wall contact for every node of one robot; records the
+/// largest normal force on a node (`m p / h^2`) in the view; returns the
+/// number of nodes touching the wall.
+pub fn route(
+    robot: &RobotInfo,
+    route: &Route,
+    view: &mut RobotView,
+    inv_mass: &[f32],
+    h: f32,
+) -> u32 {
+    let params = &robot.params;
+    let r = params.contact_radius as f64;
+    let shift = DVec3::from_array(*view.origin) - DVec3::from_array(*view.frame_origin);
+    let mut count = 0;
+    let mut peak = *view.wall_peak_force;
+    for i in 0..view.position.len() {
+        if inv_mass[i] == 0.0 {
+            continue;
+        }
+        let p = DVec3::from_array(view.position[i].map(f64::from));
+        let d = DVec3::from_array(view.displacement[i].map(f64::from));
+        let Some(wall) = route_wall(route, shift + p + d, r) else {
+            continue;
+        };
+        let penetration = wall.penetration;
+        if penetration <= 0.0 || !penetration.is_finite() {
+            continue;
+        }
+        count += 1;
+        let around_axis = wall.meridian.cross(wall.normal);
+        // back onto the wall along the normal
+        let moved = d - wall.normal * penetration;
+        let normal = moved.dot(wall.normal);
+        let forward = moved.dot(wall.meridian);
+        let around = moved.dot(around_axis);
+        let keep = friction_keep(params, forward as f32, around as f32, penetration as f32) as f64;
+        let out = wall.normal * normal + (wall.meridian * forward + around_axis * around) * keep;
+        view.displacement[i] = out.as_vec3().to_array();
+        let force = (penetration / (inv_mass[i] as f64 * (h as f64) * (h as f64))) as f32;
+        peak = peak.max(force);
+    }
+    *view.wall_peak_force = peak;
+    count
+}
 
 /// Resolves pipe contact for every node of one robot; returns the number of
 /// nodes touching the wall.
-pub fn pipe(robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32]) -> u32 {
+pub fn pipe(robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) -> u32 {
     let params = &robot.params;
+    if let Some(r) = &params.route {
+        return route(robot, r, view, inv_mass, h);
+    }
     let Some(pipe) = params.pipe else {
         return 0;
     };

@@ -87,6 +87,9 @@ impl GpuBatch {
         substeps: u32,
     ) -> Result<Self, GpuError> {
         check_state(model, state)?;
+        if model.robots.iter().any(|r| r.params.route.is_some()) {
+            return Err(GpuError::Unsupported(ROUTES_ON_CPU.into()));
+        }
         let robots = model.robots.len();
         let per_dim = ctx.limits.max_compute_workgroups_per_dimension.max(1);
         GpuContext::check_limit(
@@ -561,6 +564,10 @@ impl GpuBatch {
         }
     }
 }
+
+/// Why a batch with a pipe route runs on the CPU reference.
+pub const ROUTES_ON_CPU: &str = "pipe routes run on the CPU reference only: the kernels \
+     simulate the straight pipe ([pipe] radius alone), not a route's bends, helices or radius profile";
 
 /// Loop iterations one invocation may run per dispatch on llvmpipe
 /// before its loops are ended (65535), less a margin for the end-of-frame

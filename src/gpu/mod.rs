@@ -134,4 +134,7 @@ pub enum GpuError {
     /// The state or model handed to the batch does not match it.
     #[error("{0}")]
     Mismatch(String),
+    /// The model holds something the kernels do not simulate.
+    #[error("{0}")]
+    Unsupported(String),
 }

@@ -21,6 +21,7 @@ use serde::Serialize;
 
 pub mod convergence;
 pub mod reduce;
+pub mod route;
 
 /// Strand strain past which a robot is flagged as overstretched.
 pub const OVERSTRETCH_LIMIT: f32 = 0.05;
@@ -52,6 +53,21 @@ pub struct FrameSample {
     pub max_strand_strain: f32,
     /// Every position and velocity is finite.
     pub finite: bool,
+    /// Progress along a pipe route (robots in one).
+    pub route: Option<RouteSample>,
+}
+
+/// Where a robot is along its pipe route at the end of a frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RouteSample {
+    /// Arclength of the hindmost node, m.
+    pub tail_s: f64,
+    /// Arclength of the centre of mass' nearest centreline point, m.
+    pub com_s: f64,
+    /// Arclength of the foremost node, m.
+    pub head_s: f64,
+    /// Largest normal force of the wall on one node during the frame, N.
+    pub peak_wall_force: f32,
 }
 
 impl FrameSample {
@@ -68,6 +84,7 @@ impl FrameSample {
             contact_fraction: 0.0,
             max_strand_strain: 0.0,
             finite: true,
+            route: None,
         }
     }
 
@@ -221,6 +238,31 @@ pub struct Summary {
     pub nodes: u32,
     /// Health failure, if any (then the speeds are not meaningful and NaN-free zeros).
     pub failure: Option<Failure>,
+    /// Pipe route: the centre of mass' speed along the route over the
+    /// steady cycles, m/s (NaN without a route).
+    #[serde(skip_serializing_if = "is_nan")]
+    pub route_speed_m_per_s: f64,
+    /// Pipe route: the centre of mass' arclength gained over the run, m.
+    #[serde(skip_serializing_if = "is_nan")]
+    pub route_progress_m: f64,
+    /// Pipe route: when the tail passed the end of the route's last bend
+    /// or helix (or radius change), s; NaN when it did not.
+    #[serde(skip_serializing_if = "is_nan")]
+    pub traverse_time_s: f64,
+    /// Pipe route: when it got stuck ([`route::Stuck`]), s; NaN when not.
+    #[serde(skip_serializing_if = "is_nan")]
+    pub stuck_time_s: f64,
+    /// Pipe route: the largest normal force of the wall on one node, N.
+    #[serde(skip_serializing_if = "is_nan")]
+    pub peak_wall_force_n: f64,
+    /// Pipe route: progress per section, stuck, peak wall force.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub route: Option<route::RouteSummary>,
+}
+
+/// Whether a summary figure is NaN (a pipe route's figure of a robot in none).
+fn is_nan(v: &f64) -> bool {
+    v.is_nan()
 }
 
 /// Linear interpolation of the COM x at time `t` in a sample series.
@@ -303,7 +345,31 @@ pub fn summarise(robot: &RobotInfo, samples: &[FrameSample], warmup_cycles: u32)
         body_length_m: robot.cell.body_length,
         nodes: robot.node_count,
         failure,
+        route_speed_m_per_s: f64::NAN,
+        route_progress_m: f64::NAN,
+        traverse_time_s: f64::NAN,
+        stuck_time_s: f64::NAN,
+        peak_wall_force_n: f64::NAN,
+        route: None,
     };
+    if let (Some(r), false) = (&robot.params.route, samples.is_empty()) {
+        let rs = route::summarise_route(r, samples, period, robot.cell.body_length);
+        let feature = route::feature_end(r);
+        summary.traverse_time_s = samples
+            .iter()
+            .find(|s| s.route.is_some_and(|p| p.tail_s >= feature))
+            .map_or(f64::NAN, |s| s.time);
+        summary.route_progress_m = rs.final_com_s_m - route::com_s_at(samples, 0.0);
+        summary.stuck_time_s = rs.stuck.map_or(f64::NAN, |s| s.time_s);
+        summary.peak_wall_force_n = rs.peak_wall_force_n;
+        if steady > 0 {
+            let t0 = warmup as f64 * period;
+            let t1 = (warmup + steady) as f64 * period;
+            summary.route_speed_m_per_s =
+                (route::com_s_at(samples, t1) - route::com_s_at(samples, t0)) / (t1 - t0);
+        }
+        summary.route = Some(rs);
+    }
     if summary.failure.is_some() || samples.is_empty() {
         return summary;
     }

@@ -235,6 +235,7 @@ mod tests {
             contact_fraction: 0.0,
             max_strand_strain: 0.0,
             finite: true,
+            route: None,
         }
     }
 

@@ -181,6 +181,41 @@ mod tests {
             .iter()
             .filter(|e| matches!(e.allowed, Allowed::OneOf(_)))
             .count();
-        assert_eq!(closed, 4, "every closed set is checked above");
+        // the kinds of a pipe route's sections, by their serde tag
+        let Some(Entry {
+            allowed: Allowed::OneOf(kinds),
+            ..
+        }) = entry("pipe.route.kind")
+        else {
+            panic!("pipe.route.kind is a closed set");
+        };
+        let sections = [
+            crate::scenario::RouteSection::Straight {
+                length: 1.0,
+                direction: None,
+            },
+            crate::scenario::RouteSection::Arc {
+                bend_radius: None,
+                angle_deg: None,
+                azimuth_deg: 0.0,
+            },
+            crate::scenario::RouteSection::Helix {
+                radius: 1.0,
+                pitch: 1.0,
+                turns: 1.0,
+                azimuth_deg: 0.0,
+            },
+        ];
+        let tags: Vec<String> = sections
+            .iter()
+            .map(|s| {
+                toml::Table::try_from(s).unwrap()["kind"]
+                    .as_str()
+                    .unwrap()
+                    .to_string()
+            })
+            .collect();
+        assert_eq!(*kinds, tags.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(closed, 5, "every closed set is checked above");
     }
 }

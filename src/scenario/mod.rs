@@ -33,7 +33,9 @@ pub use choices::{ActuatorCount, BodyKind, Direction, HoopModeKind, WaveformKind
 pub use docs::render_markdown;
 pub use keys::KEYS;
 pub use ranges::{Allowed, Bound, DefaultValue, Entry, Range};
-pub use sections::{Actuation, Geometry, Ground, MaterialConfig, PipeConfig, Solver, VolumeConfig};
+pub use sections::{
+    Actuation, Geometry, Ground, MaterialConfig, PipeConfig, RouteSection, Solver, VolumeConfig,
+};
 
 use crate::builder::{
     ActuatorLayout, Body, BraidedCylinder, Material, PlanarChain, RobotSpec, VolumeSpec,
@@ -41,7 +43,9 @@ use crate::builder::{
 use crate::cam::{TravellingWave, Waveform};
 use crate::error::{Error, Result};
 use crate::model::{Friction, Pipe, RobotParams};
+use crate::route::{Profile, Route, SectionSpec};
 use crate::toml_keys::{apply_overrides, location};
+use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 /// The embedded default scenario: the paper's 25 cm prototype.
@@ -57,6 +61,18 @@ pub const WATER_MAIN_TOML: &str = include_str!("../../assets/scenarios/water_mai
 pub const SMA_1CM_TOML: &str = include_str!("../../assets/scenarios/sma_1cm.toml");
 /// Hydraulic hoops pushing against a contractile mesh (section IV.B).
 pub const HYDRAULIC_TOML: &str = include_str!("../../assets/scenarios/hydraulic.toml");
+/// The water-main prototype through a 90 degree elbow (a pipe route).
+pub const ELBOW_90_TOML: &str = include_str!("../../assets/scenarios/elbow_90.toml");
+/// Through an S-bend (two opposite 45 degree arcs).
+pub const S_BEND_TOML: &str = include_str!("../../assets/scenarios/s_bend.toml");
+/// Through a 180 degree return bend.
+pub const U_BEND_TOML: &str = include_str!("../../assets/scenarios/u_bend.toml");
+/// Through a taper from 30 to 22 cm.
+pub const TAPER_TOML: &str = include_str!("../../assets/scenarios/taper.toml");
+/// Through an hourglass waist.
+pub const HOURGLASS_TOML: &str = include_str!("../../assets/scenarios/hourglass.toml");
+/// In a helical pipe.
+pub const SPIRAL_TOML: &str = include_str!("../../assets/scenarios/spiral.toml");
 
 /// Shipped scenarios by name.
 pub const EMBEDDED: &[(&str, &str)] = &[
@@ -66,6 +82,12 @@ pub const EMBEDDED: &[(&str, &str)] = &[
     ("water_main", WATER_MAIN_TOML),
     ("sma_1cm", SMA_1CM_TOML),
     ("hydraulic", HYDRAULIC_TOML),
+    ("elbow_90", ELBOW_90_TOML),
+    ("s_bend", S_BEND_TOML),
+    ("u_bend", U_BEND_TOML),
+    ("taper", TAPER_TOML),
+    ("hourglass", HOURGLASS_TOML),
+    ("spiral", SPIRAL_TOML),
 ];
 
 /// One robot scenario.
@@ -312,10 +334,11 @@ impl Scenario {
                     kinetic_lateral: gr.mu_kinetic_lateral.unwrap_or(gr.mu_kinetic) as f32,
                 })
                 .filter(Friction::is_anisotropic),
-                pipe: self.pipe.as_ref().map(|p| Pipe {
+                pipe: self.pipe.as_ref().filter(|p| !p.is_route()).map(|p| Pipe {
                     radius: p.radius as f32,
                     axis: [0.0, p.radius as f32],
                 }),
+                route: self.route().map(std::sync::Arc::new),
                 contact_radius: m.strand_radius as f32,
                 wave: self.wave(self.body_length())?,
                 c_max_ratio: a.c_max,
@@ -328,6 +351,81 @@ impl Scenario {
                     * self.wave(self.body_length())?.period(),
             },
         })
+    }
+
+    /// The pipe's radius profile along the arclength.
+    pub fn pipe_profile(&self) -> Option<Profile> {
+        let p = self.pipe.as_ref()?;
+        Some(if let Some(end) = p.end_radius {
+            let start = p.taper_start.unwrap_or(f64::NAN);
+            let length = p.taper_length.unwrap_or(f64::NAN);
+            Profile::Table(vec![(start, p.radius), (start + length, end)])
+        } else if let Some(throat) = p.throat_radius {
+            Profile::Hourglass {
+                radius: p.radius,
+                throat,
+                centre: p.waist_centre.unwrap_or(f64::NAN),
+                length: p.waist_length.unwrap_or(f64::NAN),
+            }
+        } else if let Some(table) = &p.radius_table {
+            Profile::Table(table.iter().map(|&[s, r]| (s, r)).collect())
+        } else {
+            Profile::Constant(p.radius)
+        })
+    }
+
+    /// The route's sections as the builder takes them (arcs without their
+    /// own radius or angle take `pipe.bend_radius`, `pipe.bend_angle_deg`;
+    /// NaN where neither is given, which validation rejects).
+    pub fn route_sections(&self) -> Vec<SectionSpec> {
+        let Some(p) = self.pipe.as_ref() else {
+            return Vec::new();
+        };
+        p.route
+            .iter()
+            .map(|sec| match *sec {
+                RouteSection::Straight { length, .. } => SectionSpec::Straight { length },
+                RouteSection::Arc {
+                    bend_radius,
+                    angle_deg,
+                    azimuth_deg,
+                } => SectionSpec::Arc {
+                    radius: bend_radius.or(p.bend_radius).unwrap_or(f64::NAN),
+                    angle: angle_deg
+                        .or(p.bend_angle_deg)
+                        .unwrap_or(f64::NAN)
+                        .to_radians(),
+                    azimuth: azimuth_deg.to_radians(),
+                },
+                RouteSection::Helix {
+                    radius,
+                    pitch,
+                    turns,
+                    azimuth_deg,
+                } => SectionSpec::Helix {
+                    radius,
+                    pitch,
+                    turns,
+                    azimuth: azimuth_deg.to_radians(),
+                },
+            })
+            .collect()
+    }
+
+    /// The pipe route in the robot's build frame, if the pipe is one: it
+    /// starts `pipe.start` behind the robot's tail (x = -L / 2: the builder
+    /// centres the body on its origin) along +x, its axis at the height of
+    /// the radius there (the lowest line at z = 0).
+    pub fn route(&self) -> Option<Route> {
+        let p = self.pipe.as_ref().filter(|p| p.is_route())?;
+        let profile = self.pipe_profile()?;
+        let start = p.start.unwrap_or(0.0);
+        let height = profile.radius(start).0;
+        Some(Route::build(
+            DVec3::new(-0.5 * self.body_length() - start, 0.0, height),
+            &self.route_sections(),
+            profile,
+        ))
     }
 
     /// Substeps per frame.

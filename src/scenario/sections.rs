@@ -183,13 +183,110 @@ pub struct Ground {
     pub viscous_drag: f64,
 }
 
-/// `[pipe]`: the robot crawls inside a straight pipe along its axis (x),
-/// whose lowest line is at z = 0. The wall has the ground's friction.
+/// `[pipe]`: the robot crawls inside a pipe, whose lowest line is at z = 0
+/// at the robot's tail. The wall has the ground's friction. With `radius`
+/// alone the pipe is straight along the robot's axis (x); a `route`, a
+/// radius profile (`taper`, `hourglass`, `radius_table`) or `start` make
+/// it a route (src/route.rs, docs/physics.md "Pipe routes").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PipeConfig {
-    /// Inner radius of the pipe, m.
+    /// Inner radius of the pipe, m (at the start; a profile changes it).
     pub radius: f64,
+    /// Arclength of the robot's tail along the route at rest, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<f64>,
+    /// Bend radius of the arcs that give none, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bend_radius: Option<f64>,
+    /// Bend angle of the arcs that give none, degrees.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bend_angle_deg: Option<f64>,
+    /// The centreline's sections from the start, along +x at first.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub route: Vec<RouteSection>,
+    /// A linear taper: the radius changes from `radius` to `end_radius`
+    /// over `[taper_start, taper_start + taper_length]` (m of arclength).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_radius: Option<f64>,
+    /// Arclength where the taper begins, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub taper_start: Option<f64>,
+    /// Length of the taper, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub taper_length: Option<f64>,
+    /// An hourglass waist: the radius narrows from `radius` to
+    /// `throat_radius` at `waist_centre` and back over `waist_length` (a
+    /// raised cosine).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub throat_radius: Option<f64>,
+    /// Arclength of the waist's centre, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waist_centre: Option<f64>,
+    /// Length of the waist, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waist_length: Option<f64>,
+    /// The radius as `[[s, radius], ...]` pairs, s increasing (m, m),
+    /// linear between them and constant beyond.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius_table: Option<Vec<[f64; 2]>>,
+}
+
+impl PipeConfig {
+    /// Whether the pipe is a route (any key beyond `radius`).
+    pub fn is_route(&self) -> bool {
+        self.start.is_some()
+            || self.bend_radius.is_some()
+            || self.bend_angle_deg.is_some()
+            || !self.route.is_empty()
+            || self.end_radius.is_some()
+            || self.taper_start.is_some()
+            || self.taper_length.is_some()
+            || self.throat_radius.is_some()
+            || self.waist_centre.is_some()
+            || self.waist_length.is_some()
+            || self.radius_table.is_some()
+    }
+}
+
+/// One section of a pipe route (`[[pipe.route]]`, by `kind`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RouteSection {
+    /// A straight run.
+    Straight {
+        /// Length, m.
+        length: f64,
+        /// The direction it runs (any length), if given: it must be the
+        /// route's tangent there (a different one is a kink).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        direction: Option<[f64; 3]>,
+    },
+    /// A circular arc.
+    Arc {
+        /// Bend radius of the centreline, m (default `pipe.bend_radius`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        bend_radius: Option<f64>,
+        /// Bend angle, degrees (default `pipe.bend_angle_deg`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        angle_deg: Option<f64>,
+        /// Which way it bends about the tangent, degrees: 0 toward the
+        /// start frame's +y, 90 toward its +z (up).
+        #[serde(default)]
+        azimuth_deg: f64,
+    },
+    /// A helical turn, its axis on the side `azimuth_deg`.
+    Helix {
+        /// Helix radius, m.
+        radius: f64,
+        /// Advance per turn along the helix axis, m.
+        pitch: f64,
+        /// Turns.
+        turns: f64,
+        /// The side of the helix axis about the tangent, degrees.
+        #[serde(default)]
+        azimuth_deg: f64,
+    },
 }
 
 /// `[volume]`: a hydrostatic skeleton. The fluid between the mesh (skin)

@@ -5,10 +5,11 @@
 use super::choices::{ActuatorCount, BodyKind, WaveformKind, EVERY_RING};
 use super::keys::KEYS;
 use super::ranges::Range;
-use super::Scenario;
+use super::{RouteSection, Scenario};
 use crate::cam::Waveform;
 use crate::error::Result;
 use crate::model::MAX_VOLUME_RINGS;
+use crate::route::SectionSpec;
 use crate::toml_keys::invalid;
 
 /// A range that depends on other keys: `allowed range [lo, hi]; why`.
@@ -92,6 +93,7 @@ impl Scenario {
         self.check_actuation()?;
         self.check_ground()?;
         self.check_pipe_and_volume()?;
+        self.check_route()?;
         self.check_solver()
     }
 
@@ -277,6 +279,251 @@ impl Scenario {
                     ),
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// A pipe route: its profile, its sections (no kink, bends wider than
+    /// the pipe, helix turns apart) and the robot on its first straight.
+    fn check_route(&self) -> Result<()> {
+        let Some(p) = self.pipe.as_ref().filter(|p| p.is_route()) else {
+            return Ok(());
+        };
+        let profiles = [
+            p.end_radius.is_some(),
+            p.throat_radius.is_some(),
+            p.radius_table.is_some(),
+        ];
+        if profiles.iter().filter(|&&b| b).count() > 1 {
+            return Err(invalid(
+                "pipe.radius_table",
+                "(several)",
+                "give at most one radius profile: a taper (pipe.end_radius), an hourglass \
+                 (pipe.throat_radius) or pipe.radius_table",
+            ));
+        }
+        let length = Range::above(0.0, 1000.0);
+        let place = Range::closed(-100.0, 1000.0);
+        let radius = Range::above(0.0, 10.0);
+        let needs = |key: &str, v: Option<f64>, with: &str| {
+            v.ok_or_else(|| invalid(key, "(unset)", format!("required with {with}")))
+        };
+        if p.end_radius.is_some() || p.taper_start.is_some() || p.taper_length.is_some() {
+            let end = needs("pipe.end_radius", p.end_radius, "pipe.taper_start")?;
+            let start = needs("pipe.taper_start", p.taper_start, "pipe.end_radius")?;
+            let l = needs("pipe.taper_length", p.taper_length, "pipe.end_radius")?;
+            check_range("pipe.taper_start", start, place, "an arclength in m")?;
+            check_range("pipe.taper_length", l, length, "a length in m")?;
+            check_range("pipe.end_radius", end, radius, "a radius in m")?;
+        }
+        if p.throat_radius.is_some() || p.waist_centre.is_some() || p.waist_length.is_some() {
+            let throat = needs("pipe.throat_radius", p.throat_radius, "pipe.waist_centre")?;
+            let centre = needs("pipe.waist_centre", p.waist_centre, "pipe.throat_radius")?;
+            let l = needs("pipe.waist_length", p.waist_length, "pipe.throat_radius")?;
+            check_range("pipe.waist_centre", centre, place, "an arclength in m")?;
+            check_range("pipe.waist_length", l, length, "a length in m")?;
+            check_range(
+                "pipe.throat_radius",
+                throat,
+                Range::above(0.0, p.radius),
+                "the waist is narrower than pipe.radius",
+            )?;
+        }
+        if let Some(table) = &p.radius_table {
+            if table.is_empty() {
+                return Err(invalid(
+                    "pipe.radius_table",
+                    "[]",
+                    "give one [s, radius] pair at least",
+                ));
+            }
+            for (k, &[s, r]) in table.iter().enumerate() {
+                check_range("pipe.radius_table", r, radius, "each radius in m")?;
+                check_range("pipe.radius_table", s, place, "each arclength in m")?;
+                if k > 0 && s <= table[k - 1][0] {
+                    return Err(invalid(
+                        "pipe.radius_table",
+                        format!("[{s}, {r}]"),
+                        format!(
+                            "the table's s must increase strictly: entry {k} (s = {s} m) follows s = {} m",
+                            table[k - 1][0]
+                        ),
+                    ));
+                }
+            }
+        }
+        let profile = self.pipe_profile().expect("a pipe");
+        let specs = self.route_sections();
+        let mut s0 = 0.0;
+        for (i, (sec, spec)) in p.route.iter().zip(&specs).enumerate() {
+            let key = |leaf: &str| format!("pipe.route[{i}].{leaf}");
+            let before =
+                crate::route::Route::build(glam::DVec3::ZERO, &specs[..i], profile.clone());
+            let (_, tangent) = before.at(before.length);
+            let span = match *spec {
+                SectionSpec::Straight { length: l } => {
+                    check_range(&key("length"), l, length, "a length in m")?;
+                    if let RouteSection::Straight {
+                        direction: Some(d), ..
+                    } = sec
+                    {
+                        let d = glam::DVec3::from_array(*d);
+                        let shown = format!("[{}, {}, {}]", d.x, d.y, d.z);
+                        if d.length() == 0.0 || !d.is_finite() {
+                            return Err(invalid(&key("direction"), shown, "a nonzero direction"));
+                        }
+                        let turn = d.normalize().dot(tangent).clamp(-1.0, 1.0).acos();
+                        if turn > 1e-6 {
+                            return Err(invalid(
+                                &key("direction"),
+                                shown,
+                                format!(
+                                    "a kink (tangent discontinuity): the route's tangent at s = {s0} m is \
+                                     [{:.6}, {:.6}, {:.6}] and this straight turns {:.4} deg from it; \
+                                     join them with an arc",
+                                    tangent.x,
+                                    tangent.y,
+                                    tangent.z,
+                                    turn.to_degrees()
+                                ),
+                            ));
+                        }
+                    }
+                    l
+                }
+                SectionSpec::Arc {
+                    radius: rb,
+                    angle,
+                    azimuth,
+                } => {
+                    if rb.is_nan() {
+                        return Err(invalid(
+                            &key("bend_radius"),
+                            "(unset)",
+                            "an arc needs a bend radius: here or as pipe.bend_radius",
+                        ));
+                    }
+                    if angle.is_nan() {
+                        return Err(invalid(
+                            &key("angle_deg"),
+                            "(unset)",
+                            "an arc needs a bend angle: here or as pipe.bend_angle_deg",
+                        ));
+                    }
+                    check_range(
+                        &key("angle_deg"),
+                        angle.to_degrees(),
+                        Range::above(0.0, 360.0),
+                        "a bend angle in degrees",
+                    )?;
+                    check_range(
+                        &key("azimuth_deg"),
+                        azimuth.to_degrees(),
+                        Range::closed(-360.0, 360.0),
+                        "an azimuth in degrees",
+                    )?;
+                    let wall = profile.max_over(s0, s0 + rb * angle);
+                    check_range(
+                        &key("bend_radius"),
+                        rb,
+                        Range::above(wall, 100.0),
+                        &format!(
+                            "the bend radius must exceed the pipe's radius over the bend ({wall} m): \
+                             a bend no wider than the pipe folds its inner wall"
+                        ),
+                    )?;
+                    rb * angle
+                }
+                SectionSpec::Helix {
+                    radius: a,
+                    pitch,
+                    turns,
+                    azimuth,
+                } => {
+                    check_range(
+                        &key("radius"),
+                        a,
+                        Range::above(0.0, 100.0),
+                        "a helix radius in m",
+                    )?;
+                    check_range(
+                        &key("pitch"),
+                        pitch,
+                        Range::above(0.0, 100.0),
+                        "a pitch in m",
+                    )?;
+                    check_range(
+                        &key("turns"),
+                        turns,
+                        Range::above(0.0, 100.0),
+                        "a number of turns",
+                    )?;
+                    check_range(
+                        &key("azimuth_deg"),
+                        azimuth.to_degrees(),
+                        Range::closed(-360.0, 360.0),
+                        "an azimuth in degrees",
+                    )?;
+                    let c = pitch / std::f64::consts::TAU;
+                    let k = (a * a + c * c).sqrt();
+                    let l = k * std::f64::consts::TAU * turns;
+                    let wall = profile.max_over(s0, s0 + l);
+                    let curvature_radius = k * k / a;
+                    if curvature_radius <= wall {
+                        return Err(invalid(
+                            &key("radius"),
+                            a,
+                            format!(
+                                "the helix's curvature radius (a^2 + c^2) / a = {curvature_radius} m \
+                                 must exceed the pipe's radius over it ({wall} m): a tighter turn \
+                                 folds its inner wall"
+                            ),
+                        ));
+                    }
+                    let apart = 2.0 * wall * a / k;
+                    check_range(
+                        &key("pitch"),
+                        pitch,
+                        Range::above(apart, 100.0),
+                        "the helix's turns must not overlap: the pitch must exceed the pipe's \
+                         width along the helix axis, 2 R a / sqrt(a^2 + c^2)",
+                    )?;
+                    l
+                }
+            };
+            s0 += span;
+        }
+        // the robot at its start
+        let start = p.start.unwrap_or(0.0);
+        let body = self.body_length();
+        let outer = self.geometry.rest_radius + self.material.strand_radius;
+        let narrowest = profile.min_over(start, start + body);
+        if narrowest < outer * (1.0 - 1e-9) {
+            return Err(invalid(
+                "pipe.start",
+                start,
+                format!(
+                    "the robot does not fit the pipe at its start: its outer radius (rest radius + \
+                     strand radius = {outer} m) exceeds the pipe's radius ({narrowest} m) over its \
+                     body, s in [{start}, {}] m",
+                    start + body
+                ),
+            ));
+        }
+        let first_straight = match specs.first() {
+            Some(SectionSpec::Straight { length }) => *length,
+            _ => 0.0,
+        };
+        if start + body > first_straight + 1e-9 {
+            return Err(invalid(
+                "pipe.start",
+                start,
+                format!(
+                    "the robot is built straight: at rest (tail at s = {start} m, head at s = {} m) \
+                     it must lie on the route's first straight run (s up to {first_straight} m)",
+                    start + body
+                ),
+            ));
         }
         Ok(())
     }

@@ -128,6 +128,21 @@ pub const METRICS: &[MetricColumn] = &[
     ),
     metric!(contact_fraction, "ground contact fraction", "-", true),
     metric!(max_strand_strain, "largest strand strain", "-", false),
+    metric!(
+        route_speed_m_per_s,
+        "speed along the pipe route",
+        "m/s",
+        true
+    ),
+    metric!(route_progress_m, "progress along the pipe route", "m", true),
+    metric!(
+        traverse_time_s,
+        "time to traverse the route's bends",
+        "s",
+        true
+    ),
+    metric!(stuck_time_s, "time stuck in the pipe route", "s", true),
+    metric!(peak_wall_force_n, "peak wall force on a node", "N", true),
     metric!(warmup_cycles, "warm-up cycles", int),
     metric!(steady_cycles, "steady cycles", int),
     metric!(mass_kg, "mass", "kg", false),
@@ -387,6 +402,25 @@ mod tests {
             .map(|k| k.as_str())
             .filter(|k| *k != "failure")
             .collect();
+        // a robot in a pipe route has the route's figures too (one frame)
+        let elbow = crate::scenario::Scenario::embedded("elbow_90").unwrap();
+        let mut sim = crate::sim::Simulation::from_scenario(&elbow).unwrap();
+        sim.step_frame();
+        let mut summary = sim.summaries(0)[0].clone();
+        // NaN (and so not written) until a steady cycle, a traverse and a
+        // stuck robot exist
+        summary.route_speed_m_per_s = 0.0;
+        summary.traverse_time_s = 0.0;
+        summary.stuck_time_s = 0.0;
+        let routed = serde_json::to_value(summary).unwrap();
+        let extra: Vec<String> = routed
+            .as_object()
+            .unwrap()
+            .keys()
+            .filter(|k| *k != "failure" && *k != "route" && !fields.contains(&k.as_str()))
+            .cloned()
+            .collect();
+        fields.extend(extra.iter().map(String::as_str));
         fields.sort_unstable();
         let mut columns: Vec<&str> = METRICS.iter().map(|m| m.column).collect();
         columns.sort_unstable();

@@ -1,0 +1,351 @@
+//! Pipe routes (src/route.rs, src/cpu/pipe.rs; docs/physics.md "Pipe
+//! routes"): the straight pipe keeps its numbers, bad routes are refused
+//! naming key, value and reason, and a node on a bend's outer and inner
+//! wall and on a taper's wall feels the closed-form normal force and
+//! sticks or slides by Coulomb's rule.
+
+mod support;
+
+use braidworm::builder::{default_params, single_node};
+use braidworm::cam::{TravellingWave, WaveDirection, Waveform};
+use braidworm::model::Model;
+use braidworm::route::{Profile, Route, SectionSpec};
+use braidworm::scenario::Scenario;
+use braidworm::sim::Simulation;
+use glam::DVec3;
+use std::f64::consts::FRAC_PI_4;
+use std::sync::Arc;
+use support::cli::run_args;
+use support::files::fresh_dir;
+
+/// `water_main` for 0.5 s on the CPU: the centre of mass, the tracked
+/// node, the contact fraction and a hash of every position.
+fn water_main_bits() -> Vec<u64> {
+    let scenario = Scenario::embedded("water_main").expect("embedded");
+    let mut sim = Simulation::from_scenario(&scenario).expect("builds");
+    sim.threads = 1;
+    for _ in 0..50 {
+        sim.step_frame();
+    }
+    let last = sim.samples[0].last().expect("a frame").clone();
+    assert!(last.route.is_none(), "a straight pipe is no route");
+    let mut bits: Vec<u64> = last.com.iter().map(|v| v.to_bits()).collect();
+    bits.extend(last.tracked_position.iter().map(|v| v.to_bits()));
+    bits.push(last.contact_fraction.to_bits());
+    let mut h = 0xcbf29ce484222325u64;
+    for p in &sim.state.position {
+        for v in p {
+            h = (h ^ v.to_bits() as u64).wrapping_mul(0x100000001b3);
+        }
+    }
+    bits.push(h);
+    bits
+}
+
+/// `[pipe] radius` alone is the straight pipe of before the routes: the
+/// numbers recorded from the base commit f1d6448 (this test's function run
+/// there), bit for bit.
+#[test]
+fn straight_pipe_keeps_its_bits() {
+    let recorded: [u64; 8] = [
+        0x3f812a546efdf3b0,
+        0x3ee23af60d0192ee,
+        0x3fc31cace5aebbba,
+        0x3f85a1f970680000,
+        0x3f19768c98000000,
+        0x3f7b2bba93520000,
+        0x3fa6afad5414aafb,
+        0x714b6d37b585545e,
+    ];
+    assert_eq!(water_main_bits(), recorded);
+}
+
+/// A `water_main` with `pipe` as its `[pipe]` section, written to a file.
+fn with_pipe(dir: &std::path::Path, name: &str, pipe: &str) -> String {
+    let text = braidworm::scenario::EMBEDDED
+        .iter()
+        .find(|(n, _)| *n == "water_main")
+        .expect("water_main")
+        .1;
+    let (before, after) = text.split_once("[pipe]").expect("a [pipe]");
+    let rest = after.split_once("[solver]").expect("a [solver]").1;
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, format!("{before}{pipe}\n[solver]{rest}")).expect("writes");
+    path.display().to_string()
+}
+
+#[track_caller]
+fn refused_with(path: &str, parts: &[&str]) {
+    let run = run_args(&["run", path, "--backend", "cpu"]);
+    let line = run.refused();
+    for p in parts {
+        assert!(line.contains(p), "{p:?} not in: {line}");
+    }
+}
+
+#[test]
+fn bad_routes_are_refused_naming_key_value_and_reason() {
+    let dir = fresh_dir("bad-routes");
+    let kink = with_pipe(
+        &dir,
+        "kink",
+        "[pipe]\nradius = 0.15\n[[pipe.route]]\nkind = \"straight\"\nlength = 1.0\n\
+         [[pipe.route]]\nkind = \"straight\"\nlength = 1.0\ndirection = [1.0, 1.0, 0.0]\n",
+    );
+    refused_with(
+        &kink,
+        &[
+            "pipe.route[1].direction",
+            "[1, 1, 0]",
+            "kink",
+            "45.0000 deg",
+        ],
+    );
+    let tight = with_pipe(
+        &dir,
+        "tight",
+        "[pipe]\nradius = 0.15\nbend_radius = 0.12\nbend_angle_deg = 90.0\n\
+         [[pipe.route]]\nkind = \"straight\"\nlength = 1.0\n[[pipe.route]]\nkind = \"arc\"\n",
+    );
+    refused_with(
+        &tight,
+        &[
+            "pipe.route[1].bend_radius",
+            "0.12",
+            "exceed the pipe's radius",
+        ],
+    );
+    let table = with_pipe(
+        &dir,
+        "table",
+        "[pipe]\nradius = 0.15\nradius_table = [[0.0, 0.15], [2.0, 0.16], [1.5, 0.17]]\n",
+    );
+    refused_with(
+        &table,
+        &["pipe.radius_table", "[1.5, 0.17]", "increase strictly"],
+    );
+    let narrow = with_pipe(
+        &dir,
+        "narrow",
+        "[pipe]\nradius = 0.15\nend_radius = 0.12\ntaper_start = 0.3\ntaper_length = 0.2\n",
+    );
+    refused_with(
+        &narrow,
+        &["pipe.start", "does not fit the pipe at its start"],
+    );
+    let helix = with_pipe(
+        &dir,
+        "helix",
+        "[pipe]\nradius = 0.15\n[[pipe.route]]\nkind = \"straight\"\nlength = 1.0\n\
+         [[pipe.route]]\nkind = \"helix\"\nradius = 0.5\npitch = 0.1\nturns = 2.0\n",
+    );
+    refused_with(&helix, &["pipe.route[1].pitch", "0.1", "must not overlap"]);
+}
+
+/// Every shipped route builds, and its robot starts where `pipe.start` says.
+#[test]
+fn shipped_routes_place_the_robot_at_its_start() {
+    for name in [
+        "elbow_90",
+        "s_bend",
+        "u_bend",
+        "taper",
+        "hourglass",
+        "spiral",
+    ] {
+        let s = Scenario::embedded(name).expect("embedded");
+        let route = s.route().expect("a route");
+        let start = s.pipe.as_ref().and_then(|p| p.start).unwrap_or(0.0);
+        let model = braidworm::builder::build_batch(&[s.robot_spec().expect("spec")]);
+        let (lo, hi) = model
+            .rest_position
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+                let q = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+                let s = route.nearest(q).s;
+                (lo.min(s), hi.max(s))
+            });
+        assert!(
+            (lo - start).abs() < 1e-3,
+            "{name}: tail at s = {lo}, not {start}"
+        );
+        assert!(
+            (hi - start - s.body_length()).abs() < 1e-3,
+            "{name}: head at s = {hi}"
+        );
+    }
+}
+
+const G: f32 = 9.81;
+const MASS: f64 = 0.01;
+const R: f64 = 0.15;
+
+fn wave() -> TravellingWave {
+    TravellingWave::from_frequency(Waveform::Sine, 1.0, 1.0, 1.0, WaveDirection::HeadToTail)
+        .unwrap()
+}
+
+/// A single node at `at` in `route`, gravity `gravity`, friction `mu`.
+fn node_in(route: Route, at: DVec3, gravity: DVec3, mu: (f32, f32)) -> Model {
+    let mut params = default_params(wave(), 0.0);
+    params.ground = false;
+    params.gravity = gravity.as_vec3().to_array();
+    params.mu_static = mu.0;
+    params.mu_kinetic = mu.1;
+    params.route = Some(Arc::new(route));
+    single_node(MASS, at.as_vec3().to_array(), params)
+}
+
+/// A 90 degree elbow of bend radius 1 m turning toward +y at x = 0.
+fn elbow() -> Route {
+    Route::build(
+        DVec3::new(-1.0, 0.0, 0.0),
+        &[
+            SectionSpec::Straight { length: 1.0 },
+            SectionSpec::Arc {
+                radius: 1.0,
+                angle: std::f64::consts::FRAC_PI_2,
+                azimuth: 0.0,
+            },
+            SectionSpec::Straight { length: 1.0 },
+        ],
+        Profile::Constant(R),
+    )
+}
+
+/// The bend's centreline point at 45 degrees and the outward direction
+/// from the bend's centre there.
+fn bend_45() -> (DVec3, DVec3) {
+    let out = DVec3::new(FRAC_PI_4.sin(), -FRAC_PI_4.cos(), 0.0);
+    (DVec3::new(0.0, 1.0, 0.0) + out, out)
+}
+
+fn run(model: Model, h: f64, frames: u32) -> Simulation {
+    let mut sim = Simulation::new(model, h, 10);
+    sim.threads = 1;
+    for _ in 0..frames {
+        sim.step_frame();
+    }
+    sim
+}
+
+fn position(sim: &Simulation) -> DVec3 {
+    DVec3::from_array(sim.state.world_position(0, 0))
+}
+
+/// A node pressed on the bend's outer wall (gravity along the outward
+/// normal there) and one pressed on its inner wall (gravity toward the
+/// bend's centre) stay put, the wall holding them with `m g`.
+#[test]
+fn node_on_the_outer_and_inner_wall_of_a_bend() {
+    let r = default_params(wave(), 0.0).contact_radius as f64;
+    let (centre, out) = bend_45();
+    for (side, dir) in [("outer", out), ("inner", -out)] {
+        let at = centre + dir * (R - r);
+        // h = 1 ms: the penetration per substep, g h^2 ~ 1e-5 m, well above
+        // the f32 rounding of the positions
+        let sim = run(node_in(elbow(), at, dir * G as f64, (0.5, 0.4)), 1e-3, 20);
+        let moved = (position(&sim) - at).length();
+        assert!(moved < 1e-6, "{side}: moved {moved} m");
+        let force = sim.samples[0]
+            .last()
+            .unwrap()
+            .route
+            .unwrap()
+            .peak_wall_force as f64;
+        let expected = MASS * G as f64;
+        assert!(
+            (force - expected).abs() < 1e-3 * expected,
+            "{side}: wall force {force} N, m g = {expected} N"
+        );
+    }
+}
+
+/// On the outer wall with gravity tilted along the route by `tan phi`:
+/// below `mu_s` it sticks, above it slides along the tangent with
+/// `a = g (sin phi - mu_k cos phi)` (from rest: the curvature's
+/// centripetal part is second order over the 0.05 s).
+#[test]
+fn coulomb_sticking_and_sliding_on_a_bend() {
+    let r = default_params(wave(), 0.0).contact_radius as f64;
+    let (centre, out) = bend_45();
+    let tangent = DVec3::new(FRAC_PI_4.cos(), FRAC_PI_4.sin(), 0.0);
+    let at = centre + out * (R - r);
+    let (mu_s, mu_k) = (0.3f32, 0.2f32);
+    for phi_deg in [10.0f64, 30.0] {
+        let phi = phi_deg.to_radians();
+        let g = (out * phi.cos() + tangent * phi.sin()) * G as f64;
+        let frames = 50; // 0.05 s
+        let sim = run(node_in(elbow(), at, g, (mu_s, mu_k)), 1e-4, frames);
+        let t = frames as f64 * 1e-3;
+        let along = (position(&sim) - at).dot(tangent);
+        if phi.tan() < mu_s as f64 {
+            assert!(along.abs() < 1e-7, "{phi_deg} deg: sticks, moved {along}");
+        } else {
+            let a = G as f64 * (phi.sin() - mu_k as f64 * phi.cos());
+            let expected = 0.5 * a * t * t;
+            // first order in h: the discrete sum runs h / t ahead
+            assert!(
+                (along - expected).abs() < 0.01 * expected,
+                "{phi_deg} deg: slid {along} m, 1/2 a t^2 = {expected} m"
+            );
+        }
+    }
+}
+
+/// A node on the bottom of a taper (radius falling 4 cm over 10 cm along
+/// +x, a wall inclined by beta = atan 0.4 to the axis), gravity down: the
+/// wall is an incline of angle beta; it holds the node with
+/// `m g cos beta` and the node slides toward the wide end with
+/// `a = g (sin beta - mu_k cos beta)` (tan beta > mu_s).
+#[test]
+fn node_on_a_taper_wall_slides_down_its_incline() {
+    let r = default_params(wave(), 0.0).contact_radius as f64;
+    let route = Route::build(
+        DVec3::new(-1.0, 0.0, 0.0),
+        &[SectionSpec::Straight { length: 2.0 }],
+        Profile::Table(vec![(0.9, 0.15), (1.1, 0.07)]),
+    );
+    let slope = -0.4f64;
+    let beta = slope.abs().atan();
+    // on the bottom line at s = 1.0, radius 0.11, at distance r from the wall
+    let wall = DVec3::new(0.0, 0.0, -0.11);
+    let normal = DVec3::new(-slope, 0.0, -1.0).normalize(); // outward
+    let at = wall - normal * r;
+    let (mu_s, mu_k) = (0.2f32, 0.1f32);
+    // h = 1 ms (the penetration g h^2 cos beta well above the f32
+    // rounding of the positions), 30 substeps: it stays on the taper
+    let (h, frames) = (1e-3, 3);
+    let sim = run(
+        node_in(route, at, DVec3::new(0.0, 0.0, -G as f64), (mu_s, mu_k)),
+        h,
+        frames,
+    );
+    let n = (frames * 10) as f64;
+    let down = DVec3::new(-beta.cos(), 0.0, -beta.sin()); // toward the wide end
+    let moved = position(&sim) - at;
+    let a = G as f64 * (beta.sin() - mu_k as f64 * beta.cos());
+    // symplectic Euler under a constant a: x_n = a h^2 n (n + 1) / 2
+    let expected = a * h * h * n * (n + 1.0) / 2.0;
+    assert!(
+        (moved.dot(down) - expected).abs() < 1e-3 * expected,
+        "slid {} m, a h^2 n (n + 1) / 2 = {expected} m",
+        moved.dot(down)
+    );
+    assert!(
+        moved.dot(normal).abs() < 1e-6,
+        "left the wall: {}",
+        moved.dot(normal)
+    );
+    let force = sim.samples[0]
+        .last()
+        .unwrap()
+        .route
+        .unwrap()
+        .peak_wall_force as f64;
+    let expected = MASS * G as f64 * beta.cos();
+    assert!(
+        (force - expected).abs() < 1e-3 * expected,
+        "wall force {force} N, m g cos beta = {expected} N"
+    );
+}
