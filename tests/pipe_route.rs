@@ -349,3 +349,87 @@ fn node_on_a_taper_wall_slides_down_its_incline() {
         "wall force {force} N, m g cos beta = {expected} N"
     );
 }
+
+/// The kernels simulate the straight pipe only: a batch with a route is
+/// refused by the GPU batch, and a device runs it on the CPU reference
+/// with a warning.
+#[test]
+fn a_route_runs_on_the_cpu_reference_with_a_warning() {
+    let Some((ctx, kernels)) = support::gpu::gpu() else {
+        return;
+    };
+    let s = Scenario::embedded("elbow_90").expect("embedded");
+    let model = braidworm::builder::build_batch(&[s.robot_spec().expect("spec")]);
+    let state = braidworm::state::State::at_rest(&model);
+    let refused = braidworm::gpu::batch::GpuBatch::new(
+        ctx.clone(),
+        kernels.clone(),
+        &model,
+        &state,
+        s.solver.substep,
+        s.substeps_per_frame(),
+    );
+    assert!(
+        matches!(refused, Err(braidworm::gpu::GpuError::Unsupported(_))),
+        "the GPU batch refuses a route"
+    );
+    let device = braidworm::sim::Device::gpu(ctx, kernels);
+    let sim = device
+        .simulation(model, s.solver.substep, s.substeps_per_frame())
+        .expect("a simulation");
+    assert_eq!(sim.backend_name(), "cpu");
+    let warning = sim.fallback_warning().expect("a warning");
+    assert!(warning.contains("CPU reference only"), "{warning}");
+}
+
+/// `braidworm run` of a route writes its progress: the tail, centre of
+/// mass and head arclength in `timeseries.csv` (the head ahead of the
+/// tail by about a body length, the centre of mass advancing) and the
+/// route's figures in `summary.json`.
+#[test]
+fn a_route_run_reports_its_progress() {
+    let out = support::files::temp_dir("elbow-run");
+    let out_s = out.display().to_string();
+    support::cli::run_ok(support::cli::braidworm().args([
+        "run",
+        "elbow_90",
+        "--backend",
+        "cpu",
+        "--duration",
+        "3.98",
+        "--out",
+        &out_s,
+    ]));
+    let (header, rows) = support::files::read_csv_numbers(&out.join("timeseries.csv"));
+    let tail = support::files::column(&header, "tail_s_m");
+    let com = support::files::column(&header, "com_s_m");
+    let head = support::files::column(&header, "head_s_m");
+    let force = support::files::column(&header, "peak_wall_force_n");
+    let (first, last) = (&rows[0], &rows[rows.len() - 1]);
+    assert!(
+        (first[tail] - 0.2).abs() < 0.01,
+        "tail starts at pipe.start: {}",
+        first[tail]
+    );
+    assert!(last[head] - last[tail] > 0.5 && last[head] - last[tail] < 0.8);
+    assert!(
+        last[com] > first[com] + 0.01,
+        "it advances: {} -> {}",
+        first[com],
+        last[com]
+    );
+    assert!(
+        rows.iter().all(|r| r[force] > 0.0),
+        "the wall holds it every frame"
+    );
+    let json = support::files::read_json(&out.join("summary.json"));
+    let summary = &json["summary"];
+    let speed = summary["route_speed_m_per_s"]
+        .as_f64()
+        .expect("a route speed");
+    assert!(speed > 0.0, "{speed}");
+    assert_eq!(
+        summary["route"]["sections"].as_array().map(Vec::len),
+        Some(3)
+    );
+}

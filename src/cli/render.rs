@@ -295,10 +295,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     }
     let mut sim = device.simulation(model, h, substeps)?;
     sim.threads = args.threads;
-    // --pipe, else the scenario's own pipe (the first variant's)
+    // --pipe, else the scenario's own straight pipe (the first variant's;
+    // a pipe route is not drawn yet: no straight pipe stands in for it)
     let scenario_pipe = variants
         .iter()
-        .find_map(|(s, _)| s.pipe.as_ref().map(|p| p.radius));
+        .find_map(|(s, _)| s.pipe.as_ref().filter(|p| !p.is_route()).map(|p| p.radius));
     let pipe = args.pipe.or(scenario_pipe).map(|radius| {
         let length = variants
             .iter()
