@@ -47,7 +47,8 @@ pub struct SectionTraverse {
     pub com_in_s: Option<f64>,
     /// When the centre of mass passed its end, s.
     pub com_out_s: Option<f64>,
-    /// Length over the centre of mass' time through it, m/s.
+    /// Arclength the centre of mass covered in it (from its start, or from
+    /// where it began inside) over the time it took, m/s.
     pub com_speed_m_per_s: Option<f64>,
 }
 
@@ -135,6 +136,7 @@ pub fn summarise_route(
     body_length: f64,
 ) -> RouteSummary {
     let last = samples.last().and_then(|s| s.route);
+    let first_com = samples.first().map_or(f64::NAN, com_s);
     let sections = route
         .sections
         .iter()
@@ -153,8 +155,12 @@ pub fn summarise_route(
                 }),
                 com_in_s: com_in,
                 com_out_s: com_out,
+                // from where the centre of mass entered it (its start, or
+                // where it was at first when it began inside)
                 com_speed_m_per_s: match (com_in, com_out) {
-                    (Some(a), Some(b)) if b > a => Some((sec.s_end - sec.s_start) / (b - a)),
+                    (Some(a), Some(b)) if b > a => {
+                        Some((sec.s_end - sec.s_start.max(first_com)) / (b - a))
+                    }
                     _ => None,
                 },
             }
@@ -185,5 +191,80 @@ pub fn summarise_route(
             .iter()
             .filter_map(|s| s.route.map(|r| r.peak_wall_force as f64))
             .fold(0.0, f64::max),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::route::{Profile, SectionSpec};
+    use glam::DVec3;
+
+    fn sample(time: f64, com: f64) -> FrameSample {
+        FrameSample {
+            time,
+            com: [0.0; 3],
+            tracked_position: [0.0; 3],
+            tracked_velocity: [0.0; 3],
+            hoop_peak_tension: Vec::new(),
+            hoop_mean_tension: Vec::new(),
+            actuator_work: 0.0,
+            contact_fraction: 0.0,
+            max_strand_strain: 0.0,
+            finite: true,
+            route: Some(crate::metrics::RouteSample {
+                tail_s: com - 0.3,
+                com_s: com,
+                head_s: com + 0.3,
+                peak_wall_force: time as f32,
+            }),
+        }
+    }
+
+    /// A robot whose centre of mass starts at s = 0.5 inside the first
+    /// straight (1 m) and moves at 0.01 m/s until t = 100 s, then stops.
+    #[test]
+    fn section_speeds_traverse_and_stuck() {
+        let route = Route::build(
+            DVec3::ZERO,
+            &[
+                SectionSpec::Straight { length: 1.0 },
+                SectionSpec::Arc {
+                    radius: 1.0,
+                    angle: 0.3,
+                    azimuth: 0.0,
+                },
+            ],
+            Profile::Constant(0.1),
+        );
+        let samples: Vec<FrameSample> = (0..=2000)
+            .map(|i| {
+                let t = i as f64 * 0.1;
+                sample(t, 0.5 + 0.01 * t.min(100.0))
+            })
+            .collect();
+        let s = summarise_route(&route, &samples, 2.0, 0.6);
+        let first = &s.sections[0];
+        assert_eq!(first.com_in_s, Some(0.0));
+        let out = first.com_out_s.unwrap();
+        assert!((out - 50.0).abs() < 1e-9, "{out}");
+        assert!((first.com_speed_m_per_s.unwrap() - 0.01).abs() < 1e-12);
+        assert!((first.tail_out_s.unwrap() - 80.0).abs() < 1e-9);
+        // the arc (s 1.0 to 1.3): com through it from 50 s to 80 s
+        let arc = &s.sections[1];
+        assert!((arc.com_speed_m_per_s.unwrap() - 0.01).abs() < 1e-9);
+        assert!((arc.head_in_s.unwrap() - 20.0).abs() < 1e-9);
+        assert_eq!(arc.tail_out_s, None, "the tail stops at s = 1.2");
+        // stuck: the last 3 cycles (6 s) gained less than 1 % of 0.6 m,
+        // 0.01 (106 - t) < 0.006: from t = 105.4 s
+        let stuck = s.stuck.expect("stuck");
+        assert!((stuck.time_s - 105.4).abs() < 0.11, "{}", stuck.time_s);
+        assert_eq!(
+            stuck.head_section, None,
+            "the head is past the route (s = 1.8)"
+        );
+        assert!((s.final_com_s_m - 1.5).abs() < 1e-12);
+        assert_eq!(s.peak_wall_force_n, 200.0);
+        assert_eq!(feature_end(&route), 1.3);
     }
 }
