@@ -38,11 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|s| s.robot_spec())
         .collect::<Result<Vec<_>, _>>()?;
     let s = &scenarios[0];
-    let mut sim = Simulation::new(
-        build_batch(&specs),
-        s.substep(),
-        s.substeps_per_frame(),
-    );
+    let mut sim = Simulation::new(build_batch(&specs), s.substep(), s.substeps_per_frame());
     sim.run_for(seconds);
     let warmup = s.solver.warmup_cycles as f64 * s.wave(s.body_length())?.period();
     let mut radius_left = Vec::new();

@@ -465,6 +465,7 @@ fn timeseries_csv_round_trips_nan_and_rounds_each_column() {
         contact_fraction: 0.5,
         max_strand_strain: 0.01,
         finite: false,
+        route: None,
     };
     let samples = vec![sample(0.02, 0.1), sample(0.04, f64::NAN)];
     let text = timeseries::timeseries_csv(&samples);
