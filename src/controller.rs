@@ -142,7 +142,9 @@ pub fn sector_gain(lateral: f32, turn: f64) -> f32 {
 }
 
 /// Writes every actuator's command of a batch, once per control period.
-pub trait Controller: Send {
+/// (`Send + Sync`: a batch is stepped on other threads, and the Python
+/// package's `Batch` may be used from several.)
+pub trait Controller: Send + Sync {
     /// The controller's name, as `control.controller` spells it.
     fn name(&self) -> &'static str;
     /// Called at the start of frame `frame` (time `t`, s) with the sensors

@@ -44,12 +44,21 @@ pub fn temporary_file(path: &Path, keep_extension: bool) -> Result<tempfile::Nam
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    tempfile::Builder::new()
-        .prefix(&format!(".{name}.tmp-{}.", std::process::id()))
+    let prefix = format!(".{name}.tmp-{}.", std::process::id());
+    let mut builder = tempfile::Builder::new();
+    builder
+        .prefix(&prefix)
         .suffix(&suffix)
-        .rand_bytes(6)
-        .tempfile_in(dir)
-        .map_err(|e| io_err(path, e))
+        .rand_bytes(6);
+    // tempfile makes its files 0600 (private); an output file is an
+    // ordinary file, 0666 less the umask (0644 under the usual 022), as
+    // `File::create` would make it
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    builder.tempfile_in(dir).map_err(|e| io_err(path, e))
 }
 
 /// Writes `bytes` to `path` atomically (temporary file, fsync, rename).

@@ -572,3 +572,26 @@ fn concurrent_atomic_writes_of_one_file_never_mix_or_fail() {
     assert_eq!(files_in(&dir), ["summary.json"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An atomically written output file has the mode an ordinary
+/// `File::create` gives (0666 less the umask), not the temporary's private
+/// 0600.
+#[cfg(unix)]
+#[test]
+fn atomic_writes_make_ordinary_files() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = support::files::fresh_dir("atomic-mode");
+    let plain = dir.join("plain.txt");
+    std::fs::write(&plain, b"x").unwrap();
+    let written = dir.join("written.txt");
+    braidworm::output::write_atomic(&written, b"y").unwrap();
+    let mode = |p: &std::path::Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    assert_eq!(
+        mode(&written),
+        mode(&plain),
+        "{:o} vs {:o}",
+        mode(&written),
+        mode(&plain)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

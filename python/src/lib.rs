@@ -39,6 +39,7 @@ fn allowed_range(key: &str) -> Option<String> {
         Allowed::Real(r) => Some(r.real()),
         Allowed::Int(r) => Some(r.int()),
         Allowed::CountOr(r, name) => Some(format!("{} or \"{name}\"", r.int())),
+        Allowed::RealOr(r, name) => Some(format!("{} or \"{name}\"", r.real())),
         Allowed::OneOf(names) => Some(names.join(", ")),
         Allowed::Relation(text) => Some(text.to_string()),
         Allowed::Any => None,
