@@ -46,10 +46,7 @@ pub fn temporary_file(path: &Path, keep_extension: bool) -> Result<tempfile::Nam
     };
     let prefix = format!(".{name}.tmp-{}.", std::process::id());
     let mut builder = tempfile::Builder::new();
-    builder
-        .prefix(&prefix)
-        .suffix(&suffix)
-        .rand_bytes(6);
+    builder.prefix(&prefix).suffix(&suffix).rand_bytes(6);
     // tempfile makes its files 0600 (private); an output file is an
     // ordinary file, 0666 less the umask (0644 under the usual 022), as
     // `File::create` would make it
