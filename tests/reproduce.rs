@@ -268,7 +268,19 @@ fn scaling_a_scenario_follows_its_similarity() {
     assert_eq!(same.ground.mu_static, base.ground.mu_static);
     let period = |s: &Scenario| s.wave(s.body_length()).unwrap().period();
     assert!(close(period(&same), period(&base)));
-    assert!(same.substep() <= base.substep());
+    // the substep is the accuracy rule's for the scaled mesh ("auto"): bending
+    // stiffness ~ E l, node mass ~ l^3 (same material), so omega halves and
+    // the bound doubles (then the 1e-4 s cap)
+    let bound = |s: &Scenario| s.substep_choice().bound;
+    println!(
+        "substep bound: base {:e} s, same material x2 {:e} s",
+        bound(&base),
+        bound(&same)
+    );
+    assert!(
+        (bound(&same) / (2.0 * bound(&base)).min(braidworm::substep::MAX_AUTO_SUBSTEP) - 1.0).abs()
+            < 0.01
+    );
 
     let small = scale_scenario(PROTOTYPE_TOML, "prototype", 0.04, Similarity::Elastic).unwrap();
     let s = &small.scenario;
@@ -280,8 +292,15 @@ fn scaling_a_scenario_follows_its_similarity() {
         s.material.spring_stiffness,
         0.04 * 0.04 * base.material.spring_stiffness
     ));
-    // the substep follows sqrt(s) and stays a whole fraction of the frame
-    assert!(close(s.substep(), 0.2 * base.substep()));
+    // the substep follows sqrt(s) (elastic similarity: omega ~ s^-1/2 in the
+    // rule) and stays a whole fraction of the frame
+    println!(
+        "substep bound: base {:e} s, elastic x0.04 {:e} s",
+        bound(&base),
+        bound(s)
+    );
+    assert!((bound(s) / (0.2 * bound(&base)) - 1.0).abs() < 0.01);
+    assert!((s.substep() / (0.2 * base.substep()) - 1.0).abs() < 0.01);
     let per_frame = s.solver.frame_dt / s.substep();
     assert!((per_frame - per_frame.round()).abs() < 1e-9);
     assert!(small
