@@ -153,9 +153,15 @@ fn a_wrong_type_at_any_key_names_that_key() {
             // a list is a fine value for a list key
             let list_key = wrong.starts_with('[')
                 && matches!(&e, Err(Error::InvalidScenario { key, .. }) if key == entry.key);
+            // the keys of a [[pipe.route]] section are fields of the list's
+            // tables: a dotted override makes `pipe.route` a table, and the
+            // error names the list
+            let in_route_list = entry.key.starts_with("pipe.route.");
             match e {
                 Err(Error::InvalidScenario { key, value, .. })
                     if key == entry.key && !value.is_empty() => {}
+                Err(Error::InvalidScenario { key, value, .. })
+                    if in_route_list && key == "pipe.route" && !value.is_empty() => {}
                 Err(other) if list_key => failures.push(format!("{}: {other}", entry.key)),
                 Err(other) => failures.push(format!("{} = {wrong}: {other}", entry.key)),
                 Ok(_) if wrong.starts_with('[') => {}
