@@ -308,8 +308,9 @@ const CHUNK_WALL: Duration = Duration::from_millis(100);
 impl Batch {
     /// A batch of `scenarios` (one robot each) from rest, on `backend`
     /// ("auto", "cpu" or "gpu"; auto takes a hardware GPU, else the CPU).
-    /// Every scenario must share its substep (`solver.substep`, or the one
-    /// "auto" chooses) and `solver.frame_dt`.
+    /// Every scenario must share `solver.frame_dt`; the batch runs at the
+    /// finest substep any of them needs ("auto"), which an explicit
+    /// `solver.substep` must equal.
     #[new]
     #[pyo3(signature = (scenarios, backend = "auto", threads = 0))]
     fn new(
@@ -322,17 +323,24 @@ impl Batch {
         let Some(first) = scenarios.first() else {
             return Err(PyValueError::new_err("a batch needs at least one scenario"));
         };
-        let (h, substeps) = (first.inner.substep(), first.inner.substeps_per_frame());
+        // one substep for the batch: the finest that any "auto" scenario
+        // needs (finer is as accurate), which an explicit one must equal
+        let frame_dt = first.inner.solver.frame_dt;
+        let h = scenarios
+            .iter()
+            .map(|s| s.inner.substep())
+            .fold(f64::INFINITY, f64::min);
+        let substeps = (frame_dt / h).round().max(1.0) as u32;
         for s in &scenarios {
-            if s.inner.substep() != h || s.inner.substeps_per_frame() != substeps {
+            let explicit_differs = s.inner.solver.substep.seconds().is_some_and(|own| own != h);
+            if explicit_differs || s.inner.solver.frame_dt != frame_dt {
                 return Err(PyValueError::new_err(format!(
-                    "{:?} steps solver.substep = {} s with {} substeps a frame, {:?} {h} s with \
-                     {substeps}: a batch steps every robot with one substep and frame (make \
-                     one batch per substep)",
+                    "{:?} steps solver.substep = {} s with {} substeps a frame, the batch {h} s \
+                     with {substeps}: a batch steps every robot with one substep and frame \
+                     (make one batch per substep, or leave solver.substep = \"auto\")",
                     s.inner.name,
                     s.inner.substep(),
                     s.inner.substeps_per_frame(),
-                    first.inner.name
                 )));
             }
         }

@@ -96,7 +96,8 @@ def test_batch_errors():
         braidworm.Batch([], backend="cpu")
     with pytest.raises(ValueError, match="auto, gpu or cpu"):
         braidworm.Batch([s], backend="tpu")
-    other = s.with_overrides({"solver.substep": s.to_dict()["solver"]["substep"] / 2})
+    # an explicit substep other than the batch's (auto: the finest needed)
+    other = s.with_overrides({"solver.substep": 2e-4})
     with pytest.raises(ValueError, match="one substep"):
         braidworm.Batch([s, other], backend="cpu")
     b = braidworm.Batch([s], backend="cpu")
