@@ -589,12 +589,16 @@ impl Simulation {
 
     /// A single-robot simulation of a scenario.
     pub fn from_scenario(scenario: &Scenario) -> Result<Self> {
-        let spec = scenario.robot_spec()?;
-        Ok(Self::new(
-            build_batch(&[spec]),
-            scenario.substep(),
-            scenario.substeps_per_frame(),
-        ))
+        let model = build_batch(&[scenario.robot_spec()?]);
+        // (the substep from this model: "auto" would build it again)
+        let h = crate::substep::choose(
+            &model,
+            scenario.solver.frame_dt,
+            scenario.solver.substep.seconds(),
+        )
+        .seconds;
+        let substeps = (scenario.solver.frame_dt / h).round().max(1.0) as u32;
+        Ok(Self::new(model, h, substeps))
     }
 
     /// Simulated time, s.
