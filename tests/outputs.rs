@@ -416,6 +416,7 @@ fn results_csv_round_trips_awkward_text_and_nan_through_resume_and_merge() {
                     _ => None,
                 })
                 .collect(),
+            relative_errors: Vec::new(),
             failure: (i % 2 == 0).then(|| Failure {
                 check: AWKWARD[i].to_string(),
                 time: 0.25 * i as f64,

@@ -284,3 +284,73 @@ fn check_validates_without_writing() {
     assert!(!dir.join("out").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Two variants of the planar chain, 1.5 s each at an explicit substep.
+const ERROR_ESTIMATE: &str = r#"
+name = "error_estimate"
+base = "segmented_2d"
+[set]
+solver.duration = 1.5
+solver.warmup_cycles = 0
+solver.substep = 2.0e-4
+actuation.wave_speed = 3.0
+[sweep]
+alpha_deg = [55.0, 65.0]
+"#;
+
+/// Column `name` of every row of a results.csv, as numbers.
+fn column(csv: &Path, name: &str) -> Vec<f64> {
+    let (header, rows) = read_csv_fields(csv);
+    let i = header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    rows.iter().map(|r| r[i].parse().unwrap()).collect()
+}
+
+#[test]
+fn error_estimate_adds_each_variants_half_step_twin() {
+    let dir = fresh_dir("error-estimate");
+    let file = dir.join("sweep.toml");
+    std::fs::write(&file, ERROR_ESTIMATE).unwrap();
+    let with = dir.join("with");
+    let out = run_ok(sweep_cmd(&file, &with).arg("--error-estimate"));
+    assert!(out.stdout.contains("ran 2 variants"), "{}", out.stdout);
+    // the same sweep at h and at h/2, each on its own
+    let at_h = dir.join("at_h");
+    run_ok(&mut sweep_cmd(&file, &at_h));
+    let at_half = dir.join("at_half");
+    run_ok(sweep_cmd(&file, &at_half).args(["--set", "solver.substep=1.0e-4"]));
+    let csv = with.join("results.csv");
+    // the figures at h are those of the sweep without twins
+    for metric in ["speed_m_per_s", "peak_cable_tension_n", "max_strand_strain"] {
+        let (v, v_h) = (column(&csv, metric), column(&at_h.join("results.csv"), metric));
+        assert_eq!(v, v_h, "{metric}");
+        let half = column(&at_half.join("results.csv"), metric);
+        let errors = column(&csv, &format!("{metric}_rel_error"));
+        for ((e, f1), f2) in errors.iter().zip(&v_h).zip(&half) {
+            let estimate = 2.0 * f2 - f1;
+            assert_eq!(*e, (f1 - estimate) / estimate.abs(), "{metric}");
+        }
+    }
+    // the strand strain falls as h halves: its estimated error is positive
+    assert!(column(&csv, "max_strand_strain_rel_error")
+        .iter()
+        .all(|e| *e > 0.0));
+    let json = read_json(&with.join("results.json"));
+    assert_eq!(json["sweep"]["error_estimate"], true);
+    assert!(json["variants"][0]["relative_errors"]["speed_m_per_s"].is_number());
+    // a folder of results without the error columns is not resumed with them
+    let refused = run(sweep_cmd(&file, &at_h).arg("--error-estimate"));
+    assert_eq!(refused.status.code(), Some(2), "{}", refused.stderr);
+    assert!(
+        refused.stderr.contains("different sweep"),
+        "{}",
+        refused.stderr
+    );
+    // and rerunning the sweep with them resumes (nothing left to run)
+    let before = read(&csv);
+    let again = run_ok(sweep_cmd(&file, &with).arg("--error-estimate"));
+    assert!(again.stdout.contains("ran 0 variants"), "{}", again.stdout);
+    assert_eq!(before, read(&csv));
+}

@@ -14,7 +14,7 @@ use super::run::{load_scenario, BackendArg};
 use super::UsageError;
 use anyhow::Context;
 use braidworm::builder::build_batch;
-use braidworm::metrics::convergence::{richardson, Richardson};
+use braidworm::metrics::convergence::{richardson, Richardson, HEADLINE};
 use braidworm::metrics::Summary;
 use braidworm::output::write_atomic;
 use braidworm::scenario::{Scenario, Substep};
@@ -63,19 +63,6 @@ struct Report {
     duration_s: f64,
     backend: &'static str,
     figures: Vec<Figure>,
-}
-
-/// The headline figures of a summary: (name, unit, value).
-fn headline(s: &Summary) -> [(&'static str, &'static str, f64); 7] {
-    [
-        ("speed", "m/s", s.speed_m_per_s),
-        ("stride per cycle", "m", s.stride_per_cycle_m),
-        ("slip ratio", "-", s.slip_ratio),
-        ("fitted Q", "-", s.fitted_q),
-        ("peak cable tension", "N", s.peak_cable_tension_n),
-        ("p99 cable tension", "N", s.p99_cable_tension_n),
-        ("max strand strain", "-", s.max_strand_strain),
-    ]
 }
 
 /// The progress of the three runs on one bar: each moves it by its
@@ -217,12 +204,12 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
     };
     progress.bar.finish_and_clear();
     let summaries = summaries.into_iter().collect::<anyhow::Result<Vec<_>>>()?;
-    let rows: Vec<_> = summaries.iter().map(headline).collect();
-    let figures: Vec<Figure> = (0..rows[0].len())
-        .map(|i| Figure {
-            name: rows[0][i].0,
-            unit: rows[0][i].1,
-            richardson: richardson([rows[0][i].2, rows[1][i].2, rows[2][i].2]),
+    let figures: Vec<Figure> = HEADLINE
+        .iter()
+        .map(|f| Figure {
+            name: f.name,
+            unit: f.unit,
+            richardson: richardson([0, 1, 2].map(|k| (f.value)(&summaries[k]))),
         })
         .collect();
     let name = if base.name.is_empty() {

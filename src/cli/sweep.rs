@@ -77,6 +77,13 @@ pub struct SweepArgs {
     /// file's [set], before its swept values (a swept key is refused).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
+    /// Also run every variant at half its substep and write the relative
+    /// error at h of each headline figure (speed, stride, slip, Q, cable
+    /// tension, strand strain) as `<metric>_rel_error` columns: the
+    /// Richardson estimate of a first-order error, `2 f(h/2) - f(h)`
+    /// (docs/physics.md "Choosing the substep"). Doubles the cost or more.
+    #[arg(long)]
+    pub error_estimate: bool,
     /// Simulated duration of every variant in s (`--set
     /// solver.duration=S`; default: the sweep file's, else the base's).
     #[arg(long, allow_negative_numbers = true)]
@@ -196,6 +203,11 @@ impl Observer for Progress<'_> {
 /// Runs `braidworm sweep`.
 pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     let sweep = Sweep::load_with_overrides(&args.sweep, &overrides(&args)?).map_err(cli_error)?;
+    let sweep = if args.error_estimate {
+        sweep.with_error_estimate()
+    } else {
+        sweep
+    };
     let shard =
         Shard::resolve(args.shard.as_deref(), |k| std::env::var(k).ok()).map_err(cli_error)?;
     if args.batch_size == Some(0) {
@@ -208,7 +220,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     if args.check {
         outln!(
             "sweep {}: {} parameters, {} combinations x repeat {} = {} variants{shard_text}: {} \
-             to run here, {:.1} robot-s; base: {}; fingerprint {}",
+             to run here, {:.1} robot-s{}; base: {}; fingerprint {}",
             sweep.name,
             sweep.parameters.len(),
             sweep.combinations(),
@@ -216,6 +228,11 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             sweep.variants.len(),
             mine.len(),
             sweep.simulated_seconds(&mine),
+            if sweep.error_estimate {
+                " (each variant at h and h/2)"
+            } else {
+                ""
+            },
             sweep.base_description(),
             sweep.fingerprint
         );

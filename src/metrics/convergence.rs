@@ -9,7 +9,81 @@
 //! is converged to rounding) no order is observed and the estimate is
 //! `f3`; the error at h is then `f1 - f3`, the spread of the three.
 
+use super::Summary;
 use serde::Serialize;
+
+/// A headline figure of a summary, as `braidworm converge` and `braidworm
+/// sweep --error-estimate` report its convergence.
+#[derive(Debug, Clone, Copy)]
+pub struct Headline {
+    /// The figure in words (`converge`'s table).
+    pub name: &'static str,
+    /// The [`Summary`] field it is (its `results.csv` column).
+    pub column: &'static str,
+    /// Unit (`-` for none).
+    pub unit: &'static str,
+    /// Its value in a summary.
+    pub value: fn(&Summary) -> f64,
+}
+
+/// The headline figures whose convergence in the substep is reported.
+pub const HEADLINE: &[Headline] = &[
+    Headline {
+        name: "speed",
+        column: "speed_m_per_s",
+        unit: "m/s",
+        value: |s| s.speed_m_per_s,
+    },
+    Headline {
+        name: "stride per cycle",
+        column: "stride_per_cycle_m",
+        unit: "m",
+        value: |s| s.stride_per_cycle_m,
+    },
+    Headline {
+        name: "slip ratio",
+        column: "slip_ratio",
+        unit: "-",
+        value: |s| s.slip_ratio,
+    },
+    Headline {
+        name: "fitted Q",
+        column: "fitted_q",
+        unit: "-",
+        value: |s| s.fitted_q,
+    },
+    Headline {
+        name: "peak cable tension",
+        column: "peak_cable_tension_n",
+        unit: "N",
+        value: |s| s.peak_cable_tension_n,
+    },
+    Headline {
+        name: "p99 cable tension",
+        column: "p99_cable_tension_n",
+        unit: "N",
+        value: |s| s.p99_cable_tension_n,
+    },
+    Headline {
+        name: "max strand strain",
+        column: "max_strand_strain",
+        unit: "-",
+        value: |s| s.max_strand_strain,
+    },
+];
+
+/// The relative error at h of a figure from its values at h and h/2 alone
+/// (`braidworm sweep --error-estimate`): the Richardson estimate of a
+/// first-order error, `f* = 2 f(h/2) - f(h)`, and `(f(h) - f*) / |f*|`.
+/// First order is the conservative choice: it is the order of XPBD with
+/// one iteration per substep, and for a figure that converges faster (the
+/// strain: second order) it overstates the error by at most 2x. `None`
+/// when either value is not finite or the estimate is 0.
+pub fn two_step_relative_error(at_h: f64, at_half_h: f64) -> Option<f64> {
+    let estimate = 2.0 * at_half_h - at_h;
+    (at_h.is_finite() && at_half_h.is_finite() && estimate != 0.0)
+        .then(|| (at_h - estimate) / estimate.abs())
+}
 
 /// A figure at h, h/2, h/4 and its extrapolation to h -> 0.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -77,6 +151,26 @@ mod tests {
         assert!((r.order.unwrap() - 1.0).abs() < 1e-9);
         assert!((r.estimate - 2.0).abs() < 1e-12);
         assert!(r.relative_error < 0.0);
+    }
+
+    #[test]
+    fn two_step_error_is_exact_for_a_first_order_error() {
+        let f = |h: f64| 2.0 - 4.0 * h;
+        let e = two_step_relative_error(f(0.01), f(0.005)).unwrap();
+        assert!((e - (f(0.01) - 2.0) / 2.0).abs() < 1e-12);
+        assert_eq!(two_step_relative_error(1.0, f64::NAN), None);
+        assert_eq!(two_step_relative_error(2.0, 1.0), None);
+    }
+
+    #[test]
+    fn every_headline_is_a_results_column() {
+        for h in HEADLINE {
+            assert!(
+                crate::sweep::METRICS.iter().any(|m| m.column == h.column),
+                "{}",
+                h.column
+            );
+        }
     }
 
     #[test]

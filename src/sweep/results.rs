@@ -17,6 +17,7 @@
 //! (`resume.rs`) and `braidworm merge` (`merge.rs`).
 
 use super::{Sweep, SweepError, Variant};
+use crate::metrics::convergence::{two_step_relative_error, HEADLINE};
 use crate::metrics::{Failure, Summary};
 use crate::output::write_all_atomic;
 use serde_json::{json, Map, Value};
@@ -163,6 +164,10 @@ pub struct ResultRow {
     pub failure: Option<Failure>,
     /// `cpu` or `gpu`.
     pub backend: String,
+    /// With `--error-estimate`: the relative error at h of each
+    /// [`HEADLINE`] figure, from its h/2 twin (`None`: empty cell; either
+    /// run failed, or the figure is not finite). Empty otherwise.
+    pub relative_errors: Vec<Option<f64>>,
 }
 
 impl ResultRow {
@@ -183,7 +188,26 @@ impl ResultRow {
             metrics,
             failure: summary.failure.clone(),
             backend: backend.to_string(),
+            relative_errors: Vec::new(),
         }
+    }
+
+    /// The row with the relative error at h of each headline figure,
+    /// measured against `twin`, the summary of the same variant at h/2
+    /// ([`two_step_relative_error`]; empty cells where either run failed).
+    pub fn with_twin(mut self, summary: &Summary, twin: &Summary) -> Self {
+        let failed = summary.failure.is_some() || twin.failure.is_some();
+        self.relative_errors = HEADLINE
+            .iter()
+            .map(|f| {
+                if failed {
+                    None
+                } else {
+                    two_step_relative_error((f.value)(summary), (f.value)(twin))
+                }
+            })
+            .collect();
+        self
     }
 
     /// The value of metric `column`.
@@ -200,6 +224,7 @@ pub fn header(sweep: &Sweep) -> Vec<String> {
     let mut h = vec!["id".to_string(), "repeat".to_string()];
     h.extend(sweep.parameters.iter().map(|p| p.name.clone()));
     h.extend(METRICS.iter().map(|m| m.column.to_string()));
+    h.extend(error_columns(sweep));
     for c in [
         "status",
         "failure_check",
@@ -212,6 +237,22 @@ pub fn header(sweep: &Sweep) -> Vec<String> {
     }
     h
 }
+
+/// The relative-error columns of a sweep with error estimates
+/// (`speed_m_per_s_rel_error`, ...; one per [`HEADLINE`] figure), else none.
+pub fn error_columns(sweep: &Sweep) -> Vec<String> {
+    if sweep.error_estimate {
+        HEADLINE
+            .iter()
+            .map(|f| format!("{}{ERROR_SUFFIX}", f.column))
+            .collect()
+    } else {
+        Vec::new()
+    }
+}
+
+/// Suffix of a relative-error column.
+pub const ERROR_SUFFIX: &str = "_rel_error";
 
 /// A parameter value as a CSV cell: numbers and words as they are, arrays
 /// in TOML form (`[0, 9]`).
@@ -236,6 +277,17 @@ fn cells(sweep: &Sweep, row: &ResultRow) -> Vec<String> {
             Some(v) if m.integer => format!("{}", v.round() as i64),
             Some(v) => format_number(*v),
         });
+    }
+    if sweep.error_estimate {
+        for i in 0..HEADLINE.len() {
+            c.push(
+                row.relative_errors
+                    .get(i)
+                    .copied()
+                    .flatten()
+                    .map_or(String::new(), format_number),
+            );
+        }
     }
     match &row.failure {
         None => c.extend(["ok".into(), String::new(), String::new(), String::new()]),
@@ -293,6 +345,7 @@ fn metadata(sweep: &Sweep, shard: Option<Shard>, shard_variants: usize) -> Value
         },
         "set": sweep.set_values().iter().map(|(k, v)| (k.clone(), toml_to_json(v))).collect::<Map<String, Value>>(),
         "fingerprint": sweep.fingerprint,
+        "error_estimate": sweep.error_estimate,
         "mode": sweep.mode.name(),
         "repeat": sweep.repeat,
         "total_variants": sweep.variants.len(),
@@ -333,7 +386,7 @@ fn record(sweep: &Sweep, row: &ResultRow) -> Value {
             (m.column.to_string(), value)
         })
         .collect();
-    json!({
+    let mut record = json!({
         "id": row.id,
         "repeat": row.repeat,
         "parameters": parameters,
@@ -342,7 +395,19 @@ fn record(sweep: &Sweep, row: &ResultRow) -> Value {
         "backend": row.backend,
         "fingerprint": row.fingerprint,
         "metrics": metrics,
-    })
+    });
+    if sweep.error_estimate {
+        let errors: Map<String, Value> = HEADLINE
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                let e = row.relative_errors.get(i).copied().flatten();
+                (f.column.to_string(), e.map_or(Value::Null, number))
+            })
+            .collect();
+        record["relative_errors"] = Value::Object(errors);
+    }
+    record
 }
 
 /// `results.json` of `rows` (sorted by id) of the part `shard` of a sweep.

@@ -259,6 +259,8 @@ impl Runner {
         for (_, model) in &chunk {
             batch.append(model);
         }
+        // with error estimates the same batch runs again at h/2
+        let twin_batch = sweep.error_estimate.then(|| batch.clone());
         let mut sim = match self.simulation(batch, h, substeps) {
             Ok(sim) => sim,
             Err(GpuError::LimitsExceeded { .. }) if chunk.len() > 1 => {
@@ -273,31 +275,66 @@ impl Runner {
         let chunk: Vec<usize> = chunk.into_iter().map(|(id, _)| id).collect();
         sim.threads = options.threads;
         observer.batch_started(chunk.len());
-        let frame_dt = h * substeps as f64;
-        let mut done = 0u64;
-        while done < frames {
-            if sim.all_failed() {
-                observer.skipped((frames - done) as f64 * frame_dt * chunk.len() as f64);
-                break;
-            }
-            let step = FRAMES_PER_REPORT.min(frames - done);
-            sim.try_step_frames(step)?;
-            done += step;
-            observer.simulated(step as f64 * frame_dt * chunk.len() as f64);
-        }
+        step_observed(&mut sim, frames, chunk.len(), observer)?;
         let backend = sim.backend_name();
+        let summaries = |sim: &Simulation| -> Vec<crate::metrics::Summary> {
+            chunk
+                .iter()
+                .enumerate()
+                .map(|(r, id)| {
+                    let warmup = sweep.variants[*id].warmup_cycles;
+                    summarise(&sim.model.robots[r], &sim.samples[r], warmup)
+                })
+                .collect()
+        };
+        let at_h = summaries(&sim);
+        let twins = match twin_batch {
+            Some(batch) => {
+                drop(sim);
+                let mut twin = self.simulation(batch, h / 2.0, 2 * substeps)?;
+                twin.threads = options.threads;
+                step_observed(&mut twin, frames, chunk.len(), observer)?;
+                Some(summaries(&twin))
+            }
+            None => None,
+        };
         let rows = chunk
             .iter()
+            .zip(&at_h)
             .enumerate()
-            .map(|(r, id)| {
-                let variant = &sweep.variants[*id];
-                let summary =
-                    summarise(&sim.model.robots[r], &sim.samples[r], variant.warmup_cycles);
-                ResultRow::from_summary(variant, &summary, backend)
+            .map(|(r, (id, summary))| {
+                let row = ResultRow::from_summary(&sweep.variants[*id], summary, backend);
+                match &twins {
+                    Some(twins) => row.with_twin(summary, &twins[r]),
+                    None => row,
+                }
             })
             .collect();
         observer.batch_done(rows)
     }
+}
+
+/// Steps `sim` by `frames` frames in chunks, telling `observer` the
+/// robot-seconds simulated (and those skipped once every robot failed).
+fn step_observed(
+    sim: &mut Simulation,
+    frames: u64,
+    robots: usize,
+    observer: &mut dyn Observer,
+) -> Result<(), SweepError> {
+    let frame_dt = sim.h * sim.substeps_per_frame as f64;
+    let mut done = 0u64;
+    while done < frames {
+        if sim.all_failed() {
+            observer.skipped((frames - done) as f64 * frame_dt * robots as f64);
+            break;
+        }
+        let step = FRAMES_PER_REPORT.min(frames - done);
+        sim.try_step_frames(step)?;
+        done += step;
+        observer.simulated(step as f64 * frame_dt * robots as f64);
+    }
+    Ok(())
 }
 
 #[cfg(test)]

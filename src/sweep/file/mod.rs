@@ -125,8 +125,13 @@ pub struct Sweep {
     pub parameters: Vec<Parameter>,
     /// Every variant, by id.
     pub variants: Vec<Variant>,
-    /// Fingerprint of the whole sweep (mode, parameters, every variant's).
+    /// Fingerprint of the whole sweep (mode, parameters, every variant's;
+    /// and whether it estimates errors).
     pub fingerprint: String,
+    /// Each variant also runs at half its substep, and `results.csv` gains
+    /// the relative error at h of every headline figure
+    /// (`braidworm sweep --error-estimate`, [`Sweep::with_error_estimate`]).
+    pub error_estimate: bool,
     /// The sweep file's text.
     text: String,
     /// The base scenario as a table, `[set]` applied.
@@ -188,9 +193,27 @@ impl Sweep {
         &self.set_values
     }
 
-    /// Total simulated seconds of the variants `ids`.
+    /// The sweep with error estimates (`--error-estimate`): every variant
+    /// also runs at half its substep (its h/2 twin, right after it in the
+    /// same run), and its row gains the relative error at h of each
+    /// headline figure ([`crate::metrics::convergence::HEADLINE`]). The
+    /// sweep's fingerprint changes with it (a folder of results without the
+    /// error columns is not resumed with them); the variants' do not.
+    pub fn with_error_estimate(mut self) -> Self {
+        if !self.error_estimate {
+            self.error_estimate = true;
+            self.fingerprint =
+                super::fingerprint(format!("{}\nerror_estimate\n", self.fingerprint).as_bytes());
+        }
+        self
+    }
+
+    /// Total robot-seconds simulated for the variants `ids` (twice their
+    /// time with error estimates: each runs again at h/2).
     pub fn simulated_seconds(&self, ids: &[usize]) -> f64 {
-        ids.iter()
+        let runs = if self.error_estimate { 2.0 } else { 1.0 };
+        runs * ids
+            .iter()
             .filter_map(|&i| self.variants.get(i))
             .map(Variant::simulated_seconds)
             .sum::<f64>()

@@ -343,6 +343,7 @@ impl Sweep {
             parameters,
             variants: Vec::new(),
             fingerprint: String::new(),
+            error_estimate: false,
             text: text.to_string(),
             base_given: base_table.clone(),
             set_values: Vec::new(),

@@ -1,7 +1,7 @@
 //! Reading back the results a folder already holds, to resume a sweep:
 //! refuses another sweep's or another shard's results.
 
-use super::{header, ResultRow, Shard, METRICS, RESULTS_CSV, RESULTS_JSON};
+use super::{error_columns, header, ResultRow, Shard, METRICS, RESULTS_CSV, RESULTS_JSON};
 use crate::metrics::Failure;
 use crate::output::table::parse as parse_csv;
 use crate::sweep::{Sweep, SweepError};
@@ -37,7 +37,22 @@ fn parse_row(sweep: &Sweep, record: &[String]) -> Result<ResultRow, String> {
             )
         });
     }
-    let rest = &record[2 + p + METRICS.len()..];
+    let errors = error_columns(sweep).len();
+    let mut relative_errors = Vec::with_capacity(errors);
+    for (name, cell) in error_columns(sweep)
+        .iter()
+        .zip(&record[2 + p + METRICS.len()..])
+    {
+        relative_errors.push(if cell.is_empty() {
+            None
+        } else {
+            Some(
+                cell.parse::<f64>()
+                    .map_err(|_| format!("{name} = {cell:?} is not a number"))?,
+            )
+        });
+    }
+    let rest = &record[2 + p + METRICS.len() + errors..];
     let failure = match rest[0].as_str() {
         "ok" => None,
         "failed" => Some(Failure {
@@ -56,6 +71,7 @@ fn parse_row(sweep: &Sweep, record: &[String]) -> Result<ResultRow, String> {
         metrics,
         failure,
         backend: rest[4].clone(),
+        relative_errors,
     })
 }
 
