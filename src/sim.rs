@@ -597,7 +597,7 @@ impl Simulation {
             scenario.solver.substep.seconds(),
         )
         .seconds;
-        let substeps = (scenario.solver.frame_dt / h).round().max(1.0) as u32;
+        let substeps = crate::substep::substeps_per_frame(scenario.solver.frame_dt, h);
         Ok(Self::new(model, h, substeps))
     }
 

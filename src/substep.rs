@@ -92,7 +92,19 @@ pub struct SubstepChoice {
     pub reason: String,
 }
 
+/// Substeps per frame of substep `h` in a frame of `frame_dt` s: the
+/// nearest whole number, at least 1 (an auto substep is already a whole
+/// fraction of the frame; an explicit one is rounded to one).
+pub fn substeps_per_frame(frame_dt: f64, h: f64) -> u32 {
+    (frame_dt / h).round().max(1.0) as u32
+}
+
 impl SubstepChoice {
+    /// Substeps per frame of this substep in a frame of `frame_dt` s.
+    pub fn substeps_per_frame(&self, frame_dt: f64) -> u32 {
+        substeps_per_frame(frame_dt, self.seconds)
+    }
+
     /// One warning line when an explicit substep is coarser than the
     /// rule's bound, naming the bound and the error to expect there.
     pub fn warning(&self) -> Option<String> {

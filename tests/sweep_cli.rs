@@ -324,7 +324,10 @@ fn error_estimate_adds_each_variants_half_step_twin() {
     let csv = with.join("results.csv");
     // the figures at h are those of the sweep without twins
     for metric in ["speed_m_per_s", "peak_cable_tension_n", "max_strand_strain"] {
-        let (v, v_h) = (column(&csv, metric), column(&at_h.join("results.csv"), metric));
+        let (v, v_h) = (
+            column(&csv, metric),
+            column(&at_h.join("results.csv"), metric),
+        );
         assert_eq!(v, v_h, "{metric}");
         let half = column(&at_half.join("results.csv"), metric);
         let errors = column(&csv, &format!("{metric}_rel_error"));

@@ -320,30 +320,27 @@ impl Batch {
         threads: usize,
     ) -> PyResult<Self> {
         let backend = parse_backend(backend)?;
-        let Some(first) = scenarios.first() else {
+        if scenarios.is_empty() {
             return Err(PyValueError::new_err("a batch needs at least one scenario"));
-        };
+        }
         // one substep for the batch: the finest that any "auto" scenario
         // needs (finer is as accurate), which an explicit one must equal
-        let frame_dt = first.inner.solver.frame_dt;
-        let h = scenarios
-            .iter()
-            .map(|s| s.inner.substep())
-            .fold(f64::INFINITY, f64::min);
-        let substeps = (frame_dt / h).round().max(1.0) as u32;
-        for s in &scenarios {
-            let explicit_differs = s.inner.solver.substep.seconds().is_some_and(|own| own != h);
-            if explicit_differs || s.inner.solver.frame_dt != frame_dt {
-                return Err(PyValueError::new_err(format!(
-                    "{:?} steps solver.substep = {} s with {} substeps a frame, the batch {h} s \
-                     with {substeps}: a batch steps every robot with one substep and frame \
-                     (make one batch per substep, or leave solver.substep = \"auto\")",
-                    s.inner.name,
-                    s.inner.substep(),
-                    s.inner.substeps_per_frame(),
-                )));
-            }
-        }
+        let (h, substeps) = braidworm::scenario::batch_substep(scenarios.iter().map(|s| &s.inner))
+            .map_err(|i| {
+                let s = &scenarios[i].inner;
+                let h = scenarios
+                    .iter()
+                    .map(|s| s.inner.substep())
+                    .fold(f64::INFINITY, f64::min);
+                PyValueError::new_err(format!(
+                    "{:?} steps solver.substep = {} s with {} substeps a frame, the batch {h} s: \
+                     a batch steps every robot with one substep and frame (make one batch per \
+                     substep, or leave solver.substep = \"auto\")",
+                    s.name,
+                    s.substep(),
+                    s.substeps_per_frame(),
+                ))
+            })?;
         let specs = scenarios
             .iter()
             .map(|s| s.inner.robot_spec())

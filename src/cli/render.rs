@@ -236,20 +236,14 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     // the variants run as one batch at one substep: the finest that any
     // "auto" variant needs (finer is as accurate), else the explicit one
     let frame_dt = variants[0].0.solver.frame_dt;
-    let h = variants
-        .iter()
-        .map(|(s, _)| s.substep())
-        .fold(f64::INFINITY, f64::min);
-    let substeps = (frame_dt / h).round().max(1.0) as u32;
-    for (s, label) in &variants {
-        let explicit_differs = s.solver.substep.seconds().is_some_and(|own| own != h);
-        if explicit_differs || s.solver.frame_dt != frame_dt {
-            return Err(usage(format!(
-                "variant {label}: every variant of --grid must share solver.substep and \
-                 solver.frame_dt (they are simulated as one batch)"
-            )));
-        }
-    }
+    let (h, substeps) = braidworm::scenario::batch_substep(variants.iter().map(|(s, _)| s))
+        .map_err(|i| {
+            usage(format!(
+                "variant {}: every variant of --grid must share solver.substep and \
+                 solver.frame_dt (they are simulated as one batch)",
+                variants[i].1
+            ))
+        })?;
     // every check before the output folder is made, so a refused run
     // leaves nothing (a video inside --out is checked once it exists)
     let inside_out =

@@ -395,7 +395,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     let mut sim = Simulation::with_backend(
         model,
         choice.seconds,
-        (scenario.solver.frame_dt / choice.seconds).round().max(1.0) as u32,
+        choice.substeps_per_frame(scenario.solver.frame_dt),
         args.backend.into(),
     )?;
     if let Some(warning) = sim.fallback_warning() {

@@ -103,7 +103,7 @@ pub fn measure_strain(
         .map(|&alpha_deg| free_mesh_spec(alpha_deg, c_ratio, setup))
         .collect::<Result<Vec<_>>>()?;
     let frame = 0.01;
-    let substeps = (frame / setup.substep).round().max(1.0) as u32;
+    let substeps = crate::substep::substeps_per_frame(frame, setup.substep);
     let mut sim = backend.simulation(build_batch(&specs), setup.substep, substeps)?;
     sim.threads = options.threads;
     let rest: Vec<f64> = (0..specs.len()).map(|r| centroid_length(&sim, r)).collect();

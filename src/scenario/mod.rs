@@ -493,7 +493,31 @@ impl Scenario {
 
     /// Substeps per frame.
     pub fn substeps_per_frame(&self) -> u32 {
-        (self.solver.frame_dt / self.substep()).round().max(1.0) as u32
+        crate::substep::substeps_per_frame(self.solver.frame_dt, self.substep())
+    }
+}
+
+/// The one substep (s) and substeps per frame a batch of `scenarios`
+/// steps every robot with: the finest that any `"auto"` scenario needs
+/// (finer is as accurate), which an explicit `solver.substep` must equal,
+/// in a frame every scenario shares (`render --grid`, Python's `Batch`).
+/// `Err(i)`: scenario `i` is the first that does not fit (its explicit
+/// substep or its frame differs); `Err(0)` for no scenarios.
+pub fn batch_substep<'a>(
+    scenarios: impl IntoIterator<Item = &'a Scenario> + Clone,
+) -> std::result::Result<(f64, u32), usize> {
+    let first = scenarios.clone().into_iter().next().ok_or(0usize)?;
+    let frame_dt = first.solver.frame_dt;
+    let h = scenarios
+        .clone()
+        .into_iter()
+        .map(Scenario::substep)
+        .fold(f64::INFINITY, f64::min);
+    match scenarios.into_iter().position(|s| {
+        s.solver.substep.seconds().is_some_and(|own| own != h) || s.solver.frame_dt != frame_dt
+    }) {
+        Some(i) => Err(i),
+        None => Ok((h, crate::substep::substeps_per_frame(frame_dt, h))),
     }
 }
 

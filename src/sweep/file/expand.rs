@@ -136,7 +136,7 @@ impl Sweep {
             })?;
             let solver = &scenario.solver;
             let substep = scenario.substep();
-            let substeps_per_frame = (solver.frame_dt / substep).round().max(1.0) as u32;
+            let substeps_per_frame = crate::substep::substeps_per_frame(solver.frame_dt, substep);
             let frame_dt = substeps_per_frame as f64 * substep;
             // ("auto" resolves to the rule's substep of this build: it is
             // part of what the variant is)
