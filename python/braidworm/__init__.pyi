@@ -1,7 +1,7 @@
 """Type stubs of braidworm (units in the docstrings; SI throughout)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -85,16 +85,63 @@ class Batch:
     def positions(self) -> npt.NDArray[np.float64]:
         """World node positions, m: shape (robots, nodes, 3), float64, a copy (on the
         GPU read back from the device); robots with fewer nodes padded with NaN."""
-    def summaries(self) -> List[Dict[str, Any]]:
+    @overload
+    def summaries(self, columns: Literal[False] = False) -> List[Dict[str, Any]]:
         """Per robot: steady speed (m/s), slip, fitted Q, cost of transport,
         peak cable tension (N), health, ... (units in the key names)."""
+    @overload
+    def summaries(self, columns: Literal[True]) -> Dict[str, Any]:
+        """The same figures as one dict of key to a (robots,) array, ready for
+        ``pandas.DataFrame``: float64 (NaN where a robot has no such figure),
+        int64 for whole numbers, lists for the nested ``failure`` and ``route``."""
     def timeseries(self) -> List[Dict[str, npt.NDArray[np.float64]]]:
         """Per robot, per frame: the columns of ``timeseries.csv`` (time_s, com_x_m,
         ..., hoop{k}_tension_n), as float64 arrays."""
-    def render(
-        self, path: _Path, camera: str = "iso", width: int = 1280, height: int = 720
+    @property
+    def actuators(self) -> List[int]:
+        """Actuators per robot (hoops, or hoop sectors with ``control.sectors``)."""
+    @property
+    def sensor_names(self) -> List[str]:
+        """The sensors' names with units, as ``timeseries.csv`` names them
+        (docs/control.md): ``actuator{k}_tension_n``, ``actuator{k}_stroke_m``,
+        ``actuator{k}_activation``, ``actuator{k}_command_gain``,
+        ``actuator{k}_command_activation``, ``ring{i}_contact_force_n``,
+        ``ring{i}_diameter_m``, ``ring{i}_segment_m``, ``head_contact_f{x,y,z}_n``,
+        ``heading_rad``, ``head_{x,y,z}_m``, ``tail_{x,y,z}_m``."""
+    def sensors(self) -> Dict[str, npt.NDArray[np.float64]]:
+        """The sensors at the end of the last frame (at rest before the first):
+        name -> (robots,) float64 (NaN for a robot without that sensor).
+        CPU backend only for now (BackendError on the GPU)."""
+    def sensor_array(self) -> npt.NDArray[np.float64]:
+        """``sensors()`` as one (robots, len(sensor_names)) float64 array."""
+    def set_commands(
+        self,
+        activation: npt.ArrayLike,
+        wave_gain: Optional[npt.ArrayLike] = None,
     ) -> None:
-        """A PNG of the batch now (camera "side", "iso", "top" or "follow"; pixels)."""
+        """Commands every actuator from the next frame on (held until the next call):
+        actuator k of robot r follows ``clamp(activation[r, k] + wave_gain[r, k] *
+        w_wave(t), 0, 1)``. Arrays of shape (robots, max(actuators)) (``wave_gain``
+        also a number; None = 0); activation in [0, 1], wave_gain in [-2, 2];
+        (0, 1) is the cam. The first call stops the scenarios' own controllers.
+        ValueError names a wrong shape (and the expected one) or a value out of
+        range; BackendError on the GPU backend."""
+    def progress(self) -> npt.NDArray[np.float64]:
+        """Per robot, m: the centre of mass's x, or its arclength along the pipe
+        route for a robot in one, at the end of the last frame (at rest before)."""
+    def render(
+        self,
+        path: _Path,
+        camera: str = "iso",
+        width: int = 1280,
+        height: int = 720,
+        duration: Optional[float] = None,
+        fps: float = 30.0,
+    ) -> None:
+        """A ``.png`` snapshot of the batch now (duration None), or a ``.mp4``
+        (ffmpeg on PATH) / ``.gif`` video of the next ``duration`` s of simulated
+        time, stepping the batch, ``fps`` video frames per simulated second.
+        Camera "side", "iso", "top" or "follow"; width and height in pixels."""
 
 def scenarios() -> List[str]:
     """Names of the embedded scenarios."""

@@ -7,9 +7,11 @@
 //! `reproduce` (`src/reproduce.rs`).
 
 use braidworm::builder::build_batch;
+use braidworm::controller::{ControlSet, HoopCommand};
 use braidworm::scenario::{Allowed, Scenario as RsScenario, EMBEDDED, KEYS};
+use braidworm::sensors::BatchSensors;
 use braidworm::sim::{Backend, Device, Simulation};
-use numpy::{PyArray1, PyArray3, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -298,6 +300,51 @@ fn parse_backend(backend: &str) -> PyResult<Backend> {
 struct Batch {
     sim: Simulation,
     scenarios: Vec<Scenario>,
+    /// The sensor names of the whole batch (every robot's, in the order of
+    /// `BatchSensors::names`, each name once).
+    sensor_names: Vec<String>,
+    /// `sensor_columns[robot][i]`: the column of the robot's `i`-th sensor
+    /// value in `sensor_names`.
+    sensor_columns: Vec<Vec<usize>>,
+    /// Whether `set_commands` took the actuators over from the scenarios'
+    /// controllers.
+    external: bool,
+}
+
+/// The union of every robot's sensor names and where each robot's values go.
+fn sensor_layout(sim: &Simulation) -> (Vec<String>, Vec<Vec<usize>>) {
+    let mut names: Vec<String> = Vec::new();
+    let mut index = std::collections::HashMap::new();
+    let mut columns = Vec::with_capacity(sim.model.robots.len());
+    for r in 0..sim.model.robots.len() {
+        let own = BatchSensors::names(&sim.model, &sim.sensor_map, r);
+        columns.push(
+            own.into_iter()
+                .map(|n| {
+                    *index.entry(n.clone()).or_insert_with(|| {
+                        names.push(n);
+                        names.len() - 1
+                    })
+                })
+                .collect(),
+        );
+    }
+    (names, columns)
+}
+
+/// The lowest and highest value `set_commands` takes for an actuator's
+/// activation and for its wave gain (`src/controller.rs`, `HoopCommand`:
+/// the command `clamp(activation + wave_gain * w_wave, 0, 1)`; a gain of -1
+/// with activation 1 is the complement of the wave, 2 saturates at half
+/// the wave).
+const ACTIVATION_RANGE: (f64, f64) = (0.0, 1.0);
+const WAVE_GAIN_RANGE: (f64, f64) = (-2.0, 2.0);
+
+fn render_err(e: braidworm::render::RenderError) -> PyErr {
+    match e {
+        braidworm::render::RenderError::Usage(m) => PyValueError::new_err(m),
+        other => PyRuntimeError::new_err(other.to_string()),
+    }
 }
 
 /// Wall time a chunk of frames stepped without the GIL aims at: signals
@@ -356,7 +403,14 @@ impl Batch {
             })
             .map_err(gpu_err)?;
         sim.threads = threads;
-        Ok(Batch { sim, scenarios })
+        let (sensor_names, sensor_columns) = sensor_layout(&sim);
+        Ok(Batch {
+            sim,
+            scenarios,
+            sensor_names,
+            sensor_columns,
+            external: false,
+        })
     }
 
     /// Steps `frames` frames (`solver.frame_dt` each) without holding the
@@ -418,6 +472,177 @@ impl Batch {
         self.sim.failed.clone()
     }
 
+    /// Actuators of each robot (its hoops, or hoop sectors with
+    /// `control.sectors`; docs/control.md), in the order `set_commands`
+    /// and the sensors number them.
+    #[getter]
+    fn actuators(&self) -> Vec<usize> {
+        self.sim
+            .model
+            .robots
+            .iter()
+            .map(|r| (r.hoops.end - r.hoops.start) as usize)
+            .collect()
+    }
+
+    /// The names of the sensors, as `timeseries.csv` names them
+    /// (docs/control.md, "Sensors"): the keys of `sensors()` and the
+    /// columns of `sensor_array()`.
+    #[getter]
+    fn sensor_names(&self) -> Vec<String> {
+        self.sensor_names.clone()
+    }
+
+    /// The body's sensors at the end of the last frame (at rest before the
+    /// first): a dict of name (units in the names, as `timeseries.csv`;
+    /// docs/control.md) to a `(robots,)` float64 array; NaN for a robot
+    /// without that sensor (fewer actuators or rings). Includes each
+    /// actuator's command (`actuator<k>_command_gain`,
+    /// `actuator<k>_command_activation`) as it stands now. CPU backend only
+    /// for now.
+    fn sensors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (rows, cols, flat) = self.sensor_matrix("sensors")?;
+        let dict = PyDict::new(py);
+        for (j, name) in self.sensor_names.iter().enumerate() {
+            let column: Vec<f64> = (0..rows).map(|r| flat[r * cols + j]).collect();
+            dict.set_item(name, PyArray1::from_vec(py, column))?;
+        }
+        Ok(dict)
+    }
+
+    /// The sensors of `sensors()` as one `(robots, len(sensor_names))`
+    /// float64 array (columns in the order of `sensor_names`). CPU backend
+    /// only for now.
+    fn sensor_array<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (rows, cols, flat) = self.sensor_matrix("sensor_array")?;
+        PyArray1::from_vec(py, flat).reshape([rows, cols])
+    }
+
+    /// Commands every actuator of every robot from the next frame on,
+    /// held until the next call (docs/control.md, "Commands and
+    /// actuators"): actuator k of robot r is driven toward
+    /// `clamp(activation[r, k] + wave_gain[r, k] * w_wave(t), 0, 1)`,
+    /// `w_wave` the robot's travelling wave of `[actuation]`. Both are
+    /// `(robots, max(actuators))` arrays (`wave_gain` also a number; None:
+    /// 0, the activation alone); entries past a robot's own actuators are
+    /// ignored. `activation` in [0, 1], `wave_gain` in [-2, 2];
+    /// `activation = 0, wave_gain = 1` is the cam. The first call takes the
+    /// actuators over from the scenarios' controllers (`[control]`), which
+    /// no longer run on this batch. CPU backend only for now.
+    #[pyo3(signature = (activation, wave_gain = None))]
+    fn set_commands(
+        &mut self,
+        py: Python<'_>,
+        activation: &Bound<'_, PyAny>,
+        wave_gain: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        self.cpu_only("set_commands")?;
+        let actuators = self.actuators();
+        let robots = actuators.len();
+        let width = actuators.iter().copied().max().unwrap_or(0);
+        let read = |name: &str,
+                    value: &Bound<'_, PyAny>,
+                    range: (f64, f64)|
+         -> PyResult<Vec<f64>> {
+            let array = py
+                .import("numpy")?
+                .getattr("asarray")?
+                .call1((value, "float64"))
+                .map_err(|e| {
+                    PyValueError::new_err(format!(
+                        "set_commands: {name} must be an array of numbers, expected ({robots}, {width}) \
+                         (robots, actuators): {e}"
+                    ))
+                })?;
+            let array = array.cast_into::<PyArrayDyn<f64>>()?;
+            let shape = array.shape().to_vec();
+            let values: Vec<f64> =
+                match shape.as_slice() {
+                    [] if name == "wave_gain" => {
+                        vec![array.readonly().as_array().sum(); robots * width]
+                    }
+                    [r, k] if *r == robots && *k == width => {
+                        array.readonly().as_array().iter().copied().collect()
+                    }
+                    _ => {
+                        return Err(PyValueError::new_err(format!(
+                        "set_commands: {name} has shape {shape:?}, expected ({robots}, {width}) \
+                         (robots, actuators: the batch's robots and the most actuators any has; \
+                         per robot {actuators:?}){}",
+                        if name == "wave_gain" { ", or a number" } else { "" }
+                    )))
+                    }
+                };
+            for (r, &n) in actuators.iter().enumerate() {
+                for k in 0..n {
+                    let v = values[r * width + k];
+                    if !(v >= range.0 && v <= range.1) {
+                        return Err(PyValueError::new_err(format!(
+                            "set_commands: {name}[{r}, {k}] = {v}: must be in [{}, {}]",
+                            range.0, range.1
+                        )));
+                    }
+                }
+            }
+            Ok(values)
+        };
+        let activation = read("activation", activation, ACTIVATION_RANGE)?;
+        let gain = match wave_gain {
+            Some(g) => read("wave_gain", g, WAVE_GAIN_RANGE)?,
+            None => vec![0.0; robots * width],
+        };
+        if !self.external {
+            // the commands hold from now on: no controller rewrites them
+            self.sim.controllers = ControlSet {
+                controllers: Vec::new(),
+            };
+            self.external = true;
+        }
+        for (r, robot) in self.sim.model.robots.iter().enumerate() {
+            for (k, hoop) in (robot.hoops.start as usize..robot.hoops.end as usize).enumerate() {
+                self.sim.state.hoop_command[hoop] = HoopCommand {
+                    activation: activation[r * width + k] as f32,
+                    wave_gain: gain[r * width + k] as f32,
+                };
+            }
+        }
+        Ok(())
+    }
+
+    /// Progress of each robot, m: a `(robots,)` float64 array of its centre
+    /// of mass's x (world), or, for a robot in a pipe route
+    /// (`[[pipe.route]]`), the arclength of the route's centreline point
+    /// nearest its centre of mass (`src/metrics/route.rs`); at the end of
+    /// the last frame its samples hold (a failed robot's last), at rest
+    /// before the first.
+    fn progress<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let sim = &self.sim;
+        let values = sim
+            .model
+            .robots
+            .iter()
+            .enumerate()
+            .map(|(r, robot)| match sim.samples[r].last() {
+                Some(sample) => match sample.route {
+                    Some(route) => route.com_s,
+                    None => sample.com[0],
+                },
+                None => {
+                    let com =
+                        braidworm::render::rest_centre_of_mass(&sim.model, r, sim.state.origin[r]);
+                    match &robot.params.route {
+                        Some(route) => {
+                            let frame = glam::DVec3::from_array(sim.state.frame_origin[r]);
+                            route.nearest(com - frame).s
+                        }
+                        None => com.x,
+                    }
+                }
+            })
+            .collect();
+        PyArray1::from_vec(py, values)
+    }
+
     /// World node positions, m: a `(robots, nodes, 3)` float64 array (a
     /// copy; on the GPU backend read back from the device). Robots with
     /// fewer nodes than the largest are padded with NaN.
@@ -446,20 +671,66 @@ impl Batch {
         flat.reshape([robots.len(), nodes, 3])
     }
 
-    /// Per-robot figures (speed, slip, Q, cost of transport, health, ...;
-    /// units in the key names), one dict per robot, each over its own
-    /// scenario's `solver.warmup_cycles`.
-    fn summaries(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
-        let mut out = Vec::with_capacity(self.scenarios.len());
+    /// Per-robot figures (speed in m/s, slip, Q, cost of transport, peak
+    /// cable tension in N, health, ...; units in the key names), each over
+    /// its own scenario's `solver.warmup_cycles`: one dict per robot, or
+    /// with `columns=True` one dict of key to a `(robots,)` array
+    /// (`pandas.DataFrame(batch.summaries(columns=True))`): numbers as
+    /// float64 (NaN for a figure a robot has none of), whole numbers as
+    /// int64, and the nested parts (`failure`, `route`) as lists of dicts
+    /// or None.
+    #[pyo3(signature = (columns = false))]
+    fn summaries(&self, py: Python<'_>, columns: bool) -> PyResult<Py<PyAny>> {
+        let mut rows = Vec::with_capacity(self.scenarios.len());
         for (r, s) in self.scenarios.iter().enumerate() {
             let summary = braidworm::metrics::summarise(
                 &self.sim.model.robots[r],
                 &self.sim.samples[r],
                 s.inner.solver.warmup_cycles,
             );
-            out.push(to_py(py, &summary)?);
+            rows.push(
+                serde_json::to_value(&summary)
+                    .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+            );
         }
-        Ok(out)
+        if !columns {
+            let list = PyList::empty(py);
+            for row in &rows {
+                list.append(json_to_py(py, row)?)?;
+            }
+            return Ok(list.into_any().unbind());
+        }
+        let keys: Vec<String> = match rows.first() {
+            Some(serde_json::Value::Object(map)) => map.keys().cloned().collect(),
+            _ => Vec::new(),
+        };
+        let dict = PyDict::new(py);
+        for key in keys {
+            let values: Vec<&serde_json::Value> = rows
+                .iter()
+                .map(|row| row.get(&key).unwrap_or(&serde_json::Value::Null))
+                .collect();
+            let integers = values.iter().all(|v| v.is_i64() || v.is_u64());
+            let numbers = values.iter().all(|v| v.is_number() || v.is_null());
+            if integers {
+                let v: Vec<i64> = values.iter().map(|v| v.as_i64().unwrap_or(0)).collect();
+                dict.set_item(&key, PyArray1::from_vec(py, v))?;
+            } else if numbers && values.iter().any(|v| v.is_number()) {
+                // serde_json writes a NaN figure as null
+                let v: Vec<f64> = values
+                    .iter()
+                    .map(|v| v.as_f64().unwrap_or(f64::NAN))
+                    .collect();
+                dict.set_item(&key, PyArray1::from_vec(py, v))?;
+            } else {
+                let list = PyList::empty(py);
+                for v in values {
+                    list.append(json_to_py(py, v)?)?;
+                }
+                dict.set_item(&key, list)?;
+            }
+        }
+        Ok(dict.into_any().unbind())
     }
 
     /// Per-frame samples, one dict per robot of column name (units in the
@@ -476,10 +747,17 @@ impl Batch {
         Ok(out)
     }
 
-    /// Renders the batch as it is now into the PNG `path` (headless wgpu;
-    /// camera "side", "iso", "top" or "follow"; width and height in
-    /// pixels; the overlay names time and speed).
-    #[pyo3(signature = (path, camera = "iso", width = 1280, height = 720))]
+    /// Renders the batch (headless wgpu; camera "side", "iso", "top" or
+    /// "follow"; width and height in pixels; the overlay names time and
+    /// speed; one tile per robot). A `.png` path: a snapshot of the batch
+    /// as it is now (`duration` None). A `.mp4` (H.264 through ffmpeg,
+    /// which must be on PATH) or `.gif` path: a video of the next
+    /// `duration` s of simulated time, stepping the batch meanwhile, one
+    /// video frame every 1/`fps` s (at the first frame boundary at or
+    /// after it, as `braidworm render`); Ctrl-C stops it between video
+    /// frames, leaving no file.
+    #[pyo3(signature = (path, camera = "iso", width = 1280, height = 720, duration = None, fps = 30.0))]
+    #[allow(clippy::too_many_arguments)]
     fn render(
         &mut self,
         py: Python<'_>,
@@ -487,19 +765,110 @@ impl Batch {
         camera: &str,
         width: u32,
         height: u32,
+        duration: Option<f64>,
+        fps: f64,
     ) -> PyResult<()> {
+        use braidworm::render::video::{VideoFormat, VideoWriter};
         let camera: braidworm::render::CameraKind = camera
             .parse()
             .map_err(|e: String| PyValueError::new_err(e))?;
-        braidworm::render::check_png_name(&path)
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let is_png = path
+            .extension()
+            .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case("png"));
+        if is_png {
+            if let Some(d) = duration {
+                return Err(PyValueError::new_err(format!(
+                    "render({}): duration = {d} s: a .png is a snapshot of now (leave duration \
+                     None), a video is a .mp4 or .gif",
+                    path.display()
+                )));
+            }
+            let sim = &mut self.sim;
+            return py
+                .detach(|| {
+                    sim.sync_state()
+                        .map_err(|e| braidworm::render::RenderError::Usage(e.to_string()))?;
+                    braidworm::render::snapshot_png_with(sim, &path, camera, width, height)
+                })
+                .map_err(render_err);
+        }
+        VideoFormat::of(&path).map_err(|_| {
+            PyValueError::new_err(format!(
+                "render({}): the file must end in .png (a snapshot), .mp4 (through ffmpeg) or \
+                 .gif (a video)",
+                path.display()
+            ))
+        })?;
+        let Some(duration) = duration else {
+            return Err(PyValueError::new_err(format!(
+                "render({}): a video needs duration, the simulated time to record in s",
+                path.display()
+            )));
+        };
+        if !(fps.is_finite() && fps > 0.0 && fps <= 240.0) {
+            return Err(PyValueError::new_err(format!(
+                "render: fps = {fps}: must be in (0, 240] frames per second"
+            )));
+        }
+        let frames = (duration * fps).round();
+        if !(duration.is_finite() && (1.0..=1e6).contains(&frames)) {
+            return Err(PyValueError::new_err(format!(
+                "render: duration = {duration} s at fps = {fps} gives {frames} video frames: \
+                 need 1 to 1000000"
+            )));
+        }
+        let frames = frames as u64;
+        let frame_dt = self.sim.h * self.sim.substeps_per_frame as f64;
         let sim = &mut self.sim;
-        py.detach(|| {
-            sim.sync_state()
-                .map_err(|e| braidworm::render::RenderError::Usage(e.to_string()))?;
-            braidworm::render::snapshot_png_with(sim, &path, camera, width, height)
-        })
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+        let (mut animator, mut writer) = py
+            .detach(|| {
+                sim.sync_state()
+                    .map_err(|e| braidworm::render::RenderError::Usage(e.to_string()))?;
+                let ctx = braidworm::render::render_context(sim)?;
+                let options = braidworm::render::RenderOptions {
+                    overlay: true,
+                    camera,
+                    width,
+                    height,
+                    duration,
+                    ..braidworm::render::RenderOptions::default()
+                };
+                let animator = braidworm::render::Animator::new(ctx, sim, options)?;
+                let writer = VideoWriter::create(&path, width, height, fps)?;
+                Ok::<_, braidworm::render::RenderError>((animator, writer))
+            })
+            .map_err(render_err)?;
+        let mut done = 0u64;
+        for k in 0..frames {
+            let t = k as f64 / fps;
+            // the first frame boundary at or after t (src/cli/render.rs)
+            let wanted = ((t / frame_dt) - 1e-9).ceil().max(0.0) as u64;
+            let (animator, writer) = (&mut animator, &mut writer);
+            let stepped = py.detach(|| {
+                if wanted > done {
+                    sim.try_step_frames(wanted - done)?;
+                }
+                // (a GPU batch is drawn from its own node buffer)
+                let mut frame = animator.render(sim)?;
+                let (w, h) = (animator.renderer().width(), animator.renderer().height());
+                braidworm::render::overlay::draw(&mut frame.pixels, w, h, &frame.overlay);
+                writer.push(&frame.pixels)
+            });
+            done = done.max(wanted);
+            // a dropped writer stops ffmpeg and removes its file
+            stepped.map_err(|e| match e {
+                braidworm::render::RenderError::Gpu(g) => gpu_err(g),
+                other => render_err(other),
+            })?;
+            py.check_signals()?;
+        }
+        // the rest of the duration's frames, so the batch ends `duration` on
+        let last = ((duration / frame_dt) - 1e-9).ceil().max(0.0) as u64;
+        if last > done {
+            py.detach(|| sim.try_step_frames(last - done))
+                .map_err(gpu_err)?;
+        }
+        py.detach(|| writer.finish()).map_err(render_err)
     }
 
     fn __repr__(&self) -> String {
@@ -509,6 +878,39 @@ impl Batch {
             self.sim.time(),
             self.sim.backend_name()
         )
+    }
+}
+
+impl Batch {
+    /// Refuses `what` on a GPU batch: the closed-loop sensors and
+    /// commands run on the CPU reference only for now (docs/control.md,
+    /// "Backends").
+    fn cpu_only(&self, what: &str) -> PyResult<()> {
+        if self.sim.gpu_batch().is_some() {
+            return Err(BackendError::new_err(format!(
+                "Batch.{what}: the closed-loop sensors and actuator commands need the CPU \
+                 backend for now (this batch runs on the GPU; make it with backend=\"cpu\"; \
+                 docs/control.md, \"Backends\")"
+            )));
+        }
+        Ok(())
+    }
+
+    /// The sensors as a row-major `(robots, sensor_names)` matrix.
+    fn sensor_matrix(&self, what: &str) -> PyResult<(usize, usize, Vec<f64>)> {
+        self.cpu_only(what)?;
+        let sim = &self.sim;
+        let (rows, cols) = (sim.model.robots.len(), self.sensor_names.len());
+        let mut flat = vec![f64::NAN; rows * cols];
+        for (r, columns) in self.sensor_columns.iter().enumerate() {
+            let values =
+                sim.sensors
+                    .values(&sim.model, &sim.sensor_map, r, &sim.state.hoop_command);
+            for (&c, v) in columns.iter().zip(values) {
+                flat[r * cols + c] = v;
+            }
+        }
+        Ok((rows, cols, flat))
     }
 }
 
