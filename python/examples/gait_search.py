@@ -19,6 +19,14 @@ gait is the cam's wave sampled at the control period as a raised cosine
     python python/examples/gait_search.py [--generations 6] [--population 8] [--seconds 4]
 
 Needs gymnasium. Prints each generation's best and the final comparison.
+
+Measured (``--generations 3 --population 6 --seconds 3 --warmup 1``, the
+prototype, a 2-core machine shared with other work, load average 15-21):
+the cam 17.68 mm/s; the best gait 19.87, 21.95, 31.49 mm/s after each
+generation (f = 0.668 Hz against the cam's 0.5, lag +0.149 cycles,
+amplitude 1.05, offset -0.02): +78 %, in 162 s of CPU time (1039 s wall on
+that load). Its speed is over 2 s (1.3 of its cycles): a longer
+``--seconds`` judges it over more.
 """
 
 import argparse
