@@ -48,9 +48,12 @@ fn main() {
         println!("gpu: {}", ctx.describe());
     }
     println!("{}", table_header());
-    let result = run_bench(&config, gpu.as_ref().map(|(c, k)| (c, k)), |c| {
-        println!("{}", table_row(c));
-    });
+    let result = run_bench(
+        &config,
+        gpu.as_ref().map(|(c, k)| (c, k)),
+        |variants, choice| println!("({variants} variants: {})", choice.reason),
+        |c| println!("{}", table_row(c)),
+    );
     if let Err(e) = result {
         eprintln!("bench failed: {e}");
         std::process::exit(1);

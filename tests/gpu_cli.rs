@@ -145,7 +145,14 @@ fn bench_writes_json() {
     let cases = doc["cases"].as_array().cloned().unwrap_or_default();
     let per_backend = if backends == "gpu,cpu" { 2 } else { 1 };
     assert_eq!(cases.len(), 2 * per_backend);
+    // every case runs at the prototype's auto substep
+    let h = braidworm::scenario::Scenario::prototype().substep();
     for case in &cases {
+        let used = case["substep_s"].as_f64().unwrap_or(0.0);
+        assert!(
+            (used - h).abs() <= 1e-12 * h,
+            "substep {used} s, auto {h} s"
+        );
         assert!(case["node_substeps_per_s"].as_f64().unwrap_or(0.0) > 0.0);
         assert!(case["robot_seconds_per_wall_s"].as_f64().unwrap_or(0.0) > 0.0);
         if case["backend"] == "gpu" {

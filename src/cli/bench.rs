@@ -10,8 +10,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 /// Time batches of prototype-size robots (about 2000 nodes each) on the GPU
-/// and the CPU, and print node-substeps per second, simulated robot-seconds
-/// per wall-second, device bytes per node and the GPU/CPU ratio.
+/// and the CPU at the prototype's auto substep, and print the substep,
+/// node-substeps per second, simulated robot-seconds per wall-second (the
+/// figure at equal accuracy), device bytes per node and the GPU/CPU ratio.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Batch sizes, comma-separated.
@@ -20,7 +21,7 @@ pub struct BenchArgs {
     /// Backends, comma-separated: gpu, cpu.
     #[arg(long, value_delimiter = ',', default_value = "gpu,cpu")]
     pub backend: Vec<String>,
-    /// Frames (of 80 substeps) per timed run.
+    /// Frames (of 0.01 s, at the auto substep) per timed run.
     #[arg(long, default_value_t = 2)]
     pub frames: u32,
     /// Timed runs per case; the median is reported.
@@ -97,7 +98,12 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         outln!("  cpu: reference solver on {threads} threads");
     }
     outln!("  {}", table_header());
-    let cases = run_bench(&config, device.as_ref().map(|(c, k)| (c, k)), row)?;
+    let cases = run_bench(
+        &config,
+        device.as_ref().map(|(c, k)| (c, k)),
+        |variants, choice| outln!("  ({variants} variants: {})", choice.reason),
+        row,
+    )?;
     if let Some(path) = &args.json {
         let doc = serde_json::json!({
             "gpu": device.as_ref().map(|(c, _)| c.describe()),

@@ -3,9 +3,14 @@
 //!
 //! A case is one backend and one batch size: `variants` copies of the
 //! embedded prototype (about 2000 nodes each) whose wave speed and friction
-//! differ, so every robot computes its own numbers. After warm-up frames,
-//! `repeats` runs of `frames` frames are timed and the median run is
-//! reported. Speed is measured here, never asserted in tests.
+//! differ, so every robot computes its own numbers. Each case runs at the
+//! batch's own substep: the prototype's `solver.substep = "auto"`, the
+//! accuracy rule's substep for the batch's model (src/substep.rs), so
+//! robot-seconds per wall-second is the figure at equal accuracy (it falls
+//! when the rule asks for a finer step; node-substeps per second does not).
+//! After warm-up frames, `repeats` runs of `frames` frames are timed and
+//! the median run is reported. Speed is measured here, never asserted in
+//! tests.
 
 use super::{GpuBatch, GpuContext, GpuError, GpuKernels};
 use crate::builder::build_batch;
@@ -14,6 +19,7 @@ use crate::cpu;
 use crate::model::Model;
 use crate::scenario::Scenario;
 use crate::state::State;
+use crate::substep::SubstepChoice;
 use serde::Serialize;
 use std::sync::Arc;
 use std::time::Instant;
@@ -60,6 +66,8 @@ pub struct BenchCase {
     pub variants: usize,
     /// Nodes in the batch.
     pub nodes: usize,
+    /// The substep the case ran at, s (the batch's auto substep).
+    pub substep_s: f64,
     /// Substeps per frame.
     pub substeps_per_frame: u32,
     /// Frames per timed run.
@@ -77,9 +85,24 @@ pub struct BenchCase {
     pub gpu_over_cpu: Option<f64>,
 }
 
+/// The bench's batch and the substep it runs at.
+#[derive(Debug, Clone)]
+pub struct BenchBatch {
+    /// The batch's model.
+    pub model: Model,
+    /// The substep, its bound and why (`solver.substep = "auto"`: the
+    /// accuracy rule's substep for the batch's model, src/substep.rs).
+    pub substep: SubstepChoice,
+    /// Substeps per frame.
+    pub substeps_per_frame: u32,
+    /// The frame, s (`substeps_per_frame` substeps).
+    pub frame_dt: f64,
+}
+
 /// The bench's batch: `variants` prototypes, wave speed 0.10..0.20 m/s and
-/// friction 0.6..0.9 spread over the batch.
-pub fn bench_model(variants: usize) -> Result<(Model, f64, u32, f64), crate::Error> {
+/// friction 0.6..0.9 spread over the batch, at the prototype's substep
+/// (auto: the finest any of them needs).
+pub fn bench_batch(variants: usize) -> Result<BenchBatch, crate::Error> {
     let base = Scenario::prototype();
     let mut specs = Vec::with_capacity(variants);
     for i in 0..variants {
@@ -106,9 +129,23 @@ pub fn bench_model(variants: usize) -> Result<(Model, f64, u32, f64), crate::Err
         )?;
         specs.push(s.robot_spec()?);
     }
-    let h = base.substep();
-    let frame_dt = base.substeps_per_frame() as f64 * h;
-    Ok((build_batch(&specs), h, base.substeps_per_frame(), frame_dt))
+    let model = build_batch(&specs);
+    let substep =
+        crate::substep::choose(&model, base.solver.frame_dt, base.solver.substep.seconds());
+    let substeps_per_frame = (base.solver.frame_dt / substep.seconds).round().max(1.0) as u32;
+    let frame_dt = substeps_per_frame as f64 * substep.seconds;
+    Ok(BenchBatch {
+        model,
+        substep,
+        substeps_per_frame,
+        frame_dt,
+    })
+}
+
+/// [`bench_batch`] as (model, substep in s, substeps per frame, frame in s).
+pub fn bench_model(variants: usize) -> Result<(Model, f64, u32, f64), crate::Error> {
+    let b = bench_batch(variants)?;
+    Ok((b.model, b.substep.seconds, b.substeps_per_frame, b.frame_dt))
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -163,21 +200,31 @@ fn time_cpu(model: &Model, h: f64, substeps: u32, config: &BenchConfig) -> f64 {
 }
 
 /// Runs every case of `config`; `gpu` is the device and kernels (needed
-/// when `config.gpu`). `progress` is told about each case as it finishes.
+/// when `config.gpu`). `substep` is told each batch's substep choice before
+/// its cases run, `progress` about each case as it finishes.
 pub fn run_bench(
     config: &BenchConfig,
     gpu: Option<(&Arc<GpuContext>, &Arc<GpuKernels>)>,
+    mut substep: impl FnMut(usize, &SubstepChoice),
     mut progress: impl FnMut(&BenchCase),
 ) -> Result<Vec<BenchCase>, BenchError> {
     let mut cases = Vec::new();
     for &variants in &config.variants {
-        let (model, h, substeps, frame_dt) = bench_model(variants)?;
+        let batch = bench_batch(variants)?;
+        substep(variants, &batch.substep);
+        let (model, h, substeps, frame_dt) = (
+            batch.model,
+            batch.substep.seconds,
+            batch.substeps_per_frame,
+            batch.frame_dt,
+        );
         let work = model.node_count() as f64 * substeps as f64 * config.frames as f64;
         let simulated = variants as f64 * frame_dt * config.frames as f64;
         let case = |backend: &str, wall: f64, bytes: Option<f64>| BenchCase {
             backend: backend.to_string(),
             variants,
             nodes: model.node_count(),
+            substep_s: h,
             substeps_per_frame: substeps,
             frames: config.frames,
             median_wall_s: wall,
@@ -225,18 +272,19 @@ pub enum BenchError {
 /// The header of the results table (`braidworm bench`, `cargo bench`).
 pub fn table_header() -> String {
     format!(
-        "{:<4} {:>8} {:>9} {:>14} {:>12} {:>10} {:>9}",
-        "", "variants", "nodes", "node-substep/s", "robot-s/s", "B/node", "gpu/cpu"
+        "{:<4} {:>8} {:>9} {:>11} {:>14} {:>12} {:>10} {:>9}",
+        "", "variants", "nodes", "substep s", "node-substep/s", "robot-s/s", "B/node", "gpu/cpu"
     )
 }
 
 /// One row of the results table.
 pub fn table_row(c: &BenchCase) -> String {
     format!(
-        "{:<4} {:>8} {:>9} {:>14.3e} {:>12.2} {:>10} {:>9}",
+        "{:<4} {:>8} {:>9} {:>11.4e} {:>14.3e} {:>12.2} {:>10} {:>9}",
         c.backend,
         c.variants,
         c.nodes,
+        c.substep_s,
         c.node_substeps_per_s,
         c.robot_seconds_per_wall_s,
         c.device_bytes_per_node
