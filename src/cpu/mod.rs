@@ -14,7 +14,8 @@
 //! hoops, volume chambers), ground contact, ground drag, pipe contact,
 //! finalize. Within a colour no two constraints share a
 //! node, so this serial loop computes what the GPU computes in parallel, up
-//! to float rounding. Robots are independent and are stepped on all cores.
+//! to float rounding. Robots are independent and are stepped on all cores,
+//! each worker taking the next robot not yet stepped.
 //! At the end of a frame each robot is re-centred on its local origin
 //! ([`crate::state`]) and its frame metrics are reduced
 //! ([`crate::metrics::FrameSample`]).
@@ -38,6 +39,8 @@ use crate::model::{Model, RobotInfo};
 use crate::stages::{StageContext, SUBSTEP_STAGES};
 use crate::state::{State, RECENTRE_QUANTUM};
 use glam::Vec3;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 /// Node `a` minus node `b` during a substep:
 /// `(p_a - p_b) + (dx_a - dx_b)`, differences first, so the small
@@ -333,25 +336,29 @@ pub fn step_frame(
             .map(|(robot, view)| step_robot_frame(model, robot, view, step0, substeps, h))
             .collect()
     } else {
-        let mut pairs: Vec<(usize, &RobotInfo, &mut RobotView)> = model
-            .robots
-            .iter()
-            .zip(views.iter_mut())
-            .enumerate()
-            .map(|(i, (r, v))| (i, r, v))
-            .collect();
-        let chunk = pairs.len().div_ceil(threads);
+        // Each worker takes the next robot not yet taken, so a worker that
+        // the system holds up leaves its share to the others instead of
+        // the whole frame waiting on a fixed half of the batch.
+        let slots: Vec<Mutex<&mut RobotView>> = views.iter_mut().map(Mutex::new).collect();
+        let next = AtomicUsize::new(0);
         let mut results: Vec<(usize, FrameSample)> = std::thread::scope(|scope| {
-            let handles: Vec<_> = pairs
-                .chunks_mut(chunk)
-                .map(|chunk| {
-                    scope.spawn(move || {
-                        chunk
-                            .iter_mut()
-                            .map(|(i, robot, view)| {
-                                (*i, step_robot_frame(model, robot, view, step0, substeps, h))
-                            })
-                            .collect::<Vec<_>>()
+            let handles: Vec<_> = (0..threads)
+                .map(|_| {
+                    scope.spawn(|| {
+                        let mut done = Vec::new();
+                        loop {
+                            let i = next.fetch_add(1, Ordering::Relaxed);
+                            let Some(slot) = slots.get(i) else {
+                                break;
+                            };
+                            let mut view = slot.lock().expect("robot view lock");
+                            let robot = &model.robots[i];
+                            done.push((
+                                i,
+                                step_robot_frame(model, robot, &mut view, step0, substeps, h),
+                            ));
+                        }
+                        done
                     })
                 })
                 .collect();
