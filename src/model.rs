@@ -305,97 +305,140 @@ pub struct ColourConflict {
     pub set: &'static str,
     /// Robot index in the batch.
     pub robot: usize,
-    /// Colour within the set (hoops: 0; volume: 0 even, 1 odd chambers).
+    /// Colour within the set (hoops: 0, or 0 even and 1 odd sectors;
+    /// volume: 0 even, 1 odd chambers).
     pub colour: usize,
     /// The shared node (global index).
     pub node: u32,
+    /// The two constraints that share it, in the order they are projected,
+    /// as indices into the set's array of the model ([`Model::chains`] for
+    /// stretch, [`Model::bend`], [`Model::springs`], [`Model::hoops`],
+    /// [`Model::chambers`]).
+    pub constraints: [usize; 2],
 }
 
 impl std::fmt::Display for ColourConflict {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let what = if self.set == "stretch" {
+            "strand chains"
+        } else {
+            "constraints"
+        };
         write!(
             f,
-            "robot {}: two {} constraints of colour {} share node {} (they would be \
+            "robot {}: {} {what} {} and {} of colour {} share node {} (they would be \
              projected at once and race on a GPU; e.g. two hoops on one ring)",
-            self.robot, self.set, self.colour, self.node
+            self.robot, self.set, self.constraints[0], self.constraints[1], self.colour, self.node
         )
     }
 }
 
 impl Model {
+    /// The colours the hoops of `robot` are projected in, as
+    /// src/cpu/hoops.rs orders them: whole hoops share no node and are one
+    /// colour; sectored hoops (`control.sectors` > 1) share their end
+    /// crossings with their neighbours and run even sectors, then odd (two
+    /// colours). The GPU's hoops stage (shaders/hoops.wgsl) projects one
+    /// colour, so [`crate::gpu::buffers::PackedBatch::pack`] refuses a
+    /// robot with two.
+    pub fn hoop_colours(robot: &RobotInfo) -> usize {
+        if robot.params.control.sectors > 1 {
+            2
+        } else {
+            1
+        }
+    }
+
     /// Checks that no two constraints of one colour share a node, for
-    /// every robot and every constraint set: stretch, bend and spring
-    /// colours, the hoops (one colour: their paths must be disjoint) and
-    /// the two colours of volume chambers (even, odd).
+    /// every robot and every constraint set: stretch (strand chains),
+    /// bend and spring colours, the hoops ([`Model::hoop_colours`]: their
+    /// paths must be disjoint) and the two colours of volume chambers
+    /// (even, odd).
     pub fn check_colouring(&self) -> Result<(), ColourConflict> {
-        // the colour a node was last claimed by, as a stamp (no clearing)
-        let mut stamp = vec![u32::MAX; self.node_count()];
+        // the colour a node was last claimed by, as a stamp (no clearing),
+        // and the constraint that claimed it
+        let mut stamp = vec![(u32::MAX, 0usize); self.node_count()];
         let mut next = 0u32;
-        let mut claim = |nodes: &mut dyn Iterator<Item = u32>| -> Option<u32> {
-            let id = next;
-            next += 1;
-            for n in nodes {
-                if stamp[n as usize] == id {
-                    return Some(n);
+        let mut claim =
+            |items: &mut dyn Iterator<Item = (usize, u32)>| -> Option<(u32, [usize; 2])> {
+                let id = next;
+                next += 1;
+                for (item, n) in items {
+                    let (colour, owner) = stamp[n as usize];
+                    if colour == id && owner != item {
+                        return Some((n, [owner, item]));
+                    }
+                    stamp[n as usize] = (id, item);
                 }
-                stamp[n as usize] = id;
-            }
-            None
-        };
+                None
+            };
         for (r, robot) in self.robots.iter().enumerate() {
-            let conflict = |set, colour, node| ColourConflict {
+            let conflict = |set, colour, (node, constraints)| ColourConflict {
                 set,
                 robot: r,
                 colour,
                 node,
+                constraints,
             };
             // A chain's nodes: its first segment's `a`, then every segment's `b`.
             for (k, colour) in robot.chain_colours.iter().enumerate() {
-                let chains = &self.chains[colour.start as usize..colour.end as usize];
-                let mut nodes = chains.iter().flat_map(|chain| {
+                let mut nodes = (colour.start as usize..colour.end as usize).flat_map(|i| {
+                    let chain = &self.chains[i];
                     let segments = &self.stretch[chain.start as usize..chain.end as usize];
                     segments
                         .first()
                         .map(|c| c.a)
                         .into_iter()
                         .chain(segments.iter().map(|c| c.b))
+                        .map(move |n| (i, n))
                 });
-                if let Some(n) = claim(&mut nodes) {
-                    return Err(conflict("stretch", k, n));
+                if let Some(found) = claim(&mut nodes) {
+                    return Err(conflict("stretch", k, found));
                 }
             }
             for (k, c) in robot.spring_colours.iter().enumerate() {
-                let cs = &self.springs[c.start as usize..c.end as usize];
-                if let Some(n) = claim(&mut cs.iter().flat_map(|c| [c.a, c.b])) {
-                    return Err(conflict("springs", k, n));
+                let mut nodes = (c.start as usize..c.end as usize)
+                    .flat_map(|i| [self.springs[i].a, self.springs[i].b].map(|n| (i, n)));
+                if let Some(found) = claim(&mut nodes) {
+                    return Err(conflict("springs", k, found));
                 }
             }
             for (k, c) in robot.bend_colours.iter().enumerate() {
-                let cs = &self.bend[c.start as usize..c.end as usize];
-                if let Some(n) = claim(&mut cs.iter().flat_map(|c| [c.a, c.b, c.c])) {
-                    return Err(conflict("bend", k, n));
+                let mut nodes = (c.start as usize..c.end as usize).flat_map(|i| {
+                    let b = &self.bend[i];
+                    [b.a, b.b, b.c].map(|n| (i, n))
+                });
+                if let Some(found) = claim(&mut nodes) {
+                    return Err(conflict("bend", k, found));
                 }
             }
-            let hoops = &self.hoops[robot.hoops.start as usize..robot.hoops.end as usize];
-            let mut paths = hoops.iter().flat_map(|h| {
-                self.hoop_nodes[h.path_start as usize..(h.path_start + h.path_len) as usize]
-                    .iter()
-                    .copied()
-            });
-            if let Some(n) = claim(&mut paths) {
-                return Err(conflict("hoops", 0, n));
+            let colours = Self::hoop_colours(robot);
+            for colour in 0..colours {
+                let mut paths = (robot.hoops.start as usize + colour..robot.hoops.end as usize)
+                    .step_by(colours)
+                    .flat_map(|k| {
+                        let h = &self.hoops[k];
+                        self.hoop_nodes[h.path_start as usize..(h.path_start + h.path_len) as usize]
+                            .iter()
+                            .map(move |&n| (k, n))
+                    });
+                if let Some(found) = claim(&mut paths) {
+                    return Err(conflict("hoops", colour, found));
+                }
             }
-            let chambers =
-                &self.chambers[robot.chambers.start as usize..robot.chambers.end as usize];
             for parity in 0..2 {
-                let mut nodes = chambers.iter().skip(parity).step_by(2).flat_map(|c| {
-                    robot.rings[c.first_ring as usize..=c.last_ring as usize]
-                        .iter()
-                        .flatten()
-                        .copied()
-                });
-                if let Some(n) = claim(&mut nodes) {
-                    return Err(conflict("volume", parity, n));
+                let mut nodes = (robot.chambers.start as usize + parity
+                    ..robot.chambers.end as usize)
+                    .step_by(2)
+                    .flat_map(|k| {
+                        let c = &self.chambers[k];
+                        robot.rings[c.first_ring as usize..=c.last_ring as usize]
+                            .iter()
+                            .flatten()
+                            .map(move |&n| (k, n))
+                    });
+                if let Some(found) = claim(&mut nodes) {
+                    return Err(conflict("volume", parity, found));
                 }
             }
         }

@@ -102,6 +102,14 @@ impl PackedBatch {
         model
             .check_colouring()
             .map_err(|e| GpuError::Mismatch(e.to_string()))?;
+        // shaders/hoops.wgsl projects every hoop of a robot as one colour
+        if let Some(r) = model.robots.iter().position(|r| Model::hoop_colours(r) > 1) {
+            return Err(GpuError::Mismatch(format!(
+                "robot {r}: its sectored hoops (control.sectors = {}) share their end \
+                 crossings and run in two colours; the GPU's hoops stage projects one",
+                model.robots[r].params.control.sectors
+            )));
+        }
         let stretch_count = model.stretch.len() as u32;
         let mut distance = Vec::with_capacity(model.stretch.len() + model.springs.len());
         distance.extend_from_slice(&model.stretch);

@@ -95,7 +95,92 @@ impl Scenario {
         self.check_pipe_and_volume()?;
         self.check_route()?;
         self.check_solver()?;
-        self.check_control()
+        self.check_control()?;
+        self.check_colouring()
+    }
+
+    /// The built robot against the colouring rule (last: every key is in
+    /// range by now): no two constraints of one colour share a node
+    /// ([`crate::model::Model::check_colouring`]), since the constraints
+    /// of a colour are projected at once on a GPU and would race. The keys
+    /// above already refuse what a scenario can say that would break it
+    /// (a ring given twice in `actuation.actuator_rings`); this names the
+    /// key of anything that still does. Builds the robot (about a
+    /// millisecond for the prototype).
+    fn check_colouring(&self) -> Result<()> {
+        let model = crate::builder::build_batch(&[self.robot_spec()?]);
+        let Err(conflict) = model.check_colouring() else {
+            return Ok(());
+        };
+        Err(self.colour_conflict(&model, &conflict))
+    }
+
+    /// `conflict` of `model` (this scenario's robot) as an error naming
+    /// the key that placed the constraints, its value and why.
+    pub fn colour_conflict(
+        &self,
+        model: &crate::model::Model,
+        conflict: &crate::model::ColourConflict,
+    ) -> crate::Error {
+        let robot = &model.robots[conflict.robot];
+        let ring = robot
+            .rings
+            .iter()
+            .position(|ring| ring.contains(&conflict.node))
+            .map_or(String::new(), |i| format!(" (on ring {i})"));
+        let [first, second] = conflict.constraints;
+        let node = conflict.node - robot.robot_node_start;
+        match conflict.set {
+            "hoops" => {
+                let (first, second) = (
+                    first - robot.hoops.start as usize,
+                    second - robot.hoops.start as usize,
+                );
+                let why = format!(
+                    "hoops {first} and {second} share node {node}{ring}: the hoops are \
+                     projected as one colour (at once on a GPU), so their paths must not \
+                     overlap"
+                );
+                let a = &self.actuation;
+                let sectors = self.control.as_ref().map_or(1, |c| c.sectors);
+                if sectors > 1 {
+                    invalid("control.sectors", sectors, why)
+                } else if !a.actuator_rings.is_empty() {
+                    invalid(
+                        "actuation.actuator_rings",
+                        format!("{:?}", a.actuator_rings),
+                        why,
+                    )
+                } else {
+                    let count = match a.actuators {
+                        ActuatorCount::Count(n) => n.to_string(),
+                        ActuatorCount::EveryRing => format!("\"{EVERY_RING}\""),
+                    };
+                    invalid("actuation.actuators", count, why)
+                }
+            }
+            "volume" => invalid(
+                "volume.chambers",
+                self.volume.as_ref().map_or(0, |v| v.chambers),
+                format!(
+                    "chambers {} and {} of one parity share node {node}{ring}: even and \
+                     odd chambers are projected as two colours, so two chambers of one \
+                     parity must not share a ring",
+                    first - robot.chambers.start as usize,
+                    second - robot.chambers.start as usize
+                ),
+            ),
+            set => invalid(
+                "geometry.kind",
+                kind_name(self.geometry.kind),
+                format!(
+                    "the builder coloured {set} constraints {first} and {second} into colour \
+                     {} although both move node {node}{ring} (a bug of the colouring in \
+                     src/model.rs: constraints of one colour are projected at once on a GPU)",
+                    conflict.colour
+                ),
+            ),
+        }
     }
 
     /// `[control]` against the rest: the sector count against the hoops'
