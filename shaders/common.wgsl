@@ -22,7 +22,12 @@ const TAU: f32 = 6.283185307179586;
 /// at the substep's start), then the substep's displacements, then the
 /// positions' rounding residuals (compensated summation), then velocities
 /// (m/s); w = 0 in the last three. See src/state.rs.
-@group(0) @binding(1) var<storage, read_write> nodes: array<vec4<f32>>;
+/// Threads hand displacements to each other through it at every colour, so
+/// it is `@coherent` (SPIR-V's Coherent decoration: a write is visible to
+/// the workgroup's other threads after the barrier, by guarantee rather
+/// than by a driver's cache behaviour); src/gpu/shaders.rs drops the
+/// attribute on an adapter without wgpu's MEMORY_DECORATION_COHERENT.
+@coherent @group(0) @binding(1) var<storage, read_write> nodes: array<vec4<f32>>;
 /// (total_stretch + total_springs,) stretch constraints, then springs.
 @group(0) @binding(2) var<storage, read> distance: array<DistanceConstraint>;
 /// (total_bend,) bend constraints.

@@ -23,7 +23,8 @@ fn every_shader_parses_and_validates() {
         let module = parse(name);
         let mut validator = naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
+            naga::valid::Capabilities::default()
+                | naga::valid::Capabilities::MEMORY_DECORATION_COHERENT,
         );
         if let Err(e) = validator.validate(&module) {
             let source = assemble(name).unwrap_or_default();
@@ -33,6 +34,153 @@ fn every_shader_parses_and_validates() {
             );
         }
     }
+}
+
+/// The node array, through which threads hand displacements to each other
+/// at every colour, is the one coherent storage buffer of the frame kernel
+/// (issue 18: without the decoration, a write need not be visible to
+/// another invocation of the dispatch); on a device without coherent
+/// storage the attribute is dropped and the module validates without the
+/// capability, which the marked module needs.
+#[test]
+fn the_node_array_is_coherent_storage_where_the_device_allows() {
+    let module = parse("step");
+    let coherent: Vec<&str> = module
+        .global_variables
+        .iter()
+        .filter(|(_, v)| {
+            v.memory_decorations
+                .contains(naga::MemoryDecorations::COHERENT)
+        })
+        .filter_map(|(_, v)| v.name.as_deref())
+        .collect();
+    assert_eq!(coherent, ["nodes"]);
+    let plain = || {
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::default(),
+        )
+    };
+    assert!(
+        plain().validate(&module).is_err(),
+        "@coherent validated without the capability"
+    );
+    let source = braidworm::gpu::shaders::without_coherent(&assemble("step").unwrap());
+    let stripped = support::wgsl::parse("step.wgsl without @coherent", &source);
+    assert!(stripped
+        .global_variables
+        .iter()
+        .all(|(_, v)| v.memory_decorations.is_empty()));
+    if let Err(e) = plain().validate(&stripped) {
+        panic!("step.wgsl without @coherent does not validate: {e}");
+    }
+}
+
+/// The top-level functions of an assembled module, `(name, body)`: each
+/// `fn NAME(` at the start of a line, its body from the first `{` to the
+/// `}` that closes it at the start of a line (the layout of every file in
+/// shaders/).
+fn functions(source: &str) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    let mut rest = source;
+    while let Some(at) = rest.find("\nfn ") {
+        let text = &rest[at + 4..];
+        let name = text[..text.find('(').unwrap()].trim().to_string();
+        let end = text.find("\n}\n").unwrap_or(text.len());
+        let open = text.find('{').unwrap_or(end).min(end);
+        out.push((name, text[open..end].to_string()));
+        rest = &text[end..];
+    }
+    out
+}
+
+/// Every compute entry point that adds to a workgroup atomic (itself or
+/// through the functions it calls) first clears every workgroup atomic it
+/// uses, with one of the reset functions, before any other atomic access
+/// (issue 18: explicitly, not by the zero-initialisation of workgroup
+/// memory).
+#[test]
+fn every_entry_point_clears_its_workgroup_atomics_first() {
+    let source = assemble("step").unwrap();
+    let module = parse("step");
+    let atomics: Vec<String> = module
+        .global_variables
+        .iter()
+        .filter(|(_, v)| {
+            v.space == naga::AddressSpace::WorkGroup
+                && matches!(module.types[v.ty].inner, naga::TypeInner::Atomic(_))
+        })
+        .filter_map(|(_, v)| v.name.clone())
+        .collect();
+    assert!(atomics.len() >= 2, "workgroup atomics: {atomics:?}");
+    let fns = functions(&source);
+    let direct = |body: &str| -> Vec<String> {
+        atomics
+            .iter()
+            .filter(|a| body.contains(&format!("&{a}")))
+            .cloned()
+            .collect()
+    };
+    // the atomics each function reaches, to a fixed point over calls
+    let mut reach: std::collections::HashMap<&str, Vec<String>> =
+        fns.iter().map(|(n, b)| (n.as_str(), direct(b))).collect();
+    loop {
+        let mut changed = false;
+        for (name, body) in &fns {
+            for (callee, _) in &fns {
+                if callee != name && body.contains(&format!("{callee}(")) {
+                    let theirs = reach[callee.as_str()].clone();
+                    let mine = reach.get_mut(name.as_str()).unwrap();
+                    for a in theirs {
+                        if !mine.contains(&a) {
+                            mine.push(a);
+                            changed = true;
+                        }
+                    }
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let resets: Vec<&str> = fns
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .filter(|n| n.starts_with("reset_"))
+        .collect();
+    let mut checked = 0;
+    for entry in module.entry_points.iter().map(|e| e.name.as_str()) {
+        let used = &reach[entry];
+        if used.is_empty() {
+            continue;
+        }
+        let body = &fns.iter().find(|(n, _)| n == entry).unwrap().1;
+        // the first call in the body of any function that touches atomics
+        let first = fns
+            .iter()
+            .filter(|(n, _)| !reach[n.as_str()].is_empty())
+            .filter_map(|(n, _)| body.find(&format!("{n}(")).map(|at| (at, n.as_str())))
+            .chain(body.find("atomic").map(|at| (at, "an atomic builtin")))
+            .min()
+            .unwrap();
+        assert!(
+            resets.contains(&first.1),
+            "{entry}: {} is reached before any reset of {used:?}",
+            first.1
+        );
+        let reset_body = &fns.iter().find(|(n, _)| n == first.1).unwrap().1;
+        for a in used {
+            assert!(
+                reset_body.contains(&format!("atomicStore(&{a}, 0u)")),
+                "{entry}: {} does not clear {a}",
+                first.1
+            );
+        }
+        checked += 1;
+    }
+    // the frame kernel, the metrics entry point and the node stages'
+    assert!(checked >= 3, "{checked} entry points use workgroup atomics");
 }
 
 #[test]

@@ -59,6 +59,10 @@ fn print_adapter(i: usize, a: &AdapterReport) {
             "max compute workgroup storage size",
             format!("{} bytes", a.max_compute_workgroup_storage_size),
         ),
+        (
+            "coherent storage (@coherent)",
+            if a.coherent_storage { "yes" } else { "no" }.to_string(),
+        ),
     ];
     let width = rows.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
     for (k, v) in rows {

@@ -40,6 +40,9 @@ pub struct AdapterReport {
     pub max_compute_workgroups_per_dimension: u32,
     /// `max_compute_workgroup_storage_size`, bytes.
     pub max_compute_workgroup_storage_size: u32,
+    /// Whether the adapter has wgpu's `MEMORY_DECORATION_COHERENT`
+    /// ([`GpuContext::coherent_storage`]).
+    pub coherent_storage: bool,
 }
 
 impl AdapterReport {
@@ -60,6 +63,9 @@ impl AdapterReport {
             max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
             max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
             max_compute_workgroup_storage_size: limits.max_compute_workgroup_storage_size,
+            coherent_storage: adapter
+                .features()
+                .contains(wgpu::Features::MEMORY_DECORATION_COHERENT),
         }
     }
 }
@@ -158,6 +164,10 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// The device's limits.
     pub limits: wgpu::Limits,
+    /// Whether the device was opened with wgpu's
+    /// `MEMORY_DECORATION_COHERENT` (every Vulkan, DX12 and GLES adapter,
+    /// Metal from 3.2): the kernels' `@coherent` storage (shaders/common.wgsl).
+    pub coherent_storage: bool,
     /// The first uncaptured device error (validation, out of memory), if any.
     errors: Arc<Mutex<Option<String>>>,
 }
@@ -180,9 +190,10 @@ impl GpuContext {
     /// Opens a device on `adapter` with the adapter's own limits.
     pub fn from_adapter(adapter: wgpu::Adapter) -> Result<Self, GpuError> {
         let info = adapter.get_info();
+        let coherent = adapter.features() & wgpu::Features::MEMORY_DECORATION_COHERENT;
         let descriptor = wgpu::DeviceDescriptor {
             label: Some("braidworm:device"),
-            required_features: wgpu::Features::empty(),
+            required_features: coherent,
             required_limits: adapter.limits(),
             experimental_features: wgpu::ExperimentalFeatures::disabled(),
             memory_hints: wgpu::MemoryHints::Performance,
@@ -209,6 +220,7 @@ impl GpuContext {
             queue,
             info,
             limits,
+            coherent_storage: !coherent.is_empty(),
             errors,
         })
     }

@@ -118,7 +118,10 @@ impl GpuKernels {
             ctx.limits.max_compute_workgroup_storage_size as u64,
         )?;
         let device = &ctx.device;
-        let source = shaders::assemble(shaders::FRAME_MODULE)?;
+        let mut source = shaders::assemble(shaders::FRAME_MODULE)?;
+        if !ctx.coherent_storage {
+            source = shaders::without_coherent(&source);
+        }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("braidworm:step:module"),

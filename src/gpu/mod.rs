@@ -23,10 +23,23 @@
 //! thousands of workgroups; wider than the adapter's
 //! `max_compute_workgroups_per_dimension`, the grid becomes 2-D.
 //!
-//! **Barriers.** Within a colour no two constraints share a node, so the
+//! **Barriers.** Within a colour no two constraints share a node
+//! ([`Model::check_colouring`](crate::model::Model::check_colouring), run
+//! when a scenario is validated and again when a batch is packed), so the
 //! threads write disjoint nodes; `storageBarrier()` + `workgroupBarrier()`
 //! after each colour make the writes visible before the next colour reads
-//! them. The node-parallel stages give every thread the same nodes, so
+//! them. The `nodes` buffer is declared `@coherent` (SPIR-V's Coherent
+//! decoration; wgpu's `MEMORY_DECORATION_COHERENT`, requested where the
+//! adapter has it, [`GpuContext::coherent_storage`]): under the GLSL450
+//! memory model naga emits, a non-coherent write need not be visible to
+//! another invocation of the same dispatch even after the barrier (it works
+//! on lavapipe and NVIDIA by driver behaviour, not by guarantee). Where the
+//! feature is missing the attribute is dropped ([`shaders::without_coherent`]);
+//! the alternative that needs no decoration at all is to keep a robot's
+//! displacements in workgroup memory, which is coherent within the
+//! workgroup by definition (issue 18, item 3). The workgroup counters
+//! (`contact_total`, `non_finite_threads`) are cleared explicitly at the
+//! start of every dispatch, not left to zero-initialisation. The node-parallel stages give every thread the same nodes, so
 //! contact, finalize and the next substep's predict run without barriers
 //! between them. Reductions (centre, mass moment, strain) are fixed-order
 //! trees in workgroup memory, integer counts use workgroup atomics: no
@@ -62,7 +75,10 @@
 //! GPU then computes the CPU's bits: every stage, and whole scenarios, are
 //! bitwise equal to the reference (the frame metrics differ by ~1e-8 m,
 //! reduced in a different order). Other drivers may fuse or approximate
-//! operations; the tests allow for that with named tolerances.
+//! operations; the tests allow for that with named tolerances by adapter
+//! type (`tests/gpu_scenarios.rs`, `tests/gpu_parity.rs`: on a hardware
+//! adapter the steady speed within 0.5 % and the same health outcome), and
+//! two runs on one adapter are bitwise identical on any of them.
 
 pub mod batch;
 pub mod bench;

@@ -63,6 +63,18 @@ pub fn source(name: &str) -> Option<Cow<'static, str>> {
         .map(Cow::Borrowed)
 }
 
+/// The attribute that marks a storage buffer whose writes other threads of
+/// the workgroup read within the dispatch (`nodes`, shaders/common.wgsl).
+pub const COHERENT: &str = "@coherent ";
+
+/// `source` for a device without coherent storage
+/// ([`super::GpuContext::coherent_storage`] false): every [`COHERENT`]
+/// attribute removed. The kernels then rely on the storage barriers alone,
+/// as they did before the attribute (src/gpu/mod.rs, "Barriers").
+pub fn without_coherent(source: &str) -> String {
+    source.replace(COHERENT, "")
+}
+
 /// The module rooted at shader file `name` with every `#import` resolved.
 pub fn assemble(name: &str) -> Result<String, GpuError> {
     let mut out = String::new();

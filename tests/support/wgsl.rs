@@ -20,7 +20,8 @@ pub fn parse(label: &str, source: &str) -> naga::Module {
 pub fn validate(label: &str, source: &str, module: &naga::Module) {
     let mut validator = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::default(),
+        naga::valid::Capabilities::default()
+            | naga::valid::Capabilities::MEMORY_DECORATION_COHERENT,
     );
     if let Err(e) = validator.validate(module) {
         panic!(
