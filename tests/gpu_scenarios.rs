@@ -1,9 +1,12 @@
 //! Whole-scenario parity and determinism of the GPU path:
 //! - 2 s of `prototype.toml`, `continuous.toml`, `water_main.toml` (pipe)
 //!   and `hydraulic.toml` (push-mode hoops) on the GPU and the CPU
-//!   reference give centre-of-mass trajectories within [`COM_ATOL`] and
-//!   steady speeds within [`SPEED_RTOL`];
-//! - two GPU runs of the same input are bitwise identical.
+//!   reference give the same health outcome and, by the adapter's type
+//!   ([`Tolerance::of`]), centre-of-mass trajectories within [`COM_ATOL`]
+//!   and steady speeds within [`SPEED_RTOL`] on a software adapter
+//!   (lavapipe rounds as the CPU does), steady speeds within
+//!   [`HARDWARE_SPEED_RTOL`] on a hardware one;
+//! - two GPU runs of the same input are bitwise identical, on any adapter.
 //!
 //! The wave runs at 0.6 m/s (2 Hz on the 0.6 m body) so 2 s hold whole
 //! cycles: one warm-up cycle and three steady ones.
@@ -16,10 +19,44 @@ use braidworm::sim::Simulation;
 use support::gpu::gpu;
 use support::scenarios::{continuous, model_of, prototype, scenario};
 
-/// Centre-of-mass trajectories agree to this, m.
+/// Centre-of-mass trajectories agree to this on a software adapter, m.
 const COM_ATOL: f64 = 1e-3;
-/// Steady speeds agree to this fraction.
+/// Steady speeds agree to this fraction on a software adapter.
 const SPEED_RTOL: f64 = 0.01;
+/// Steady speeds agree to this fraction on a hardware adapter.
+const HARDWARE_SPEED_RTOL: f64 = 0.005;
+
+/// What the GPU must reproduce of the CPU reference on one adapter.
+///
+/// A hardware GPU may fuse `a + b * c` into one rounding and use its own
+/// division and square root (naga marks no operation exact), and under
+/// stick-slip friction a 1-ulp difference grows to millimetres within a
+/// second (shaders/control.wgsl): there the trajectories are not compared,
+/// only what converges (the steady speed over whole cycles) and the health
+/// outcome. lavapipe and llvmpipe round as the CPU does.
+#[derive(Debug, Clone, Copy)]
+struct Tolerance {
+    /// Centre-of-mass agreement at every frame, m (None: not compared).
+    com_atol: Option<f64>,
+    /// Steady-speed agreement, a fraction of the CPU's.
+    speed_rtol: f64,
+}
+
+impl Tolerance {
+    fn of(device_type: wgpu::DeviceType) -> Tolerance {
+        if device_type == wgpu::DeviceType::Cpu {
+            Tolerance {
+                com_atol: Some(COM_ATOL),
+                speed_rtol: SPEED_RTOL,
+            }
+        } else {
+            Tolerance {
+                com_atol: None,
+                speed_rtol: HARDWARE_SPEED_RTOL,
+            }
+        }
+    }
+}
 /// Simulated time, s.
 const DURATION: f64 = 2.0;
 
@@ -28,11 +65,12 @@ const FAST_WAVE: &[(&str, &str)] = &[
     ("solver.warmup_cycles", "1"),
 ];
 
-fn run(s: &Scenario, gpu_backend: bool) -> Vec<FrameSample> {
+/// The frames of a 2 s run and whether the robot failed its health check.
+fn run_checked(s: &Scenario, gpu_backend: bool) -> (Vec<FrameSample>, bool) {
     let model = model_of(s);
     let mut sim = if gpu_backend {
         let Some((ctx, kernels)) = gpu() else {
-            return Vec::new();
+            return (Vec::new(), false);
         };
         match Simulation::on_gpu(model, s.substep(), s.substeps_per_frame(), ctx, kernels) {
             Ok(sim) => sim,
@@ -44,25 +82,38 @@ fn run(s: &Scenario, gpu_backend: bool) -> Vec<FrameSample> {
     if let Err(e) = sim.try_run_for(DURATION) {
         panic!("run: {e}");
     }
+    let failed = sim.failed[0];
+    (sim.samples.swap_remove(0), failed)
+}
+
+/// [`run_checked`] of a robot that must stay healthy.
+fn run(s: &Scenario, gpu_backend: bool) -> Vec<FrameSample> {
+    let (samples, failed) = run_checked(s, gpu_backend);
     assert!(
-        !sim.failed[0],
-        "{} failed its health check on {}",
+        !failed,
+        "{} failed its health check on the {} backend",
         s.name,
-        sim.backend_name()
+        if gpu_backend { "GPU" } else { "CPU" }
     );
-    sim.samples.swap_remove(0)
+    samples
 }
 
 fn compare(name: &str, s: Scenario) {
-    if gpu().is_none() {
+    let Some((ctx, _)) = gpu() else {
         return;
-    }
+    };
+    let tolerance = Tolerance::of(ctx.info.device_type);
     let started = std::time::Instant::now();
-    let gpu_samples = run(&s, true);
+    let (gpu_samples, gpu_failed) = run_checked(&s, true);
     let gpu_wall = started.elapsed().as_secs_f64();
     let started = std::time::Instant::now();
-    let cpu_samples = run(&s, false);
+    let (cpu_samples, cpu_failed) = run_checked(&s, false);
     let cpu_wall = started.elapsed().as_secs_f64();
+    assert_eq!(
+        gpu_failed, cpu_failed,
+        "{name}: health outcome gpu failed = {gpu_failed}, cpu failed = {cpu_failed}"
+    );
+    assert!(!cpu_failed, "{name} failed its health check on the CPU");
     assert_eq!(gpu_samples.len(), cpu_samples.len());
     let mut worst = 0.0f64;
     for (g, c) in gpu_samples.iter().zip(&cpu_samples) {
@@ -71,7 +122,7 @@ fn compare(name: &str, s: Scenario) {
             let d = (g.com[k] - c.com[k]).abs();
             worst = worst.max(d);
             assert!(
-                d <= COM_ATOL,
+                tolerance.com_atol.is_none_or(|atol| d <= atol),
                 "{name}: t = {:.3} s: com gpu {:?} cpu {:?}",
                 g.time,
                 g.com,
@@ -83,10 +134,16 @@ fn compare(name: &str, s: Scenario) {
     let robot = &model.robots[0];
     let gs = summarise(robot, &gpu_samples, s.solver.warmup_cycles);
     let cs = summarise(robot, &cpu_samples, s.solver.warmup_cycles);
+    assert_eq!(
+        gs.failure.as_ref().map(|f| &f.check),
+        cs.failure.as_ref().map(|f| &f.check),
+        "{name}: health"
+    );
     eprintln!(
-        "{name}: worst com difference {worst:.3e} m; steady speed gpu {:.6} cpu {:.6} m/s \
+        "{name} on {}: {tolerance:?}; worst com difference {worst:.3e} m; steady speed gpu {:.6} cpu {:.6} m/s \
          over {} cycles; peak tension gpu {:.2} cpu {:.2} N; work gpu {:.4} cpu {:.4} J; \
          wall gpu {gpu_wall:.1} s cpu {cpu_wall:.1} s",
+        ctx.describe(),
         gs.speed_m_per_s,
         cs.speed_m_per_s,
         cs.steady_cycles,
@@ -105,8 +162,9 @@ fn compare(name: &str, s: Scenario) {
         cs.speed_m_per_s
     );
     assert!(
-        (gs.speed_m_per_s - cs.speed_m_per_s).abs() <= SPEED_RTOL * cs.speed_m_per_s.abs(),
-        "{name}: steady speed gpu {} cpu {}",
+        (gs.speed_m_per_s - cs.speed_m_per_s).abs()
+            <= tolerance.speed_rtol * cs.speed_m_per_s.abs(),
+        "{name}: steady speed gpu {} cpu {} (tolerance {tolerance:?})",
         gs.speed_m_per_s,
         cs.speed_m_per_s
     );
