@@ -144,6 +144,12 @@ fn end_frame(robot: RobotTable, r: u32, lid: u32, step: vec2<u32>, contacts: u32
         report.finite = select(0u, 1u, atomicLoad(&non_finite_threads) == 0u);
         report.contact_sum = carried_contacts + atomicLoad(&contact_total);
         report._pad = 0u;
+        // a route robot's offset from its build frame (pipe.wgsl)
+        report.route_quanta = vec2<i32>(0);
+        if (robot.flags & ROBOT_ROUTE) != 0u {
+            report.route_quanta = robot_frames[r].route_quanta + quanta;
+        }
+        report._pad2 = vec2<u32>(0u);
         robot_frames[r] = report;
     }
 }

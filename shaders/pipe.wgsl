@@ -1,12 +1,198 @@
-// pipe.wgsl: stage 8, mirrors src/cpu/pipe.rs.
+// pipe.wgsl: stage 9, mirrors src/cpu/pipe.rs.
 // The inside of a straight pipe along x, radius R around the axis
 // (y_a, z_a): a node of contact radius r farther than R - r from the axis
 // is moved back along the outward normal n by the penetration p; its
 // axial motion d_x and circumferential motion d . e_theta
 // (e_theta = (0, -n_z, n_y)) then stick or slide by the ground's rule
 // (contact.wgsl `friction_keep`), so the wall holds the robot all around.
+//
+// A pipe route (ROBOT_ROUTE; src/route.rs, docs/physics.md "Pipe routes"):
+// the node's nearest centreline point over the route's pieces (a line: the
+// clamped projection; an arc: the clamped polar angle; a helix: Newton on
+// the screw angle), the local wall of radius R(s) and slope R' there, and
+// the same projection and friction rule as `cpu::pipe::route`. The CPU
+// forms the geometry in f64; here it is f32, each piece's point formed
+// relative to its anchor ((shift - anchor) + position + displacement), so
+// the two agree to the f32 rounding of a point a bend radius from its
+// anchor (~1e-7 m), not in bits.
 #import common
 #import contact
+
+/// Entry `k` (a vec4: two f32 pairs) of the piece at `at` in `df64_table`.
+fn route_word(at: u32, k: u32) -> vec4<f32> {
+    return vec4<f32>(df64_table[at + 2u * k], df64_table[at + 2u * k + 1u]);
+}
+
+/// Point (relative to the piece's anchor), unit tangent and local
+/// arclength of the nearest point of the piece at `at` to `q` (relative
+/// to the anchor too).
+struct RouteNearest {
+    point: vec3<f32>,
+    tangent: vec3<f32>,
+    t: f32,
+}
+
+fn route_piece_nearest(at: u32, q: vec3<f32>) -> RouteNearest {
+    let head = route_word(at, 0u);
+    let w2 = route_word(at, 2u);
+    let w3 = route_word(at, 3u);
+    let kind = u32(head.x);
+    var out: RouteNearest;
+    if kind == ROUTE_LINE {
+        let t = clamp(dot(q, w3.xyz), head.z, head.w);
+        out.point = w3.xyz * t;
+        out.tangent = w3.xyz;
+        out.t = t;
+        return out;
+    }
+    let w4 = route_word(at, 4u);
+    if kind == ROUTE_ARC {
+        let radius = w2.w;
+        let angle = w3.w;
+        let u = w3.xyz;
+        let v = w4.xyz;
+        var phi = atan2(dot(q, v), dot(q, u));
+        if phi < 0.0 {
+            phi += 6.2831853;
+        }
+        if phi > angle {
+            // past the end: the nearer end by angle
+            phi = select(0.0, angle, phi - angle < 6.2831853 - phi);
+        }
+        let c = cos(phi);
+        let sn = sin(phi);
+        out.point = radius * (c * u + sn * v);
+        out.tangent = -sn * u + c * v;
+        out.t = radius * phi;
+        return out;
+    }
+    // a helix
+    let w5 = route_word(at, 5u);
+    let a = w2.w;
+    let cc = w3.w;
+    let phi_end = w4.w;
+    let k = w5.w;
+    let e1 = w3.xyz;
+    let e2 = w4.xyz;
+    let e3 = w5.xyz;
+    let x1 = dot(q, e1);
+    let x2 = dot(q, e2);
+    let x3 = dot(q, e3);
+    let polar = atan2(x2, x1);
+    let turn = round((x3 / cc - polar) / 6.2831853);
+    var phi = clamp(polar + 6.2831853 * turn, 0.0, phi_end);
+    for (var i = 0u; i < 6u; i++) {
+        let sn = sin(phi);
+        let c = cos(phi);
+        let g = a * x1 * sn - a * x2 * c - cc * x3 + cc * cc * phi;
+        let dg = a * x1 * c + a * x2 * sn + cc * cc;
+        if dg <= 0.0 {
+            break;
+        }
+        phi = clamp(phi - g / dg, 0.0, phi_end);
+    }
+    let sn = sin(phi);
+    let c = cos(phi);
+    out.point = a * c * e1 + a * sn * e2 + cc * phi * e3;
+    out.tangent = (-a * sn * e1 + a * c * e2 + cc * e3) / k;
+    out.t = k * phi;
+    return out;
+}
+
+/// The route's inner radius at arclength `s` and its slope (src/route.rs
+/// `Profile::radius`).
+fn route_radius(route: RouteBlock, s: f32) -> vec2<f32> {
+    let p = route.profile_params;
+    if route.profile == PROFILE_TABLE {
+        let at = route.first_piece + route.pieces * ROUTE_PIECE_ENTRIES;
+        let first = df64_table[at];
+        let last = df64_table[at + route.knots - 1u];
+        if s <= first.x {
+            return vec2<f32>(first.y, 0.0);
+        }
+        if s >= last.x {
+            return vec2<f32>(last.y, 0.0);
+        }
+        var k = 1u;
+        while k + 1u < route.knots && df64_table[at + k].x <= s {
+            k++;
+        }
+        let a = df64_table[at + k - 1u];
+        let b = df64_table[at + k];
+        let slope = (b.y - a.y) / (b.x - a.x);
+        return vec2<f32>(a.y + slope * (s - a.x), slope);
+    }
+    if route.profile == PROFILE_HOURGLASS {
+        let x = s - p.z;
+        if abs(x) >= 0.5 * p.w {
+            return vec2<f32>(p.x, 0.0);
+        }
+        let w = 6.2831853 / p.w;
+        let depth = p.x - p.y;
+        return vec2<f32>(p.x - depth * 0.5 * (1.0 + cos(w * x)), depth * 0.5 * w * sin(w * x));
+    }
+    return vec2<f32>(p.x, 0.0);
+}
+
+/// Resolves route-wall contact of node `n` of `robot` (which is in a
+/// route); returns whether it touches the wall (cpu::pipe::route).
+fn route_node(robot: RobotTable, n: u32) -> bool {
+    if inv_mass(n) == 0.0 {
+        return false;
+    }
+    let route = robot.route;
+    let shift = vec3<f32>(vec2<f32>(robot_frames[route.robot].route_quanta) * RECENTRE_QUANTUM, 0.0);
+    let local = position(n) + displacement(n);
+    var best = 3.0e38;
+    var radial = vec3<f32>(0.0);
+    var tangent = vec3<f32>(1.0, 0.0, 0.0);
+    var s = 0.0;
+    for (var i = 0u; i < route.pieces; i++) {
+        let at = route.first_piece + i * ROUTE_PIECE_ENTRIES;
+        let bound = route_word(at, 1u);
+        if bound.w >= 0.0 {
+            let lower = vec_length((shift - bound.xyz) + local) - bound.w;
+            if lower > 0.0 && lower * lower >= best {
+                continue;
+            }
+        }
+        let q = (shift - route_word(at, 2u).xyz) + local;
+        let near = route_piece_nearest(at, q);
+        let off = q - near.point;
+        let d2 = dot(off, off);
+        if d2 < best {
+            best = d2;
+            radial = off;
+            tangent = near.tangent;
+            s = route_word(at, 0u).y + near.t;
+        }
+    }
+    // the nearest point's offset is perpendicular to the tangent; drop
+    // what rounding leaves along it
+    radial = radial - tangent * dot(radial, tangent);
+    let rho = vec_length(radial);
+    if rho == 0.0 || !is_finite_f32(rho) {
+        return false;
+    }
+    let e_rho = radial / rho;
+    let profile = route_radius(route, s);
+    let norm = sqrt(1.0 + profile.y * profile.y);
+    let normal = (e_rho - profile.y * tangent) / norm;
+    let penetration = (rho - profile.x) / norm + robot.contact_radius;
+    if penetration <= 0.0 || !is_finite_f32(penetration) {
+        return false;
+    }
+    let meridian = (tangent + profile.y * e_rho) / norm;
+    let around_axis = cross(meridian, normal);
+    // back onto the wall along the normal
+    let moved = displacement(n) - normal * penetration;
+    let along_normal = dot(moved, normal);
+    let forward = dot(moved, meridian);
+    let around = dot(moved, around_axis);
+    let keep = friction_keep(robot, forward, around, penetration);
+    set_displacement(n, normal * along_normal + (meridian * forward + around_axis * around) * keep);
+    return true;
+}
 
 /// Resolves pipe contact of node `n` of `robot` (which is in a pipe);
 /// returns whether it touches the wall.
@@ -49,6 +235,9 @@ fn pipe_node(robot: RobotTable, n: u32) -> bool {
 
 /// The stage at node `n`: 1 when the node touches (stage table, src/stages.rs).
 fn pipe_at_node(robot: RobotTable, n: u32, h: f32) -> u32 {
+    if (robot.flags & ROBOT_ROUTE) != 0u {
+        return select(0u, 1u, route_node(robot, n));
+    }
     if (robot.flags & ROBOT_PIPE) != 0u && pipe_node(robot, n) {
         return 1u;
     }

@@ -168,6 +168,22 @@ shared_consts! {
     ROBOT_PUSH: u32 = 8;
     /// Robot flag: the actuators follow their command with a first-order lag.
     ROBOT_LAG: u32 = 16;
+    /// Robot flag: the robot is inside a pipe route (RouteBlock).
+    ROBOT_ROUTE: u32 = 32;
+    /// Route piece kind: a straight line (src/route.rs).
+    ROUTE_LINE: u32 = 0;
+    /// Route piece kind: a circular arc.
+    ROUTE_ARC: u32 = 1;
+    /// Route piece kind: a helical turn.
+    ROUTE_HELIX: u32 = 2;
+    /// Entries (vec2 f32) of one route piece in `df64_table`.
+    ROUTE_PIECE_ENTRIES: u32 = 12;
+    /// Route radius profile: constant.
+    PROFILE_CONSTANT: u32 = 0;
+    /// Route radius profile: a table of (s, R) knots.
+    PROFILE_TABLE: u32 = 1;
+    /// Route radius profile: an hourglass (raised cosine).
+    PROFILE_HOURGLASS: u32 = 2;
     /// Per-node ring table entry of a node that is on no ring.
     NOT_ON_A_RING: u32 = u32::MAX;
     /// Hoop flag: the path closes on itself.
@@ -333,6 +349,32 @@ shared_struct! {
 }
 
 shared_struct! {
+    /// The route block of a robot's table (ROBOT_ROUTE): where its pieces
+    /// and radius knots lie in `df64_table` (src/gpu/buffers.rs,
+    /// `pack_route`) and its radius profile.
+    pub struct RouteBlock {
+        /// First entry of the route's pieces in `df64_table`
+        /// (ROUTE_PIECE_ENTRIES each, the unbounded end runs first and last).
+        pub first_piece: u32,
+        /// Pieces.
+        pub pieces: u32,
+        /// PROFILE_CONSTANT, PROFILE_TABLE or PROFILE_HOURGLASS.
+        pub profile: u32,
+        /// Knots of a PROFILE_TABLE (s, R), after the pieces.
+        pub knots: u32,
+        /// Constant: (R, 0, 0, 0); hourglass: (R, throat, centre, length), m.
+        pub profile_params: [f32; 4],
+        /// The robot's index in the batch (its `robot_frames` entry holds
+        /// `route_quanta`).
+        pub robot: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding (WGSL rounds the struct up to 16 bytes).
+        pub _pad2: [u32; 2],
+    }
+}
+
+shared_struct! {
     /// The actuation block of a robot's table: the travelling wave's
     /// constants, evaluated on the device from the integer substep counter.
     pub struct ActuationBlock {
@@ -423,6 +465,8 @@ shared_struct! {
         pub pipe: PipeBlock,
         /// The travelling wave.
         pub actuation: ActuationBlock,
+        /// The pipe route (ROBOT_ROUTE).
+        pub route: RouteBlock,
     }
 }
 
@@ -452,6 +496,12 @@ shared_struct! {
         pub contact_sum: u32,
         /// Padding.
         pub _pad: u32,
+        /// The origin's offset from the route's build frame,
+        /// `origin - frame_origin` in quanta of RECENTRE_QUANTUM (x, y):
+        /// kept on the device from frame to frame for route contact.
+        pub route_quanta: [i32; 2],
+        /// Padding.
+        pub _pad2: [u32; 2],
     }
 }
 
@@ -511,6 +561,7 @@ pub fn wgsl_module() -> String {
         VolumeChamber::wgsl(),
         Friction::wgsl(),
         PipeBlock::wgsl(),
+        RouteBlock::wgsl(),
         ActuationBlock::wgsl(),
         RobotTable::wgsl(),
         RobotFrame::wgsl(),
@@ -535,6 +586,7 @@ pub fn shared_structs() -> Vec<(&'static str, usize, Vec<FieldLayout>)> {
         entry::<VolumeChamber>(),
         entry::<Friction>(),
         entry::<PipeBlock>(),
+        entry::<RouteBlock>(),
         entry::<ActuationBlock>(),
         entry::<RobotTable>(),
         entry::<RobotFrame>(),

@@ -429,6 +429,71 @@ impl Route {
             .iter()
             .position(|sec| s >= sec.s_start && s < sec.s_end)
     }
+
+    /// Pieces of the centreline, with the two unbounded end runs.
+    pub fn piece_count(&self) -> usize {
+        self.pieces.len()
+    }
+
+    /// The pieces as the kernels read them (`shaders/pipe.wgsl`,
+    /// `route_piece`): [`crate::layout::ROUTE_PIECE_ENTRIES`] (f32, f32)
+    /// pairs each, read as six vec4s:
+    /// `(kind, s0, lo, hi)`, `(bound centre, bound radius or -1)`,
+    /// `(anchor, radius | a)`, `(dir | u | e1, angle | c)`,
+    /// `(v | e2, phi_end)`, `(e3, k)` (the unbounded ends' `lo`/`hi` as
+    /// -+1e30); then a table profile's knots `(s, R)`.
+    pub fn gpu_entries(&self) -> Vec<[f32; 2]> {
+        use crate::layout::{ROUTE_ARC, ROUTE_HELIX, ROUTE_LINE};
+        let f = |x: f64| x.clamp(-1e30, 1e30) as f32;
+        let mut out = Vec::new();
+        for piece in &self.pieces {
+            let mut v = [[0.0f32; 4]; 6];
+            let (centre, radius) = piece.bound.unwrap_or((DVec3::ZERO, -1.0));
+            v[1] = [f(centre.x), f(centre.y), f(centre.z), f(radius)];
+            let v3 = |p: DVec3, w: f64| [f(p.x), f(p.y), f(p.z), f(w)];
+            let kind = match piece.shape {
+                Shape::Line { start, dir } => {
+                    v[2] = v3(start, 0.0);
+                    v[3] = v3(dir, 0.0);
+                    ROUTE_LINE
+                }
+                Shape::Arc {
+                    centre,
+                    u,
+                    v: w,
+                    radius,
+                    angle,
+                } => {
+                    v[2] = v3(centre, radius);
+                    v[3] = v3(u, angle);
+                    v[4] = v3(w, 0.0);
+                    ROUTE_ARC
+                }
+                Shape::Helix {
+                    axis,
+                    e,
+                    a,
+                    c,
+                    phi_end,
+                } => {
+                    v[2] = v3(axis, a);
+                    v[3] = v3(e[0], c);
+                    v[4] = v3(e[1], phi_end);
+                    v[5] = v3(e[2], (a * a + c * c).sqrt());
+                    ROUTE_HELIX
+                }
+            };
+            v[0] = [kind as f32, f(piece.s0), f(piece.lo), f(piece.hi)];
+            for q in v {
+                out.push([q[0], q[1]]);
+                out.push([q[2], q[3]]);
+            }
+        }
+        if let Profile::Table(knots) = &self.profile {
+            out.extend(knots.iter().map(|&(s, r)| [s as f32, r as f32]));
+        }
+        out
+    }
 }
 
 fn shape_v(shape: &Shape) -> DVec3 {

@@ -206,6 +206,18 @@ fn hoop_cost(model: &Model, robot: &RobotInfo) -> u64 {
     per_thread(hoops.len() as u64) * (3 * longest + 32)
 }
 
+fn route_cost(_: &Model, robot: &RobotInfo) -> u64 {
+    let Some(route) = &robot.params.route else {
+        return 0;
+    };
+    let knots = match &route.profile {
+        crate::route::Profile::Table(k) => k.len() as u64,
+        _ => 0,
+    };
+    // per node: every piece (a helix's Newton steps), then the knot search
+    per_thread(robot.node_count as u64) * (8 * route.piece_count() as u64 + knots + 2)
+}
+
 fn volume_cost(model: &Model, robot: &RobotInfo) -> u64 {
     let chambers = &model.chambers[robot.chambers.start as usize..robot.chambers.end as usize];
     if chambers.is_empty() {
@@ -349,15 +361,15 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
     },
     StageDesc {
         name: "pipe",
-        summary: "inside of a straight pipe along x (or of a pipe route, CPU), same friction rule",
+        summary: "inside of a straight pipe along x, or of a pipe route (the local wall of the nearest centreline point), same friction rule",
         pass: Pass::Nodes,
         cpu: |c, v| cpu::pipe::pipe(c.robot, v, c.inv_mass, c.h),
         wgsl: include_str!("../shaders/pipe.wgsl"),
         reads: &[Buffer::Nodes],
         writes: &[Buffer::Nodes],
         colour_sets: one_set,
-        loop_cost: no_cost,
-        wgsl_enabled: Some("(robot.flags & ROBOT_PIPE) != 0u"),
+        loop_cost: route_cost,
+        wgsl_enabled: Some("(robot.flags & (ROBOT_PIPE | ROBOT_ROUTE)) != 0u"),
     },
     StageDesc {
         name: "finalize",

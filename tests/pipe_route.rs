@@ -237,7 +237,8 @@ fn position(sim: &Simulation) -> DVec3 {
 
 /// A node pressed on the bend's outer wall (gravity along the outward
 /// normal there) and one pressed on its inner wall (gravity toward the
-/// bend's centre) stay put, the wall holding them with `m g`.
+/// bend's centre) stay put, the wall holding them with `m g`, which the
+/// contact-force sensor reports too.
 #[test]
 fn node_on_the_outer_and_inner_wall_of_a_bend() {
     let r = default_params(wave(), 0.0).contact_radius as f64;
@@ -259,6 +260,14 @@ fn node_on_the_outer_and_inner_wall_of_a_bend() {
         assert!(
             (force - expected).abs() < 1e-3 * expected,
             "{side}: wall force {force} N, m g = {expected} N"
+        );
+        // the contact-force sensor: the frame's 10 substeps summed, the
+        // wall pushing the node against gravity (crate::sensors)
+        let sensed = DVec3::from_array(sim.state.contact_force[0].map(f64::from)) / 10.0;
+        let held = -dir * expected;
+        assert!(
+            (sensed - held).length() < 1e-3 * expected,
+            "{side}: sensed {sensed} N, -m g = {held} N"
         );
     }
 }
@@ -352,9 +361,9 @@ fn node_on_a_taper_wall_slides_down_its_incline() {
     );
 }
 
-/// The kernels simulate the straight pipe only: a batch with a route is
-/// refused by the GPU batch, and a device runs it on the CPU reference
-/// with a warning.
+/// The GPU batch steps a route's wall contact (tests/gpu_route.rs), but
+/// the progress along the route is measured on the CPU: a device runs a
+/// simulation with a route on the CPU reference with a warning.
 #[test]
 fn a_route_runs_on_the_cpu_reference_with_a_warning() {
     let Some((ctx, kernels)) = support::gpu::gpu() else {
@@ -363,7 +372,7 @@ fn a_route_runs_on_the_cpu_reference_with_a_warning() {
     let s = Scenario::embedded("elbow_90").expect("embedded");
     let model = braidworm::builder::build_batch(&[s.robot_spec().expect("spec")]);
     let state = braidworm::state::State::at_rest(&model);
-    let refused = braidworm::gpu::batch::GpuBatch::new(
+    let accepted = braidworm::gpu::batch::GpuBatch::new(
         ctx.clone(),
         kernels.clone(),
         &model,
@@ -371,10 +380,7 @@ fn a_route_runs_on_the_cpu_reference_with_a_warning() {
         s.substep(),
         s.substeps_per_frame(),
     );
-    assert!(
-        matches!(refused, Err(braidworm::gpu::GpuError::Unsupported(_))),
-        "the GPU batch refuses a route"
-    );
+    assert!(accepted.is_ok(), "the GPU batch steps a route");
     let device = braidworm::sim::Device::gpu(ctx, kernels);
     let sim = device
         .simulation(model, s.substep(), s.substeps_per_frame())
@@ -382,6 +388,7 @@ fn a_route_runs_on_the_cpu_reference_with_a_warning() {
     assert_eq!(sim.backend_name(), "cpu");
     let warning = sim.fallback_warning().expect("a warning");
     assert!(warning.contains("CPU reference only"), "{warning}");
+    assert!(warning.contains("progress along the route"), "{warning}");
 }
 
 /// `braidworm run` of a route writes its progress: the tail, centre of

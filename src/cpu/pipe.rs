@@ -73,8 +73,9 @@ pub fn route_wall(route: &Route, q: DVec3, r: f64) -> Option<Wall> {
     })
 }
 
-/// Resolves route-wall contact for every node of one robot; records the
-/// largest normal force on a node (`m p / h^2`) in the view; returns the
+/// Resolves route-wall contact for every node of one robot; adds each
+/// node's normal force (`m p / h^2`, inward) to its contact force (the
+/// sensors', crate::sensors) and records the largest in the view; returns the
 /// number of nodes touching the wall.
 pub fn route(
     robot: &RobotInfo,
@@ -112,6 +113,11 @@ pub fn route(
         let out = wall.normal * normal + (wall.meridian * forward + around_axis * around) * keep;
         view.displacement[i] = out.as_vec3().to_array();
         let force = (penetration / (inv_mass[i] as f64 * (h as f64) * (h as f64))) as f32;
+        // the wall's normal force of this substep, inward (crate::sensors)
+        let inward = wall.normal.as_vec3() * force;
+        for (f, n) in view.contact_force[i].iter_mut().zip(inward.to_array()) {
+            *f -= n;
+        }
         peak = peak.max(force);
     }
     *view.wall_peak_force = peak;

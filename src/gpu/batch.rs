@@ -87,9 +87,6 @@ impl GpuBatch {
         substeps: u32,
     ) -> Result<Self, GpuError> {
         check_state(model, state)?;
-        if model.robots.iter().any(|r| r.params.route.is_some()) {
-            return Err(GpuError::Unsupported(ROUTES_ON_CPU.into()));
-        }
         let robots = model.robots.len();
         let per_dim = ctx.limits.max_compute_workgroups_per_dimension.max(1);
         GpuContext::check_limit(
@@ -104,7 +101,7 @@ impl GpuBatch {
             &ctx,
             &packed,
             &pack_nodes(model, state),
-            &pack_robot_frames(robots, state.step),
+            &pack_robot_frames(state),
             &pack_hoop_frames(state, None),
         )?;
         let bind_group = buffers.bind_group(&ctx, &kernels.bind_group_layout);
@@ -208,7 +205,7 @@ impl GpuBatch {
         queue.write_buffer(
             &self.buffers.robot_frames,
             0,
-            bytemuck::cast_slice(&pack_robot_frames(self.robots.len(), state.step)),
+            bytemuck::cast_slice(&pack_robot_frames(state)),
         );
         queue.write_buffer(
             &self.buffers.hoop_frames,
@@ -565,9 +562,11 @@ impl GpuBatch {
     }
 }
 
-/// Why a batch with a pipe route runs on the CPU reference.
-pub const ROUTES_ON_CPU: &str = "pipe routes run on the CPU reference only: the kernels \
-     simulate the straight pipe ([pipe] radius alone), not a route's bends, helices or radius profile";
+/// Why a simulation with a pipe route runs on the CPU reference (the
+/// batch itself steps route contact: shaders/pipe.wgsl).
+pub const ROUTES_ON_CPU: &str = "pipe routes are simulated on the CPU reference only: the kernels \
+     step the route's wall contact, but the progress along the route (tail, head and centre of mass \
+     arclength, peak wall force) is measured on the CPU";
 
 /// Loop iterations one invocation may run per dispatch on llvmpipe
 /// before its loops are ended (65535), less a margin for the end-of-frame

@@ -13,7 +13,7 @@
 //! | 8 | `hoop_frames` | `(total_hoops,)` [`HoopFrame`] | hoop state and reports |
 //! | 9 | `node_lists` | `(total_listed,)` u32 | hoop paths, then the rings and per-node ring tables of hydrostatic robots |
 //! | 10 | `chambers` | `(total_chambers,)` [`VolumeChamber`] | the model's volume chambers, as they are |
-//! | 11 | `df64_table` | `(total_df64,)` vec2 f32 | waveform table samples, then the trigonometric table |
+//! | 11 | `df64_table` | `(total_df64,)` vec2 f32 | waveform table samples and the pipe routes' pieces and knots (f32 pairs, src/route.rs `gpu_entries`), then the trigonometric table |
 //! | 12 | `chain_scratch` | `(2 * total_stretch,)` vec4 f32 | the strand-chain solve's forward sweep (n, c'), (d', 0, 0, 0) per stretch constraint |
 //!
 //! plus two read-back buffers of `robot_frames` + `hoop_frames` (a frame
@@ -23,14 +23,16 @@
 use super::context::GpuContext;
 use super::layout::{
     df64, fixed_cycles, trig_table, ActuationBlock, BendConstraint, DistanceConstraint, Friction,
-    Globals, Hoop, HoopFrame, PipeBlock, RobotFrame, RobotTable, VolumeChamber, HOOP_CLOSED,
-    HOOP_FAILED, MAX_HOOP_PATH, MAX_VOLUME_RINGS, NOT_ON_A_RING, ROBOT_GROUND, ROBOT_LAG,
-    ROBOT_PIPE, ROBOT_PUSH, ROBOT_SETAE, WAVEFORM_CAM, WAVEFORM_SINE, WAVEFORM_TABLE,
+    Globals, Hoop, HoopFrame, PipeBlock, RobotFrame, RobotTable, RouteBlock, VolumeChamber,
+    HOOP_CLOSED, HOOP_FAILED, MAX_HOOP_PATH, MAX_VOLUME_RINGS, NOT_ON_A_RING, PROFILE_CONSTANT,
+    PROFILE_HOURGLASS, PROFILE_TABLE, RECENTRE_QUANTUM, ROBOT_GROUND, ROBOT_LAG, ROBOT_PIPE,
+    ROBOT_PUSH, ROBOT_ROUTE, ROBOT_SETAE, WAVEFORM_CAM, WAVEFORM_SINE, WAVEFORM_TABLE,
 };
 use super::GpuError;
 use crate::cam::Waveform;
 use crate::control::{response_lag, Control};
 use crate::model::{HoopMode, Model};
+use crate::route::Profile;
 use crate::state::State;
 use bytemuck::Pod;
 use std::ops::Range;
@@ -175,6 +177,7 @@ impl PackedBatch {
                 (params.friction.is_some(), ROBOT_SETAE),
                 (params.hoop_mode == HoopMode::Push, ROBOT_PUSH),
                 (actuation.response_lag < 1.0, ROBOT_LAG),
+                (params.route.is_some(), ROBOT_ROUTE),
             ] {
                 if on {
                     flags |= flag;
@@ -217,6 +220,37 @@ impl PackedBatch {
                 _pad: 0.0,
                 axis: p.axis,
             });
+            // the route's pieces and knots (src/route.rs `gpu_entries`)
+            let route = params
+                .route
+                .as_ref()
+                .map_or(RouteBlock::default(), |route| {
+                    let first_piece = df64_table.len() as u32;
+                    df64_table.extend(route.gpu_entries());
+                    let (profile, knots, profile_params) = match &route.profile {
+                        Profile::Constant(r) => (PROFILE_CONSTANT, 0, [*r as f32, 0.0, 0.0, 0.0]),
+                        Profile::Table(k) => (PROFILE_TABLE, k.len() as u32, [0.0; 4]),
+                        Profile::Hourglass {
+                            radius,
+                            throat,
+                            centre,
+                            length,
+                        } => (
+                            PROFILE_HOURGLASS,
+                            0,
+                            [*radius, *throat, *centre, *length].map(|x| x as f32),
+                        ),
+                    };
+                    RouteBlock {
+                        first_piece,
+                        pieces: route.piece_count() as u32,
+                        profile,
+                        knots,
+                        profile_params,
+                        robot: r as u32,
+                        ..RouteBlock::default()
+                    }
+                });
             let friction = params
                 .friction
                 .unwrap_or(Friction::isotropic(params.mu_static, params.mu_kinetic));
@@ -247,6 +281,7 @@ impl PackedBatch {
                 friction,
                 pipe,
                 actuation,
+                route,
                 ..RobotTable::default()
             });
         }
@@ -379,13 +414,25 @@ pub fn pack_nodes(model: &Model, state: &State) -> Vec<[f32; 4]> {
 }
 
 /// `(robots,)` robot frames carrying the substep counter `step`.
-pub fn pack_robot_frames(robots: usize, step: u64) -> Vec<RobotFrame> {
+pub fn pack_robot_frames(state: &State) -> Vec<RobotFrame> {
+    let step = state.step;
     let frame = RobotFrame {
         step: [step as u32, (step >> 32) as u32],
         finite: 1,
         ..RobotFrame::default()
     };
-    vec![frame; robots.max(1)]
+    let mut frames = vec![frame; state.origin.len().max(1)];
+    // each origin's offset from its build frame, in whole quanta (the
+    // re-centring moves it by whole quanta only, src/cpu/mod.rs `recentre`)
+    for (f, (o, o0)) in frames
+        .iter_mut()
+        .zip(state.origin.iter().zip(&state.frame_origin))
+    {
+        for axis in 0..2 {
+            f.route_quanta[axis] = ((o[axis] - o0[axis]) / RECENTRE_QUANTUM as f64).round() as i32;
+        }
+    }
+    frames
 }
 
 /// `(total_hoops,)` hoop frames with the state's last tensions and the

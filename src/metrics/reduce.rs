@@ -185,7 +185,7 @@ pub fn robot_frame(
         max_strand_strain: max_strain,
         finite: finite_nodes as u32,
         contact_sum,
-        _pad: 0,
+        ..RobotFrame::default()
     }
 }
 

@@ -1,0 +1,337 @@
+//! Pipe routes on the GPU (shaders/pipe.wgsl `route_node`): the route
+//! kernel against the CPU reference (`cpu::pipe::route`) for single nodes
+//! on a bend's outer and inner wall, a helix, a taper and an hourglass,
+//! robots shifted away from their build frame; and a batch of 64 elbows of
+//! different bend radii stepped on the GPU against the CPU reference (the
+//! head's arclength along the route within 1e-3 m). The GPU forms the
+//! route's geometry in f32 and the CPU in f64, so they agree to f32
+//! rounding, not in bits (docs/physics.md, "Pipe routes"). Skips without an
+//! adapter (fails with `BRAIDWORM_REQUIRE_GPU=1`).
+
+mod support;
+
+use braidworm::builder::{default_params, single_node};
+use braidworm::cam::{TravellingWave, WaveDirection, Waveform};
+use braidworm::control::Control;
+use braidworm::cpu::robot_views;
+use braidworm::gpu::GpuBatch;
+use braidworm::model::Model;
+use braidworm::route::{Profile, Route, SectionSpec};
+use braidworm::scenario::ELBOW_90_TOML;
+use braidworm::sim::Simulation;
+use braidworm::state::{State, RECENTRE_QUANTUM};
+use glam::DVec3;
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+use std::sync::Arc;
+use support::gpu::gpu;
+use support::scenarios::{models, scenario};
+
+const H: f64 = 1e-4;
+/// Pipe radius of the single-node routes, m.
+const R: f64 = 0.15;
+
+fn wave() -> TravellingWave {
+    TravellingWave::from_frequency(Waveform::Sine, 1.0, 1.0, 1.0, WaveDirection::HeadToTail)
+        .unwrap()
+}
+
+/// A 90 degree elbow of bend radius 1 m turning toward +y at x = 0.
+fn elbow(profile: Profile) -> Route {
+    Route::build(
+        DVec3::new(-1.0, 0.0, 0.0),
+        &[
+            SectionSpec::Straight { length: 1.0 },
+            SectionSpec::Arc {
+                radius: 1.0,
+                angle: FRAC_PI_2,
+                azimuth: 0.0,
+            },
+            SectionSpec::Straight { length: 1.0 },
+        ],
+        profile,
+    )
+}
+
+/// Two turns of a helix between straights.
+fn helix() -> Route {
+    Route::build(
+        DVec3::ZERO,
+        &[
+            SectionSpec::Straight { length: 0.5 },
+            SectionSpec::Helix {
+                radius: 0.4,
+                pitch: 0.5,
+                turns: 2.0,
+                azimuth: FRAC_PI_2,
+            },
+            SectionSpec::Straight { length: 0.5 },
+        ],
+        Profile::Constant(R),
+    )
+}
+
+/// A straight pipe narrowing from 0.15 to 0.11 m over s in [1, 1.4] m.
+fn taper() -> Route {
+    Route::build(
+        DVec3::new(-1.0, 0.0, 0.0),
+        &[SectionSpec::Straight { length: 3.0 }],
+        Profile::Table(vec![(1.0, 0.15), (1.4, 0.11)]),
+    )
+}
+
+/// One node case: the route, the node's build-frame position (a point on
+/// the wall's contact surface moved by `depth` along the outward radial
+/// direction at arclength `s`, around the centreline by `around` rad),
+/// and its displacement along the route's tangent.
+struct Case {
+    route: Route,
+    s: f64,
+    around: f64,
+    depth: f64,
+    slide: f64,
+    /// Origin shift from the build frame, quanta (x, y).
+    quanta: [i32; 2],
+}
+
+fn cases() -> Vec<Case> {
+    let c = |route, s, around, depth, slide, quanta| Case {
+        route,
+        s,
+        around,
+        depth,
+        slide,
+        quanta,
+    };
+    let glass = Profile::Hourglass {
+        radius: 0.15,
+        throat: 0.12,
+        centre: 1.5,
+        length: 0.6,
+    };
+    vec![
+        // the bend at 45 degrees: outer wall (sticks), inner wall (slides)
+        c(
+            elbow(Profile::Constant(R)),
+            1.0 + FRAC_PI_4,
+            0.0,
+            2e-4,
+            5e-5,
+            [0, 0],
+        ),
+        c(
+            elbow(Profile::Constant(R)),
+            1.0 + FRAC_PI_4,
+            std::f64::consts::PI,
+            2e-4,
+            4e-4,
+            [64, 32],
+        ),
+        // the bend's bottom, the robot's origin a metre along
+        c(
+            elbow(Profile::Constant(R)),
+            1.3,
+            -FRAC_PI_2,
+            1e-4,
+            3e-4,
+            [64, 0],
+        ),
+        // the first straight and past the end (the unbounded runs)
+        c(elbow(Profile::Constant(R)), 0.4, 2.0, 2e-4, 4e-4, [0, 0]),
+        c(elbow(Profile::Constant(R)), 3.8, 1.0, 2e-4, 4e-4, [96, 128]),
+        // inside the wall: untouched
+        c(elbow(Profile::Constant(R)), 1.5, 0.5, -1e-4, 4e-4, [0, 0]),
+        // a helix, half way round its second turn
+        c(helix(), 0.5 + 3.84, 0.7, 2e-4, 4e-4, [0, 0]),
+        c(helix(), 0.5 + 1.2, -1.9, 2e-4, 1e-5, [-32, 16]),
+        // a taper's cone and an hourglass's waist
+        c(taper(), 1.2, -FRAC_PI_2, 2e-4, 4e-4, [32, 0]),
+        c(elbow(glass), 1.45, 1.1, 2e-4, 4e-4, [0, 0]),
+    ]
+}
+
+/// The node's build-frame position and displacement of `case`.
+fn place(case: &Case, contact_radius: f64) -> (DVec3, DVec3) {
+    let (point, tangent) = case.route.at(case.s);
+    let u = tangent.any_orthonormal_vector();
+    let w = tangent.cross(u);
+    let e_rho = u * case.around.cos() + w * case.around.sin();
+    let radius = case.route.profile.radius(case.s).0;
+    let at = point + e_rho * (radius - contact_radius - 1e-4);
+    let d = e_rho * (1e-4 + case.depth) + tangent * case.slide;
+    (at, d)
+}
+
+/// The route kernel moves each node as the CPU reference does, to the f32
+/// rounding of its geometry.
+#[test]
+fn route_kernel_matches_the_cpu_on_bends_helices_and_tapers() {
+    let Some((ctx, kernels)) = gpu() else {
+        return;
+    };
+    let mut params = default_params(wave(), 0.0);
+    params.ground = false;
+    params.mu_static = 0.5;
+    params.mu_kinetic = 0.3;
+    let r = params.contact_radius as f64;
+    let cases = cases();
+    let mut robots = Vec::new();
+    let mut placed = Vec::new();
+    for case in &cases {
+        let (at, d) = place(case, r);
+        let mut p = params.clone();
+        p.route = Some(Arc::new(case.route.clone()));
+        robots.push(single_node(0.01, at.as_vec3().to_array(), p));
+        placed.push((at, d));
+    }
+    let model = Model::batch(&robots);
+    let mut state = State::at_rest(&model);
+    for (i, (case, (at, d))) in cases.iter().zip(&placed).enumerate() {
+        // the origin `quanta` away from the build frame, the node at the
+        // same build-frame point
+        let shift = DVec3::new(
+            case.quanta[0] as f64 * RECENTRE_QUANTUM,
+            case.quanta[1] as f64 * RECENTRE_QUANTUM,
+            0.0,
+        );
+        for axis in 0..2 {
+            state.origin[i][axis] = state.frame_origin[i][axis] + shift[axis];
+        }
+        state.position[i] = (*at - shift).as_vec3().to_array();
+        state.displacement[i] = d.as_vec3().to_array();
+    }
+    let control = Control::slack(&model);
+    let mut batch = GpuBatch::new(ctx, kernels, &model, &state, H, 1).expect("batch");
+    batch
+        .upload_state(&model, &state, Some(&control))
+        .expect("upload");
+    batch.run_stage("pipe").expect("stage");
+    let mut on_gpu = state.clone();
+    batch.download_state(&mut on_gpu).expect("download");
+    let mut on_cpu = state.clone();
+    let mut cpu_control = control.clone();
+    let mut views = robot_views(&model, &mut on_cpu, &mut cpu_control);
+    for (robot, view) in model.robots.iter().zip(views.iter_mut()) {
+        braidworm::cpu::pipe::pipe(robot, view, &model.inv_mass[robot.nodes()], H as f32);
+    }
+    drop(views);
+    for (i, case) in cases.iter().enumerate() {
+        let g = DVec3::from_array(on_gpu.displacement[i].map(f64::from));
+        let c = DVec3::from_array(on_cpu.displacement[i].map(f64::from));
+        let before = DVec3::from_array(state.displacement[i].map(f64::from));
+        let diff = (g - c).length();
+        println!(
+            "case {i} (s = {:.3} m, depth {:.0e} m): cpu moved {:.4e} m, gpu - cpu {diff:.2e} m",
+            case.s,
+            case.depth,
+            (c - before).length()
+        );
+        if case.depth < 0.0 {
+            assert_eq!(
+                on_gpu.displacement[i], state.displacement[i],
+                "case {i}: moved"
+            );
+            assert_eq!(
+                on_cpu.displacement[i], state.displacement[i],
+                "case {i}: moved"
+            );
+            continue;
+        }
+        assert!(
+            (c - before).length() > 1e-4,
+            "case {i}: the CPU did not correct it"
+        );
+        // the wall's geometry in f32 about an anchor up to ~1 m away
+        assert!(diff < 5e-7, "case {i}: gpu {g} vs cpu {c}");
+    }
+}
+
+/// The head's arclength: the foremost free node's nearest centreline
+/// point (as `cpu::route_progress` measures it).
+fn head_s(model: &Model, state: &State, r: usize) -> f64 {
+    let robot = &model.robots[r];
+    let route = robot.params.route.as_ref().expect("a route");
+    let shift = DVec3::from_array(state.origin[r]) - DVec3::from_array(state.frame_origin[r]);
+    robot
+        .nodes()
+        .filter(|&i| model.inv_mass[i] > 0.0)
+        .map(|i| {
+            let p = DVec3::from_array(state.position[i].map(f64::from))
+                + DVec3::from_array(state.position_residual[i].map(f64::from));
+            route.nearest(shift + p).s
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The acceptance check of issue 16: a GPU batch of 64 elbows of bend
+/// radius 0.3 to 1.3 m (elbow_90.toml at its auto substep) matches the CPU
+/// reference on the head's arclength within 1e-3 m. Lavapipe is slow: 0.1 s
+/// of simulated time (10 frames, the head at the bend's start), robots
+/// re-centred along x and y on the way.
+#[test]
+fn gpu_batch_of_64_elbows_matches_the_cpu() {
+    let Some((ctx, kernels)) = gpu() else {
+        return;
+    };
+    let scenarios: Vec<_> = (0..64)
+        .map(|k| {
+            let radius = format!("{:.4}", 0.3 + k as f64 / 63.0);
+            scenario(ELBOW_90_TOML, &[("pipe.bend_radius", radius.as_str())])
+        })
+        .collect();
+    let model = models(&scenarios);
+    let (h, substeps) = (scenarios[0].substep(), scenarios[0].substeps_per_frame());
+    let frames = 10;
+    let mut state = State::at_rest(&model);
+    // each origin 0.25 m off its build frame along x and y (the same world
+    // positions): the device starts from that offset and the first frame's
+    // re-centring takes it back to zero
+    let shift = [16.0 * RECENTRE_QUANTUM, -16.0 * RECENTRE_QUANTUM];
+    for r in 0..model.robots.len() {
+        for (o, s) in state.origin[r].iter_mut().zip(shift) {
+            *o += s;
+        }
+        for i in model.robots[r].nodes() {
+            for (p, s) in state.position[i].iter_mut().zip(shift) {
+                *p -= s as f32;
+            }
+        }
+    }
+    let start = state.clone();
+    let mut batch =
+        GpuBatch::new(ctx, kernels, &model, &state, h, substeps).expect("a GPU batch of routes");
+    batch.step_frames(frames, |_| {}).expect("frames");
+    batch.download_state(&mut state).expect("download");
+    let mut cpu = Simulation::new(model.clone(), h, substeps);
+    cpu.state = start;
+    for _ in 0..frames {
+        cpu.step_frame();
+    }
+    let at_rest = State::at_rest(&model);
+    let mut worst = (0.0f64, 0usize);
+    let mut worst_node = 0.0f32;
+    for r in 0..model.robots.len() {
+        let (g, c) = (head_s(&model, &state, r), head_s(&model, &cpu.state, r));
+        let start = head_s(&model, &at_rest, r);
+        if r % 16 == 0 {
+            println!(
+                "bend radius {:.3} m: head s {start:.5} -> cpu {c:.6} m, gpu {g:.6} m",
+                0.3 + r as f64 / 63.0
+            );
+        }
+        if (g - c).abs() > worst.0 {
+            worst = ((g - c).abs(), r);
+        }
+        for i in model.robots[r].nodes() {
+            let a = state.world_position(r, i);
+            let b = cpu.state.world_position(r, i);
+            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+            worst_node = worst_node.max(d as f32);
+        }
+    }
+    println!(
+        "worst head arclength difference {:.3e} m (robot {}), worst node {worst_node:.3e} m",
+        worst.0, worst.1
+    );
+    assert!(worst.0 < 1e-3, "head arclength differs by {} m", worst.0);
+    assert!(worst_node < 1e-4, "a node differs by {worst_node} m");
+}
