@@ -52,6 +52,22 @@ const TAU: f32 = 6.283185307179586;
 /// (2 * total_stretch,) the strand-chain solve's forward sweep, two vec4
 /// per stretch constraint: (n, c') and (d', 0, 0, 0) (stretch.wgsl).
 @group(0) @binding(12) var<storage, read_write> chain_scratch: array<vec4<f32>>;
+/// (total_hoops,) every actuator's command of the control period,
+/// (activation, wave_gain) (src/controller.rs `HoopCommand`), written by
+/// the host.
+@group(0) @binding(13) var<storage, read> commands: array<vec2<f32>>;
+/// Sensing robots (ROBOT_SENSORS) only: (total_nodes,) each node's contact
+/// force summed over the frame's substeps (xyz, N), then the sensor report
+/// (sensors.wgsl, src/sensors.rs `SensorReport`).
+@group(0) @binding(14) var<storage, read_write> sensors: array<vec4<f32>>;
+
+/// Adds a substep's contact force `f` (N) to node `n`'s frame sum, for a
+/// sensing robot (`cpu::contact`, `cpu::pipe`: `State::contact_force`).
+fn add_contact_force(robot: RobotTable, n: u32, f: vec3<f32>) {
+    if (robot.flags & ROBOT_SENSORS) != 0u {
+        sensors[n] = vec4<f32>(sensors[n].xyz + f, 0.0);
+    }
+}
 
 /// Ground contacts of the workgroup's robot during a frame (integer:
 /// exact in any order of addition).

@@ -53,9 +53,9 @@ fn friction_keep(robot: RobotTable, forward: f32, lateral: f32, penetration: f32
     return 1.0;
 }
 
-/// Resolves ground contact of node `n` of `robot` (which has ground);
-/// returns whether it touches.
-fn contact_node(robot: RobotTable, n: u32) -> bool {
+/// Resolves ground contact of node `n` of `robot` (which has ground) in a
+/// substep `h`; returns whether it touches.
+fn contact_node(robot: RobotTable, n: u32, h: f32) -> bool {
     if inv_mass(n) == 0.0 {
         return false;
     }
@@ -69,6 +69,8 @@ fn contact_node(robot: RobotTable, n: u32) -> bool {
         return false;
     }
     d.z = r - start_z;
+    // the normal force of this substep, m p / h^2 (src/sensors.rs)
+    add_contact_force(robot, n, vec3<f32>(0.0, 0.0, penetration / (inv_mass(n) * h * h)));
     // the substep's tangential motion is the displacement itself
     let keep = friction_keep(robot, d.x, d.y, penetration);
     if keep != 1.0 {
@@ -81,7 +83,7 @@ fn contact_node(robot: RobotTable, n: u32) -> bool {
 
 /// The stage at node `n`: 1 when the node touches (stage table, src/stages.rs).
 fn contact_at_node(robot: RobotTable, n: u32, h: f32) -> u32 {
-    if (robot.flags & ROBOT_GROUND) != 0u && contact_node(robot, n) {
+    if (robot.flags & ROBOT_GROUND) != 0u && contact_node(robot, n, h) {
         return 1u;
     }
     return 0u;

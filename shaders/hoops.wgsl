@@ -12,6 +12,14 @@
 // negative (a compressive push). Actuators with a response time
 // (ROBOT_LAG) step their activation through the first-order lag
 // `w += (w_cmd - w) * response_lag` from the last substep's activation.
+//
+// Commands (src/controller.rs, docs/control.md): hoop k follows
+// `w_cmd = clamp(activation + wave_gain * w_wave, 0, 1)` from
+// `commands[k]`; the cam's command (0, 1) without a servo keeps the
+// arithmetic above (the wave in df64, the target rounded once). A servo
+// (`RobotTable::stroke_step` > 0) steps toward `w_cmd` by at most
+// `stroke_step` per substep (src/control.rs `servo`). Sectored hoops
+// (ROBOT_SECTORS) share their end crossings: even sectors, then odd.
 #import common
 #import control
 
@@ -46,7 +54,28 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
         // control::robot_hoop_targets
         let w = hoop_activation(robot, k, step);
         var target_length = 0.0;
-        if (robot.flags & ROBOT_LAG) != 0u {
+        let command = commands[k];
+        let wave = command.x == 0.0 && command.y == 1.0;
+        if !wave || robot.stroke_step > 0.0 {
+            // control::robot_hoop_targets, commanded
+            var w_cmd = w.x;
+            if !wave {
+                w_cmd = clamp(command.x + opaque(command.y * w.x), 0.0, 1.0);
+            }
+            let previous = report.activation;
+            var next = w_cmd;
+            if (robot.flags & ROBOT_LAG) != 0u {
+                next = previous + opaque((w_cmd - previous) * robot.actuation.response_lag);
+            } else if robot.stroke_step > 0.0 {
+                // control::servo
+                let d = w_cmd - previous;
+                if abs(d) > 1.5 * robot.stroke_step {
+                    next = previous + select(-robot.stroke_step, robot.stroke_step, d > 0.0);
+                }
+            }
+            report.activation = next;
+            target_length = hoop.rest_perimeter - opaque(hoop.max_shortening * next);
+        } else if (robot.flags & ROBOT_LAG) != 0u {
             let previous = report.activation;
             // opaque: no fused multiply-add (the CPU rounds the product)
             let lagged = previous + opaque((w.x - previous) * robot.actuation.response_lag);
@@ -122,8 +151,18 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
     hoop_frames[k] = report;
 }
 
-/// Every hoop of `robot` (one colour), strided over the threads.
+/// Every hoop of `robot` (one colour; sectors: two, even then odd),
+/// strided over the threads.
 fn hoops_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
+    if (robot.flags & ROBOT_SECTORS) != 0u {
+        for (var parity = 0u; parity < 2u; parity++) {
+            for (var j = 2u * lid + parity; j < robot.hoop_count; j += 2u * WORKGROUP_SIZE) {
+                project_hoop(robot, robot.hoop_start + j, step, h);
+            }
+            colour_barrier();
+        }
+        return;
+    }
     for (var k = robot.hoop_start + lid; k < robot.hoop_start + robot.hoop_count; k += WORKGROUP_SIZE) {
         project_hoop(robot, k, step, h);
     }

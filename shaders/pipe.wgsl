@@ -8,9 +8,9 @@
 #import common
 #import contact
 
-/// Resolves pipe contact of node `n` of `robot` (which is in a pipe);
-/// returns whether it touches the wall.
-fn pipe_node(robot: RobotTable, n: u32) -> bool {
+/// Resolves pipe contact of node `n` of `robot` (which is in a pipe) in a
+/// substep `h`; returns whether it touches the wall.
+fn pipe_node(robot: RobotTable, n: u32, h: f32) -> bool {
     if inv_mass(n) == 0.0 {
         return false;
     }
@@ -27,6 +27,9 @@ fn pipe_node(robot: RobotTable, n: u32) -> bool {
     }
     let ny = qy / rho;
     let nz = qz / rho;
+    // the wall's normal force of this substep, inward, m p / h^2 (src/sensors.rs)
+    let normal = penetration / (inv_mass(n) * h * h);
+    add_contact_force(robot, n, vec3<f32>(0.0, -(ny * normal), -(nz * normal)));
     // back onto the wall along the normal
     let dy = d.y - ny * penetration;
     let dz = d.z - nz * penetration;
@@ -49,7 +52,7 @@ fn pipe_node(robot: RobotTable, n: u32) -> bool {
 
 /// The stage at node `n`: 1 when the node touches (stage table, src/stages.rs).
 fn pipe_at_node(robot: RobotTable, n: u32, h: f32) -> u32 {
-    if (robot.flags & ROBOT_PIPE) != 0u && pipe_node(robot, n) {
+    if (robot.flags & ROBOT_PIPE) != 0u && pipe_node(robot, n, h) {
         return 1u;
     }
     return 0u;

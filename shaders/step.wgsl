@@ -11,10 +11,15 @@
 // nodes: they run as one pass (`substep_close`) with no barrier between
 // them; a barrier follows the opening node stages (the constraints read
 // every node). This file does not change when a stage is added.
+//
+// A sensing robot (ROBOT_SENSORS) clears its nodes' contact force sums
+// when a frame begins and writes its sensor report after the frame's
+// report (sensors.wgsl), behind a barrier: it reads every node.
 #import common
 #import control
 #import stages
 #import metrics
+#import sensors
 
 /// Advances every robot of the batch by one frame.
 @compute @workgroup_size(WORKGROUP_SIZE)
@@ -30,6 +35,7 @@ fn step_frame(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_in
     let first_chunk = (globals.chunk_flags & CHUNK_FIRST) != 0u;
     if first_chunk {
         hoops_begin_frame(robot, lid);
+        sensors_begin_frame(robot, lid);
     }
     var contacts = 0u;
     contacts += substep_open(robot, lid, h);
@@ -49,6 +55,8 @@ fn step_frame(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_in
     }
     if (globals.chunk_flags & CHUNK_LAST) != 0u {
         end_frame(robot, r, lid, step, contacts, carried);
+        colour_barrier();
+        measure_sensors(robot, lid);
     } else {
         // the frame goes on in the next dispatch: keep its clock and contacts
         atomicAdd(&contact_total, contacts);

@@ -106,7 +106,7 @@ impl Default for ControlParams {
 
 impl ControlParams {
     /// Whether the robot runs anything but the plain open-loop cam on
-    /// whole hoops (what the GPU backend does not run yet).
+    /// whole hoops (then it senses, on either backend).
     pub fn is_closed_loop(&self) -> bool {
         self.kind != ControllerKind::Cam
             || self.turn != 0.0

@@ -168,6 +168,12 @@ shared_consts! {
     ROBOT_PUSH: u32 = 8;
     /// Robot flag: the actuators follow their command with a first-order lag.
     ROBOT_LAG: u32 = 16;
+    /// Robot flag: the hoops are split into sectors that share their end
+    /// crossings (two hoop colours: even, then odd sectors).
+    ROBOT_SECTORS: u32 = 32;
+    /// Robot flag: the robot's sensors are measured at the end of every
+    /// frame into the `sensors` buffer (shaders/sensors.wgsl).
+    ROBOT_SENSORS: u32 = 64;
     /// Per-node ring table entry of a node that is on no ring.
     NOT_ON_A_RING: u32 = u32::MAX;
     /// Hoop flag: the path closes on itself.
@@ -369,7 +375,8 @@ shared_struct! {
         pub node_count: u32,
         /// Tracked node (global).
         pub tracked_node: u32,
-        /// ROBOT_GROUND | ROBOT_PIPE | ROBOT_SETAE | ROBOT_PUSH | ROBOT_LAG.
+        /// ROBOT_GROUND | ROBOT_PIPE | ROBOT_SETAE | ROBOT_PUSH | ROBOT_LAG |
+        /// ROBOT_SECTORS | ROBOT_SENSORS.
         pub flags: u32,
         /// First stretch colour in `colours`: (start, end) indices into `distance`.
         pub stretch_colours: u32,
@@ -403,15 +410,18 @@ shared_struct! {
         pub ground_drag: f32,
         /// Gauss-Seidel sweeps of the bend colours per substep (>= 1).
         pub bend_iterations: u32,
-        /// Padding (gravity is 16-byte aligned in WGSL).
-        pub _pad1: u32,
+        /// First entry in `node_lists` of the robot's sensor table
+        /// (ROBOT_SENSORS; src/gpu/buffers.rs `sensor_table`; also keeps
+        /// gravity 16-byte aligned in WGSL).
+        pub sensor_table: u32,
         /// Gravity, m/s^2.
         pub gravity: [f32; 3],
         /// Contact radius of every node, m.
         pub contact_radius: f32,
-        /// Padding (keeps `friction` at its offset; finalize reads the
-        /// damping through `velocity_scale`).
-        pub _pad2: f32,
+        /// A servo's largest activation step per substep, `h /
+        /// min_stroke_time` (0 = no rate limit; src/control.rs
+        /// `stroke_step`; also keeps `friction` at its offset).
+        pub stroke_step: f32,
         /// Ground and pipe wall friction (forward coefficients also for an
         /// isotropic robot).
         pub friction: Friction,

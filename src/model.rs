@@ -305,7 +305,8 @@ pub struct ColourConflict {
     pub set: &'static str,
     /// Robot index in the batch.
     pub robot: usize,
-    /// Colour within the set (hoops: 0; volume: 0 even, 1 odd chambers).
+    /// Colour within the set (hoops: 0, or 0 even and 1 odd sectors;
+    /// volume: 0 even, 1 odd chambers).
     pub colour: usize,
     /// The shared node (global index).
     pub node: u32,
@@ -325,7 +326,8 @@ impl std::fmt::Display for ColourConflict {
 impl Model {
     /// Checks that no two constraints of one colour share a node, for
     /// every robot and every constraint set: stretch, bend and spring
-    /// colours, the hoops (one colour: their paths must be disjoint) and
+    /// colours, the hoops (one colour: their paths must be disjoint; two,
+    /// even and odd, for sectored hoops) and
     /// the two colours of volume chambers (even, odd).
     pub fn check_colouring(&self) -> Result<(), ColourConflict> {
         // the colour a node was last claimed by, as a stamp (no clearing)
@@ -376,14 +378,28 @@ impl Model {
                     return Err(conflict("bend", k, n));
                 }
             }
+            // sectored hoops (`control.sectors` > 1) share their end
+            // crossings with their neighbours: two colours, even and odd
+            // sectors (src/cpu/hoops.rs, shaders/hoops.wgsl)
             let hoops = &self.hoops[robot.hoops.start as usize..robot.hoops.end as usize];
-            let mut paths = hoops.iter().flat_map(|h| {
-                self.hoop_nodes[h.path_start as usize..(h.path_start + h.path_len) as usize]
+            let hoop_colours = if robot.params.control.sectors > 1 {
+                2
+            } else {
+                1
+            };
+            for parity in 0..hoop_colours {
+                let mut paths = hoops
                     .iter()
-                    .copied()
-            });
-            if let Some(n) = claim(&mut paths) {
-                return Err(conflict("hoops", 0, n));
+                    .skip(parity)
+                    .step_by(hoop_colours)
+                    .flat_map(|h| {
+                        self.hoop_nodes[h.path_start as usize..(h.path_start + h.path_len) as usize]
+                            .iter()
+                            .copied()
+                    });
+                if let Some(n) = claim(&mut paths) {
+                    return Err(conflict("hoops", parity, n));
+                }
             }
             let chambers =
                 &self.chambers[robot.chambers.start as usize..robot.chambers.end as usize];

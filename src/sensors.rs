@@ -19,6 +19,16 @@
 //! The contact force of a node is the normal correction of the ground and
 //! pipe stages over `h^2` times the node's mass, summed over the frame's
 //! substeps (`State::contact_force`) and divided by their count.
+//!
+//! **Two halves.** The per-ring and per-actuator sums over nodes
+//! ([`SensorReport`]) are f32 arithmetic in a fixed order that
+//! `shaders/sensors.wgsl` repeats on the device at the end of every frame
+//! into the batch's small sensor buffer (one workgroup thread per ring and
+//! per hoop: the same bits on an adapter that rounds as the CPU does); the
+//! rest ([`BatchSensors::from_report`]: segment lengths, the heading, world
+//! positions) is formed on the host in f64 from that report, the same code
+//! for both backends. So a controller sees the same sensors on either
+//! backend, and a GPU batch reads back a few vec4 per ring, never the nodes.
 
 use crate::model::Model;
 use crate::state::State;
@@ -32,6 +42,8 @@ pub struct SensorMap {
     pub node_ring: Vec<u32>,
     /// `(robots + 1,)` first global ring of each robot.
     pub ring_start: Vec<usize>,
+    /// `(total_rings,)` the nodes that report to each ring, in node order.
+    pub ring_nodes: Vec<Vec<u32>>,
 }
 
 impl SensorMap {
@@ -39,6 +51,7 @@ impl SensorMap {
     pub fn new(model: &Model) -> Self {
         let mut node_ring = vec![u32::MAX; model.node_count()];
         let mut ring_start = vec![0usize];
+        let mut ring_nodes = Vec::new();
         for robot in &model.robots {
             let first = *ring_start.last().unwrap_or(&0);
             let centres: Vec<f32> = robot
@@ -51,6 +64,7 @@ impl SensorMap {
                         / ring.len().max(1) as f32
                 })
                 .collect();
+            ring_nodes.extend(std::iter::repeat_n(Vec::new(), centres.len()));
             for n in robot.nodes().filter(|_| !centres.is_empty()) {
                 let x = model.rest_position[n][0];
                 let nearest = centres
@@ -59,13 +73,105 @@ impl SensorMap {
                     .min_by(|a, b| (a.1 - x).abs().total_cmp(&(b.1 - x).abs()))
                     .map_or(0, |(i, _)| i);
                 node_ring[n] = (first + nearest) as u32;
+                ring_nodes[first + nearest].push(n as u32);
             }
             ring_start.push(first + robot.rings.len());
         }
         SensorMap {
             node_ring,
             ring_start,
+            ring_nodes,
         }
+    }
+
+    /// Rings of the batch.
+    pub fn total_rings(&self) -> usize {
+        *self.ring_start.last().unwrap_or(&0)
+    }
+}
+
+/// The node sums of the sensors at the end of a frame, as the device
+/// writes them (`shaders/sensors.wgsl`): per global ring two vec4,
+/// `(centroid xyz, diameter)` and `(contact force, head-style contact
+/// force vector xyz)`, then per hoop `(stroke, 0, 0, 0)`. Robot-local
+/// positions; f32 in a fixed order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SensorReport {
+    /// `(2 * total_rings + total_hoops,)` vec4.
+    pub entries: Vec<[f32; 4]>,
+}
+
+/// `|v|` as glam computes it: sqrt of `(x x + y y) + z z`.
+fn length(v: [f32; 3]) -> f32 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn add(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+impl SensorReport {
+    /// The report of `model`'s robots in `state` after a frame of
+    /// `substeps` substeps (the CPU's twin of `shaders/sensors.wgsl`).
+    pub fn measure(model: &Model, map: &SensorMap, state: &State, substeps: u32) -> Self {
+        let rings = map.total_rings();
+        let mut entries = vec![[0.0f32; 4]; 2 * rings + model.hoops.len()];
+        let per_substep = substeps.max(1) as f32;
+        let mut g = 0;
+        for robot in &model.robots {
+            for ring in &robot.rings {
+                let mut sp = [0.0f32; 3];
+                let mut sr = [0.0f32; 3];
+                for &n in ring {
+                    sp = add(sp, state.position[n as usize]);
+                    sr = add(sr, state.position_residual[n as usize]);
+                }
+                let count = ring.len().max(1) as f32;
+                let s = add(sp, sr);
+                let c = [s[0] / count, s[1] / count, s[2] / count];
+                let mut spread = 0.0f32;
+                for &n in ring {
+                    let q = add(
+                        sub(state.position[n as usize], c),
+                        state.position_residual[n as usize],
+                    );
+                    spread += length(q);
+                }
+                let mut magnitude = 0.0f32;
+                let mut force = [0.0f32; 3];
+                for &n in &map.ring_nodes[g] {
+                    let f = state.contact_force[n as usize];
+                    magnitude += length(f);
+                    force = add(force, f);
+                }
+                entries[2 * g] = [c[0], c[1], c[2], 2.0 * (spread / count)];
+                entries[2 * g + 1] = [
+                    magnitude / per_substep,
+                    force[0] / per_substep,
+                    force[1] / per_substep,
+                    force[2] / per_substep,
+                ];
+                g += 1;
+            }
+        }
+        for (k, hoop) in model.hoops.iter().enumerate() {
+            let path = &model.hoop_nodes
+                [hoop.path_start as usize..(hoop.path_start + hoop.path_len) as usize];
+            let n = path.len();
+            let edges = if hoop.closed { n } else { n.saturating_sub(1) };
+            let mut perimeter = 0.0f32;
+            for e in 0..edges {
+                let a = state.position[path[e] as usize];
+                let b = state.position[path[(e + 1) % n] as usize];
+                perimeter += length(sub(b, a));
+            }
+            entries[2 * rings + k] = [hoop.rest_perimeter - perimeter, 0.0, 0.0, 0.0];
+        }
+        SensorReport { entries }
     }
 }
 
@@ -95,105 +201,72 @@ pub struct BatchSensors {
     pub tail_position: Vec<[f64; 3]>,
 }
 
-fn centroid(ring: &[u32], state: &State) -> [f64; 3] {
-    let mut c = [0.0f64; 3];
-    for &n in ring {
-        let p = state.position[n as usize];
-        let r = state.position_residual[n as usize];
-        for a in 0..3 {
-            c[a] += p[a] as f64 + r[a] as f64;
-        }
-    }
-    let k = ring.len().max(1) as f64;
-    c.map(|v| v / k)
-}
-
 fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 impl BatchSensors {
     /// Measures every sensor of `model`'s robots in `state` after a frame
-    /// of `substeps` substeps.
+    /// of `substeps` substeps (on the CPU: [`SensorReport::measure`], then
+    /// [`BatchSensors::from_report`]).
     pub fn measure(model: &Model, map: &SensorMap, state: &State, substeps: u32) -> Self {
-        let rings = *map.ring_start.last().unwrap_or(&0);
+        let report = SensorReport::measure(model, map, state, substeps);
+        Self::from_report(
+            model,
+            map,
+            &report,
+            &state.hoop_tension,
+            &state.hoop_activation,
+            &state.origin,
+        )
+    }
+
+    /// The sensors from a frame's [`SensorReport`] (the CPU's or the
+    /// device's), the hoops' last tensions and activations and the robots'
+    /// world origins.
+    pub fn from_report(
+        model: &Model,
+        map: &SensorMap,
+        report: &SensorReport,
+        tension: &[f32],
+        activation: &[f32],
+        origin: &[[f64; 3]],
+    ) -> Self {
+        let rings = map.total_rings();
         let robots = model.robots.len();
+        let e = &report.entries;
         let mut s = BatchSensors {
-            actuator_tension: state.hoop_tension.clone(),
-            actuator_stroke: Vec::with_capacity(model.hoops.len()),
-            actuator_activation: state.hoop_activation.clone(),
-            ring_contact_force: vec![0.0; rings],
-            ring_diameter: vec![0.0; rings],
+            actuator_tension: tension.to_vec(),
+            actuator_stroke: (0..model.hoops.len())
+                .map(|k| e[2 * rings + k][0])
+                .collect(),
+            actuator_activation: activation.to_vec(),
+            ring_contact_force: (0..rings).map(|g| e[2 * g + 1][0]).collect(),
+            ring_diameter: (0..rings).map(|g| e[2 * g][3]).collect(),
             ring_segment: vec![f32::NAN; rings],
             head_contact_force: vec![[0.0; 3]; robots],
             heading: vec![0.0; robots],
             head_position: vec![[0.0; 3]; robots],
             tail_position: vec![[0.0; 3]; robots],
         };
-        for hoop in &model.hoops {
-            let path = &model.hoop_nodes
-                [hoop.path_start as usize..(hoop.path_start + hoop.path_len) as usize];
-            let length = crate::cpu::hoops::path_length(path, hoop.closed, 0, &state.position);
-            s.actuator_stroke.push(hoop.rest_perimeter - length);
-        }
-        let per_substep = 1.0 / substeps.max(1) as f64;
-        let mut ring_force = vec![0.0f64; rings];
-        for (n, f) in state.contact_force.iter().enumerate() {
-            let magnitude =
-                ((f[0] as f64).powi(2) + (f[1] as f64).powi(2) + (f[2] as f64).powi(2)).sqrt();
-            if let Some(ring) = ring_force.get_mut(map.node_ring[n] as usize) {
-                *ring += magnitude * per_substep;
+        let centroid = |g: usize| [e[2 * g][0] as f64, e[2 * g][1] as f64, e[2 * g][2] as f64];
+        for r in 0..robots {
+            let (first, end) = (map.ring_start[r], map.ring_start[r + 1]);
+            if first == end {
+                continue;
             }
-        }
-        for (r, robot) in model.robots.iter().enumerate() {
-            let first = map.ring_start[r];
-            let centres: Vec<[f64; 3]> = robot
-                .rings
-                .iter()
-                .map(|ring| centroid(ring, state))
-                .collect();
-            for (i, ring) in robot.rings.iter().enumerate() {
-                let c = centres[i];
-                let mean = ring
-                    .iter()
-                    .map(|&n| {
-                        let p = state.position[n as usize];
-                        let q = state.position_residual[n as usize];
-                        distance(
-                            c,
-                            [
-                                p[0] as f64 + q[0] as f64,
-                                p[1] as f64 + q[1] as f64,
-                                p[2] as f64 + q[2] as f64,
-                            ],
-                        )
-                    })
-                    .sum::<f64>()
-                    / ring.len().max(1) as f64;
-                s.ring_diameter[first + i] = (2.0 * mean) as f32;
-                if i + 1 < centres.len() {
-                    s.ring_segment[first + i] = distance(c, centres[i + 1]) as f32;
-                }
-                s.ring_contact_force[first + i] = ring_force[first + i] as f32;
+            for g in first..end - 1 {
+                s.ring_segment[g] = distance(centroid(g), centroid(g + 1)) as f32;
             }
-            let head_ring = (first + robot.rings.len()).saturating_sub(1);
-            let mut head = [0.0f64; 3];
-            for n in robot.nodes() {
-                if map.node_ring[n] as usize == head_ring {
-                    let f = state.contact_force[n];
-                    for a in 0..3 {
-                        head[a] += f[a] as f64 * per_substep;
-                    }
-                }
-            }
-            s.head_contact_force[r] = head.map(|v| v as f32);
-            let o = state.origin[r];
+            let head_ring = end - 1;
+            let f = e[2 * head_ring + 1];
+            s.head_contact_force[r] = [f[1], f[2], f[3]];
+            let o = origin[r];
             let world = |c: [f64; 3]| [c[0] + o[0], c[1] + o[1], c[2] + o[2]];
-            if let (Some(&tail), Some(&head)) = (centres.first(), centres.last()) {
-                s.tail_position[r] = world(tail);
-                s.head_position[r] = world(head);
-                s.heading[r] = (head[1] - tail[1]).atan2(head[0] - tail[0]);
-            }
+            let (tail, head) = (centroid(first), centroid(head_ring));
+            s.tail_position[r] = world(tail);
+            s.head_position[r] = world(head);
+            s.heading[r] = (head[1] - tail[1]).atan2(head[0] - tail[0]);
         }
         s
     }

@@ -250,10 +250,6 @@ impl Device {
         h: f64,
         substeps: u32,
     ) -> std::result::Result<Simulation, GpuError> {
-        let closed_loop = model
-            .robots
-            .iter()
-            .any(|r| r.params.control.is_closed_loop());
         let routes = model.robots.iter().any(|r| r.params.route.is_some());
         let mut sim = match &self.gpu {
             Some(_) if routes => {
@@ -261,17 +257,8 @@ impl Device {
                 sim.fallback = Some(crate::gpu::batch::ROUTES_ON_CPU.to_string());
                 return Ok(sim);
             }
-            Some((ctx, kernels)) if !closed_loop => {
+            Some((ctx, kernels)) => {
                 Simulation::on_gpu(model, h, substeps, ctx.clone(), kernels.clone())?
-            }
-            Some(_) => {
-                let mut sim = Simulation::new(model, h, substeps);
-                sim.fallback = Some(
-                    "closed-loop control (a controller other than the plain cam, hoop sectors \
-                     or a servo rate limit) runs on the CPU reference only: simulating on the CPU"
-                        .to_string(),
-                );
-                return Ok(sim);
             }
             None => Simulation::new(model, h, substeps),
         };
@@ -330,16 +317,6 @@ impl Simulation {
         ctx: Arc<GpuContext>,
         kernels: Arc<GpuKernels>,
     ) -> std::result::Result<Self, GpuError> {
-        if let Some(r) = model
-            .robots
-            .iter()
-            .position(|r| r.params.control.is_closed_loop())
-        {
-            return Err(GpuError::Mismatch(format!(
-                "robot {r}: closed-loop control (a controller other than the plain cam, hoop \
-                 sectors or a servo rate limit) runs on the CPU reference only"
-            )));
-        }
         let mut sim = Self::new(model, h, substeps_per_frame);
         let batch = GpuBatch::new(ctx, kernels, &sim.model, &sim.state, h, substeps_per_frame)?;
         sim.engine = Engine::Gpu(Box::new(batch));
@@ -446,14 +423,7 @@ impl Simulation {
             &self.state,
             self.substeps_per_frame,
         );
-        for (r, robot) in self.model.robots.iter().enumerate() {
-            if robot.params.control.records_sensors() && !self.failed[r] {
-                let values =
-                    self.sensors
-                        .values(&self.model, &self.sensor_map, r, &self.state.hoop_command);
-                self.sensor_log[r].push(values);
-            }
-        }
+        self.log_sensors();
     }
 
     fn step_cpu_frame_robots(&mut self) {
@@ -518,6 +488,63 @@ impl Simulation {
         }
     }
 
+    /// Whether the batch closes a loop or records sensors (some robot
+    /// [`ControlParams::records_sensors`](crate::controller::ControlParams::records_sensors)):
+    /// then every frame is commanded from the last frame's sensors, and a
+    /// GPU batch steps one frame at a time (the next frame's commands wait
+    /// for this frame's sensor report).
+    pub fn senses(&self) -> bool {
+        self.model
+            .robots
+            .iter()
+            .any(|r| r.params.control.records_sensors())
+    }
+
+    /// One commanded frame on the GPU (docs/control.md): the controllers
+    /// write the commands from the last frame's sensors, the commands go to
+    /// the device when they changed, the frame runs, and its sensor report
+    /// comes back with the frame report (never the nodes).
+    fn step_gpu_commanded_frame(&mut self) -> std::result::Result<(), GpuError> {
+        let frame = self.state.step / self.substeps_per_frame.max(1) as u64;
+        self.controllers.command(
+            frame,
+            self.time(),
+            &self.sensors,
+            &mut self.state.hoop_command,
+        );
+        let Engine::Gpu(batch) = &mut self.engine else {
+            return Ok(());
+        };
+        batch.set_commands(&self.state.hoop_command)?;
+        let samples = batch.step_frame()?;
+        Self::record(&mut self.samples, &mut self.failed, samples);
+        self.mirror_gpu();
+        if let Engine::Gpu(batch) = &self.engine {
+            self.sensors = BatchSensors::from_report(
+                &self.model,
+                &self.sensor_map,
+                batch.sensor_report(),
+                &self.state.hoop_tension,
+                &self.state.hoop_activation,
+                &self.state.origin,
+            );
+        }
+        self.log_sensors();
+        Ok(())
+    }
+
+    /// Appends the sensors and commands of the robots that record them.
+    fn log_sensors(&mut self) {
+        for (r, robot) in self.model.robots.iter().enumerate() {
+            if robot.params.control.records_sensors() && !self.failed[r] {
+                let values =
+                    self.sensors
+                        .values(&self.model, &self.sensor_map, r, &self.state.hoop_command);
+                self.sensor_log[r].push(values);
+            }
+        }
+    }
+
     /// After GPU frames: the host-side parts of the state and control.
     fn mirror_gpu(&mut self) {
         if let Engine::Gpu(batch) = &self.engine {
@@ -539,6 +566,15 @@ impl Simulation {
     pub fn try_step_frames(&mut self, frames: u64) -> std::result::Result<(), GpuError> {
         if let Some(e) = self.gpu_error.take() {
             return Err(e);
+        }
+        if self.senses() && matches!(self.engine, Engine::Gpu(_)) {
+            for _ in 0..frames {
+                if self.all_failed() {
+                    break;
+                }
+                self.step_gpu_commanded_frame()?;
+            }
+            return Ok(());
         }
         match &mut self.engine {
             Engine::Cpu => {
@@ -610,6 +646,14 @@ impl Simulation {
     /// On the GPU a device error stops stepping; it is kept for
     /// [`Simulation::take_gpu_error`].
     pub fn step_frame(&mut self) {
+        if self.senses() && matches!(self.engine, Engine::Gpu(_)) {
+            if self.gpu_error.is_none() {
+                if let Err(e) = self.step_gpu_commanded_frame() {
+                    self.gpu_error = Some(e);
+                }
+            }
+            return;
+        }
         if let Engine::Gpu(batch) = &mut self.engine {
             if self.gpu_error.is_none() {
                 match batch.step_frame() {

@@ -93,6 +93,10 @@ pub enum Buffer {
     HoopFrames,
     /// The strand-chain solve's forward sweep.
     ChainScratch,
+    /// The actuators' commands.
+    Commands,
+    /// Per-node contact force sums and the sensor report.
+    Sensors,
 }
 
 impl Buffer {
@@ -109,6 +113,8 @@ impl Buffer {
             Buffer::Chambers => "chambers",
             Buffer::HoopFrames => "hoop_frames",
             Buffer::ChainScratch => "chain_scratch",
+            Buffer::Commands => "commands",
+            Buffer::Sensors => "sensors",
         }
     }
 }
@@ -302,6 +308,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
             Buffer::Hoops,
             Buffer::NodeLists,
             Buffer::HoopFrames,
+            Buffer::Commands,
         ],
         writes: &[Buffer::Nodes, Buffer::HoopFrames],
         colour_sets: one_set,
@@ -329,8 +336,8 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         pass: Pass::Nodes,
         cpu: |c, v| cpu::contact::contact(c.robot, v, c.inv_mass, c.h),
         wgsl: include_str!("../shaders/contact.wgsl"),
-        reads: &[Buffer::Nodes],
-        writes: &[Buffer::Nodes],
+        reads: &[Buffer::Nodes, Buffer::Sensors],
+        writes: &[Buffer::Nodes, Buffer::Sensors],
         colour_sets: one_set,
         loop_cost: no_cost,
         wgsl_enabled: Some("(robot.flags & ROBOT_GROUND) != 0u"),
@@ -353,8 +360,8 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         pass: Pass::Nodes,
         cpu: |c, v| cpu::pipe::pipe(c.robot, v, c.inv_mass, c.h),
         wgsl: include_str!("../shaders/pipe.wgsl"),
-        reads: &[Buffer::Nodes],
-        writes: &[Buffer::Nodes],
+        reads: &[Buffer::Nodes, Buffer::Sensors],
+        writes: &[Buffer::Nodes, Buffer::Sensors],
         colour_sets: one_set,
         loop_cost: no_cost,
         wgsl_enabled: Some("(robot.flags & ROBOT_PIPE) != 0u"),

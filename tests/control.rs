@@ -313,19 +313,21 @@ fn bad_control_input_exits_2_naming_the_key_the_value_and_the_range() {
 }
 
 #[test]
-fn closed_loop_robots_run_on_the_cpu_and_the_gpu_backend_refuses_them() {
-    let model = model_of(&prototype(&[("control.sectors", "2")]));
+fn closed_loop_robots_run_on_the_gpu_backend_without_falling_back() {
+    let model = model_of(&prototype(&[
+        ("control.sectors", "2"),
+        ("control.controller", "\"heading\""),
+        ("control.min_stroke_time", "0.05"),
+    ]));
     let Some((ctx, kernels)) = support::gpu::gpu() else {
         return;
     };
-    let device = braidworm::sim::Device::gpu(ctx.clone(), kernels.clone());
-    let sim = device
-        .simulation(model.clone(), 1.25e-4, 80)
-        .expect("a simulation");
-    assert_eq!(sim.backend_name(), "cpu");
-    assert!(sim
-        .fallback_warning()
-        .is_some_and(|w| w.contains("CPU reference only")));
-    let refused = Simulation::on_gpu(model, 1.25e-4, 80, ctx, kernels);
-    assert!(refused.is_err());
+    let device = braidworm::sim::Device::gpu(ctx, kernels);
+    let mut sim = device.simulation(model, 1.25e-4, 80).expect("a simulation");
+    assert_eq!(sim.backend_name(), "gpu");
+    assert!(sim.fallback_warning().is_none());
+    sim.try_step_frames(2).expect("two frames");
+    // the device measured the sensors and the host logged them per frame
+    assert_eq!(sim.sensor_log[0].len(), 2);
+    assert!(sim.sensors.ring_contact_force.iter().sum::<f32>() > 0.0);
 }

@@ -1,8 +1,9 @@
 //! [`GpuBatch`]: a batch of robots on the GPU, stepped a frame per dispatch.
 //!
 //! A frame is one command buffer: the frame kernel, then copies of the
-//! small `robot_frames` and `hoop_frames` buffers into one of two read-back
-//! buffers. [`GpuBatch::step_frames`] keeps one frame in flight: it
+//! small `robot_frames` and `hoop_frames` buffers (and, for a batch with
+//! sensing robots, the sensor report: a few vec4 per ring and hoop) into
+//! one of two read-back buffers. [`GpuBatch::step_frames`] keeps one frame in flight: it
 //! submits frame k + 1 before it reads frame k back, so the device never
 //! waits on the host. Nothing in that path creates a buffer, pipeline or
 //! bind group. Node positions stay on the device; [`GpuBatch::download_state`]
@@ -28,8 +29,10 @@ use super::kernels::GpuKernels;
 use super::layout::{Globals, HoopFrame, RobotFrame, CHUNK_FIRST, CHUNK_LAST};
 use super::GpuError;
 use crate::control::Control;
+use crate::controller::HoopCommand;
 use crate::metrics::FrameSample;
 use crate::model::{Model, RobotInfo};
+use crate::sensors::SensorReport;
 use crate::state::{State, RECENTRE_QUANTUM};
 use std::sync::{Arc, Mutex};
 
@@ -62,6 +65,10 @@ pub struct GpuBatch {
     /// The last frame reports read back.
     robot_reports: Vec<RobotFrame>,
     hoop_reports: Vec<HoopFrame>,
+    /// The last sensor report read back (empty when no robot senses).
+    sensor_report: SensorReport,
+    /// The commands on the device.
+    commands: Vec<HoopCommand>,
     map_slots: [MapSlot; 2],
 }
 
@@ -137,6 +144,10 @@ impl GpuBatch {
             total_hoops: model.hoops.len(),
             robot_reports: vec![RobotFrame::default(); robots],
             hoop_reports: vec![HoopFrame::default(); model.hoops.len()],
+            sensor_report: SensorReport {
+                entries: vec![[0.0; 4]; (packed.sensor_report_bytes() / 16) as usize],
+            },
+            commands: vec![HoopCommand::WAVE; model.hoops.len()],
             map_slots: [Arc::new(Mutex::new(None)), Arc::new(Mutex::new(None))],
         })
     }
@@ -182,6 +193,36 @@ impl GpuBatch {
     /// The last hoop reports read back.
     pub fn hoop_reports(&self) -> &[HoopFrame] {
         &self.hoop_reports
+    }
+
+    /// The last sensor report read back with a frame (sensing robots'
+    /// entries; empty when no robot of the batch senses).
+    pub fn sensor_report(&self) -> &SensorReport {
+        &self.sensor_report
+    }
+
+    /// Writes the actuators' commands for the next frames (`(total_hoops,)`;
+    /// only when they changed: a few bytes per hoop, no node data).
+    pub fn set_commands(&mut self, commands: &[HoopCommand]) -> Result<(), GpuError> {
+        if commands.len() != self.total_hoops {
+            return Err(GpuError::Mismatch(format!(
+                "set_commands: {} commands for {} hoops",
+                commands.len(),
+                self.total_hoops
+            )));
+        }
+        if commands == self.commands.as_slice() || commands.is_empty() {
+            return Ok(());
+        }
+        let packed: Vec<[f32; 2]> = commands
+            .iter()
+            .map(|c| [c.activation, c.wave_gain])
+            .collect();
+        self.ctx
+            .queue
+            .write_buffer(&self.buffers.commands, 0, bytemuck::cast_slice(&packed));
+        self.commands.copy_from_slice(commands);
+        Ok(())
     }
 
     /// Replaces the device state (positions, displacements, residuals,
@@ -346,6 +387,15 @@ impl GpuBatch {
             b.robot_frames_bytes,
             b.hoop_frames_bytes,
         );
+        if b.sensor_report_bytes > 0 {
+            encoder.copy_buffer_to_buffer(
+                &b.sensors,
+                b.sensor_report_offset,
+                &b.readback[slot],
+                b.robot_frames_bytes + b.hoop_frames_bytes,
+                b.sensor_report_bytes,
+            );
+        }
     }
 
     /// Submits one frame whose reports go to read-back buffer `slot`, and
@@ -424,6 +474,10 @@ impl GpuBatch {
             let hoop_bytes: &mut [u8] = bytemuck::cast_slice_mut(&mut self.hoop_reports);
             let k = hoop_bytes.len();
             hoop_bytes.copy_from_slice(&view[split..split + k]);
+            let sensor_start = split + b.hoop_frames_bytes as usize;
+            let sensor_bytes: &mut [u8] = bytemuck::cast_slice_mut(&mut self.sensor_report.entries);
+            let s = sensor_bytes.len();
+            sensor_bytes.copy_from_slice(&view[sensor_start..sensor_start + s]);
         }
         b.readback[slot].unmap();
         self.ctx.take_error()

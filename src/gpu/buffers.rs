@@ -15,9 +15,16 @@
 //! | 10 | `chambers` | `(total_chambers,)` [`VolumeChamber`] | the model's volume chambers, as they are |
 //! | 11 | `df64_table` | `(total_df64,)` vec2 f32 | waveform table samples, then the trigonometric table |
 //! | 12 | `chain_scratch` | `(2 * total_stretch,)` vec4 f32 | the strand-chain solve's forward sweep (n, c'), (d', 0, 0, 0) per stretch constraint |
+//! | 13 | `commands` | `(total_hoops,)` vec2 f32 | every actuator's command `(activation, wave_gain)` ([`crate::controller::HoopCommand`]), written by the host each control period |
+//! | 14 | `sensors` | `(total_nodes + 2 * total_rings + total_hoops,)` vec4 f32 | per node its contact force summed over the frame's substeps (device only), then the sensor report ([`crate::sensors::SensorReport`]: two vec4 per ring, one per hoop) |
 //!
-//! plus two read-back buffers of `robot_frames` + `hoop_frames` (a frame
-//! is read while the next one runs). An empty array is padded to one
+//! plus two read-back buffers of `robot_frames` + `hoop_frames` + the
+//! sensor report (a frame is read while the next one runs; the report
+//! only for a batch with sensing robots, ROBOT_SENSORS). A sensing robot's
+//! sensor table in `node_lists` (at `RobotTable::sensor_table`) is
+//! `[first report entry of its rings, rings, first report entry of its
+//! hoops, substeps per frame]`, then per ring `[crossings start, crossings, reporting nodes
+//! start, reporting nodes]` (entries of `node_lists`), then those lists. An empty array is padded to one
 //! element (a zero-sized binding is invalid); the padding is never read.
 
 use super::context::GpuContext;
@@ -25,12 +32,15 @@ use super::layout::{
     df64, fixed_cycles, trig_table, ActuationBlock, BendConstraint, DistanceConstraint, Friction,
     Globals, Hoop, HoopFrame, PipeBlock, RobotFrame, RobotTable, VolumeChamber, HOOP_CLOSED,
     HOOP_FAILED, MAX_HOOP_PATH, MAX_VOLUME_RINGS, NOT_ON_A_RING, ROBOT_GROUND, ROBOT_LAG,
-    ROBOT_PIPE, ROBOT_PUSH, ROBOT_SETAE, WAVEFORM_CAM, WAVEFORM_SINE, WAVEFORM_TABLE,
+    ROBOT_PIPE, ROBOT_PUSH, ROBOT_SECTORS, ROBOT_SENSORS, ROBOT_SETAE, WAVEFORM_CAM, WAVEFORM_SINE,
+    WAVEFORM_TABLE,
 };
 use super::GpuError;
 use crate::cam::Waveform;
-use crate::control::{response_lag, Control};
+use crate::control::{response_lag, stroke_step, Control};
+use crate::controller::HoopCommand;
 use crate::model::{HoopMode, Model};
+use crate::sensors::SensorMap;
 use crate::state::State;
 use bytemuck::Pod;
 use std::ops::Range;
@@ -59,6 +69,9 @@ pub struct PackedBatch {
     pub df64_table: Vec<[f32; 2]>,
     /// Stretch constraints (the first entries of `distance`).
     pub total_stretch: u32,
+    /// Entries of the sensor report (`2 * total_rings + total_hoops`
+    /// vec4; 0 when no robot senses: nothing is read back).
+    pub sensor_report_entries: u32,
 }
 
 fn push_colours(colours: &mut Vec<[u32; 2]>, ranges: &[Range<u32>], shift: u32) -> (u32, u32) {
@@ -111,6 +124,12 @@ impl PackedBatch {
         let mut node_lists: Vec<u32> = model.hoop_nodes.clone();
         let mut df64_table: Vec<[f32; 2]> = Vec::new();
         let mut robots = Vec::with_capacity(model.robots.len());
+        let sensor_map = SensorMap::new(model);
+        let total_rings = sensor_map.total_rings() as u32;
+        let sensing = model
+            .robots
+            .iter()
+            .any(|r| r.params.control.records_sensors());
         for (r, robot) in model.robots.iter().enumerate() {
             // a stretch colour's entry is the range of its chains' entries,
             // which follow the colour entries; a chain's entry is its range
@@ -175,6 +194,8 @@ impl PackedBatch {
                 (params.friction.is_some(), ROBOT_SETAE),
                 (params.hoop_mode == HoopMode::Push, ROBOT_PUSH),
                 (actuation.response_lag < 1.0, ROBOT_LAG),
+                (params.control.sectors > 1, ROBOT_SECTORS),
+                (params.control.records_sensors(), ROBOT_SENSORS),
             ] {
                 if on {
                     flags |= flag;
@@ -212,6 +233,34 @@ impl PackedBatch {
                 }
                 node_lists.extend_from_slice(&table);
             }
+            // the sensor table (module docs)
+            let mut sensor_table = 0;
+            if params.control.records_sensors() {
+                sensor_table = node_lists.len() as u32;
+                let first = sensor_map.ring_start[r];
+                let rings = sensor_map.ring_start[r + 1] - first;
+                node_lists.extend([
+                    total_nodes as u32 + 2 * first as u32,
+                    rings as u32,
+                    total_nodes as u32 + 2 * total_rings + robot.hoops.start,
+                    substeps,
+                ]);
+                let descriptors = node_lists.len();
+                node_lists.extend(std::iter::repeat_n(0, 4 * rings));
+                for i in 0..rings {
+                    let crossings = &robot.rings[i];
+                    let reporting = &sensor_map.ring_nodes[first + i];
+                    let start = node_lists.len() as u32;
+                    node_lists.extend_from_slice(crossings);
+                    node_lists.extend_from_slice(reporting);
+                    node_lists[descriptors + 4 * i..descriptors + 4 * i + 4].copy_from_slice(&[
+                        start,
+                        crossings.len() as u32,
+                        start + crossings.len() as u32,
+                        reporting.len() as u32,
+                    ]);
+                }
+            }
             let pipe = params.pipe.map_or(PipeBlock::default(), |p| PipeBlock {
                 radius: p.radius,
                 _pad: 0.0,
@@ -247,7 +296,9 @@ impl PackedBatch {
                 friction,
                 pipe,
                 actuation,
-                ..RobotTable::default()
+                sensor_table,
+                // the CPU forms the step from the f32 substep it steps with
+                stroke_step: stroke_step(params.control.min_stroke_time, h as f32 as f64),
             });
         }
         let trig = df64_table.len() as u32;
@@ -304,12 +355,17 @@ impl PackedBatch {
             chambers: padded(model.chambers.clone()),
             df64_table,
             total_stretch: stretch_count,
+            sensor_report_entries: if sensing {
+                2 * total_rings + model.hoops.len() as u32
+            } else {
+                0
+            },
         })
     }
 
     /// Bytes of every storage buffer of this batch, in binding order
     /// (`nodes` .. `df64_table`; the frame reports without their read-backs).
-    pub fn storage_bytes(&self) -> [(&'static str, u64); 12] {
+    pub fn storage_bytes(&self) -> [(&'static str, u64); 14] {
         use std::mem::size_of_val;
         let nodes = 4 * 16 * self.globals.total_nodes.max(1) as u64;
         let robots = self.globals.robot_count.max(1) as u64;
@@ -333,7 +389,25 @@ impl PackedBatch {
             ("chambers", size_of_val(self.chambers.as_slice()) as u64),
             ("df64-table", size_of_val(self.df64_table.as_slice()) as u64),
             ("chain-scratch", self.chain_scratch_bytes()),
+            ("commands", 8 * self.hoops.len() as u64),
+            ("sensors", self.sensors_bytes()),
         ]
+    }
+
+    /// Bytes of `sensors`: the per-node accumulators and the report (one
+    /// vec4 when no robot senses).
+    pub fn sensors_bytes(&self) -> u64 {
+        if self.sensor_report_entries == 0 {
+            16
+        } else {
+            16 * (self.globals.total_nodes as u64 + self.sensor_report_entries as u64)
+        }
+    }
+
+    /// Bytes of the sensor report, read back with every frame (0 when no
+    /// robot senses).
+    pub fn sensor_report_bytes(&self) -> u64 {
+        16 * self.sensor_report_entries as u64
     }
 
     /// Bytes of `chain_scratch`: two vec4 per stretch constraint (at least one).
@@ -346,7 +420,7 @@ impl PackedBatch {
     /// allocates).
     pub fn device_bytes(&self) -> u64 {
         let storage = self.storage_bytes();
-        let reports = storage[6].1 + storage[7].1;
+        let reports = storage[6].1 + storage[7].1 + self.sensor_report_bytes();
         storage.iter().map(|(_, b)| b).sum::<u64>()
             + std::mem::size_of::<Globals>() as u64
             + 2 * reports
@@ -442,8 +516,17 @@ pub struct GpuBuffers {
     pub df64_table: wgpu::Buffer,
     /// Binding 12: `(2 * total_stretch,)` strand-chain scratch.
     pub chain_scratch: wgpu::Buffer,
-    /// Two read-back buffers, each `robot_frames` then `hoop_frames`.
+    /// Binding 13: `(total_hoops,)` actuator commands.
+    pub commands: wgpu::Buffer,
+    /// Binding 14: per-node contact force accumulators, then the sensor report.
+    pub sensors: wgpu::Buffer,
+    /// Two read-back buffers, each `robot_frames`, `hoop_frames`, then
+    /// the sensor report.
     pub readback: [wgpu::Buffer; 2],
+    /// Byte offset of the sensor report in `sensors`.
+    pub sensor_report_offset: u64,
+    /// Bytes of the sensor report (0: nothing to read back).
+    pub sensor_report_bytes: u64,
     /// Bytes of `robot_frames`.
     pub robot_frames_bytes: u64,
     /// Bytes of `hoop_frames`.
@@ -512,12 +595,22 @@ impl GpuBuffers {
         let chain_scratch = storage_init(ctx, "chain-scratch", &scratch, none)?;
         let robot_frames_buffer = storage_init(ctx, "robot-frames", robot_frames, copy)?;
         let hoop_frames_buffer = storage_init(ctx, "hoop-frames", hoop_frames, copy)?;
+        let wave =
+            vec![[HoopCommand::WAVE.activation, HoopCommand::WAVE.wave_gain]; packed.hoops.len()];
+        let commands = storage_init(ctx, "commands", &wave, copy)?;
+        let sensors = storage_init(
+            ctx,
+            "sensors",
+            &vec![[0.0f32; 4]; (packed.sensors_bytes() / 16) as usize],
+            copy,
+        )?;
         let robot_frames_bytes = std::mem::size_of_val(robot_frames) as u64;
         let hoop_frames_bytes = std::mem::size_of_val(hoop_frames) as u64;
+        let sensor_report_bytes = packed.sensor_report_bytes();
         let readback = [0, 1].map(|i| {
             ctx.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(&format!("braidworm:frames-readback-{i}:buffer")),
-                size: robot_frames_bytes + hoop_frames_bytes,
+                size: robot_frames_bytes + hoop_frames_bytes + sensor_report_bytes,
                 usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             })
@@ -534,9 +627,13 @@ impl GpuBuffers {
             chambers,
             df64_table,
             chain_scratch,
+            commands,
+            sensors,
             robot_frames: robot_frames_buffer,
             hoop_frames: hoop_frames_buffer,
             readback,
+            sensor_report_offset: 16 * packed.globals.total_nodes as u64,
+            sensor_report_bytes,
             robot_frames_bytes,
             hoop_frames_bytes,
         })
@@ -556,6 +653,8 @@ impl GpuBuffers {
             &self.chambers,
             &self.df64_table,
             &self.chain_scratch,
+            &self.commands,
+            &self.sensors,
             &self.robot_frames,
             &self.hoop_frames,
             &self.readback[0],
@@ -590,6 +689,8 @@ impl GpuBuffers {
                 entry(binding::CHAMBERS, &self.chambers),
                 entry(binding::DF64_TABLE, &self.df64_table),
                 entry(binding::CHAIN_SCRATCH, &self.chain_scratch),
+                entry(binding::COMMANDS, &self.commands),
+                entry(binding::SENSORS, &self.sensors),
                 entry(binding::ROBOT_FRAMES, &self.robot_frames),
                 entry(binding::HOOP_FRAMES, &self.hoop_frames),
             ],

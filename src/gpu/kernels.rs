@@ -56,8 +56,12 @@ pub mod binding {
     pub const DF64_TABLE: u32 = 11;
     /// `chain_scratch`, read-write storage.
     pub const CHAIN_SCRATCH: u32 = 12;
+    /// `commands`, read-only storage.
+    pub const COMMANDS: u32 = 13;
+    /// `sensors`, read-write storage.
+    pub const SENSORS: u32 = 14;
     /// Storage buffers per shader stage the kernels need.
-    pub const STORAGE_BUFFERS: u32 = 12;
+    pub const STORAGE_BUFFERS: u32 = 14;
 }
 
 /// The pipelines of the GPU path and their layout.
@@ -149,6 +153,8 @@ impl GpuKernels {
                 storage_entry(binding::CHAMBERS, true),
                 storage_entry(binding::DF64_TABLE, true),
                 storage_entry(binding::CHAIN_SCRATCH, false),
+                storage_entry(binding::COMMANDS, true),
+                storage_entry(binding::SENSORS, false),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -33,7 +33,7 @@
 //! float atomics, no scatter-add, so a run is bitwise reproducible and a
 //! robot computes the same bits alone or in any batch.
 //!
-//! **Buffers** (bind group 0, 12 storage buffers of the shared types of
+//! **Buffers** (bind group 0, 14 storage buffers of the shared types of
 //! [`crate::layout`], within the adapters' limits: lavapipe 32, llvmpipe
 //! 16, hardware far more; plus one uniform): `globals` (uniform), `nodes`
 //! `(4 * total_nodes,)` vec4 (positions + inverse mass, the substep's
@@ -42,9 +42,12 @@
 //! constraints then springs), `bends`, `hoops`, `robots` (offsets and
 //! friction, pipe and actuation blocks), `colours`, `robot_frames`,
 //! `hoop_frames`, `node_lists` (hoop paths, rings), `chambers` and
-//! `df64_table` (waveform samples, the trigonometric table) and
-//! `chain_scratch` (the strand-chain solve's forward sweep); see
-//! [`buffers`]. A frame reads back only the two frame buffers.
+//! `df64_table` (waveform samples, the trigonometric table),
+//! `chain_scratch` (the strand-chain solve's forward sweep), `commands`
+//! (the actuators' commands, docs/control.md) and `sensors` (per-node
+//! contact force sums, then the sensor report); see [`buffers`]. A frame
+//! reads back only the two frame buffers and, with sensing robots, the
+//! sensor report.
 //!
 //! **Precision and time.** f32 as on the CPU, with the CPU's displacement
 //! form (constraints correct the substep's displacement, positions advance

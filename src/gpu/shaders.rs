@@ -20,6 +20,7 @@ pub const FIXED_FILES: &[(&str, &str)] = &[
     ("common", include_str!("../../shaders/common.wgsl")),
     ("control", include_str!("../../shaders/control.wgsl")),
     ("metrics", include_str!("../../shaders/metrics.wgsl")),
+    ("sensors", include_str!("../../shaders/sensors.wgsl")),
     ("step", include_str!("../../shaders/step.wgsl")),
 ];
 

@@ -87,7 +87,7 @@ pub struct Runner {
 /// (nodes, distance, bends, hoops, robots, colours, robot frames, hoop
 /// frames, node lists, chambers, df64 tables; the frames' two read-backs
 /// are added by [`fits_device`]).
-pub type BufferBytes = [u64; 12];
+pub type BufferBytes = [u64; 14];
 
 /// Device bytes of `model` on the GPU, per storage buffer: the sizes of the
 /// arrays [`PackedBatch::pack`] makes of it (the same packing the batch
@@ -97,15 +97,16 @@ pub type BufferBytes = [u64; 12];
 pub fn device_bytes(model: &Model) -> BufferBytes {
     match PackedBatch::pack(model, 1.0, 1, 1) {
         Ok(packed) => packed.storage_bytes().map(|(_, b)| b),
-        Err(_) => [0; 12],
+        Err(_) => [0; 14],
     }
 }
 
 /// Whether a GPU batch needing `bytes` per buffer fits a device whose
 /// storage buffers may hold `per_buffer` bytes each, within `total` bytes in
-/// all (the two read-back buffers each hold both frame buffers).
+/// all (the two read-back buffers each hold both frame buffers and at most
+/// the whole `sensors` buffer: an overestimate by its node accumulators).
 pub fn fits_device(bytes: &BufferBytes, per_buffer: u64, total: u64) -> bool {
-    let readback = bytes[6] + bytes[7];
+    let readback = bytes[6] + bytes[7] + bytes[13];
     bytes.iter().all(|&b| b <= per_buffer)
         && readback <= per_buffer
         && bytes.iter().sum::<u64>() + 2 * readback <= total
@@ -207,7 +208,7 @@ impl Runner {
             while pending.peek().is_some() {
                 // Build one batch: models until a limit is reached.
                 let mut chunk: Vec<(usize, Model)> = Vec::new();
-                let mut bytes: BufferBytes = [0; 12];
+                let mut bytes: BufferBytes = [0; 14];
                 let mut host = 0u64;
                 while let Some(&id) = pending.peek() {
                     if chunk.len() >= cap {

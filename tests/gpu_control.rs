@@ -1,0 +1,120 @@
+//! Closed-loop control on the GPU (issue 15, docs/control.md "Backends"):
+//! one batch of 256 prototypes with 2-sector hoops, each running a
+//! controller with its own gains (heading controllers at 128 heading gains,
+//! contact-feedback turning at 64 contact gains, oscillators at 64
+//! amplitudes), commanded every frame from sensors the device measures.
+//! On an adapter that rounds as the CPU does (lavapipe) the trajectories,
+//! sensors and commands are the CPU reference's bits; on any adapter the
+//! centres of mass agree within 1e-3 m. Short: 256 robots x 2 frames
+//! (5.1 robot-seconds).
+
+mod support;
+
+use braidworm::model::Model;
+use braidworm::sim::Simulation;
+use support::scenarios::{models, prototype};
+
+const ROBOTS: usize = 256;
+const FRAMES: u64 = 2;
+
+fn batch() -> Model {
+    let scenarios: Vec<_> = (0..ROBOTS)
+        .map(|i| {
+            let (kind, key, value) = match i % 4 {
+                0 | 1 => (
+                    "\"heading\"",
+                    "control.heading_gain",
+                    format!("{}", 0.003 * i as f64),
+                ),
+                2 => (
+                    "\"contact_turning\"",
+                    "control.contact_gain",
+                    format!("{}", 0.01 * i as f64),
+                ),
+                _ => (
+                    "\"oscillator\"",
+                    "control.amplitude",
+                    format!("{}", 0.2 + 0.003 * i as f64),
+                ),
+            };
+            prototype(&[
+                ("control.controller", kind),
+                ("control.sectors", "2"),
+                ("control.goal_heading_deg", "90"),
+                ("control.max_turn", "1.0"),
+                (key, value.as_str()),
+            ])
+        })
+        .collect();
+    models(&scenarios)
+}
+
+#[test]
+fn a_batch_of_256_robots_with_different_gains_runs_closed_loop_on_the_gpu_as_on_the_cpu() {
+    let Some((ctx, kernels)) = support::gpu::gpu() else {
+        return;
+    };
+    let model = batch();
+    let (h, substeps) = (1.25e-4, 80);
+    let mut gpu = Simulation::on_gpu(model.clone(), h, substeps, ctx.clone(), kernels)
+        .expect("a closed-loop batch on the GPU");
+    assert_eq!(gpu.backend_name(), "gpu");
+    let mut cpu = Simulation::new(model, h, substeps);
+    cpu.run_for(FRAMES as f64 * h * substeps as f64);
+    gpu.try_step_frames(FRAMES).expect("GPU frames");
+    // only the sensor report comes back per frame: two vec4 per ring and
+    // one per hoop, never the nodes
+    let rings = gpu.sensor_map.total_rings();
+    let report = gpu
+        .gpu_batch()
+        .map_or(0, |b| b.sensor_report().entries.len());
+    assert_eq!(report, 2 * rings + gpu.model.hoops.len());
+    assert!(16 * report < 4 * 16 * gpu.model.node_count() / 10);
+    let bitwise = ctx.info.device_type == wgpu::DeviceType::Cpu;
+    let mut worst = 0.0f64;
+    for r in 0..ROBOTS {
+        assert_eq!(cpu.samples[r].len(), FRAMES as usize, "robot {r}");
+        assert_eq!(gpu.samples[r].len(), FRAMES as usize, "robot {r}");
+        for (a, b) in cpu.samples[r].iter().zip(&gpu.samples[r]) {
+            let d = (0..3)
+                .map(|i| (a.com[i] - b.com[i]).abs())
+                .fold(0.0, f64::max);
+            worst = worst.max(d);
+        }
+    }
+    println!("largest centre-of-mass difference, CPU vs GPU: {worst:e} m");
+    assert!(worst < 1e-3, "{worst} m");
+    // the controllers saw different sensors and commanded differently
+    let commands: std::collections::BTreeSet<Vec<u32>> = (0..ROBOTS)
+        .map(|r| {
+            let robot = &cpu.model.robots[r];
+            cpu.state.hoop_command[robot.hoops.start as usize..robot.hoops.end as usize]
+                .iter()
+                .flat_map(|c| [c.activation.to_bits(), c.wave_gain.to_bits()])
+                .collect()
+        })
+        .collect();
+    assert!(
+        commands.len() > ROBOTS / 2,
+        "{} distinct commands",
+        commands.len()
+    );
+    if bitwise {
+        assert_eq!(cpu.state.hoop_command, gpu.state.hoop_command, "commands");
+        // (Debug text: the head rings' segment is NaN on both)
+        assert_eq!(
+            format!("{:?}", cpu.sensors),
+            format!("{:?}", gpu.sensors),
+            "sensors"
+        );
+        for r in 0..ROBOTS {
+            // every frame's sensors and commands, the ring centroids (head
+            // and tail positions) among them: the trajectories' bits (the
+            // centre of mass is reduced in another order, ~1e-8 m apart)
+            assert_eq!(
+                cpu.sensor_log[r], gpu.sensor_log[r],
+                "robot {r}: sensor log"
+            );
+        }
+    }
+}
