@@ -371,7 +371,9 @@ mod tests {
         let times = |n: u64| bytes.map(|b| b * n);
         assert!(fits_device(&times(256), 128 << 20, GPU_MEMORY_BUDGET));
         assert!(!fits_device(&times(256), bytes[0] * 255, GPU_MEMORY_BUDGET));
-        assert!(!fits_device(&times(256), u64::MAX, per_variant * 255));
-        assert!(fits_device(&times(256), u64::MAX, per_variant * 256));
+        // the total counts the sensor report's read-back at its most too
+        let needed = bytes.iter().sum::<u64>() + 2 * (bytes[6] + bytes[7] + bytes[13]);
+        assert!(!fits_device(&times(256), u64::MAX, needed * 256 - 1));
+        assert!(fits_device(&times(256), u64::MAX, needed * 256));
     }
 }
