@@ -205,7 +205,7 @@ fn two_hoops_on_one_ring_are_refused_naming_the_key() {
 }
 
 #[test]
-fn sectored_hoops_run_in_two_colours_and_the_gpu_refuses_them() {
+fn sectored_hoops_run_in_two_colours_on_both_backends() {
     let s = prototype(&[("control.sectors", "2")]);
     let model = model_of(&s);
     assert_eq!(Model::hoop_colours(&model.robots[0]), 2);
@@ -216,13 +216,10 @@ fn sectored_hoops_run_in_two_colours_and_the_gpu_refuses_them() {
     one_colour.robots[0].params.control.sectors = 1;
     let conflict = one_colour.check_colouring().unwrap_err();
     assert_eq!(conflict.set, "hoops");
-    let message = PackedBatch::pack(&model, 1e-4, 1, 1)
-        .unwrap_err()
-        .to_string();
-    assert!(
-        message.contains("control.sectors = 2") && message.contains("two colours"),
-        "{message}"
-    );
+    // the GPU packs them (shaders/hoops.wgsl: even sectors, then odd) and
+    // refuses the one-colour model
+    assert!(PackedBatch::pack(&model, 1e-4, 1, 1).is_ok());
+    assert!(PackedBatch::pack(&one_colour, 1e-4, 1, 1).is_err());
     // a conflict between two sectors of one colour names control.sectors
     let mut doubled = model.clone();
     let copy = doubled.hoops[0];
