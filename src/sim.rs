@@ -406,9 +406,9 @@ impl Simulation {
         !self.failed.is_empty() && self.failed.iter().all(|&f| f)
     }
 
-    /// One frame on the CPU of the robots that have not failed (all of
-    /// them through [`cpu::step_frame`] while none has).
-    fn step_cpu_frame(&mut self) {
+    /// The controllers write the actuators' commands for the frame about
+    /// to run, from the last frame's sensors (both backends).
+    fn command_frame(&mut self) {
         let frame = self.state.step / self.substeps_per_frame.max(1) as u64;
         self.controllers.command(
             frame,
@@ -416,6 +416,12 @@ impl Simulation {
             &self.sensors,
             &mut self.state.hoop_command,
         );
+    }
+
+    /// One frame on the CPU of the robots that have not failed (all of
+    /// them through [`cpu::step_frame`] while none has).
+    fn step_cpu_frame(&mut self) {
+        self.command_frame();
         self.step_cpu_frame_robots();
         self.sensors = BatchSensors::measure(
             &self.model,
@@ -505,13 +511,7 @@ impl Simulation {
     /// the device when they changed, the frame runs, and its sensor report
     /// comes back with the frame report (never the nodes).
     fn step_gpu_commanded_frame(&mut self) -> std::result::Result<(), GpuError> {
-        let frame = self.state.step / self.substeps_per_frame.max(1) as u64;
-        self.controllers.command(
-            frame,
-            self.time(),
-            &self.sensors,
-            &mut self.state.hoop_command,
-        );
+        self.command_frame();
         let Engine::Gpu(batch) = &mut self.engine else {
             return Ok(());
         };
