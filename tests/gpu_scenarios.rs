@@ -1,15 +1,21 @@
-//! Whole-scenario parity and determinism of the GPU path:
-//! - 2 s of `prototype.toml`, `continuous.toml`, `water_main.toml` (pipe)
-//!   and `hydraulic.toml` (push-mode hoops) on the GPU and the CPU
-//!   reference give the same health outcome and, by the adapter's type
-//!   ([`Tolerance::of`]), centre-of-mass trajectories within [`COM_ATOL`]
-//!   and steady speeds within [`SPEED_RTOL`] on a software adapter
-//!   (lavapipe rounds as the CPU does), steady speeds within
-//!   [`HARDWARE_SPEED_RTOL`] on a hardware one;
-//! - two GPU runs of the same input are bitwise identical, on any adapter.
+//! Whole-scenario parity of the GPU path: `prototype.toml`,
+//! `continuous.toml`, `water_main.toml` (pipe), `hydraulic.toml` (push-mode
+//! hoops) and `sma_1cm.toml` (hydrostat) on the GPU and the CPU reference
+//! give the same health outcome and, by the adapter's type
+//! ([`Tolerance::of`]), centre-of-mass trajectories within [`COM_ATOL`]
+//! at every frame and steady speeds within [`SPEED_RTOL`] on a software
+//! adapter (lavapipe rounds as the CPU does), steady speeds within
+//! [`HARDWARE_SPEED_RTOL`] on a hardware one. (Two GPU runs of one input
+//! give the same bits on any adapter: tests/gpu_parity.rs.)
 //!
-//! The wave runs at 0.6 m/s (2 Hz on the 0.6 m body) so 2 s hold whole
-//! cycles: one warm-up cycle and three steady ones.
+//! The wave runs at 0.6 m/s (a 0.5045 s cycle) so a short run holds whole
+//! cycles: on a hardware adapter 2 s (one warm-up cycle and two steady
+//! ones, for the steady speed that converges whatever the rounding); on a
+//! software one, compared frame by frame, 0.52 s (one cycle, no warm-up:
+//! lavapipe steps the prototype 15-20 times slower than the CPU reference,
+//! and a longer run adds no kernel). On a software adapter the prototype and
+//! the continuous robot are not run here: tests/gpu_parity.rs runs both at
+//! this wave for this time and compares every byte of their time series.
 
 mod support;
 
@@ -57,15 +63,35 @@ impl Tolerance {
         }
     }
 }
-/// Simulated time, s.
+/// Simulated time on a hardware adapter, s.
 const DURATION: f64 = 2.0;
+/// Simulated time on a software adapter, s.
+const SOFTWARE_DURATION: f64 = 0.52;
 
-const FAST_WAVE: &[(&str, &str)] = &[
-    ("actuation.wave_speed", "0.6"),
-    ("solver.warmup_cycles", "1"),
-];
+/// Whether the adapter is a software one (it rounds as the CPU does).
+fn software() -> bool {
+    gpu().is_some_and(|(ctx, _)| ctx.info.device_type == wgpu::DeviceType::Cpu)
+}
 
-/// The frames of a 2 s run and whether the robot failed its health check.
+/// The simulated time on this adapter.
+fn duration() -> f64 {
+    if software() {
+        SOFTWARE_DURATION
+    } else {
+        DURATION
+    }
+}
+
+/// The wave at 0.6 m/s, with one warm-up cycle on a hardware adapter and
+/// none on a software one.
+fn fast_wave() -> [(&'static str, &'static str); 2] {
+    [
+        ("actuation.wave_speed", "0.6"),
+        ("solver.warmup_cycles", if software() { "0" } else { "1" }),
+    ]
+}
+
+/// The frames of a run of [`duration`] and whether the robot failed its health check.
 fn run_checked(s: &Scenario, gpu_backend: bool) -> (Vec<FrameSample>, bool) {
     let model = model_of(s);
     let mut sim = if gpu_backend {
@@ -79,23 +105,11 @@ fn run_checked(s: &Scenario, gpu_backend: bool) -> (Vec<FrameSample>, bool) {
     } else {
         Simulation::new(model, s.substep(), s.substeps_per_frame())
     };
-    if let Err(e) = sim.try_run_for(DURATION) {
+    if let Err(e) = sim.try_run_for(duration()) {
         panic!("run: {e}");
     }
     let failed = sim.failed[0];
     (sim.samples.swap_remove(0), failed)
-}
-
-/// [`run_checked`] of a robot that must stay healthy.
-fn run(s: &Scenario, gpu_backend: bool) -> Vec<FrameSample> {
-    let (samples, failed) = run_checked(s, gpu_backend);
-    assert!(
-        !failed,
-        "{} failed its health check on the {} backend",
-        s.name,
-        if gpu_backend { "GPU" } else { "CPU" }
-    );
-    samples
 }
 
 fn compare(name: &str, s: Scenario) {
@@ -154,7 +168,8 @@ fn compare(name: &str, s: Scenario) {
     );
     assert!(
         cs.steady_cycles >= 1,
-        "{name}: no steady cycle in {DURATION} s"
+        "{name}: no steady cycle in {} s",
+        duration()
     );
     assert!(
         cs.speed_m_per_s.abs() > 1e-3,
@@ -171,49 +186,48 @@ fn compare(name: &str, s: Scenario) {
 }
 
 #[test]
-fn prototype_matches_cpu_for_two_seconds() {
-    compare("prototype", prototype(FAST_WAVE));
+fn prototype_matches_cpu() {
+    if software() {
+        return; // tests/gpu_parity.rs: every byte
+    }
+    compare("prototype", prototype(&fast_wave()));
 }
 
 #[test]
-fn continuous_matches_cpu_for_two_seconds() {
-    compare("continuous", continuous(FAST_WAVE));
+fn continuous_matches_cpu() {
+    if software() {
+        return; // tests/gpu_parity.rs: every byte
+    }
+    compare("continuous", continuous(&fast_wave()));
 }
 
 #[test]
-fn water_main_matches_cpu_for_two_seconds() {
+fn water_main_matches_cpu() {
     compare(
         "water_main",
-        scenario(braidworm::scenario::WATER_MAIN_TOML, FAST_WAVE),
+        scenario(braidworm::scenario::WATER_MAIN_TOML, &fast_wave()),
     );
 }
 
 #[test]
-fn hydraulic_matches_cpu_for_two_seconds() {
+fn hydraulic_matches_cpu() {
     compare(
         "hydraulic",
-        scenario(braidworm::scenario::HYDRAULIC_TOML, FAST_WAVE),
+        scenario(braidworm::scenario::HYDRAULIC_TOML, &fast_wave()),
     );
 }
 
-#[test]
-fn two_gpu_runs_are_bitwise_identical() {
-    if gpu().is_none() {
-        return;
-    }
-    let s = prototype(&[("actuation.wave_speed", "1.2"), ("geometry.length", "0.3")]);
-    let a = run(&s, true);
-    let b = run(&s, true);
-    assert!(!a.is_empty());
-    assert_eq!(a, b, "two GPU runs of the same input differ");
-}
+/// Simulated time of the 1 cm hydrostat, s.
+const SMA_DURATION: f64 = 0.25;
 
 /// The 1 cm hydrostat (volume chamber, lagging SMA hoops with a spring
-/// stiffness) for 0.5 s of its ramp-in (its speed is too small for the
-/// steady-speed comparison): the GPU's centre of mass follows the CPU's.
-/// Its 400-substep frames run as chunks on llvmpipe (src/gpu/batch.rs).
+/// stiffness) for [`SMA_DURATION`] of its ramp-in (its speed is too small
+/// for the steady-speed comparison; its hoops pull from the first frames;
+/// 0.5 s took six minutes of lavapipe on a shared 2-core machine): the
+/// GPU's centre of mass follows the CPU's. Its 400-substep frames run as
+/// chunks on llvmpipe (src/gpu/batch.rs).
 #[test]
-fn sma_1cm_matches_cpu_for_half_a_second() {
+fn sma_1cm_matches_cpu_over_its_ramp_in() {
     if gpu().is_none() {
         return;
     }
@@ -229,8 +243,8 @@ fn sma_1cm_matches_cpu_for_half_a_second() {
     )
     .expect("GPU simulation");
     let mut on_cpu = Simulation::new(model, s.substep(), s.substeps_per_frame());
-    on_gpu.try_run_for(0.5).expect("GPU run");
-    on_cpu.run_for(0.5);
+    on_gpu.try_run_for(SMA_DURATION).expect("GPU run");
+    on_cpu.run_for(SMA_DURATION);
     let mut worst = [0.0f64; 3];
     for (g, c) in on_gpu.samples[0].iter().zip(&on_cpu.samples[0]) {
         for (k, w) in worst.iter_mut().enumerate() {
@@ -252,13 +266,13 @@ fn sma_1cm_matches_cpu_for_half_a_second() {
             .fold(0.0f32, |a, &b| a.max(b))
     };
     eprintln!(
-        "sma_1cm: worst com difference {worst:?} m (x, y, z) over 0.5 s; peak hoop tension gpu {:.3e} cpu {:.3e} N",
+        "sma_1cm: worst com difference {worst:?} m (x, y, z) over {SMA_DURATION} s; peak hoop tension gpu {:.3e} cpu {:.3e} N",
         peak(&on_gpu),
         peak(&on_cpu)
     );
     assert!(!on_gpu.failed[0] && !on_cpu.failed[0]);
     assert!(peak(&on_cpu) > 0.0, "the SMA hoops never pulled");
-    // The worm rolls sideways a little (1-2 mm in 0.5 s), a neutrally
+    // The worm rolls sideways a little (1-2 mm in 0.5 s, seen before the run was shortened), a neutrally
     // stable mode whose direction ulp-level differences of the volume stage
     // decide (seen: CPU +0.9 mm, GPU -1.5 mm, while x and z agree to
     // 1.2e-5 m). So x and z must agree within 2 % of its 2.4 cm body (a
