@@ -3,7 +3,8 @@
 //!
 //! Plain `harness = false` bench with std::time. Environment:
 //! `BRAIDWORM_BENCH_VARIANTS` (default `1,16,64,256`),
-//! `BRAIDWORM_BENCH_FRAMES` (default 2), `BRAIDWORM_BENCH_REPEATS` (default 3).
+//! `BRAIDWORM_BENCH_FRAMES` (default 2), `BRAIDWORM_BENCH_REPEATS` (default 3),
+//! `BRAIDWORM_BENCH_CONTROL` (set: also the cost of closed-loop control).
 //! Without a GPU adapter only the CPU cases run.
 
 use braidworm::gpu::bench::{run_bench, table_header, table_row, BenchConfig};
@@ -43,6 +44,7 @@ fn main() {
         repeats: env_or("BRAIDWORM_BENCH_REPEATS", 3),
         warmup_frames: 1,
         threads: 0,
+        control: std::env::var_os("BRAIDWORM_BENCH_CONTROL").is_some(),
     };
     if let Some((ctx, _)) = &gpu {
         println!("gpu: {}", ctx.describe());

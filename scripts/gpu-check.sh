@@ -12,7 +12,9 @@
 #      passes' verdicts are compared: repeatability)
 #   3. `braidworm bench --variants V --backend gpu,cpu --json` for each V of
 #      1,64,256,1024,4096,16384, one size per process so that a size that
-#      runs out of time loses only itself (OUTDIR/bench.json: all sizes)
+#      runs out of time loses only itself (OUTDIR/bench.json: all sizes),
+#      then `bench --control` at 1 and 256 robots (the cost of closed-loop
+#      control, GPU_CHECK_CONTROL_VARIANTS)
 #   4. a 10 s render at 30 fps (1280x720) on the GPU backend: its frame rate,
 #      one PNG (OUTDIR/frame.png) and an MP4 (OUTDIR/worm.mp4: through
 #      ffmpeg, else OpenCV's writer from the frames, else none)
@@ -51,6 +53,7 @@ bundle=${GPU_CHECK_BUNDLE:-$root/.gpucheck}
 if [ $smoke = 1 ]; then
     : "${GPU_CHECK_VARIANTS:=1,4}"
     : "${GPU_CHECK_BENCH_ARGS:=--frames 1 --repeats 1}"
+    : "${GPU_CHECK_CONTROL_VARIANTS:=1}"
     : "${GPU_CHECK_RENDER_SECONDS:=1}"
     : "${GPU_CHECK_TESTS:=drag control pipe_route}"
     : "${GPU_CHECK_BUDGET:=1800}"
@@ -60,6 +63,7 @@ if [ $smoke = 1 ]; then
 fi
 variants=${GPU_CHECK_VARIANTS:-1,64,256,1024,4096,16384}
 bench_args=${GPU_CHECK_BENCH_ARGS:-}
+control_variants=${GPU_CHECK_CONTROL_VARIANTS:-1,256}
 render_seconds=${GPU_CHECK_RENDER_SECONDS:-10}
 budget=${GPU_CHECK_BUDGET:-470}
 # The step limits add up to the budget: info 15 s, tests 2 x 80 s, bench
@@ -197,6 +201,13 @@ for v in "${sizes[@]}"; do
     step "bench-$v" "$(limit_of $((bench_end - $(elapsed))))" \
         "$bw" bench --variants "$v" --backend gpu,cpu $bench_args --json "$out/bench/bench-$v.json"
 done
+# The cost of closed-loop control (the cam, the cam on 2-sector hoops, the
+# heading controller: one frame per submission and the sensor report read
+# back), in what is left of the bench's time.
+# shellcheck disable=SC2086
+step "bench-control" "$(limit_of $((bench_end - $(elapsed))))" \
+    "$bw" bench --variants "$control_variants" --backend gpu --control $bench_args \
+    --json "$out/bench/bench-control.json"
 grep -h -E '^  (gpu|cpu) ' "$out"/logs/bench-*.log | sort -k2,2n -k1,1 | sed 's/^/    /' | tee -a "$summary"
 python3 - "$out/bench.json" "$out"/bench/bench-*.json <<'EOF' || note "bench: could not merge the JSON files"
 import json, sys

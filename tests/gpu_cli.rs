@@ -167,3 +167,50 @@ fn bench_writes_json() {
         }
     }
 }
+
+/// `bench --control`: per backend the cam, the cam on 2-sector hoops and the
+/// heading controller, each stepped as a run steps it, with its wall time
+/// against the cam's (the cost of closed-loop control, docs/control.md).
+#[test]
+fn bench_control_times_the_controllers_against_the_cam() {
+    let dir = fresh_dir("bench-control");
+    let file = dir.join("bench.json");
+    let backends = if gpu().is_some() { "gpu,cpu" } else { "cpu" };
+    run_ok(
+        braidworm()
+            .args([
+                "bench",
+                "--variants",
+                "1",
+                "--frames",
+                "1",
+                "--repeats",
+                "1",
+                "--control",
+                "--backend",
+                backends,
+                "--json",
+            ])
+            .arg(&file),
+    );
+    let doc = read_json(&file);
+    let cases = doc["cases"].as_array().cloned().unwrap_or_default();
+    let control: Vec<_> = cases.iter().filter(|c| !c["control"].is_null()).collect();
+    let per_backend = if backends == "gpu,cpu" { 2 } else { 1 };
+    assert_eq!(cases.len() - control.len(), per_backend, "the plain cases");
+    assert_eq!(control.len(), 3 * per_backend, "{control:?}");
+    for backend in backends.split(',') {
+        let rows: Vec<_> = control.iter().filter(|c| c["backend"] == backend).collect();
+        let names: Vec<_> = rows
+            .iter()
+            .map(|c| c["control"].as_str().unwrap_or(""))
+            .collect();
+        assert_eq!(names, ["cam", "cam, 2 sectors", "heading, 2 sectors"]);
+        assert_eq!(rows[0]["control_cost"].as_f64(), Some(0.0), "the baseline");
+        for row in &rows {
+            let cost = row["control_cost"].as_f64().unwrap_or(f64::NAN);
+            assert!(cost.is_finite() && cost > -1.0, "{row}");
+            assert!(row["robot_seconds_per_wall_s"].as_f64().unwrap_or(0.0) > 0.0);
+        }
+    }
+}

@@ -33,6 +33,12 @@ pub struct BenchArgs {
     /// Also write the figures as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Also time closed-loop control: each batch stepped as a run steps it
+    /// under the cam, the cam on 2-sector hoops (sensing) and the heading
+    /// controller on 2-sector hoops, with each one's wall time against the
+    /// cam's.
+    #[arg(long)]
+    pub control: bool,
 }
 
 fn row(c: &BenchCase) {
@@ -73,6 +79,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         repeats: args.repeats,
         warmup_frames: 1,
         threads: args.threads,
+        control: args.control,
     };
     let device = if gpu {
         let ctx = GpuContext::new()?;

@@ -11,6 +11,16 @@
 //! After warm-up frames, `repeats` runs of `frames` frames are timed and
 //! the median run is reported. Speed is measured here, never asserted in
 //! tests.
+//!
+//! The cost of closed-loop control ([`BenchConfig::control`], `braidworm
+//! bench --control`): the same batches stepped as a run steps them
+//! ([`Simulation`]: the wave, the frame samples, and for a sensing robot
+//! the sensors measured after every frame, the controllers called before
+//! the next and their commands written; docs/control.md), under each of
+//! [`CONTROL_CASES`]: the cam (open loop, no sensors), the cam on 2-sector
+//! hoops (sensing, the same commands) and the heading controller on
+//! 2-sector hoops. Each row's cost is its wall time over the cam's at the
+//! same batch size and backend, measured in the same run.
 
 use super::{GpuBatch, GpuContext, GpuError, GpuKernels};
 use crate::builder::build_batch;
@@ -18,6 +28,7 @@ use crate::control::Control;
 use crate::cpu;
 use crate::model::Model;
 use crate::scenario::Scenario;
+use crate::sim::Simulation;
 use crate::state::State;
 use crate::substep::SubstepChoice;
 use serde::Serialize;
@@ -41,7 +52,24 @@ pub struct BenchConfig {
     pub warmup_frames: u32,
     /// CPU worker threads (0 = all cores).
     pub threads: usize,
+    /// Also time each of [`CONTROL_CASES`] (the cost of control).
+    pub control: bool,
 }
+
+/// The control bench's cases: a name and the scenario overrides that make
+/// it (on top of [`bench_batch`]'s). The first is the baseline.
+pub const CONTROL_CASES: [(&str, &[(&str, &str)]); 3] = [
+    ("cam", &[]),
+    ("cam, 2 sectors", &[("control.sectors", "2")]),
+    (
+        "heading, 2 sectors",
+        &[
+            ("control.sectors", "2"),
+            ("control.controller", "heading"),
+            ("control.goal_heading_deg", "90"),
+        ],
+    ),
+];
 
 impl Default for BenchConfig {
     fn default() -> Self {
@@ -53,6 +81,7 @@ impl Default for BenchConfig {
             repeats: 3,
             warmup_frames: 1,
             threads: 0,
+            control: false,
         }
     }
 }
@@ -83,6 +112,11 @@ pub struct BenchCase {
     /// GPU throughput over CPU throughput at the same batch size, measured
     /// in the same run (GPU rows, when the CPU was measured too).
     pub gpu_over_cpu: Option<f64>,
+    /// The control case ([`CONTROL_CASES`]), for the control bench's rows.
+    pub control: Option<String>,
+    /// The control bench's wall time over its baseline's (the cam) at the
+    /// same batch size and backend, minus one.
+    pub control_cost: Option<f64>,
 }
 
 /// The bench's batch and the substep it runs at.
@@ -103,6 +137,14 @@ pub struct BenchBatch {
 /// friction 0.6..0.9 spread over the batch, at the prototype's substep
 /// (auto: the finest any of them needs).
 pub fn bench_batch(variants: usize) -> Result<BenchBatch, crate::Error> {
+    bench_batch_with(variants, &[])
+}
+
+/// [`bench_batch`] with `extra` scenario overrides on every robot.
+pub fn bench_batch_with(
+    variants: usize,
+    extra: &[(&str, &str)],
+) -> Result<BenchBatch, crate::Error> {
     let base = Scenario::prototype();
     let mut specs = Vec::with_capacity(variants);
     for i in 0..variants {
@@ -111,7 +153,7 @@ pub fn bench_batch(variants: usize) -> Result<BenchBatch, crate::Error> {
         } else {
             0.5
         };
-        let overrides = [
+        let mut overrides = vec![
             (
                 "actuation.wave_speed".to_string(),
                 format!("{}", 0.10 + 0.10 * f),
@@ -122,6 +164,7 @@ pub fn bench_batch(variants: usize) -> Result<BenchBatch, crate::Error> {
                 format!("{}", 0.6 + 0.1 * f),
             ),
         ];
+        overrides.extend(extra.iter().map(|(k, v)| (k.to_string(), v.to_string())));
         let s = Scenario::from_toml_with_overrides(
             crate::scenario::PROTOTYPE_TOML,
             "prototype.toml (bench)",
@@ -199,6 +242,39 @@ fn time_cpu(model: &Model, h: f64, substeps: u32, config: &BenchConfig) -> f64 {
     median(walls)
 }
 
+/// Times [`Simulation`] on one batch (the control bench): warm-up frames,
+/// then the median of the timed runs. `gpu`: on that device, else the CPU.
+#[inline(never)] // a symbol for instruction counts (valgrind --dump-before/after)
+fn time_simulation(
+    batch: &BenchBatch,
+    gpu: Option<(&Arc<GpuContext>, &Arc<GpuKernels>)>,
+    config: &BenchConfig,
+) -> Result<f64, GpuError> {
+    let (model, h, substeps) = (
+        batch.model.clone(),
+        batch.substep.seconds,
+        batch.substeps_per_frame,
+    );
+    let mut sim = match gpu {
+        Some((ctx, kernels)) => {
+            Simulation::on_gpu(model, h, substeps, ctx.clone(), kernels.clone())?
+        }
+        None => {
+            let mut sim = Simulation::new(model, h, substeps);
+            sim.threads = config.threads;
+            sim
+        }
+    };
+    sim.try_step_frames(config.warmup_frames as u64)?;
+    let mut walls = Vec::new();
+    for _ in 0..config.repeats.max(1) {
+        let start = Instant::now();
+        sim.try_step_frames(config.frames as u64)?;
+        walls.push(start.elapsed().as_secs_f64());
+    }
+    Ok(median(walls))
+}
+
 /// Runs every case of `config`; `gpu` is the device and kernels (needed
 /// when `config.gpu`). `substep` is told each batch's substep choice before
 /// its cases run, `progress` about each case as it finishes.
@@ -232,6 +308,8 @@ pub fn run_bench(
             robot_seconds_per_wall_s: simulated / wall.max(1e-12),
             device_bytes_per_node: bytes,
             gpu_over_cpu: None,
+            control: None,
+            control_cost: None,
         };
         let mut cpu_case = None;
         if config.cpu {
@@ -251,8 +329,59 @@ pub fn run_bench(
             cases.push(g);
         }
         cases.extend(cpu_case);
+        if config.control {
+            control_cases(config, variants, gpu, &mut progress, &mut cases)?;
+        }
     }
     Ok(cases)
+}
+
+/// The control bench's rows at one batch size ([`CONTROL_CASES`] on each
+/// backend of `config`).
+fn control_cases(
+    config: &BenchConfig,
+    variants: usize,
+    gpu: Option<(&Arc<GpuContext>, &Arc<GpuKernels>)>,
+    progress: &mut impl FnMut(&BenchCase),
+    cases: &mut Vec<BenchCase>,
+) -> Result<(), BenchError> {
+    let mut backends = Vec::new();
+    if config.cpu {
+        backends.push(("cpu", None));
+    }
+    if config.gpu {
+        backends.push(("gpu", Some(gpu.ok_or(BenchError::NoGpu)?)));
+    }
+    for (backend, device) in backends {
+        let mut baseline = None;
+        for (name, extra) in CONTROL_CASES {
+            let batch = bench_batch_with(variants, extra)?;
+            let wall = time_simulation(&batch, device, config)?;
+            let baseline_wall = *baseline.get_or_insert(wall);
+            let work = batch.model.node_count() as f64
+                * batch.substeps_per_frame as f64
+                * config.frames as f64;
+            let simulated = variants as f64 * batch.frame_dt * config.frames as f64;
+            let c = BenchCase {
+                backend: backend.to_string(),
+                variants,
+                nodes: batch.model.node_count(),
+                substep_s: batch.substep.seconds,
+                substeps_per_frame: batch.substeps_per_frame,
+                frames: config.frames,
+                median_wall_s: wall,
+                node_substeps_per_s: work / wall.max(1e-12),
+                robot_seconds_per_wall_s: simulated / wall.max(1e-12),
+                device_bytes_per_node: None,
+                gpu_over_cpu: None,
+                control: Some(name.to_string()),
+                control_cost: Some(wall / baseline_wall.max(1e-12) - 1.0),
+            };
+            progress(&c);
+            cases.push(c);
+        }
+    }
+    Ok(())
 }
 
 /// Why a bench could not run.
@@ -277,9 +406,10 @@ pub fn table_header() -> String {
     )
 }
 
-/// One row of the results table.
+/// One row of the results table (a control bench row also names its case
+/// and its cost over the cam's).
 pub fn table_row(c: &BenchCase) -> String {
-    format!(
+    let row = format!(
         "{:<4} {:>8} {:>9} {:>11.4e} {:>14.3e} {:>12.2} {:>10} {:>9}",
         c.backend,
         c.variants,
@@ -291,5 +421,12 @@ pub fn table_row(c: &BenchCase) -> String {
             .map_or("-".to_string(), |b| format!("{b:.1}")),
         c.gpu_over_cpu
             .map_or("-".to_string(), |r| format!("{r:.2}")),
-    )
+    );
+    match (&c.control, c.control_cost) {
+        (Some(name), Some(cost)) => format!(
+            "{row}  control: {name} ({:+.1} % wall vs cam)",
+            100.0 * cost
+        ),
+        _ => row,
+    }
 }
