@@ -423,6 +423,43 @@ impl Route {
         piece.at(s - piece.s0)
     }
 
+    /// Arclengths at which to sample the centreline over `[s0, s1]` (the
+    /// renderer's tube, `src/render/tube.rs`): both ends, steps of at most
+    /// `max_step` m along straight runs and of at most `angle_step` rad of
+    /// turn of the tangent on arcs and helices (so a polyline through them
+    /// follows the bend), and every knot of a table profile inside; sorted.
+    pub fn sample_arclengths(&self, s0: f64, s1: f64, max_step: f64, angle_step: f64) -> Vec<f64> {
+        let mut out = vec![s0, s1];
+        let sound = s1 > s0 && max_step > 0.0 && angle_step > 0.0;
+        if !sound {
+            return vec![s0];
+        }
+        for piece in &self.pieces {
+            let lo = (piece.s0 + piece.lo).max(s0);
+            let hi = (piece.s0 + piece.hi).min(s1);
+            if hi <= lo || hi.is_nan() || lo.is_nan() {
+                continue;
+            }
+            let step = match piece.shape {
+                Shape::Line { .. } => max_step,
+                Shape::Arc { radius, .. } => max_step.min(radius * angle_step),
+                // the tangent of a helix turns at curvature a / k^2
+                Shape::Helix { a, c, .. } => {
+                    let k2 = a * a + c * c;
+                    max_step.min(k2 / a.max(1e-12) * angle_step)
+                }
+            };
+            let n = ((hi - lo) / step).ceil().clamp(1.0, 1e6) as usize;
+            out.extend((0..=n).map(|i| lo + (hi - lo) * i as f64 / n as f64));
+        }
+        if let Profile::Table(knots) = &self.profile {
+            out.extend(knots.iter().map(|k| k.0).filter(|&s| s > s0 && s < s1));
+        }
+        out.sort_by(f64::total_cmp);
+        out.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        out
+    }
+
     /// The section that arclength `s` lies in (`None` outside the route).
     pub fn section_at(&self, s: f64) -> Option<usize> {
         self.sections

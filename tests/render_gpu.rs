@@ -108,8 +108,10 @@ fn render(
         nodes: NodeSource::Host(positions),
         origins: &origins,
         hoops,
+        hoop_drive: &[],
         tiles: &[tile],
         pipe,
+        routes: &[],
     }) {
         Ok(pixels) => pixels,
         Err(e) => panic!("render: {e}"),
@@ -466,8 +468,10 @@ fn the_simulations_node_buffer_draws_like_a_host_upload() {
         nodes: NodeSource::Device(batch.node_buffer()),
         origins: &origins,
         hoops: &hoops,
+        hoop_drive: &[],
         tiles: &[t],
         pipe: None,
+        routes: &[],
     }) {
         Ok(p) => p,
         Err(e) => panic!("render from the device buffer: {e}"),

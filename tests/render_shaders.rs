@@ -86,7 +86,8 @@ fn pod_mirrors_match_naga_layout() {
                 pipe_point,
                 pipe_axis,
                 ground,
-                shadow
+                shadow,
+                route_offset
             ),
         ),
         (

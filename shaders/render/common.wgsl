@@ -34,6 +34,9 @@ struct View {
     // texel); y: depth bias in the light's clip space; z: strength of the
     // shadow (0 none .. 1 black); w: unused.
     shadow: vec4<f32>,
+    // xyz: where the robot's build frame (that of its pipe route) lies,
+    // minus the reference point, m; w: unused.
+    route_offset: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> view: View;

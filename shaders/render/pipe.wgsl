@@ -3,6 +3,8 @@
 // its inside (the far wall, whose outward faces point away from the camera)
 // opaque with rings every minor grid spacing and lines every 30 degrees, so
 // motion against the wall is visible, and its near wall as faint glass.
+// A pipe route's wall is the same drawing of a tessellated tube
+// (`vs_route`, the mesh from src/render/tube.rs).
 
 const PIPE_SECTORS: u32 = 48u;
 
@@ -38,6 +40,28 @@ fn vs_main(@builtin(vertex_index) index: u32) -> PipeOut {
     out.world = world;
     out.radial = radial;
     out.surface = vec2<f32>(dot(world, w), turns);
+    return out;
+}
+
+// One vertex of a pipe route's tube. Mirrors `render::tube::TubeVertex`.
+struct RouteVertex {
+    // xyz: build-frame position, m; w: arclength of its ring, m.
+    @location(0) position: vec4<f32>,
+    // xyz: outward unit normal; w: angle around the ring, turns.
+    @location(1) normal: vec4<f32>,
+}
+
+// A pipe route's wall: the tube's vertices moved by the tile's offset of
+// the build frame. Rings of the inside fall every minor grid spacing of
+// arclength.
+@vertex
+fn vs_route(v: RouteVertex) -> PipeOut {
+    let world = v.position.xyz + view.route_offset.xyz;
+    var out: PipeOut;
+    out.clip = view.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    out.radial = v.normal.xyz;
+    out.surface = vec2<f32>(v.position.w, v.normal.w);
     return out;
 }
 

@@ -70,7 +70,10 @@ pub struct RenderArgs {
     /// Simulated duration in s (default: the scenario's `solver.duration`).
     #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
-    /// The view: side, iso, top, or follow (tracks the centre of mass).
+    /// The view: side, iso, top, follow (tracks the centre of mass), or
+    /// follow-route (for a scenario with a pipe route: the follow view
+    /// turned with the route at the robot's arclength, so a bend stays in
+    /// view).
     #[arg(long, default_value = "iso", value_parser = parse_camera)]
     pub camera: CameraKind,
     /// Image width, pixels.
@@ -116,9 +119,14 @@ pub struct RenderArgs {
     pub overrides: Vec<String>,
     /// Draw a straight pipe of this inner radius (m) around the robot: its
     /// axis along x at height RADIUS, so its floor is the ground z = 0.
-    /// A scenario with a `[pipe]` (water_main.toml) draws its own.
+    /// A scenario with a `[pipe]` (water_main.toml) draws its own, and one
+    /// with a pipe route (elbow_90) the route's wall as a tube.
     #[arg(long, value_name = "RADIUS", allow_negative_numbers = true)]
     pub pipe: Option<f64>,
+    /// Draw no pipe: neither the scenario's straight pipe nor its pipe
+    /// route's wall (the robot alone, e.g. to compare).
+    #[arg(long, conflicts_with = "pipe")]
+    pub no_pipe: bool,
     /// Backend of the simulation: `gpu` (wgpu compute on the rendering
     /// device; the renderer binds its node buffer), `cpu` (the reference
     /// solver; positions uploaded each frame), or `auto` (a hardware GPU
@@ -213,6 +221,18 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         return Err(usage("--no-frames writes nothing without --video FILE"));
     }
     let mut variants = scenarios(&args)?;
+    if args.camera == CameraKind::FollowRoute {
+        if let Some((s, _)) = variants
+            .iter()
+            .find(|(s, _)| !s.pipe.as_ref().is_some_and(|p| p.is_route()))
+        {
+            return Err(usage(format!(
+                "--camera follow-route: scenario {:?} has no pipe route ([[pipe.route]] or \
+                 pipe.start, e.g. elbow_90); for it use one of side, iso, top, follow",
+                s.name
+            )));
+        }
+    }
     let duration = match args.duration {
         Some(d) => {
             if !(d.is_finite() && d > 0.0 && d <= 1e5) {
@@ -298,9 +318,12 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     sim.threads = args.threads;
     // --pipe, else the scenario's own straight pipe (the first variant's;
     // a pipe route is not drawn yet: no straight pipe stands in for it)
+    // (a route's wall is drawn by the renderer from the model's route, as
+    // a tube: render::tube)
     let scenario_pipe = variants
         .iter()
-        .find_map(|(s, _)| s.pipe.as_ref().filter(|p| !p.is_route()).map(|p| p.radius));
+        .find_map(|(s, _)| s.pipe.as_ref().filter(|p| !p.is_route()).map(|p| p.radius))
+        .filter(|_| !args.no_pipe);
     let pipe = args.pipe.or(scenario_pipe).map(|radius| {
         let length = variants
             .iter()
@@ -320,6 +343,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         fov_deg: args.fov_deg,
         overlay: args.overlay,
         pipe,
+        routes: !args.no_pipe,
         labels,
         duration,
     };

@@ -1,4 +1,4 @@
-//! Cameras: the four views of `braidworm render --camera`, framing of a
+//! Cameras: the five views of `braidworm render --camera`, framing of a
 //! bounding box, the shadow-casting light, and the tiling of `--grid`.
 //!
 //! World coordinates are metres in f64 (a robot crawls far from the origin
@@ -29,16 +29,32 @@ pub enum CameraKind {
     /// A three-quarter view (azimuth 30 deg behind the side view, 20 deg
     /// up) whose target follows the centre of mass, so the robot stays centred.
     Follow,
+    /// For a robot in a pipe route: the `follow` view turned with the
+    /// route. The view keeps the `follow` camera's angles and distance,
+    /// taken in the route's local frame at the centre of mass' arclength
+    /// (forward: the chord of the centreline over a body length around it;
+    /// left: world up x forward; up), and looks at the centreline point
+    /// there, so the robot and the bend it is in stay in view from beside
+    /// and behind. A robot in no route is followed as by `follow`
+    /// (`braidworm render` refuses it for a scenario without a route).
+    FollowRoute,
 }
 
 impl CameraKind {
     /// Every kind with its command-line name.
-    pub const ALL: [(&'static str, CameraKind); 4] = [
+    pub const ALL: [(&'static str, CameraKind); 5] = [
         ("side", CameraKind::Side),
         ("iso", CameraKind::Iso),
         ("top", CameraKind::Top),
         ("follow", CameraKind::Follow),
+        ("follow-route", CameraKind::FollowRoute),
     ];
+
+    /// Whether the view moves with the robot (`follow`, `follow-route`)
+    /// rather than framing the region it crawls over.
+    pub fn follows(self) -> bool {
+        matches!(self, CameraKind::Follow | CameraKind::FollowRoute)
+    }
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
@@ -47,6 +63,7 @@ impl CameraKind {
             CameraKind::Iso => "iso",
             CameraKind::Top => "top",
             CameraKind::Follow => "follow",
+            CameraKind::FollowRoute => "follow-route",
         }
     }
 
@@ -63,7 +80,7 @@ impl CameraKind {
             CameraKind::Side => (from_angles(0.0, 8.0), DVec3::Z),
             CameraKind::Iso => (from_angles(-45.0, 35.264_389_682_754_654), DVec3::Z),
             CameraKind::Top => (DVec3::new(0.0, 0.0, -1.0), DVec3::Y),
-            CameraKind::Follow => (from_angles(30.0, 20.0), DVec3::Z),
+            CameraKind::Follow | CameraKind::FollowRoute => (from_angles(30.0, 20.0), DVec3::Z),
         }
     }
 }
@@ -75,7 +92,7 @@ impl std::str::FromStr for CameraKind {
             .iter()
             .find(|(name, _)| *name == s)
             .map(|(_, kind)| *kind)
-            .ok_or_else(|| "expected one of side, iso, top, follow".to_string())
+            .ok_or_else(|| "expected one of side, iso, top, follow, follow-route".to_string())
     }
 }
 
@@ -184,6 +201,42 @@ pub struct CameraRig {
     /// For `follow`: the height of the target, m (the centre of the robot at
     /// rest, so the view does not bob with the body).
     pub follow_height: f64,
+    /// For `follow-route`: the route followed ([`CameraRig::with_route`]).
+    pub route: Option<RouteFollow>,
+}
+
+/// What `follow-route` follows: a robot's pipe route and where it lies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RouteFollow {
+    /// The route (build frame).
+    pub route: std::sync::Arc<crate::route::Route>,
+    /// Where the build frame lies in the world, m (`State::frame_origin`).
+    pub frame_origin: DVec3,
+    /// Length of centreline whose chord gives the view's forward, m (the
+    /// body length: the view turns as the body does, not ahead of it).
+    pub window: f64,
+}
+
+impl RouteFollow {
+    /// The route's local frame where the centre of mass `com` (world, m)
+    /// is: the centreline point there (world) and the unit forward, left
+    /// and up of the view (forward along the chord of the centreline over
+    /// `window` around the centre of mass' arclength, left = world up x
+    /// forward, up = forward x left; a vertical forward takes +y as left).
+    pub fn frame(&self, com: DVec3) -> (DVec3, [DVec3; 3]) {
+        let s = self.route.nearest(com - self.frame_origin).s;
+        let (point, tangent) = self.route.at(s);
+        let half = 0.5 * self.window.max(0.0);
+        let forward = (self.route.at(s + half).0 - self.route.at(s - half).0).normalize_or(tangent);
+        let left = DVec3::Z.cross(forward);
+        let left = if left.length() > 0.1 {
+            left.normalize()
+        } else {
+            DVec3::Y
+        };
+        let up = forward.cross(left).normalize_or(DVec3::Z);
+        (self.frame_origin + point, [forward, left, up])
+    }
 }
 
 impl CameraRig {
@@ -201,7 +254,7 @@ impl CameraRig {
     ) -> CameraRig {
         let (forward, up) = kind.orientation();
         let (mut lo, mut hi) = (min, max);
-        if kind != CameraKind::Follow && travel.is_finite() {
+        if !kind.follows() && travel.is_finite() {
             lo.x = lo.x.min(min.x + travel);
             hi.x = hi.x.max(max.x + travel);
         }
@@ -213,7 +266,14 @@ impl CameraRig {
             kind,
             base,
             follow_height: 0.5 * (min.z + max.z),
+            route: None,
         }
+    }
+
+    /// The rig following `route` (for `follow-route`; other kinds ignore it).
+    pub fn with_route(mut self, route: RouteFollow) -> CameraRig {
+        self.route = Some(route);
+        self
     }
 
     /// The camera when the robot's centre of mass is at `com` (world, m).
@@ -223,6 +283,24 @@ impl CameraRig {
                 self.base
                     .looking_at(DVec3::new(com.x, com.y, self.follow_height))
             }
+            CameraKind::FollowRoute => match &self.route {
+                Some(follow) => {
+                    // the follow view's offset, its world axes (x, y, z)
+                    // taken as the route's (forward, left, up)
+                    let (target, [forward, left, up]) = follow.frame(com);
+                    let offset = self.base.eye - self.base.target;
+                    let turned = offset.x * forward + offset.y * left + offset.z * up;
+                    Camera {
+                        eye: target + turned,
+                        target,
+                        up,
+                        ..self.base
+                    }
+                }
+                None => self
+                    .base
+                    .looking_at(DVec3::new(com.x, com.y, self.follow_height)),
+            },
             _ => self.base,
         }
     }

@@ -1,5 +1,6 @@
 //! What one frame draws: where the node positions come from, the robots'
-//! origins and hoop states, the tiles (robot, viewport, camera) and the pipe.
+//! origins and hoop states and commands, the tiles (robot, viewport,
+//! camera), the straight pipe and where the pipe routes lie.
 
 use super::camera::{Camera, Viewport};
 use super::scene::HoopState;
@@ -49,10 +50,20 @@ pub struct FrameInput<'a> {
     pub nodes: NodeSource<'a>,
     /// `(robots,)` world origin of each robot, m (`State::origin`).
     pub origins: &'a [[f64; 3]],
-    /// `(total_hoops,)` state of each hoop.
+    /// `(total_hoops,)` state of each hoop (an actuator: a whole hoop, or a
+    /// sector of one).
     pub hoops: &'a [HoopState],
+    /// `(total_hoops,)` how far each actuator's command reaches, 0..1
+    /// ([`super::hoop_drives`]): its colour is its state's, paled toward
+    /// slack grey by `1 - drive` (empty: every drive 1, the colours of the
+    /// state alone).
+    pub hoop_drive: &'a [f32],
     /// The tiles to draw (at least one).
     pub tiles: &'a [TileView],
     /// A pipe, if any.
     pub pipe: Option<Pipe>,
+    /// `(robots,)` where each robot's build frame lies in the world, m
+    /// (`State::frame_origin`): a robot in a pipe route has its route's
+    /// wall drawn there ([`super::tube`]). Empty: no route is drawn.
+    pub routes: &'a [[f64; 3]],
 }

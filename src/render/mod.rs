@@ -50,13 +50,15 @@ mod renderer;
 pub mod scene;
 pub mod sink;
 pub mod target;
+pub mod tube;
 pub mod video;
 
-pub use camera::{Camera, CameraKind, CameraRig, Viewport};
+pub use camera::{Camera, CameraKind, CameraRig, RouteFollow, Viewport};
 pub use frame::{FrameInput, NodeSource, Pipe, TileView};
 pub use renderer::{grid_spacing, Renderer};
 pub use scene::HoopState;
 
+use crate::controller::HoopCommand;
 use crate::gpu::{GpuContext, GpuError};
 use crate::metrics::FrameSample;
 use crate::model::Model;
@@ -124,6 +126,9 @@ pub struct RenderOptions {
     pub overlay: bool,
     /// A pipe to draw, if any.
     pub pipe: Option<Pipe>,
+    /// Draw the wall of each robot's pipe route, if it is in one (default
+    /// true; [`tube`]).
+    pub routes: bool,
     /// Per robot, a label drawn in its tile (empty: none).
     pub labels: Vec<String>,
     /// Simulated time the frames will cover, s: fixed cameras frame the
@@ -140,6 +145,7 @@ impl Default for RenderOptions {
             fov_deg: 40.0,
             overlay: false,
             pipe: None,
+            routes: true,
             labels: Vec::new(),
             duration: 0.0,
         }
@@ -170,6 +176,28 @@ pub fn hoop_states(model: &Model, activation: &[f32], t: f64) -> Vec<HoopState> 
         }
     }
     states
+}
+
+/// How far the command of every actuator of `model` reaches, 0..1:
+/// `activation + wave_gain` of its [`HoopCommand`] (`State::hoop_command`),
+/// clamped: 1 for the open-loop cam (the wave's full stroke), `1 - turn`
+/// for the right sectors of a turning cam (docs/control.md), the held
+/// activation of an oscillator. The renderer pales a hoop's colour by it
+/// ([`HoopState::shaded_srgb`]), so sectors commanded differently show
+/// different colours. A missing command counts as 1.
+pub fn hoop_drives(model: &Model, commands: &[HoopCommand]) -> Vec<f32> {
+    (0..model.hoops.len())
+        .map(|k| {
+            commands.get(k).map_or(1.0, |c| {
+                let reach = c.activation + c.wave_gain;
+                if reach.is_finite() {
+                    reach.clamp(0.0, 1.0)
+                } else {
+                    1.0
+                }
+            })
+        })
+        .collect()
 }
 
 /// Mass-weighted centre of robot `robot`'s rest positions placed at
@@ -316,7 +344,7 @@ impl Animator {
         let true_up = right.cross(forward);
         let aspect_of = |(lo, hi): (DVec3, DVec3), travel: f64| {
             let (mut lo, mut hi) = (lo, hi);
-            if options.camera != CameraKind::Follow {
+            if !options.camera.follows() {
                 lo.x = lo.x.min(lo.x + travel);
                 hi.x = hi.x.max(hi.x + travel);
             }
@@ -370,6 +398,19 @@ impl Animator {
                 rig.base.far += distance - d;
             }
         }
+        if options.camera == CameraKind::FollowRoute {
+            for (r, rig) in rigs.iter_mut().enumerate() {
+                let robot = &sim.model.robots[r];
+                if let Some(route) = &robot.params.route {
+                    let frame_origin = sim.state.frame_origin.get(r).copied().unwrap_or([0.0; 3]);
+                    *rig = rig.clone().with_route(RouteFollow {
+                        route: route.clone(),
+                        frame_origin: DVec3::from_array(frame_origin),
+                        window: robot.cell.body_length,
+                    });
+                }
+            }
+        }
         let grid = sim
             .model
             .robots
@@ -413,6 +454,7 @@ impl Animator {
     pub fn render(&mut self, sim: &Simulation) -> Result<RenderedFrame, RenderError> {
         let time = sim.time();
         let hoops = hoop_states(&sim.model, &sim.state.hoop_activation, time);
+        let drives = hoop_drives(&sim.model, &sim.state.hoop_command);
         let tiles = self.tiles(sim);
         let nodes = match sim.gpu_batch() {
             Some(batch) => NodeSource::Device(batch.node_buffer()),
@@ -422,10 +464,16 @@ impl Animator {
             nodes,
             origins: &sim.state.origin,
             hoops: &hoops,
+            hoop_drive: &drives,
             tiles: &tiles,
             pipe: self.options.pipe,
+            routes: if self.options.routes {
+                &sim.state.frame_origin
+            } else {
+                &[]
+            },
         })?;
-        let overlay = self.overlay(sim, &tiles);
+        let overlay = self.overlay(sim, &tiles, &drives);
         Ok(RenderedFrame {
             pixels,
             overlay,
@@ -436,7 +484,7 @@ impl Animator {
 
     /// Text over the frame: tile labels; with `overlay`, time, speed over
     /// the last wave cycle, grid spacing and the hoop legend.
-    fn overlay(&self, sim: &Simulation, tiles: &[TileView]) -> Overlay {
+    fn overlay(&self, sim: &Simulation, tiles: &[TileView], drives: &[f32]) -> Overlay {
         let size = (self.options.height as f32 / 36.0).clamp(9.0, 40.0);
         let margin = (0.5 * size) as i32;
         let mut items = Vec::new();
@@ -493,11 +541,19 @@ impl Animator {
                 });
             }
             let any_failed = sim.model.hoops.iter().any(|h| h.failed);
-            let entries = HoopState::LEGEND
+            let mut entries: Vec<([u8; 3], String)> = HoopState::LEGEND
                 .iter()
                 .filter(|(s, _)| any_failed || *s != HoopState::Failed)
                 .map(|(s, text)| (s.srgb(), format!("hoop {text}")))
                 .collect();
+            // actuators commanded to less than the full stroke (a turn's
+            // weaker sectors): the paler colour of half a stroke
+            if drives.iter().any(|&d| d < 0.99) {
+                entries.push((
+                    HoopState::Contracting.shaded_srgb(0.5),
+                    "paler: weaker command".to_string(),
+                ));
+            }
             items.push(OverlayItem::Legend {
                 x: margin,
                 y: self.options.height as i32 - (2.0 * size) as i32 - margin,

@@ -16,10 +16,12 @@
 //!
 //! Pipelines, by pass ([`super::target`] explains the two layers):
 //! shadow: `capsules-shadow` (depth only, from the light); background (one
-//! sample): `ground`, `pipe-inside` (the far wall, opaque); robot (MSAA):
+//! sample): `ground`, `pipe-inside` (the far wall, opaque) or, for a pipe
+//! route, `route-inside` (the same of the tube mesh of [`super::tube`], a
+//! vertex buffer of [`super::tube::TubeVertex`]); robot (MSAA):
 //! `capsules` (strands, crossings, hoops); composite (one sample):
-//! `composite` (premultiplied over) and `pipe-outside` (the near wall,
-//! blended). The WGSL lives in `shaders/render/`; [`SHADER_FILES`] embeds
+//! `composite` (premultiplied over) and `pipe-outside` / `route-outside`
+//! (the near wall, blended). The WGSL lives in `shaders/render/`; [`SHADER_FILES`] embeds
 //! it and [`assemble`] prepends `common.wgsl`.
 
 use crate::gpu::{GpuContext, GpuError};
@@ -103,6 +105,8 @@ pub struct ViewUniform {
     pub ground: [f32; 4],
     /// Normal offset, depth bias, strength.
     pub shadow: [f32; 4],
+    /// The robot's build frame (its pipe route's) minus reference.
+    pub route_offset: [f32; 4],
 }
 
 /// Bind group layouts and pipelines of the renderer.
@@ -128,6 +132,10 @@ pub struct Pipelines {
     pub pipe_inside: wgpu::RenderPipeline,
     /// The pipe's near wall (translucent).
     pub pipe_outside: wgpu::RenderPipeline,
+    /// A pipe route's far wall (inside; the tube mesh of [`super::tube`]).
+    pub route_inside: wgpu::RenderPipeline,
+    /// A pipe route's near wall (translucent).
+    pub route_outside: wgpu::RenderPipeline,
     /// Samples of the main pass.
     pub samples: u32,
 }
@@ -336,40 +344,63 @@ impl Pipelines {
             multiview_mask: None,
             cache: None,
         });
-        let pipe_pipeline = |label: &str, cull: wgpu::Face, entry: &str, write: bool| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&main_layout),
-                vertex: wgpu::VertexState {
-                    module: &pipe,
-                    entry_point: Some("vs_main"),
-                    compilation_options: options(),
-                    buffers: &[],
-                },
-                primitive: primitive(Some(cull)),
-                depth_stencil: Some(depth(write, wgpu::DepthBiasState::default())),
-                multisample: single,
-                fragment: Some(wgpu::FragmentState {
-                    module: &pipe,
-                    entry_point: Some(entry),
-                    compilation_options: options(),
-                    targets: if write { &opaque } else { &blended },
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
+        let route_attributes = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
+        let route_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<super::tube::TubeVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &route_attributes,
+        })];
+        let pipe_pipeline =
+            |label: &str, cull: wgpu::Face, entry: &str, write: bool, route: bool| {
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(&main_layout),
+                    vertex: wgpu::VertexState {
+                        module: &pipe,
+                        entry_point: Some(if route { "vs_route" } else { "vs_main" }),
+                        compilation_options: options(),
+                        buffers: if route { &route_buffers } else { &[] },
+                    },
+                    primitive: primitive(Some(cull)),
+                    depth_stencil: Some(depth(write, wgpu::DepthBiasState::default())),
+                    multisample: single,
+                    fragment: Some(wgpu::FragmentState {
+                        module: &pipe,
+                        entry_point: Some(entry),
+                        compilation_options: options(),
+                        targets: if write { &opaque } else { &blended },
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            };
         let pipe_inside = pipe_pipeline(
             "braidworm:render-pipe-inside:pipeline",
             wgpu::Face::Front,
             "fs_inside",
             true,
+            false,
         );
         let pipe_outside = pipe_pipeline(
             "braidworm:render-pipe-outside:pipeline",
             wgpu::Face::Back,
             "fs_outside",
             false,
+            false,
+        );
+        let route_inside = pipe_pipeline(
+            "braidworm:render-route-inside:pipeline",
+            wgpu::Face::Front,
+            "fs_inside",
+            true,
+            true,
+        );
+        let route_outside = pipe_pipeline(
+            "braidworm:render-route-outside:pipeline",
+            wgpu::Face::Back,
+            "fs_outside",
+            false,
+            true,
         );
         let premultiplied = [Some(wgpu::ColorTargetState {
             format: COLOUR_FORMAT,
@@ -415,6 +446,8 @@ impl Pipelines {
             ground: ground_pipeline,
             pipe_inside,
             pipe_outside,
+            route_inside,
+            route_outside,
             samples,
         })
     }

@@ -5,9 +5,10 @@
 //! seen by one camera in one rectangle of the image) a depth-only pass of
 //! the robot's tubes from the light into the tile's layer of the shadow
 //! map; the background (one sample: sky, the ground with its grid, the
-//! pipe's far wall); the robots (4x MSAA, onto transparent black); the
-//! composite (the robot layer over the background, then the pipe's near
-//! wall, blended), every tile in its viewport. The only per-frame uploads are the
+//! pipe's far wall, or a pipe route's: the tube of [`super::tube`]); the
+//! robots (4x MSAA, onto transparent black); the composite (the robot
+//! layer over the background, then the pipe's or route's near wall,
+//! blended), every tile in its viewport. The only per-frame uploads are the
 //! views (a few hundred bytes per tile), the style table (hoop colours)
 //! and, with [`NodeSource::Host`], the node positions; with
 //! [`NodeSource::Device`] the vertex shader reads the simulation's own
@@ -52,6 +53,17 @@ pub fn grid_spacing(body_length: f64) -> (f64, f64) {
     (minor, 10.0 * minor)
 }
 
+/// A robot's pipe route wall on the device ([`super::tube::route_tube`]).
+struct RouteTube {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    count: u32,
+}
+
+/// Straight continuation of a route drawn beyond each of its ends: this
+/// many body lengths (and at least four of the pipe's largest radii).
+pub const ROUTE_MARGIN_BODIES: f64 = 2.0;
+
 struct ShadowMaps {
     layers: u32,
     views: Vec<wgpu::TextureView>,
@@ -88,6 +100,8 @@ pub struct Renderer {
     sampler: wgpu::Sampler,
     /// The composite pass's view of the robot layer.
     composite_bind_group: wgpu::BindGroup,
+    /// `(robots,)` the wall of each robot's pipe route, if it has one.
+    routes: Vec<Option<RouteTube>>,
 }
 
 impl std::fmt::Debug for Renderer {
@@ -233,6 +247,32 @@ impl Renderer {
                 resource: wgpu::BindingResource::TextureView(target.robot_layer()),
             }],
         });
+        let routes = model
+            .robots
+            .iter()
+            .map(|robot| {
+                let route = robot.params.route.as_ref()?;
+                let margin = (ROUTE_MARGIN_BODIES * robot.cell.body_length)
+                    .max(4.0 * route.profile.max_over(0.0, route.length));
+                let (s0, s1) = super::tube::drawn_range(route, margin);
+                let mesh = super::tube::route_tube(route, s0, s1);
+                Some(RouteTube {
+                    vertices: buffer_init(
+                        &ctx,
+                        "braidworm:render-route-vertices:buffer",
+                        bytemuck::cast_slice(&mesh.vertices),
+                        wgpu::BufferUsages::VERTEX,
+                    ),
+                    indices: buffer_init(
+                        &ctx,
+                        "braidworm:render-route-indices:buffer",
+                        bytemuck::cast_slice(&mesh.indices),
+                        wgpu::BufferUsages::INDEX,
+                    ),
+                    count: mesh.indices.len() as u32,
+                })
+            })
+            .collect();
         let ground = model.robots.iter().map(|r| r.params.ground).collect();
         let body_length = model.robots.iter().map(|r| r.cell.body_length).collect();
         ctx.take_error()?;
@@ -261,6 +301,7 @@ impl Renderer {
             shadow,
             sampler,
             composite_bind_group,
+            routes,
         })
     }
 
@@ -373,6 +414,19 @@ impl Renderer {
         &self.scene
     }
 
+    /// Whether robot `robot` has a pipe route's wall to draw.
+    pub fn has_route(&self, robot: usize) -> bool {
+        self.routes.get(robot).is_some_and(Option::is_some)
+    }
+
+    /// Robot `robot`'s route wall when the frame draws routes.
+    fn route_of(&self, input: &FrameInput, robot: usize) -> Option<&RouteTube> {
+        if input.routes.is_empty() {
+            return None;
+        }
+        self.routes.get(robot)?.as_ref()
+    }
+
     /// Binds `buffer` (a vec4 per node) as the node positions, re-creating
     /// the geometry bind group only when the buffer changes.
     fn bind_nodes(&mut self, buffer: &wgpu::Buffer) -> Result<(), GpuError> {
@@ -460,6 +514,7 @@ impl Renderer {
         origin: DVec3,
         layer: u32,
         pipe: Option<&Pipe>,
+        frame_origin: Option<DVec3>,
     ) -> ViewUniform {
         let camera = &tile.camera;
         let reference = reference_point(camera.target);
@@ -536,6 +591,10 @@ impl Renderer {
                 0.0,
             ],
             shadow: [(1.5 * texel) as f32, 0.0005, SHADOW_STRENGTH, 0.0],
+            route_offset: {
+                let o = frame_origin.map_or(DVec3::ZERO, |f| f - reference);
+                [o.x as f32, o.y as f32, o.z as f32, 0.0]
+            },
         }
     }
 
@@ -574,8 +633,21 @@ impl Renderer {
                 )));
             }
         }
+        if !input.hoop_drive.is_empty() && input.hoop_drive.len() != hoops {
+            return Err(GpuError::Mismatch(format!(
+                "{} hoop drives for a batch of {hoops} hoops",
+                input.hoop_drive.len()
+            )));
+        }
+        if !input.routes.is_empty() && input.routes.len() != robots {
+            return Err(GpuError::Mismatch(format!(
+                "{} route frame origins for a batch of {robots} robots",
+                input.routes.len()
+            )));
+        }
         for (k, &state) in input.hoops.iter().enumerate() {
-            self.scene.set_hoop_state(k, state);
+            let drive = input.hoop_drive.get(k).copied().unwrap_or(1.0);
+            self.scene.set_hoop_colour(k, state, drive);
         }
         self.ctx.queue.write_buffer(
             &self.style_buffer,
@@ -607,8 +679,14 @@ impl Renderer {
         let mut views = vec![0u8; self.view_stride as usize * tiles];
         for (i, tile) in input.tiles.iter().enumerate() {
             let o = input.origins[tile.robot];
-            let uniform =
-                self.view_uniform(tile, DVec3::from_array(o), i as u32, input.pipe.as_ref());
+            let frame_origin = input.routes.get(tile.robot).map(|&f| DVec3::from_array(f));
+            let uniform = self.view_uniform(
+                tile,
+                DVec3::from_array(o),
+                i as u32,
+                input.pipe.as_ref(),
+                frame_origin,
+            );
             let start = i * self.view_stride as usize;
             views[start..start + std::mem::size_of::<ViewUniform>()]
                 .copy_from_slice(bytemuck::bytes_of(&uniform));
@@ -687,6 +765,12 @@ impl Renderer {
                     pass.set_pipeline(&self.pipelines.pipe_inside);
                     pass.draw(0..PIPE_VERTICES, 0..1);
                 }
+                if let Some(route) = self.route_of(input, tile.robot) {
+                    pass.set_pipeline(&self.pipelines.route_inside);
+                    pass.set_vertex_buffer(0, route.vertices.slice(..));
+                    pass.set_index_buffer(route.indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..route.count, 0, 0..1);
+                }
             }
         }
         {
@@ -721,6 +805,19 @@ impl Renderer {
                     pass.set_bind_group(0, &self.view_bind_group, &[view_offset(i)]);
                     pass.draw(0..PIPE_VERTICES, 0..1);
                 }
+            }
+            for (i, tile) in input.tiles.iter().enumerate() {
+                let Some(route) = self.route_of(input, tile.robot) else {
+                    continue;
+                };
+                pass.set_pipeline(&self.pipelines.route_outside);
+                pass.set_bind_group(1, geometry, &[]);
+                pass.set_bind_group(2, &self.shadow.bind_group, &[]);
+                set_tile(&mut pass, tile.viewport);
+                pass.set_bind_group(0, &self.view_bind_group, &[view_offset(i)]);
+                pass.set_vertex_buffer(0, route.vertices.slice(..));
+                pass.set_index_buffer(route.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..route.count, 0, 0..1);
             }
         }
         self.target.encode_copy(&mut encoder);

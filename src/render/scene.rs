@@ -3,7 +3,10 @@
 //! nodes of a hoop's path) and every crossing (the nodes of the robot's
 //! rings) becomes one [`TubeInstance`]; styles give each its colour and
 //! radius. Per frame only the hoops' styles change (their colour shows the
-//! actuator's state, as the paper's Fig. 5 does).
+//! actuator's state, as the paper's Fig. 5 does, paled by how far its
+//! command reaches). Every actuator is its own style: with
+//! `control.sectors` = 2 or 4 each sector of a hoop (a cable of its own,
+//! its own [`crate::model::Hoop`]) is coloured by its own state and command.
 //!
 //! Tubes are ordered robot by robot, so a tile draws its robot's
 //! contiguous range.
@@ -69,6 +72,23 @@ impl HoopState {
             HoopState::Slack => [165, 165, 165],
             HoopState::Failed => [85, 85, 85],
         }
+    }
+
+    /// The sRGB colour of this state for an actuator whose command reaches
+    /// `drive` (0..1, [`super::hoop_drives`]): the state's colour mixed
+    /// toward the slack grey by `1 - drive`, so a sector commanded
+    /// weaker than its neighbour (a turn, docs/control.md) is paler. A
+    /// failed hoop keeps its dark grey.
+    pub fn shaded_srgb(self, drive: f32) -> [u8; 3] {
+        let full = self.srgb();
+        if self == HoopState::Failed || !drive.is_finite() {
+            return full;
+        }
+        let d = drive.clamp(0.0, 1.0);
+        let grey = HoopState::Slack.srgb();
+        std::array::from_fn(|k| {
+            (grey[k] as f32 + d * (full[k] as f32 - grey[k] as f32)).round() as u8
+        })
     }
 
     /// Every state with its legend text.
@@ -288,8 +308,14 @@ impl SceneGeometry {
 
     /// Sets hoop `k`'s colour to that of `state`.
     pub fn set_hoop_state(&mut self, k: usize, state: HoopState) {
+        self.set_hoop_colour(k, state, 1.0);
+    }
+
+    /// Sets hoop (actuator) `k`'s colour to that of `state` for a command
+    /// reaching `drive` ([`HoopState::shaded_srgb`]).
+    pub fn set_hoop_colour(&mut self, k: usize, state: HoopState, drive: f32) {
         if let Some(style) = self.styles.get_mut(self.hoop_style_base as usize + k) {
-            style.colour = linear(state.srgb(), 0.45);
+            style.colour = linear(state.shaded_srgb(drive), 0.45);
         }
     }
 }
@@ -400,6 +426,14 @@ mod tests {
         );
         assert!(style.radius[0] > g.strand_radius[0]);
         assert!((srgb_to_linear(255) - 1.0).abs() < 1e-6 && srgb_to_linear(0) == 0.0);
+        // a weaker command pales the state's colour toward slack grey
+        let c = HoopState::Contracting;
+        assert_eq!(c.shaded_srgb(1.0), c.srgb());
+        assert_eq!(c.shaded_srgb(0.0), HoopState::Slack.srgb());
+        let half = c.shaded_srgb(0.5);
+        assert_ne!(half, c.srgb());
+        assert!(half[0] > c.srgb()[0] && half[0] < HoopState::Slack.srgb()[0]);
+        assert_eq!(HoopState::Failed.shaded_srgb(0.2), HoopState::Failed.srgb());
         assert!((drawn_strand_radius(0.003, 0.05) - 0.003).abs() < 1e-9);
         assert!((drawn_strand_radius(1e-6, 0.05) - 0.0015).abs() < 1e-9);
     }
