@@ -183,6 +183,15 @@ fn bad_arguments_exit_with_code_2_and_one_line_before_simulating() {
             "KEY=VALUE",
         ),
         (vec!["--pipe", "-0.1", "--out", &out_s], "--pipe"),
+        (
+            vec!["--pipe", "0.1", "--no-pipe", "--out", &out_s],
+            "--no-pipe",
+        ),
+        // the prototype is in no pipe route
+        (
+            vec!["--camera", "follow-route", "--out", &out_s],
+            "follow-route: scenario \"prototype\" has no pipe route",
+        ),
         (vec!["--no-frames", "--out", &out_s], "--video"),
     ];
     for (args, expected) in cases {
@@ -269,4 +278,74 @@ fn run_snapshot_saves_the_final_frame() {
     let img = image::open(&snapshot).unwrap();
     assert_eq!((img.width(), img.height()), (1280, 720));
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `render elbow_90 --camera follow-route`: the route's wall is drawn (a
+/// frame differs from the same frame with `--no-pipe` over much of the
+/// image, and most of all toward the bend, right of the middle) and the
+/// robot stays in the middle of the frame.
+#[test]
+fn a_route_scenario_draws_its_tube_and_follows_the_route() {
+    if !have_gpu() {
+        return;
+    }
+    let base = temp_dir("route");
+    let frame = |extra: &[&str], name: &str| {
+        let out = base.join(name);
+        let result = run_ok(
+            braidworm()
+                .args(["render", "elbow_90", "--duration", "0.1", "--fps", "10"])
+                .args(["--width", "320", "--height", "180", "--backend", "cpu"])
+                .args(["--camera", "follow-route"])
+                .args(extra)
+                .arg("--out")
+                .arg(&out),
+        );
+        assert!(
+            result.stdout.contains("follow-route camera"),
+            "{}",
+            result.stdout
+        );
+        image::open(out.join("frame_00000.png")).unwrap().to_rgb8()
+    };
+    let tube = frame(&[], "tube");
+    let bare = frame(&["--no-pipe"], "bare");
+    let (w, h) = tube.dimensions();
+    let changed = |x0: u32, x1: u32| {
+        let mut n = 0;
+        for y in 0..h {
+            for x in x0..x1 {
+                let (a, b) = (tube.get_pixel(x, y), bare.get_pixel(x, y));
+                let d: i32 = (0..3).map(|k| (a[k] as i32 - b[k] as i32).abs()).sum();
+                n += usize::from(d > 30);
+            }
+        }
+        n
+    };
+    let all = changed(0, w);
+    let right = changed(3 * w / 4, w);
+    println!(
+        "the tube changes {all} of {} pixels, {right} in the right quarter",
+        w * h
+    );
+    assert!(all as f64 > 0.3 * (w * h) as f64, "the tube shows: {all}");
+    assert!(
+        right as f64 > 0.2 * (w * h / 4) as f64,
+        "the bend shows: {right}"
+    );
+    // the robot (strand blue, in both) is in the middle third
+    let blue = |img: &image::RgbImage, x0: u32, x1: u32| {
+        (0..h)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let p = img.get_pixel(x, y);
+                p[2] as i32 > p[0] as i32 + 25
+            })
+            .count()
+    };
+    let middle = blue(&bare, w / 3, 2 * w / 3);
+    let total = blue(&bare, 0, w);
+    println!("strand-blue pixels: {middle} of {total} in the middle third");
+    assert!(total > 500 && middle * 2 > total, "{middle} of {total}");
+    let _ = std::fs::remove_dir_all(&base);
 }

@@ -592,3 +592,331 @@ fn a_grid_of_variants_draws_each_robot_in_its_own_tile() {
         3
     );
 }
+
+/// [`render`] with the hoops' command drives and the pipe routes' frame
+/// origins (`FrameInput::hoop_drive`, `FrameInput::routes`).
+#[allow(clippy::too_many_arguments)]
+fn render_with(
+    renderer: &mut Renderer,
+    positions: &[[f32; 3]],
+    origin: DVec3,
+    hoops: &[HoopState],
+    drives: &[f32],
+    tile: TileView,
+    routes: &[[f64; 3]],
+) -> Vec<u8> {
+    let origins = [origin.to_array()];
+    match renderer.render(&FrameInput {
+        nodes: NodeSource::Host(positions),
+        origins: &origins,
+        hoops,
+        hoop_drive: drives,
+        tiles: &[tile],
+        pipe: None,
+        routes,
+    }) {
+        Ok(pixels) => pixels,
+        Err(e) => panic!("render: {e}"),
+    }
+}
+
+/// Moves the rest pose of a robot in a horizontal route `ds` m along it:
+/// each node keeps its offset from its nearest centreline point in the
+/// route's local frame (along, left = z x tangent, up = z).
+fn carried_along(route: &braidworm::route::Route, rest: &[[f32; 3]], ds: f64) -> Vec<[f32; 3]> {
+    let left = |t: DVec3| DVec3::Z.cross(t).normalize();
+    rest.iter()
+        .map(|p| {
+            let q = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+            let n = route.nearest(q);
+            let off = q - n.point;
+            let (a, b, c) = (off.dot(n.tangent), off.dot(left(n.tangent)), off.z);
+            let (point, t) = route.at(n.s + ds);
+            (point + a * t + b * left(t) + c * DVec3::Z)
+                .as_vec3()
+                .to_array()
+        })
+        .collect()
+}
+
+fn mean_of(positions: &[[f32; 3]]) -> DVec3 {
+    positions
+        .iter()
+        .map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64))
+        .sum::<DVec3>()
+        / positions.len().max(1) as f64
+}
+
+/// Where `p` (world) falls in a `w` x `h` image of `camera`, pixels.
+fn to_pixel(camera: &braidworm::render::Camera, w: u32, h: u32, p: DVec3) -> (f64, f64) {
+    let c = camera.view_proj(w as f64 / h as f64, DVec3::ZERO) * p.as_vec3().extend(1.0);
+    let ndc = c.truncate() / c.w;
+    (
+        (0.5 + 0.5 * ndc.x as f64) * w as f64,
+        (0.5 - 0.5 * ndc.y as f64) * h as f64,
+    )
+}
+
+/// elbow_90's route is drawn as a tube: it covers much of the frame (the
+/// robot alone, the same frame without `routes`, differs from it), it
+/// shows beyond the robot's head where the bend is, and the robot inside
+/// stays visible.
+#[test]
+fn a_pipe_route_is_drawn_as_a_tube_around_the_bend() {
+    let Some(ctx) = context() else { return };
+    let Some(s) = Scenario::embedded("elbow_90") else {
+        panic!("elbow_90 is embedded")
+    };
+    let m = model_of(&s);
+    let (w, h) = (320, 180);
+    let mut r = renderer(&ctx, &m, w, h);
+    assert!(r.has_route(0), "elbow_90's robot is in a route");
+    let state = State::at_rest(&m);
+    let origin = DVec3::from_array(state.origin[0]);
+    let hoops = vec![HoopState::Slack; m.hoops.len()];
+    let com = rest_centre_of_mass(&m, 0, origin.to_array());
+    let t = tile(&r, CameraKind::Iso, origin, com);
+    let routes = state.frame_origin.clone();
+    let bare = render_with(&mut r, &state.position, origin, &hoops, &[], t, &[]);
+    let tube = render_with(&mut r, &state.position, origin, &hoops, &[], t, &routes);
+    let changed = mask(&tube, &bare);
+    let n = changed.iter().filter(|&&b| b).count();
+    // the columns right of the head's projection: the pipe toward the bend
+    let head = m.robots[0]
+        .nodes()
+        .map(|i| m.rest_position[i])
+        .fold(f32::MIN, |x, p| x.max(p[0]));
+    let (hx, _) = to_pixel(&t.camera, w, h, origin + DVec3::new(head as f64, 0.0, 0.15));
+    let ahead = changed
+        .iter()
+        .enumerate()
+        .filter(|(i, &b)| b && (*i as u32 % w) as f64 > hx + 4.0)
+        .count();
+    println!(
+        "the tube changes {n} of {} pixels, {ahead} ahead of the head (x > {hx:.0})",
+        w * h
+    );
+    assert!(n as f64 > 0.25 * (w * h) as f64, "the tube shows: {n} px");
+    assert!(ahead > 1000, "the tube goes on past the head: {ahead} px");
+    let blue = |px: &[u8]| px[2] as i32 > px[0] as i32 + 25;
+    let blue_tube = tube.chunks_exact(4).filter(|p| blue(p)).count();
+    let blue_bare = bare.chunks_exact(4).filter(|p| blue(p)).count();
+    println!("strand-blue pixels: {blue_tube} in the tube, {blue_bare} without it");
+    assert!(
+        blue_tube * 2 > blue_bare,
+        "the robot stays visible: {blue_tube} vs {blue_bare}"
+    );
+}
+
+/// After the robot has been carried through elbow_90's bend (its centre of
+/// mass at the bend's end, the body turned 90 degrees), the follow-route
+/// camera still has it in the middle of the frame, seen from the side as
+/// at the start (its tail-to-head line points the same way in the image),
+/// while the plain follow camera sees it turned away.
+#[test]
+fn the_follow_route_camera_keeps_the_robot_in_view_through_a_bend() {
+    let Some(ctx) = context() else { return };
+    let Some(s) = Scenario::embedded("elbow_90") else {
+        panic!("elbow_90 is embedded")
+    };
+    let m = model_of(&s);
+    let (w, h) = (320, 180);
+    let mut r = renderer(&ctx, &m, w, h);
+    let state = State::at_rest(&m);
+    let origin = DVec3::from_array(state.origin[0]);
+    let frame_origin = DVec3::from_array(state.frame_origin[0]);
+    let Some(route) = m.robots[0].params.route.clone() else {
+        panic!("elbow_90 has a route")
+    };
+    let hoops = vec![HoopState::Slack; m.hoops.len()];
+    let (lo, hi) = r.scene().rest_box(0);
+    let viewport = Viewport {
+        x: 0,
+        y: 0,
+        width: w,
+        height: h,
+    };
+    let rig = |kind: CameraKind| {
+        CameraRig::new(
+            kind,
+            40f64.to_radians(),
+            viewport.aspect(),
+            origin + lo,
+            origin + hi,
+            0.0,
+        )
+        .with_route(braidworm::render::RouteFollow {
+            route: route.clone(),
+            frame_origin,
+            window: m.robots[0].cell.body_length,
+        })
+    };
+    let (route_rig, follow_rig) = (rig(CameraKind::FollowRoute), rig(CameraKind::Follow));
+    let rest_com = mean_of(&state.position) + origin - frame_origin;
+    let bend = route.sections[1];
+    // the centre of mass from where it rests to the end of the bend
+    let ds = bend.s_end - route.nearest(rest_com).s;
+    let moved = carried_along(&route, &state.position, ds);
+    let far = DVec3::new(1000.0, 0.0, 0.0);
+    let routes = state.frame_origin.clone();
+    let nodes = m.robots[0].nodes();
+    let ring_mean = |pos: &[[f32; 3]], ring: &[u32]| {
+        ring.iter()
+            .map(|&i| {
+                let p = pos[i as usize];
+                DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)
+            })
+            .sum::<DVec3>()
+            / ring.len() as f64
+    };
+    let rings = &m.robots[0].rings;
+    let (tail_ring, head_ring) = (&rings[0], &rings[rings.len() - 1]);
+    let mut direction = Vec::new();
+    for (name, positions, rig) in [
+        ("rest, follow-route", &state.position, &route_rig),
+        ("bend end, follow-route", &moved, &route_rig),
+        ("bend end, follow", &moved, &follow_rig),
+    ] {
+        let com = origin + mean_of(&positions[nodes.clone()]);
+        let t = TileView {
+            robot: 0,
+            viewport,
+            camera: rig.camera(com),
+        };
+        let with = render_with(&mut r, positions, origin, &hoops, &[], t, &routes);
+        let without = render_with(&mut r, positions, far, &hoops, &[], t, &routes);
+        let robot = mask(&with, &without);
+        let (cx, cy, n) = centroid(&robot, w);
+        let (tx, ty) = to_pixel(&t.camera, w, h, origin + ring_mean(positions, tail_ring));
+        let (hx, hy) = to_pixel(&t.camera, w, h, origin + ring_mean(positions, head_ring));
+        let angle = (hy - ty).atan2(hx - tx).to_degrees();
+        let length = (hx - tx).hypot(hy - ty);
+        println!(
+            "{name}: robot {n} px, centroid ({cx:.0}, {cy:.0}); tail to head {length:.0} px at \
+             {angle:.0} deg"
+        );
+        if name.contains("follow-route") {
+            assert!(n > 3000, "{name}: the robot is in view ({n} px)");
+            assert!(
+                (cx - w as f64 / 2.0).abs() < 0.1 * w as f64,
+                "{name}: x {cx}"
+            );
+            assert!(
+                (cy - h as f64 / 2.0).abs() < 0.15 * h as f64,
+                "{name}: y {cy}"
+            );
+            if name.starts_with("bend end") {
+                let png = std::env::temp_dir().join("braidworm-follow-route-bend-end.png");
+                let _ = write_png(&png, &with, w, h);
+                println!("wrote {}", png.display());
+            }
+        }
+        direction.push((angle, length));
+    }
+    // seen from the side through the bend as at the start
+    assert!(
+        (direction[1].0 - direction[0].0).abs() < 10.0,
+        "follow-route turns with the route: {direction:?}"
+    );
+    assert!(
+        direction[1].1 > 0.8 * direction[0].1,
+        "follow-route sees the body at its length: {direction:?}"
+    );
+    // the plain follow view sees the turned body at another angle or foreshortened
+    assert!(
+        (direction[2].0 - direction[0].0).abs() > 20.0 || direction[2].1 < 0.7 * direction[0].1,
+        "follow does not turn: {direction:?}"
+    );
+}
+
+/// A prototype turning with two-sector hoops (`control.turn = 0.5`: the
+/// right sectors' wave gain 0.5, docs/control.md) has its sectors drawn in
+/// two colours: with every actuator contracting, the commands' drives
+/// change only pixels on the robot's right (-y, the lower half of the top
+/// view) and make them paler, while the left sectors keep the full colour.
+#[test]
+fn a_turning_robots_left_and_right_sectors_get_different_colours() {
+    let Some(ctx) = context() else { return };
+    let s = prototype(&[("control.sectors", "2"), ("control.turn", "0.5")]);
+    let m = model_of(&s);
+    let mut sim = Simulation::new(m.clone(), 1.25e-4, 80);
+    sim.step_frame();
+    let drives = braidworm::render::hoop_drives(&m, &sim.state.hoop_command);
+    let (mut left, mut right) = (0, 0);
+    for (k, hoop) in m.hoops.iter().enumerate() {
+        if hoop.lateral > 0.0 {
+            assert!(
+                (drives[k] - 1.0).abs() < 1e-6,
+                "left sector {k}: {}",
+                drives[k]
+            );
+            left += 1;
+        } else if hoop.lateral < 0.0 {
+            assert!(
+                (drives[k] - 0.5).abs() < 1e-6,
+                "right sector {k}: {}",
+                drives[k]
+            );
+            right += 1;
+        }
+    }
+    assert!(
+        left > 0 && left == right,
+        "{left} left and {right} right sectors"
+    );
+    let (w, h) = (320, 180);
+    let mut r = renderer(&ctx, &m, w, h);
+    let hoops = vec![HoopState::Contracting; m.hoops.len()];
+    let com = rest_centre_of_mass(&m, 0, [0.0; 3]);
+    let t = tile(&r, CameraKind::Top, DVec3::ZERO, com);
+    let full = render_with(&mut r, &m.rest_position, DVec3::ZERO, &hoops, &[], t, &[]);
+    let commanded = render_with(
+        &mut r,
+        &m.rest_position,
+        DVec3::ZERO,
+        &hoops,
+        &drives,
+        t,
+        &[],
+    );
+    let _ = write_png(
+        &std::env::temp_dir().join("braidworm-sectors-turn.png"),
+        &commanded,
+        w,
+        h,
+    );
+    let (_, axis_row) = to_pixel(&t.camera, w, h, com);
+    let changed = mask(&commanded, &full);
+    let (mut upper, mut lower) = (0usize, 0usize);
+    let (mut red_full, mut red_commanded) = (0i64, 0i64);
+    for (i, _) in changed.iter().enumerate().filter(|(_, &b)| b) {
+        // the sectors meet at the ring's top crossing, over the axis: a
+        // band of rows around it counts for neither side
+        let row = (i as u32 / w) as f64;
+        if row < axis_row - 0.06 * h as f64 {
+            upper += 1;
+        } else if row > axis_row + 0.06 * h as f64 {
+            lower += 1;
+        }
+        let redness = |p: &[u8]| p[4 * i] as i64 - p[4 * i + 1] as i64;
+        red_full += redness(&full);
+        red_commanded += redness(&commanded);
+    }
+    let dark_red = |p: &[u8]| count(p, is_dark_red);
+    println!(
+        "changed pixels: {upper} left (upper half), {lower} right (lower half); red - green \
+         summed {red_full} full, {red_commanded} commanded; dark red pixels {} full, {} commanded",
+        dark_red(&full),
+        dark_red(&commanded)
+    );
+    assert!(lower > 300, "the right sectors change colour: {lower} px");
+    assert!(
+        upper * 10 < lower,
+        "the left sectors keep theirs: {upper} vs {lower} px"
+    );
+    assert!(red_commanded < red_full, "the right sectors are paler");
+    assert!(
+        dark_red(&commanded) > dark_red(&full) / 4,
+        "the left sectors stay dark red"
+    );
+}

@@ -448,6 +448,52 @@ mod tests {
     }
 
     #[test]
+    fn follow_route_turns_the_follow_view_with_the_route() {
+        use crate::route::{Profile, Route, SectionSpec};
+        let route = std::sync::Arc::new(Route::build(
+            DVec3::ZERO,
+            &[
+                SectionSpec::Straight { length: 1.0 },
+                SectionSpec::Arc {
+                    radius: 0.5,
+                    angle: std::f64::consts::FRAC_PI_2,
+                    azimuth: 0.0,
+                },
+                SectionSpec::Straight { length: 2.0 },
+            ],
+            Profile::Constant(0.15),
+        ));
+        let frame_origin = DVec3::new(10.0, 0.0, 0.15);
+        let (min, max) = (DVec3::new(9.6, -0.15, 0.0), DVec3::new(10.2, 0.15, 0.3));
+        let follow = CameraRig::new(CameraKind::Follow, 0.7, 1.7, min, max, 0.0);
+        let rig = CameraRig::new(CameraKind::FollowRoute, 0.7, 1.7, min, max, 0.0).with_route(
+            RouteFollow {
+                route: route.clone(),
+                frame_origin,
+                window: 0.6,
+            },
+        );
+        // on the first straight: the follow view, aimed at the centreline
+        let com = frame_origin + DVec3::new(0.3, 0.01, -0.02);
+        let (a, b) = (rig.camera(com), follow.camera(com));
+        assert!((a.target - (frame_origin + DVec3::new(0.3, 0.0, 0.0))).length() < 1e-12);
+        let (oa, ob) = (a.eye - a.target, b.eye - b.target);
+        assert!((oa - ob).length() < 1e-9 * ob.length(), "{oa} vs {ob}");
+        // past the bend, heading +y: the offset turned 90 deg about z
+        let com = frame_origin + DVec3::new(1.5, 1.5, 0.0);
+        let c = rig.camera(com);
+        let turned = c.eye - c.target;
+        let expected = DVec3::new(-ob.y, ob.x, ob.z);
+        assert!(
+            (turned - expected).length() < 1e-9,
+            "{turned} vs {expected}"
+        );
+        // no route: as follow
+        let plain = CameraRig::new(CameraKind::FollowRoute, 0.7, 1.7, min, max, 0.0);
+        assert_eq!(plain.camera(com), follow.camera(com));
+    }
+
+    #[test]
     fn light_covers_its_box() {
         let (min, max) = (DVec3::new(9.7, -0.1, 0.0), DVec3::new(10.3, 0.1, 0.2));
         let reference = reference_point(DVec3::new(10.0, 0.0, 0.1));
