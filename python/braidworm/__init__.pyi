@@ -141,7 +141,9 @@ class Batch:
         """A ``.png`` snapshot of the batch now (duration None), or a ``.mp4``
         (ffmpeg on PATH) / ``.gif`` video of the next ``duration`` s of simulated
         time, stepping the batch, ``fps`` video frames per simulated second.
-        Camera "side", "iso", "top" or "follow"; width and height in pixels."""
+        Camera "side", "iso", "top", "follow" or "follow-route" (a robot in a
+        pipe route: the follow view turned with the route; elsewhere as
+        "follow"); width and height in pixels."""
 
 def scenarios() -> List[str]:
     """Names of the embedded scenarios."""

@@ -744,8 +744,9 @@ impl Batch {
         Ok(out)
     }
 
-    /// Renders the batch (headless wgpu; camera "side", "iso", "top" or
-    /// "follow"; width and height in pixels; the overlay names time and
+    /// Renders the batch (headless wgpu; camera "side", "iso", "top",
+    /// "follow" or "follow-route" (a robot in a pipe route: the follow view
+    /// turned with the route; elsewhere as "follow"); width and height in pixels; the overlay names time and
     /// speed; one tile per robot). A `.png` path: a snapshot of the batch
     /// as it is now (`duration` None). A `.mp4` (H.264 through ffmpeg,
     /// which must be on PATH) or `.gif` path: a video of the next

@@ -10,13 +10,24 @@
 //! tubes); every hoop actuator as a thicker
 //! ring coloured by its state as in the paper's Fig. 5: dark red while the
 //! cable contracts (activation rising), orange while it expands (falling),
-//! grey when slack (activation ~ 0) and dark grey when failed. The ground
+//! grey when slack (activation ~ 0) and dark grey when failed. Every
+//! actuator is coloured on its own: with `control.sectors` = 2 or 4 each
+//! sector of a hoop (docs/control.md) is, and its colour is paled toward the
+//! slack grey by how far its command reaches ([`hoop_drives`]:
+//! `activation + wave_gain`, 1 for the cam), so a turning robot's weaker
+//! sectors (`control.turn`) show paler than the others (the legend's
+//! "paler: weaker command" entry appears then). The ground
 //! z = 0 is a plane with a metric grid (minor lines a power of ten near a
 //! third of the body length, 10 cm for the prototype, and major lines ten
 //! times that), fogged into the sky with distance; a directional light casts
 //! shadows (a shadow map per tile) so lift-off shows. A pipe given by its
 //! axis and radius ([`Pipe`]) is drawn cut-away: the inside of its far wall
-//! opaque with rings and lines, its near wall as faint glass. Colour is
+//! opaque with rings and lines, its near wall as faint glass. A robot in a
+//! pipe route (`[[pipe.route]]`, elbow_90) has the route's wall drawn the
+//! same way as a tessellated tube ([`tube`]) following the centreline
+//! through its arcs, helices and tapers, with two body lengths of its
+//! straight continuation beyond each end ([`RenderOptions::routes`];
+//! `braidworm render --no-pipe` leaves every pipe out). Colour is
 //! rendered with 4x MSAA and depth, resolved and read back
 //! ([`target`]).
 //!
@@ -31,7 +42,13 @@
 //!
 //! **Cameras** ([`camera`]): `side`, `iso`, `top` (fixed, framing the
 //! region the robot is expected to crawl over at its analytic ideal speed)
-//! and `follow` (tracks the centre of mass). **Grid**: a batch of several
+//! and `follow` (tracks the centre of mass, its view fixed in the world),
+//! and for a robot in a pipe route `follow-route`: the `follow` view's
+//! angles and distance taken in the route's local frame at the centre of
+//! mass' arclength (forward along the centreline's chord over a body
+//! length, left = up x forward), aimed at the centreline there, so the
+//! robot is seen from beside and behind as the route bends (`follow` keeps
+//! looking along +y and sees it end-on after a 90 deg elbow). **Grid**: a batch of several
 //! robots is drawn as tiles of one frame, one robot per tile, all at the
 //! same camera distance, each labelled ([`RenderOptions::labels`]).
 //!
