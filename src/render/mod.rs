@@ -53,7 +53,8 @@
 //! same camera distance, each labelled ([`RenderOptions::labels`]).
 //!
 //! **Output.** [`sink::FrameSink`] encodes on a worker thread (bounded
-//! channel): overlay ([`overlay`]: time, speed over the last cycle, grid
+//! channel): overlay ([`overlay`]: time, speed over the last cycle (along
+//! the route for a robot in a pipe route, [`recent_route_speed`]), grid
 //! spacing, hoop legend, tile labels), `frame_00000.png`, ... ([`png`]) and
 //! the video ([`video`]: MP4 through `ffmpeg`'s stdin, or an animated GIF).
 
@@ -260,6 +261,23 @@ pub fn recent_speed(samples: &[FrameSample], period: f64) -> Option<f64> {
         .unwrap_or(first);
     let dt = last.time - start.time;
     (dt > 0.0).then(|| (last.com[0] - start.com[0]) / dt)
+}
+
+/// Speed of the centre of mass along its pipe route (the arclength of its
+/// nearest centreline point, [`crate::metrics::RouteSample::com_s`]) over
+/// the last `period` s of `samples`, m/s; `None` without route samples.
+pub fn recent_route_speed(samples: &[FrameSample], period: f64) -> Option<f64> {
+    let last = samples.last()?;
+    let end = last.route?.com_s;
+    let since = last.time - period;
+    let start = samples
+        .iter()
+        .rev()
+        .find(|s| s.time <= since + 1e-12)
+        .or(samples.first())?;
+    let dt = last.time - start.time;
+    let begun = start.route?.com_s;
+    (dt > 0.0).then(|| (end - begun) / dt)
 }
 
 /// A speed for the overlay.
@@ -511,7 +529,12 @@ impl Animator {
                 .robots
                 .get(r)
                 .map_or(1.0, |robot| robot.params.wave.period());
-            match sim.samples.get(r).and_then(|s| recent_speed(s, period)) {
+            let samples = sim.samples.get(r).map_or(&[][..], |s| &s[..]);
+            // in a pipe route: along the route (a bend turns +x away)
+            if let Some(v) = recent_route_speed(samples, period) {
+                return format!("speed {} along the route (last cycle)", format_speed(v));
+            }
+            match recent_speed(samples, period) {
                 Some(v) => format!("speed {} (last cycle)", format_speed(v)),
                 None => "speed -".to_string(),
             }
@@ -716,6 +739,24 @@ mod tests {
             .collect();
         let v = recent_speed(&samples, 1.0).unwrap();
         assert!((v - 0.02).abs() < 1e-9, "{v}");
+        assert!(recent_route_speed(&samples, 1.0).is_none());
+        // along a route: the centre of mass' arclength, whatever x does
+        let along: Vec<FrameSample> = samples
+            .iter()
+            .map(|s| {
+                let mut s = s.clone();
+                s.route = Some(crate::metrics::RouteSample {
+                    tail_s: 0.0,
+                    com_s: 0.5 + 0.03 * s.time,
+                    head_s: 0.0,
+                    peak_wall_force: 0.0,
+                });
+                s.com[0] = 0.0;
+                s
+            })
+            .collect();
+        let v = recent_route_speed(&along, 1.0).unwrap();
+        assert!((v - 0.03).abs() < 1e-9, "{v}");
         assert!(recent_speed(&samples[..1], 1.0).is_none());
         assert_eq!(format_speed(0.0201), "20.1 mm/s");
         assert_eq!(format_length(0.1), "10 cm");
