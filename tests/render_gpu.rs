@@ -806,7 +806,8 @@ fn the_follow_route_camera_keeps_the_robot_in_view_through_a_bend() {
                 "{name}: y {cy}"
             );
             if name.starts_with("bend end") {
-                let png = std::env::temp_dir().join("braidworm-follow-route-bend-end.png");
+                let png = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+                    .join("render_gpu-follow-route-bend-end.png");
                 let _ = write_png(&png, &with, w, h);
                 println!("wrote {}", png.display());
             }
@@ -880,7 +881,7 @@ fn a_turning_robots_left_and_right_sectors_get_different_colours() {
         &[],
     );
     let _ = write_png(
-        &std::env::temp_dir().join("braidworm-sectors-turn.png"),
+        &std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("render_gpu-sectors-turn.png"),
         &commanded,
         w,
         h,
