@@ -10,13 +10,24 @@
 //! tubes); every hoop actuator as a thicker
 //! ring coloured by its state as in the paper's Fig. 5: dark red while the
 //! cable contracts (activation rising), orange while it expands (falling),
-//! grey when slack (activation ~ 0) and dark grey when failed. The ground
+//! grey when slack (activation ~ 0) and dark grey when failed. Every
+//! actuator is coloured on its own: with `control.sectors` = 2 or 4 each
+//! sector of a hoop (docs/control.md) is, and its colour is paled toward the
+//! slack grey by how far its command reaches ([`hoop_drives`]:
+//! `activation + wave_gain`, 1 for the cam), so a turning robot's weaker
+//! sectors (`control.turn`) show paler than the others (the legend's
+//! "paler: weaker command" entry appears then). The ground
 //! z = 0 is a plane with a metric grid (minor lines a power of ten near a
 //! third of the body length, 10 cm for the prototype, and major lines ten
 //! times that), fogged into the sky with distance; a directional light casts
 //! shadows (a shadow map per tile) so lift-off shows. A pipe given by its
 //! axis and radius ([`Pipe`]) is drawn cut-away: the inside of its far wall
-//! opaque with rings and lines, its near wall as faint glass. Colour is
+//! opaque with rings and lines, its near wall as faint glass. A robot in a
+//! pipe route (`[[pipe.route]]`, elbow_90) has the route's wall drawn the
+//! same way as a tessellated tube ([`tube`]) following the centreline
+//! through its arcs, helices and tapers, with two body lengths of its
+//! straight continuation beyond each end ([`RenderOptions::routes`];
+//! `braidworm render --no-pipe` leaves every pipe out). Colour is
 //! rendered with 4x MSAA and depth, resolved and read back
 //! ([`target`]).
 //!
@@ -31,12 +42,19 @@
 //!
 //! **Cameras** ([`camera`]): `side`, `iso`, `top` (fixed, framing the
 //! region the robot is expected to crawl over at its analytic ideal speed)
-//! and `follow` (tracks the centre of mass). **Grid**: a batch of several
+//! and `follow` (tracks the centre of mass, its view fixed in the world),
+//! and for a robot in a pipe route `follow-route`: the `follow` view's
+//! angles and distance taken in the route's local frame at the centre of
+//! mass' arclength (forward along the centreline's chord over a body
+//! length, left = up x forward), aimed at the centreline there, so the
+//! robot is seen from beside and behind as the route bends (`follow` keeps
+//! looking along +y and sees it end-on after a 90 deg elbow). **Grid**: a batch of several
 //! robots is drawn as tiles of one frame, one robot per tile, all at the
 //! same camera distance, each labelled ([`RenderOptions::labels`]).
 //!
 //! **Output.** [`sink::FrameSink`] encodes on a worker thread (bounded
-//! channel): overlay ([`overlay`]: time, speed over the last cycle, grid
+//! channel): overlay ([`overlay`]: time, speed over the last cycle (along
+//! the route for a robot in a pipe route, [`recent_route_speed`]), grid
 //! spacing, hoop legend, tile labels), `frame_00000.png`, ... ([`png`]) and
 //! the video ([`video`]: MP4 through `ffmpeg`'s stdin, or an animated GIF).
 
@@ -50,13 +68,15 @@ mod renderer;
 pub mod scene;
 pub mod sink;
 pub mod target;
+pub mod tube;
 pub mod video;
 
-pub use camera::{Camera, CameraKind, CameraRig, Viewport};
+pub use camera::{Camera, CameraKind, CameraRig, RouteFollow, Viewport};
 pub use frame::{FrameInput, NodeSource, Pipe, TileView};
 pub use renderer::{grid_spacing, Renderer};
 pub use scene::HoopState;
 
+use crate::controller::HoopCommand;
 use crate::gpu::{GpuContext, GpuError};
 use crate::metrics::FrameSample;
 use crate::model::Model;
@@ -124,6 +144,9 @@ pub struct RenderOptions {
     pub overlay: bool,
     /// A pipe to draw, if any.
     pub pipe: Option<Pipe>,
+    /// Draw the wall of each robot's pipe route, if it is in one (default
+    /// true; [`tube`]).
+    pub routes: bool,
     /// Per robot, a label drawn in its tile (empty: none).
     pub labels: Vec<String>,
     /// Simulated time the frames will cover, s: fixed cameras frame the
@@ -140,6 +163,7 @@ impl Default for RenderOptions {
             fov_deg: 40.0,
             overlay: false,
             pipe: None,
+            routes: true,
             labels: Vec::new(),
             duration: 0.0,
         }
@@ -170,6 +194,28 @@ pub fn hoop_states(model: &Model, activation: &[f32], t: f64) -> Vec<HoopState> 
         }
     }
     states
+}
+
+/// How far the command of every actuator of `model` reaches, 0..1:
+/// `activation + wave_gain` of its [`HoopCommand`] (`State::hoop_command`),
+/// clamped: 1 for the open-loop cam (the wave's full stroke), `1 - turn`
+/// for the right sectors of a turning cam (docs/control.md), the held
+/// activation of an oscillator. The renderer pales a hoop's colour by it
+/// ([`HoopState::shaded_srgb`]), so sectors commanded differently show
+/// different colours. A missing command counts as 1.
+pub fn hoop_drives(model: &Model, commands: &[HoopCommand]) -> Vec<f32> {
+    (0..model.hoops.len())
+        .map(|k| {
+            commands.get(k).map_or(1.0, |c| {
+                let reach = c.activation + c.wave_gain;
+                if reach.is_finite() {
+                    reach.clamp(0.0, 1.0)
+                } else {
+                    1.0
+                }
+            })
+        })
+        .collect()
 }
 
 /// Mass-weighted centre of robot `robot`'s rest positions placed at
@@ -215,6 +261,23 @@ pub fn recent_speed(samples: &[FrameSample], period: f64) -> Option<f64> {
         .unwrap_or(first);
     let dt = last.time - start.time;
     (dt > 0.0).then(|| (last.com[0] - start.com[0]) / dt)
+}
+
+/// Speed of the centre of mass along its pipe route (the arclength of its
+/// nearest centreline point, [`crate::metrics::RouteSample::com_s`]) over
+/// the last `period` s of `samples`, m/s; `None` without route samples.
+pub fn recent_route_speed(samples: &[FrameSample], period: f64) -> Option<f64> {
+    let last = samples.last()?;
+    let end = last.route?.com_s;
+    let since = last.time - period;
+    let start = samples
+        .iter()
+        .rev()
+        .find(|s| s.time <= since + 1e-12)
+        .or(samples.first())?;
+    let dt = last.time - start.time;
+    let begun = start.route?.com_s;
+    (dt > 0.0).then(|| (end - begun) / dt)
 }
 
 /// A speed for the overlay.
@@ -316,7 +379,7 @@ impl Animator {
         let true_up = right.cross(forward);
         let aspect_of = |(lo, hi): (DVec3, DVec3), travel: f64| {
             let (mut lo, mut hi) = (lo, hi);
-            if options.camera != CameraKind::Follow {
+            if !options.camera.follows() {
                 lo.x = lo.x.min(lo.x + travel);
                 hi.x = hi.x.max(hi.x + travel);
             }
@@ -370,6 +433,19 @@ impl Animator {
                 rig.base.far += distance - d;
             }
         }
+        if options.camera == CameraKind::FollowRoute {
+            for (r, rig) in rigs.iter_mut().enumerate() {
+                let robot = &sim.model.robots[r];
+                if let Some(route) = &robot.params.route {
+                    let frame_origin = sim.state.frame_origin.get(r).copied().unwrap_or([0.0; 3]);
+                    *rig = rig.clone().with_route(RouteFollow {
+                        route: route.clone(),
+                        frame_origin: DVec3::from_array(frame_origin),
+                        window: robot.cell.body_length,
+                    });
+                }
+            }
+        }
         let grid = sim
             .model
             .robots
@@ -413,6 +489,7 @@ impl Animator {
     pub fn render(&mut self, sim: &Simulation) -> Result<RenderedFrame, RenderError> {
         let time = sim.time();
         let hoops = hoop_states(&sim.model, &sim.state.hoop_activation, time);
+        let drives = hoop_drives(&sim.model, &sim.state.hoop_command);
         let tiles = self.tiles(sim);
         let nodes = match sim.gpu_batch() {
             Some(batch) => NodeSource::Device(batch.node_buffer()),
@@ -422,10 +499,16 @@ impl Animator {
             nodes,
             origins: &sim.state.origin,
             hoops: &hoops,
+            hoop_drive: &drives,
             tiles: &tiles,
             pipe: self.options.pipe,
+            routes: if self.options.routes {
+                &sim.state.frame_origin
+            } else {
+                &[]
+            },
         })?;
-        let overlay = self.overlay(sim, &tiles);
+        let overlay = self.overlay(sim, &tiles, &drives);
         Ok(RenderedFrame {
             pixels,
             overlay,
@@ -436,7 +519,7 @@ impl Animator {
 
     /// Text over the frame: tile labels; with `overlay`, time, speed over
     /// the last wave cycle, grid spacing and the hoop legend.
-    fn overlay(&self, sim: &Simulation, tiles: &[TileView]) -> Overlay {
+    fn overlay(&self, sim: &Simulation, tiles: &[TileView], drives: &[f32]) -> Overlay {
         let size = (self.options.height as f32 / 36.0).clamp(9.0, 40.0);
         let margin = (0.5 * size) as i32;
         let mut items = Vec::new();
@@ -446,7 +529,12 @@ impl Animator {
                 .robots
                 .get(r)
                 .map_or(1.0, |robot| robot.params.wave.period());
-            match sim.samples.get(r).and_then(|s| recent_speed(s, period)) {
+            let samples = sim.samples.get(r).map_or(&[][..], |s| &s[..]);
+            // in a pipe route: along the route (a bend turns +x away)
+            if let Some(v) = recent_route_speed(samples, period) {
+                return format!("speed {} along the route (last cycle)", format_speed(v));
+            }
+            match recent_speed(samples, period) {
                 Some(v) => format!("speed {} (last cycle)", format_speed(v)),
                 None => "speed -".to_string(),
             }
@@ -493,11 +581,19 @@ impl Animator {
                 });
             }
             let any_failed = sim.model.hoops.iter().any(|h| h.failed);
-            let entries = HoopState::LEGEND
+            let mut entries: Vec<([u8; 3], String)> = HoopState::LEGEND
                 .iter()
                 .filter(|(s, _)| any_failed || *s != HoopState::Failed)
                 .map(|(s, text)| (s.srgb(), format!("hoop {text}")))
                 .collect();
+            // actuators commanded to less than the full stroke (a turn's
+            // weaker sectors): the paler colour of half a stroke
+            if drives.iter().any(|&d| d < 0.99) {
+                entries.push((
+                    HoopState::Contracting.shaded_srgb(0.5),
+                    "paler: weaker command".to_string(),
+                ));
+            }
             items.push(OverlayItem::Legend {
                 x: margin,
                 y: self.options.height as i32 - (2.0 * size) as i32 - margin,
@@ -643,6 +739,24 @@ mod tests {
             .collect();
         let v = recent_speed(&samples, 1.0).unwrap();
         assert!((v - 0.02).abs() < 1e-9, "{v}");
+        assert!(recent_route_speed(&samples, 1.0).is_none());
+        // along a route: the centre of mass' arclength, whatever x does
+        let along: Vec<FrameSample> = samples
+            .iter()
+            .map(|s| {
+                let mut s = s.clone();
+                s.route = Some(crate::metrics::RouteSample {
+                    tail_s: 0.0,
+                    com_s: 0.5 + 0.03 * s.time,
+                    head_s: 0.0,
+                    peak_wall_force: 0.0,
+                });
+                s.com[0] = 0.0;
+                s
+            })
+            .collect();
+        let v = recent_route_speed(&along, 1.0).unwrap();
+        assert!((v - 0.03).abs() < 1e-9, "{v}");
         assert!(recent_speed(&samples[..1], 1.0).is_none());
         assert_eq!(format_speed(0.0201), "20.1 mm/s");
         assert_eq!(format_length(0.1), "10 cm");
