@@ -20,6 +20,13 @@
 // (`RobotTable::stroke_step` > 0) steps toward `w_cmd` by at most
 // `stroke_step` per substep (src/control.rs `servo`). Sectored hoops
 // (ROBOT_SECTORS) share their end crossings: even sectors, then odd.
+//
+// Longitudinal cables (HOOP_CABLE, `control.cables`): the robot's last
+// `cable_count` actuators, open paths along a side through one crossing per
+// ring; each follows `clamp(activation, 0, 1)` of its command (no wave),
+// pulls also on a push-mode robot, and is a colour of its own after the
+// hoops (it crosses their rings), projected by one thread
+// (src/cpu/hoops.rs, src/model.rs `hoop_colour_sets`).
 #import common
 #import control
 
@@ -50,16 +57,19 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
     report.tension = 0.0;
     report.shortening = 0.0;
     let closed = (hoop.flags & HOOP_CLOSED) != 0u;
+    let cable = (hoop.flags & HOOP_CABLE) != 0u;
     if (hoop.flags & HOOP_FAILED) == 0u {
         // control::robot_hoop_targets
         let w = hoop_activation(robot, k, step);
         var target_length = 0.0;
         let command = commands[k];
         let wave = command.x == 0.0 && command.y == 1.0;
-        if !wave || robot.stroke_step > 0.0 {
+        if cable || !wave || robot.stroke_step > 0.0 {
             // control::robot_hoop_targets, commanded
             var w_cmd = w.x;
-            if !wave {
+            if cable {
+                w_cmd = clamp(command.x, 0.0, 1.0);
+            } else if !wave {
                 w_cmd = clamp(command.x + opaque(command.y * w.x), 0.0, 1.0);
             }
             let previous = report.activation;
@@ -108,7 +118,7 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
         }
         let violation = perimeter - target_length;
         var taut = violation > 0.0;
-        if (robot.flags & ROBOT_PUSH) != 0u {
+        if (robot.flags & ROBOT_PUSH) != 0u && !cable {
             taut = violation < 0.0;
         }
         if taut && is_finite_f32(violation) {
@@ -152,21 +162,29 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
 }
 
 /// Every hoop of `robot` (one colour; sectors: two, even then odd),
-/// strided over the threads.
+/// strided over the threads, then each longitudinal cable.
 fn hoops_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
+    let rings = robot.hoop_count - robot.cable_count;
     if (robot.flags & ROBOT_SECTORS) != 0u {
         for (var parity = 0u; parity < 2u; parity++) {
-            for (var j = 2u * lid + parity; j < robot.hoop_count; j += 2u * WORKGROUP_SIZE) {
+            for (var j = 2u * lid + parity; j < rings; j += 2u * WORKGROUP_SIZE) {
                 project_hoop(robot, robot.hoop_start + j, step, h);
             }
             colour_barrier();
         }
-        return;
+    } else {
+        for (var k = robot.hoop_start + lid; k < robot.hoop_start + rings; k += WORKGROUP_SIZE) {
+            project_hoop(robot, k, step, h);
+        }
+        colour_barrier();
     }
-    for (var k = robot.hoop_start + lid; k < robot.hoop_start + robot.hoop_count; k += WORKGROUP_SIZE) {
-        project_hoop(robot, k, step, h);
+    // the longitudinal cables, one colour each
+    for (var c = rings; c < robot.hoop_count; c++) {
+        if lid == 0u {
+            project_hoop(robot, robot.hoop_start + c, step, h);
+        }
+        colour_barrier();
     }
-    colour_barrier();
 }
 
 /// Clears the frame accumulators of this thread's hoops.

@@ -250,6 +250,8 @@ impl Sketch {
 struct Built {
     sketch: Sketch,
     hoops: Vec<(Vec<u32>, bool, f64, f64)>, // path, closed, cells on path, axial position
+    /// Paths of the longitudinal cables (`control.cables`).
+    cables: Vec<Vec<u32>>,
     rings: Vec<Vec<u32>>,
     tracked_node: u32,
     cell: CellGeometry,
@@ -388,6 +390,13 @@ fn build_cylinder(geo: &BraidedCylinder, spec: &RobotSpec) -> Built {
         }
         v
     };
+    let cables = spec
+        .params
+        .control
+        .cables
+        .iter()
+        .map(|c| cable_path(c, &rings, n))
+        .collect();
     for &i in &hoop_rings {
         for &node in &rings[i] {
             sketch.mass[node as usize] += material.hoop_mass / n as f64;
@@ -411,6 +420,7 @@ fn build_cylinder(geo: &BraidedCylinder, spec: &RobotSpec) -> Built {
     Built {
         sketch,
         hoops,
+        cables,
         rings,
         tracked_node,
         cell: CellGeometry {
@@ -421,6 +431,39 @@ fn build_cylinder(geo: &BraidedCylinder, spec: &RobotSpec) -> Built {
         },
         planar: false,
     }
+}
+
+/// The path of a longitudinal cable (docs/control.md, "Longitudinal
+/// cables"): on every ring from `from_ring` to `to_ring` the crossing
+/// nearest the side's azimuth. Ring `i`'s crossing `j` sits at `theta =
+/// 2 pi (j + (i mod 2) / 2) / n` ([`build_cylinder`]), so a side through
+/// the crossings of even rings passes between two crossings of each odd
+/// ring: such a ring is skipped (the cable runs straight past it), except
+/// at an end, where the cable is anchored on the first of the two.
+fn cable_path(cable: &crate::controller::Cable, rings: &[Vec<u32>], n: usize) -> Vec<u32> {
+    let last = rings.len() - 1;
+    let (a, b) = (cable.from_ring.min(last), cable.to_ring.min(last));
+    let phi = cable.side.azimuth();
+    let ring_order: Vec<usize> = if a <= b {
+        (a..=b).collect()
+    } else {
+        (b..=a).rev().collect()
+    };
+    let mut path = Vec::new();
+    for i in ring_order {
+        // angular distance of each crossing from the side, in cells
+        let distance = |j: usize| {
+            let theta = (j as f64 + (i % 2) as f64 * 0.5) / n as f64;
+            let d = (theta - phi / (2.0 * PI)).rem_euclid(1.0);
+            d.min(1.0 - d) * n as f64
+        };
+        let nearest = (0..n).map(distance).fold(f64::INFINITY, f64::min);
+        let on: Vec<usize> = (0..n).filter(|&j| distance(j) - nearest < 1e-9).collect();
+        if on.len() == 1 || i == a || i == b {
+            path.push(rings[i][on[0]]);
+        }
+    }
+    path
 }
 
 fn build_chain(geo: &PlanarChain, spec: &RobotSpec) -> Built {
@@ -485,6 +528,7 @@ fn build_chain(geo: &PlanarChain, spec: &RobotSpec) -> Built {
         tracked_node: bottom[cells / 2],
         sketch,
         hoops,
+        cables: Vec::new(),
         rings,
         cell: CellGeometry {
             d,
@@ -505,6 +549,7 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
     let Built {
         sketch,
         hoops,
+        cables,
         rings,
         tracked_node,
         cell,
@@ -600,6 +645,38 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
                     y.signum()
                 }
             },
+            cable: false,
+        });
+    }
+    // Longitudinal cables, after the hoops: free length at activation 0
+    // the rest length plus the slack, shortened by the stroke at 1.
+    let control = &spec.params.control;
+    for path in &cables {
+        let start = hoop_nodes.len() as u32;
+        hoop_nodes.extend_from_slice(path);
+        let length = crate::cpu::hoops::path_length(path, false, 0, &rest_array) as f64;
+        let mean = |axis: usize| {
+            path.iter()
+                .map(|&p| rest_array[p as usize][axis] as f64)
+                .sum::<f64>()
+                / path.len().max(1) as f64
+        };
+        let y = mean(1);
+        hoop_list.push(Hoop {
+            path_start: start,
+            path_len: path.len() as u32,
+            closed: false,
+            rest_perimeter: (length * (1.0 + control.cable_slack)) as f32,
+            max_shortening: (length * control.cable_stroke) as f32,
+            axial_position: (mean(0) + x_mid) as f32,
+            failed: false,
+            compliance: 0.0,
+            lateral: if y.abs() < 1e-6 {
+                0.0
+            } else {
+                y.signum() as f32
+            },
+            cable: true,
         });
     }
     let chambers = match (&spec.volume, planar) {

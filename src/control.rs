@@ -141,8 +141,11 @@ pub fn robot_hoop_targets(
         }
         let w = amplitude * robot.params.wave.activation(hoop.axial_position as f64, t);
         let c = command[local];
-        if !c.is_wave() || step > 0.0 {
-            let w_cmd = if c.is_wave() {
+        if hoop.cable || !c.is_wave() || step > 0.0 {
+            // a longitudinal cable follows its commanded activation only
+            let w_cmd = if hoop.cable {
+                c.activation.clamp(0.0, 1.0)
+            } else if c.is_wave() {
                 w as f32
             } else {
                 c.activation_for(w as f32)

@@ -41,6 +41,13 @@ impl HoopCommand {
         wave_gain: 1.0,
     };
 
+    /// A longitudinal cable's command at rest: activation 0 (its free
+    /// length), no wave (a cable follows only its `activation`).
+    pub const SLACK: HoopCommand = HoopCommand {
+        activation: 0.0,
+        wave_gain: 0.0,
+    };
+
     /// Whether this is exactly [`HoopCommand::WAVE`] (the cam's own
     /// arithmetic then runs).
     pub fn is_wave(&self) -> bool {
@@ -82,6 +89,67 @@ pub struct ControlParams {
     pub max_turn: f64,
     /// Sensors and commands into timeseries.csv.
     pub record_sensors: bool,
+    /// Longitudinal cables (`control.cables`), actuators after the hoops.
+    pub cables: Vec<Cable>,
+    /// A cable's shortening at full activation, fraction of its rest length.
+    pub cable_stroke: f64,
+    /// A cable's free length at activation 0 beyond its rest length,
+    /// fraction of its rest length.
+    pub cable_slack: f64,
+}
+
+/// Which side of the body a longitudinal cable runs along: the azimuth of
+/// the ring crossings it passes (src/builder.rs: a crossing at angle
+/// `theta` sits at `y = R cos theta`, `z = R (1 + sin theta)`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CableSide {
+    /// +y (theta = 0): the body's left when it heads along +x.
+    Left,
+    /// -y (theta = pi).
+    Right,
+    /// The top (theta = pi / 2).
+    Top,
+    /// The bottom (theta = 3 pi / 2).
+    Bottom,
+}
+
+impl CableSide {
+    /// Every side, as `control.cables[].side` spells it.
+    pub const NAMES: [&'static str; 4] = ["left", "right", "top", "bottom"];
+
+    /// The side named `name` (`left`, `right`, `top`, `bottom`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "left" => Some(CableSide::Left),
+            "right" => Some(CableSide::Right),
+            "top" => Some(CableSide::Top),
+            "bottom" => Some(CableSide::Bottom),
+            _ => None,
+        }
+    }
+
+    /// The side's azimuth `theta` around the body axis, rad.
+    pub fn azimuth(self) -> f64 {
+        use std::f64::consts::PI;
+        match self {
+            CableSide::Left => 0.0,
+            CableSide::Top => 0.5 * PI,
+            CableSide::Right => PI,
+            CableSide::Bottom => 1.5 * PI,
+        }
+    }
+}
+
+/// A longitudinal cable: from ring `from_ring` to ring `to_ring` (tail =
+/// 0) through the crossings of `side` (src/builder.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Cable {
+    /// First ring.
+    pub from_ring: usize,
+    /// Last ring.
+    pub to_ring: usize,
+    /// The side of the body.
+    pub side: CableSide,
 }
 
 impl Default for ControlParams {
@@ -100,6 +168,9 @@ impl Default for ControlParams {
             contact_gain: 0.5,
             max_turn: 0.8,
             record_sensors: false,
+            cables: Vec::new(),
+            cable_stroke: 0.3,
+            cable_slack: 0.1,
         }
     }
 }
@@ -112,6 +183,7 @@ impl ControlParams {
             || self.turn != 0.0
             || self.sectors > 1
             || self.min_stroke_time > 0.0
+            || !self.cables.is_empty()
     }
 
     /// Whether sensors and commands go into timeseries.csv.
@@ -138,6 +210,20 @@ pub fn sector_gain(lateral: f32, turn: f64) -> f32 {
         (1.0 + turn) as f32
     } else {
         1.0
+    }
+}
+
+/// A longitudinal cable's activation for a turn `turn`: the cable on the
+/// side toward which the robot turns contracts (`turn > 0` turns right,
+/// [`HEADING_RATE_SIGN_OF_TURN`]: the right cables (lateral < 0) take
+/// `turn`; `turn < 0`, the left's `-turn`), shortening that side so the
+/// body curves toward it; the other side's cables and those on the centre
+/// line stay at 0 (slack).
+pub fn cable_activation(lateral: f32, turn: f64) -> f32 {
+    if (turn > 0.0 && lateral < 0.0) || (turn < 0.0 && lateral > 0.0) {
+        turn.abs().min(1.0) as f32
+    } else {
+        0.0
     }
 }
 
@@ -186,17 +272,36 @@ impl Robots {
     }
 }
 
-/// Each hoop's lateral sign (left > 0, right < 0, 0 on the centre line).
-fn laterals(model: &Model) -> Vec<f32> {
-    model.hoops.iter().map(|h| h.lateral).collect()
+/// Each actuator's lateral sign (left > 0, right < 0, 0 on the centre
+/// line) and whether it is a longitudinal cable.
+#[derive(Debug, Clone)]
+struct Sides {
+    lateral: Vec<f32>,
+    cable: Vec<bool>,
 }
 
-/// Writes the wave command with the turn's sector gains for robot `j`.
-fn steer(commands: &mut [HoopCommand], hoops: std::ops::Range<usize>, lateral: &[f32], turn: f64) {
+fn sides(model: &Model) -> Sides {
+    Sides {
+        lateral: model.hoops.iter().map(|h| h.lateral).collect(),
+        cable: model.hoops.iter().map(|h| h.cable).collect(),
+    }
+}
+
+/// Writes the wave command with the turn's sector gains for a robot's
+/// actuators `hoops`, and its longitudinal cables' activations
+/// ([`cable_activation`]).
+fn steer(commands: &mut [HoopCommand], hoops: std::ops::Range<usize>, sides: &Sides, turn: f64) {
     for k in hoops {
-        commands[k] = HoopCommand {
-            activation: 0.0,
-            wave_gain: sector_gain(lateral[k], turn),
+        commands[k] = if sides.cable[k] {
+            HoopCommand {
+                activation: cable_activation(sides.lateral[k], turn),
+                wave_gain: 0.0,
+            }
+        } else {
+            HoopCommand {
+                activation: 0.0,
+                wave_gain: sector_gain(sides.lateral[k], turn),
+            }
         };
     }
 }
@@ -205,7 +310,7 @@ fn steer(commands: &mut [HoopCommand], hoops: std::ops::Range<usize>, lateral: &
 #[derive(Debug, Clone)]
 pub struct CamController {
     robots: Robots,
-    lateral: Vec<f32>,
+    lateral: Sides,
 }
 
 impl Controller for CamController {
@@ -239,7 +344,7 @@ pub fn wrap_angle(a: f64) -> f64 {
 #[derive(Debug, Clone)]
 pub struct HeadingController {
     robots: Robots,
-    lateral: Vec<f32>,
+    lateral: Sides,
     /// The last turn commanded per robot (for the output).
     pub turn: Vec<f64>,
 }
@@ -271,7 +376,7 @@ impl Controller for HeadingController {
 #[derive(Debug, Clone)]
 pub struct ContactTurningController {
     robots: Robots,
-    lateral: Vec<f32>,
+    lateral: Sides,
 }
 
 impl Controller for ContactTurningController {
@@ -302,7 +407,7 @@ impl Controller for ContactTurningController {
 #[derive(Debug, Clone)]
 pub struct OscillatorController {
     robots: Robots,
-    lateral: Vec<f32>,
+    lateral: Sides,
     axial: Vec<f64>,
     waveform: Vec<Waveform>,
     wavelength: Vec<f64>,
@@ -331,9 +436,17 @@ impl Controller for OscillatorController {
                 let w = ramp
                     * p.amplitude
                     * self.waveform[j].shape(phi + s * self.axial[k] / self.wavelength[j]);
-                commands[k] = HoopCommand {
-                    activation: (w as f32 * sector_gain(self.lateral[k], p.turn)).clamp(0.0, 1.0),
-                    wave_gain: 0.0,
+                commands[k] = if self.lateral.cable[k] {
+                    HoopCommand {
+                        activation: cable_activation(self.lateral.lateral[k], p.turn),
+                        wave_gain: 0.0,
+                    }
+                } else {
+                    HoopCommand {
+                        activation: (w as f32 * sector_gain(self.lateral.lateral[k], p.turn))
+                            .clamp(0.0, 1.0),
+                        wave_gain: 0.0,
+                    }
                 };
             }
             self.phase[j] = (phi + self.frequency[j] * self.period[j]).fract();
@@ -359,7 +472,7 @@ impl std::fmt::Debug for ControlSet {
 impl ControlSet {
     /// The controllers of `model`'s robots (frame length `frame_dt`, s).
     pub fn new(model: &Model, frame_dt: f64) -> Self {
-        let lateral = laterals(model);
+        let lateral = sides(model);
         let mut controllers: Vec<Box<dyn Controller>> = Vec::new();
         for kind in [
             ControllerKind::Cam,

@@ -196,6 +196,9 @@ shared_consts! {
     HOOP_CLOSED: u32 = 1;
     /// Hoop flag: a failed actuator, always slack.
     HOOP_FAILED: u32 = 2;
+    /// Hoop flag: a longitudinal cable (`control.cables`): it follows its
+    /// commanded activation only, and pulls also on a push-mode robot.
+    HOOP_CABLE: u32 = 4;
     /// Waveform kind: law-of-cosines cam.
     WAVEFORM_CAM: u32 = 0;
     /// Waveform kind: sine.
@@ -268,7 +271,7 @@ shared_struct! {
         pub path_start: u32,
         /// Nodes on the path.
         pub path_len: u32,
-        /// HOOP_CLOSED | HOOP_FAILED.
+        /// HOOP_CLOSED | HOOP_FAILED | HOOP_CABLE.
         pub flags: u32,
         /// Rest path length P_0, m.
         pub rest_perimeter: f32,
@@ -477,6 +480,14 @@ shared_struct! {
         pub actuation: ActuationBlock,
         /// The pipe route (ROBOT_ROUTE).
         pub route: RouteBlock,
+        /// Longitudinal cables (`control.cables`): the last `cable_count`
+        /// of the robot's `hoop_count` actuators, each projected as a
+        /// colour of its own after the hoops (shaders/hoops.wgsl).
+        pub cable_count: u32,
+        /// Padding.
+        pub _pad_cables: u32,
+        /// Padding (WGSL rounds the struct up to 16 bytes).
+        pub _pad_cables2: [u32; 2],
     }
 }
 

@@ -57,6 +57,11 @@ pub struct Hoop {
     /// sign of its nodes' mean rest y, +1 left, -1 right, 0 for a whole
     /// hoop (or a sector on the centre line).
     pub lateral: f32,
+    /// A longitudinal cable (`control.cables`) rather than a hoop: its
+    /// target is `rest_perimeter - max_shortening w` as a hoop's, with
+    /// `rest_perimeter` its free length at activation 0 (rest length plus
+    /// slack); it follows its command only, never the wave.
+    pub cable: bool,
 }
 
 /// Which way a hoop acts.
@@ -187,6 +192,19 @@ impl RobotInfo {
     /// Global node range of this robot.
     pub fn nodes(&self) -> Range<usize> {
         self.robot_node_start as usize..(self.robot_node_start + self.node_count) as usize
+    }
+
+    /// The robot's longitudinal cables (`control.cables`): the last
+    /// actuators of its range [`RobotInfo::hoops`], after the hoops.
+    pub fn cable_count(&self) -> usize {
+        self.params.control.cables.len()
+    }
+
+    /// The robot's hoops (and hoop sectors), without its cables: global
+    /// indices into [`Model::hoops`].
+    pub fn ring_hoops(&self) -> Range<usize> {
+        let end = self.hoops.end as usize - self.cable_count();
+        self.hoops.start as usize..end.max(self.hoops.start as usize)
     }
 }
 
@@ -339,14 +357,33 @@ impl Model {
     /// colour; sectored hoops (`control.sectors` > 1) share their end
     /// crossings with their neighbours and run even sectors, then odd (two
     /// colours). The GPU's hoops stage (shaders/hoops.wgsl) projects one
-    /// colour, so [`crate::gpu::buffers::PackedBatch::pack`] refuses a
-    /// robot with two.
+    /// colour, or two for ROBOT_SECTORS, so
+    /// [`crate::gpu::buffers::PackedBatch::pack`] refuses a one-colour
+    /// robot with sectors. These are the colours of
+    /// [`RobotInfo::ring_hoops`]; each longitudinal cable after them is a
+    /// colour of its own (it crosses the hoops' rings), projected in order
+    /// ([`Model::hoop_colour_sets`]).
     pub fn hoop_colours(robot: &RobotInfo) -> usize {
         if robot.params.control.sectors > 1 {
             2
         } else {
             1
         }
+    }
+
+    /// The hoop colours of `robot` in the order the hoops stage projects
+    /// them (src/cpu/hoops.rs, shaders/hoops.wgsl): the ring hoops'
+    /// colours ([`Model::hoop_colours`]: every hoop, or even then odd
+    /// sectors), then one colour per longitudinal cable; each colour as
+    /// global indices into [`Model::hoops`].
+    pub fn hoop_colour_sets(robot: &RobotInfo) -> Vec<Vec<usize>> {
+        let rings = robot.ring_hoops();
+        let colours = Self::hoop_colours(robot);
+        let mut sets: Vec<Vec<usize>> = (0..colours)
+            .map(|c| (rings.start + c..rings.end).step_by(colours).collect())
+            .collect();
+        sets.extend((rings.end..robot.hoops.end as usize).map(|k| vec![k]));
+        sets
     }
 
     /// Checks that no two constraints of one colour share a node, for
@@ -412,16 +449,13 @@ impl Model {
                     return Err(conflict("bend", k, found));
                 }
             }
-            let colours = Self::hoop_colours(robot);
-            for colour in 0..colours {
-                let mut paths = (robot.hoops.start as usize + colour..robot.hoops.end as usize)
-                    .step_by(colours)
-                    .flat_map(|k| {
-                        let h = &self.hoops[k];
-                        self.hoop_nodes[h.path_start as usize..(h.path_start + h.path_len) as usize]
-                            .iter()
-                            .map(move |&n| (k, n))
-                    });
+            for (colour, set) in Self::hoop_colour_sets(robot).iter().enumerate() {
+                let mut paths = set.iter().flat_map(|&k| {
+                    let h = &self.hoops[k];
+                    self.hoop_nodes[h.path_start as usize..(h.path_start + h.path_len) as usize]
+                        .iter()
+                        .map(move |&n| (k, n))
+                });
                 if let Some(found) = claim(&mut paths) {
                     return Err(conflict("hoops", colour, found));
                 }

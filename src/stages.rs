@@ -206,10 +206,16 @@ fn one_set(_: &Model, _: &RobotInfo) -> usize {
 }
 
 fn hoop_cost(model: &Model, robot: &RobotInfo) -> u64 {
-    let hoops = &model.hoops[robot.hoops.start as usize..robot.hoops.end as usize];
+    let rings = robot.ring_hoops();
+    let hoops = &model.hoops[rings.clone()];
     let longest = hoops.iter().map(|h| h.path_len as u64).max().unwrap_or(0);
+    // the longitudinal cables, one thread each in turn
+    let cables: u64 = model.hoops[rings.end..robot.hoops.end as usize]
+        .iter()
+        .map(|h| 3 * h.path_len as u64 + 32)
+        .sum();
     // edges, denominator and corrections, plus the waveform's loops
-    per_thread(hoops.len() as u64) * (3 * longest + 32)
+    per_thread(hoops.len() as u64) * (3 * longest + 32) + cables
 }
 
 fn route_cost(_: &Model, robot: &RobotInfo) -> u64 {

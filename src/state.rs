@@ -93,7 +93,17 @@ impl State {
             hoop_shortening: vec![0.0; model.hoops.len()],
             hoop_activation: vec![0.0; model.hoops.len()],
             hoop_prev_target: vec![f32::INFINITY; model.hoops.len()],
-            hoop_command: vec![crate::controller::HoopCommand::WAVE; model.hoops.len()],
+            hoop_command: model
+                .hoops
+                .iter()
+                .map(|h| {
+                    if h.cable {
+                        crate::controller::HoopCommand::SLACK
+                    } else {
+                        crate::controller::HoopCommand::WAVE
+                    }
+                })
+                .collect(),
             contact_force: vec![[0.0; 3]; n],
             step: 0,
         }

@@ -21,6 +21,13 @@
 //! force is a compressive push of `|tension|` N. Its work is positive while
 //! the target grows (the hoop inflates) and it pushes.
 
+//!
+//! **Longitudinal cables** (`control.cables`, docs/control.md): open
+//! paths along a side of the body through one crossing per ring,
+//! projected by the same pull-only rule after the hoops, one cable per
+//! colour (they cross the hoops' rings). A push-mode robot's cables still
+//! pull.
+
 use super::{relative, RobotView};
 use crate::model::{HoopMode, Model, RobotInfo};
 use glam::Vec3;
@@ -100,13 +107,15 @@ pub fn hoops(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &
     // Sectored hoops (`control.sectors` > 1) share their end crossings with
     // their neighbours: even sectors first, then odd (two colours); whole
     // hoops share no node and run in order.
+    // Longitudinal cables (the last `cable_count` actuators) cross the
+    // hoops' rings: each is a colour of its own, after the hoops
+    // (Model::hoop_colour_sets).
     let count = (robot.hoops.end - robot.hoops.start) as usize;
-    let colours = if robot.params.control.sectors > 1 {
-        2
-    } else {
-        1
-    };
-    let order = (0..colours).flat_map(|c| (c..count).step_by(colours));
+    let rings = count - robot.cable_count().min(count);
+    let colours = Model::hoop_colours(robot);
+    let order = (0..colours)
+        .flat_map(|c| (c..rings).step_by(colours))
+        .chain(rings..count);
     for local in order {
         let k = robot.hoops.start as usize + local;
         view.hoop_tension[local] = 0.0;
@@ -124,7 +133,7 @@ pub fn hoops(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &
             &mut unit,
         );
         let violation = perimeter - view.hoop_target[local];
-        let active = if push {
+        let active = if push && !hoop.cable {
             violation < 0.0
         } else {
             violation > 0.0

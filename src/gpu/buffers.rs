@@ -31,9 +31,9 @@ use super::context::GpuContext;
 use super::layout::{
     df64, fixed_cycles, trig_table, ActuationBlock, BendConstraint, DistanceConstraint, Friction,
     Globals, Hoop, HoopFrame, PipeBlock, RobotFrame, RobotTable, RouteBlock, VolumeChamber,
-    HOOP_CLOSED, HOOP_FAILED, MAX_HOOP_PATH, MAX_VOLUME_RINGS, NOT_ON_A_RING, PROFILE_CONSTANT,
-    PROFILE_HOURGLASS, PROFILE_TABLE, RECENTRE_QUANTUM, ROBOT_GROUND, ROBOT_LAG, ROBOT_PIPE,
-    ROBOT_PUSH, ROBOT_ROUTE, ROBOT_SECTORS, ROBOT_SENSORS, ROBOT_SETAE, WAVEFORM_CAM,
+    HOOP_CABLE, HOOP_CLOSED, HOOP_FAILED, MAX_HOOP_PATH, MAX_VOLUME_RINGS, NOT_ON_A_RING,
+    PROFILE_CONSTANT, PROFILE_HOURGLASS, PROFILE_TABLE, RECENTRE_QUANTUM, ROBOT_GROUND, ROBOT_LAG,
+    ROBOT_PIPE, ROBOT_PUSH, ROBOT_ROUTE, ROBOT_SECTORS, ROBOT_SENSORS, ROBOT_SETAE, WAVEFORM_CAM,
     WAVEFORM_SINE, WAVEFORM_TABLE,
 };
 use super::GpuError;
@@ -334,6 +334,9 @@ impl PackedBatch {
                 sensor_table,
                 // the CPU forms the step from the f32 substep it steps with
                 stroke_step: stroke_step(params.control.min_stroke_time, h as f32 as f64),
+                cable_count: robot.cable_count() as u32,
+                _pad_cables: 0,
+                _pad_cables2: [0; 2],
             });
         }
         let trig = df64_table.len() as u32;
@@ -362,7 +365,8 @@ impl PackedBatch {
                     path_start: hoop.path_start,
                     path_len: hoop.path_len,
                     flags: if hoop.closed { HOOP_CLOSED } else { 0 }
-                        | if hoop.failed { HOOP_FAILED } else { 0 },
+                        | if hoop.failed { HOOP_FAILED } else { 0 }
+                        | if hoop.cable { HOOP_CABLE } else { 0 },
                     rest_perimeter: hoop.rest_perimeter,
                     max_shortening: hoop.max_shortening,
                     compliance: hoop.compliance,

@@ -749,6 +749,36 @@ pub static KEYS: &[Entry] = &[
         |s| control(s).map(|c| c.max_turn),
     ),
     row(
+        "control.cables",
+        "-",
+        Schema,
+        Relation(
+            "a list of { from_ring, to_ring, side }: two distinct rings in 0..=(rings - 1), at \
+             most MAX_HOOP_PATH = 64 apart; side left, right, top or bottom (braided_cylinder only)",
+        ),
+        "longitudinal cables along a side of the body, each its own pull-only actuator after \
+         the hoops; the heading and contact controllers contract the side toward the turn \
+         (docs/control.md)",
+        none,
+    ),
+    row(
+        "control.cable_stroke",
+        "-",
+        Schema,
+        Real(Range::closed(0.0, 0.9)),
+        "a cable's shortening at full activation, a fraction of its rest length",
+        |s| control(s).map(|c| c.cable_stroke),
+    ),
+    row(
+        "control.cable_slack",
+        "-",
+        Schema,
+        Real(Range::closed(0.0, 1.0)),
+        "a cable's free length at activation 0 beyond its rest length, a fraction of it (the \
+         gait lengthens the body's sides)",
+        |s| control(s).map(|c| c.cable_slack),
+    ),
+    row(
         "control.record_sensors",
         "-",
         Schema,

@@ -413,6 +413,19 @@ impl Scenario {
             contact_gain: c.contact_gain,
             max_turn: c.max_turn,
             record_sensors: c.record_sensors,
+            cables: c
+                .cables
+                .iter()
+                .filter_map(|cable| {
+                    Some(crate::controller::Cable {
+                        from_ring: cable.from_ring,
+                        to_ring: cable.to_ring,
+                        side: crate::controller::CableSide::from_name(&cable.side)?,
+                    })
+                })
+                .collect(),
+            cable_stroke: c.cable_stroke,
+            cable_slack: c.cable_slack,
         }
     }
 

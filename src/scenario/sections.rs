@@ -517,6 +517,40 @@ pub struct ControlConfig {
     /// controller other than the cam or sectored hoops).
     #[serde(default)]
     pub record_sensors: bool,
+    /// Longitudinal cables, each from one ring to another along a side of
+    /// the body, each its own actuator (docs/control.md, "Longitudinal
+    /// cables").
+    #[serde(default)]
+    pub cables: Vec<CableConfig>,
+    /// A longitudinal cable's shortening at full activation, a fraction of
+    /// its rest length.
+    #[serde(default = "d_cable_stroke")]
+    pub cable_stroke: f64,
+    /// A longitudinal cable's free length at activation 0 beyond its rest
+    /// length, a fraction of its rest length (so that it does not hold the
+    /// body's side at its rest length while the gait lengthens it).
+    #[serde(default = "d_cable_slack")]
+    pub cable_slack: f64,
+}
+
+/// One longitudinal cable of `control.cables`: from ring `from_ring` to
+/// ring `to_ring` (tail = 0) along `side`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CableConfig {
+    /// First ring (tail = 0).
+    pub from_ring: usize,
+    /// Last ring.
+    pub to_ring: usize,
+    /// `left` (+y), `right` (-y), `top` or `bottom`.
+    pub side: String,
+}
+
+fn d_cable_stroke() -> f64 {
+    0.3
+}
+fn d_cable_slack() -> f64 {
+    0.1
 }
 
 fn one_usize() -> usize {
@@ -548,6 +582,9 @@ impl Default for ControlConfig {
             contact_gain: d_contact_gain(),
             max_turn: d_max_turn(),
             record_sensors: false,
+            cables: Vec::new(),
+            cable_stroke: d_cable_stroke(),
+            cable_slack: d_cable_slack(),
         }
     }
 }

@@ -220,6 +220,7 @@ impl Scenario {
                 "allowed 1 for a planar_chain; its actuators are single cables across a cell",
             ));
         }
+        self.check_cables(c)?;
         if c.min_stroke_time > 0.0 && self.actuation.response_time > 0.0 {
             return Err(invalid(
                 "control.min_stroke_time",
@@ -243,6 +244,83 @@ impl Scenario {
                     format!(
                         "allowed range [{frame}, 100], a whole number of frames of \
                          solver.frame_dt = {frame} s; the controller runs between frames"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// `control.cables` against the body: a braided cylinder's rings, two
+    /// distinct ends, a known side, a path that fits a hoop's
+    /// (`MAX_HOOP_PATH` crossings).
+    fn check_cables(&self, c: &super::sections::ControlConfig) -> Result<()> {
+        let shown = |k: &super::sections::CableConfig| {
+            format!(
+                "{{ from_ring = {}, to_ring = {}, side = {:?} }}",
+                k.from_ring, k.to_ring, k.side
+            )
+        };
+        if self.geometry.kind == BodyKind::PlanarChain {
+            if let Some(first) = c.cables.first() {
+                return Err(invalid(
+                    "control.cables",
+                    shown(first),
+                    "allowed only for a braided_cylinder (leave it empty); a planar chain \
+                     has no sides to run a cable along",
+                ));
+            }
+            return Ok(());
+        }
+        let rings = self.ring_count();
+        let longest = crate::layout::MAX_HOOP_PATH as usize;
+        for (i, k) in c.cables.iter().enumerate() {
+            for ring in [k.from_ring, k.to_ring] {
+                if ring >= rings {
+                    return Err(invalid(
+                        "control.cables",
+                        shown(k),
+                        format!(
+                            "cable {i}: ring {ring} is out of range: allowed rings 0..={} \
+                             (tail = 0); this body has {rings} rings (from geometry.length, \
+                             alpha_deg and strands_per_family)",
+                            rings - 1
+                        ),
+                    ));
+                }
+            }
+            if k.from_ring == k.to_ring {
+                return Err(invalid(
+                    "control.cables",
+                    shown(k),
+                    format!(
+                        "cable {i}: from_ring = to_ring = {}: allowed two distinct rings in \
+                         0..={}; a cable runs from one ring to another along the body",
+                        k.from_ring,
+                        rings - 1
+                    ),
+                ));
+            }
+            if crate::controller::CableSide::from_name(&k.side).is_none() {
+                return Err(invalid(
+                    "control.cables",
+                    shown(k),
+                    format!(
+                        "cable {i}: side {:?} is unknown: allowed {}",
+                        k.side,
+                        crate::controller::CableSide::NAMES.join(", ")
+                    ),
+                ));
+            }
+            if k.from_ring.abs_diff(k.to_ring) + 1 > longest {
+                return Err(invalid(
+                    "control.cables",
+                    shown(k),
+                    format!(
+                        "cable {i}: spans {} rings: allowed at most {longest} (a cable's \
+                         path, one crossing per ring, holds at most MAX_HOOP_PATH = \
+                         {longest} nodes)",
+                        k.from_ring.abs_diff(k.to_ring) + 1
                     ),
                 ));
             }
