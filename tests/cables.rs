@@ -123,10 +123,10 @@ fn a_contracted_cable_pulls_its_side_in_reports_tension_and_stroke_and_never_pus
     let mut seen = [0.0f32; 2];
     for _ in 0..40 {
         sim.step_frame();
-        for k in 0..2 {
+        for (k, seen) in seen.iter_mut().enumerate() {
             let t = sim.sensors.actuator_tension[10 + k];
             assert!(t >= 0.0, "cable {k}: tension {t} N");
-            seen[k] = seen[k].max(t);
+            *seen = seen.max(t);
         }
     }
     assert!(sim.failed.iter().all(|f| !f));
@@ -153,7 +153,7 @@ fn a_contracted_cable_pulls_its_side_in_reports_tension_and_stroke_and_never_pus
 
 #[test]
 fn the_heading_and_contact_controllers_contract_the_cable_on_the_side_of_the_turn() {
-    for (goal, left, right) in [("90", 1.0, 0.0), ("-30", 0.0, 0.5236)] {
+    for (goal, left, right) in [("90", 1.0, 0.0), ("-30", 0.0, std::f32::consts::FRAC_PI_6)] {
         let s = prototype(&[
             ("control.cables", SIDES),
             ("control.controller", "\"heading\""),
