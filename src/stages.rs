@@ -314,7 +314,7 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
     },
     StageDesc {
         name: "hoops",
-        summary: "hoop actuators: pull cables or push-mode hoops on a path's length",
+        summary: "hoop actuators: pull cables or push-mode hoops on a path's length, then the longitudinal cables (one colour each)",
         pass: Pass::Colours,
         cpu: |c, v| {
             cpu::hoops::hoops(c.model, c.robot, v, c.inv_mass, c.h);

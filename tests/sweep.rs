@@ -145,6 +145,13 @@ fn changed(key: &str, v: &toml::Value) -> toml::Value {
         "actuation.actuators" => return V::Integer(8),
         "actuation.actuator_rings" => return V::Array(vec![V::Integer(5), V::Integer(20)]),
         "actuation.failed_actuators" => return V::Array(vec![V::Integer(1)]),
+        "control.cables" => {
+            let mut cable = toml::Table::new();
+            cable.insert("from_ring".into(), V::Integer(0));
+            cable.insert("to_ring".into(), V::Integer(20));
+            cable.insert("side".into(), V::String("left".into()));
+            return V::Array(vec![V::Table(cable)]);
+        }
         "actuation.waveform_table" => {
             return V::Array(vec![V::Float(0.0), V::Float(1.0), V::Float(0.0)])
         }
