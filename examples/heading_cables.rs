@@ -10,8 +10,9 @@
 //!
 //! Run with `cargo run --release --example heading_cables -- [SECONDS]
 //! [OUT.png] [SUBSTEP_SCALE]` (default 60 s for the prototypes, the small
-//! robot 25 s; `heading_cables.png`; SUBSTEP_SCALE 0.5 runs every robot at
-//! half its auto substep, the convergence check).
+//! robot always 22 s as in tests/steering.rs; `heading_cables.png`;
+//! SUBSTEP_SCALE 0.5 runs every robot at half its auto substep, the
+//! convergence check).
 
 use braidworm::builder::build_batch;
 use braidworm::plot::{write_stacked_with_csv, LegendPosition, LineChart, Rgb, Series};
@@ -58,13 +59,17 @@ fn scenario(keys: &[(&str, &str)], extra: &[(&str, String)]) -> Result<Scenario,
     Scenario::from_toml_with_overrides(PROTOTYPE_TOML, "prototype.toml", &all)
 }
 
+/// Per robot its (time, heading in deg) per frame; the substep and the
+/// wave's period, s.
+type Headings = (Vec<Vec<(f64, f64)>>, f64, f64);
+
 /// Runs `scenarios` as one batch for `seconds` at `scale` times the auto
 /// substep; returns per robot its (time, heading in deg) per frame.
 fn headings(
     scenarios: &[Scenario],
     seconds: f64,
     scale: f64,
-) -> Result<(Vec<Vec<(f64, f64)>>, f64, f64), Box<dyn std::error::Error>> {
+) -> Result<Headings, Box<dyn std::error::Error>> {
     let specs = scenarios
         .iter()
         .map(|s| s.robot_spec())
@@ -139,7 +144,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ];
     let small = [scenario(SMALL, &[("control.cables", sides(22))])?];
     let (big, h_big, period_big) = headings(&prototype, seconds, scale)?;
-    let small_seconds = seconds.min(25.0);
+    let small_seconds = 22.0;
     let (little, h_small, period_small) = headings(&small, small_seconds, scale)?;
     let frame = prototype[0].solver.frame_dt;
     let robots = [
