@@ -4,8 +4,11 @@
 //! small fast robot (10 cm across, 25 cm long, 8 strands per family, one
 //! segment per bar, its wave at 0.3 m/s), so that it runs in CI time on
 //! the CPU reference at the auto substep (1e-4 s): 22 s simulated, about
-//! 25 s of wall time on one core. `examples/heading_cables.rs` runs the same robot
-//! and the prototype.
+//! 25 s of wall time on one core. `examples/heading_cables.rs` runs the
+//! same robot and the prototype. The turn is not converged in the
+//! substep: at half of it the robot comes within 5 deg of the goal at
+//! 20.3 s instead of 13.4 s (docs/control.md), so this checks the auto
+//! substep's run only.
 
 use braidworm::sensors::BatchSensors;
 use braidworm::sim::Simulation;
