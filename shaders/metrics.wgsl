@@ -12,7 +12,14 @@
 //    residuals (the host adds them in f64, divides by the f64 mass and adds
 //    the origin), the largest strand strain |l - l0| / l0, finiteness of
 //    every position, velocity and strain, and the contact count.
+// 3. A route robot (ROBOT_ROUTE): the arclength of the nearest centreline
+//    point (pipe.wgsl `route_nearest_point`) of every free node at
+//    position + residual, min and max reduced (tail, head), and the
+//    frame's peak wall force (pipe.wgsl `wall_peak`, max reduced), as
+//    `route_progress` in src/cpu/mod.rs; the host adds the centre of
+//    mass' arclength in f64 (src/gpu/batch.rs `samples_from_reports`).
 #import common
+#import pipe
 
 /// One vec4 slot per thread for tree reductions.
 var<workgroup> reduce_slots: array<vec4<f32>, WORKGROUP_SIZE>;
@@ -47,6 +54,55 @@ fn reduce_workgroup(lid: u32, max_w: bool) {
         }
     }
     workgroupBarrier();
+}
+
+/// Tree reduction of `reduce_slots` by the componentwise maximum. The
+/// result is in slot 0.
+fn reduce_workgroup_max(lid: u32) {
+    for (var stride = WORKGROUP_SIZE / 2u; stride > 0u; stride >>= 1u) {
+        workgroupBarrier();
+        if lid < stride {
+            reduce_slots[lid] = max(reduce_slots[lid], reduce_slots[lid + stride]);
+        }
+    }
+    workgroupBarrier();
+}
+
+/// The largest `wall_peak` (pipe.wgsl) of the workgroup: the robot's peak
+/// wall force so far in the frame, N.
+fn reduce_wall_peak(lid: u32) -> f32 {
+    reduce_slots[lid] = vec4<f32>(0.0, 0.0, 0.0, wall_peak);
+    reduce_workgroup_max(lid);
+    let peak = reduce_slots[0].w;
+    workgroupBarrier();
+    return peak;
+}
+
+/// A route robot's tail and head arclength (m) at the frame's end, after
+/// re-centring by `quanta`: the least and largest arclength of the nearest
+/// centreline point of a free node at position + residual (src/cpu/mod.rs
+/// `route_progress`); (0, 0) for any other robot.
+fn route_span(robot: RobotTable, r: u32, lid: u32, quanta: vec2<i32>) -> vec2<f32> {
+    if (robot.flags & ROBOT_ROUTE) == 0u {
+        return vec2<f32>(0.0);
+    }
+    let shift = vec3<f32>(vec2<f32>(robot_frames[r].route_quanta + quanta) * RECENTRE_QUANTUM, 0.0);
+    var tail = 3.0e38;
+    var head = -3.0e38;
+    for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
+        let n = robot.node_start + i;
+        if inv_mass(n) == 0.0 {
+            continue;
+        }
+        let s = route_nearest_point(robot.route, shift, position(n) + residual(n)).s;
+        tail = min(tail, s);
+        head = max(head, s);
+    }
+    reduce_slots[lid] = vec4<f32>(-tail, head, 0.0, 0.0);
+    reduce_workgroup_max(lid);
+    let span = vec2<f32>(-reduce_slots[0].x, reduce_slots[0].y);
+    workgroupBarrier();
+    return span;
 }
 
 /// `round` as Rust's f64::round: half away from zero.
@@ -128,8 +184,10 @@ fn end_frame(robot: RobotTable, r: u32, lid: u32, step: vec2<u32>, contacts: u32
     reduce_workgroup(lid, true);
     let moment_and_strain = reduce_slots[0];
     workgroupBarrier();
-    reduce_slots[lid] = vec4<f32>(residual_moment, 0.0);
-    reduce_workgroup(lid, false);
+    let span = route_span(robot, r, lid, quanta);
+    // (w: the maximum of the threads' peak wall forces; xyz summed as before)
+    reduce_slots[lid] = vec4<f32>(residual_moment, wall_peak);
+    reduce_workgroup(lid, true);
     if lid == 0u {
         let tracked = robot.tracked_node;
         var report: RobotFrame;
@@ -143,13 +201,13 @@ fn end_frame(robot: RobotTable, r: u32, lid: u32, step: vec2<u32>, contacts: u32
         report.max_strand_strain = moment_and_strain.w;
         report.finite = select(0u, 1u, atomicLoad(&non_finite_threads) == 0u);
         report.contact_sum = carried_contacts + atomicLoad(&contact_total);
-        report._pad = 0u;
+        report.peak_wall_force = reduce_slots[0].w;
         // a route robot's offset from its build frame (pipe.wgsl)
         report.route_quanta = vec2<i32>(0);
         if (robot.flags & ROBOT_ROUTE) != 0u {
             report.route_quanta = robot_frames[r].route_quanta + quanta;
         }
-        report._pad2 = vec2<u32>(0u);
+        report.route_s = span;
         robot_frames[r] = report;
     }
 }
@@ -163,5 +221,6 @@ fn metrics_stage(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation
         return;
     }
     reset_frame_counters(lid);
+    wall_peak = 0.0;
     end_frame(robots[r], r, lid, robot_frames[r].step, 0u, 0u);
 }

@@ -134,19 +134,33 @@ fn route_radius(route: RouteBlock, s: f32) -> vec2<f32> {
     return vec2<f32>(p.x, 0.0);
 }
 
-/// Resolves route-wall contact of node `n` of `robot` (which is in a
-/// route); returns whether it touches the wall (cpu::pipe::route).
-fn route_node(robot: RobotTable, n: u32) -> bool {
-    if inv_mass(n) == 0.0 {
-        return false;
-    }
-    let route = robot.route;
-    let shift = vec3<f32>(vec2<f32>(robot_frames[route.robot].route_quanta) * RECENTRE_QUANTUM, 0.0);
-    let local = position(n) + displacement(n);
+/// The largest wall normal force on one of this thread's nodes of a
+/// route robot so far in the frame, N (src/cpu/pipe.rs `route` records
+/// the robot's in `State::wall_peak_force`): set when a frame begins
+/// (shaders/step.wgsl `step_frame`), raised by `route_node`, max-reduced
+/// over the workgroup at the frame's end (shaders/metrics.wgsl
+/// `end_frame`). Private per invocation: no atomics.
+var<private> wall_peak: f32;
+
+/// The nearest centreline point of a route to a robot-local point.
+struct RouteHit {
+    /// From the centreline point to the point.
+    radial: vec3<f32>,
+    /// The centreline's unit tangent there.
+    tangent: vec3<f32>,
+    /// Its arclength, m.
+    s: f32,
+}
+
+/// The nearest centreline point over the route's pieces to `local`, a
+/// point relative to the robot's origin, which lies `shift` from the
+/// route's build frame (src/route.rs `Route::nearest`).
+fn route_nearest_point(route: RouteBlock, shift: vec3<f32>, local: vec3<f32>) -> RouteHit {
     var best = 3.0e38;
-    var radial = vec3<f32>(0.0);
-    var tangent = vec3<f32>(1.0, 0.0, 0.0);
-    var s = 0.0;
+    var hit: RouteHit;
+    hit.radial = vec3<f32>(0.0);
+    hit.tangent = vec3<f32>(1.0, 0.0, 0.0);
+    hit.s = 0.0;
     for (var i = 0u; i < route.pieces; i++) {
         let at = route.first_piece + i * ROUTE_PIECE_ENTRIES;
         let bound = route_word(at, 1u);
@@ -162,11 +176,32 @@ fn route_node(robot: RobotTable, n: u32) -> bool {
         let d2 = dot(off, off);
         if d2 < best {
             best = d2;
-            radial = off;
-            tangent = near.tangent;
-            s = route_word(at, 0u).y + near.t;
+            hit.radial = off;
+            hit.tangent = near.tangent;
+            hit.s = route_word(at, 0u).y + near.t;
         }
     }
+    return hit;
+}
+
+/// The offset of `robot`'s origin from its route's build frame, m, as
+/// `robot_frames` holds it at the frame's start.
+fn route_shift(robot: RobotTable) -> vec3<f32> {
+    return vec3<f32>(vec2<f32>(robot_frames[robot.route.robot].route_quanta) * RECENTRE_QUANTUM, 0.0);
+}
+
+/// Resolves route-wall contact of node `n` of `robot` (which is in a
+/// route) in a substep `h`; returns whether it touches the wall
+/// (cpu::pipe::route).
+fn route_node(robot: RobotTable, n: u32, h: f32) -> bool {
+    if inv_mass(n) == 0.0 {
+        return false;
+    }
+    let route = robot.route;
+    let hit = route_nearest_point(route, route_shift(robot), position(n) + displacement(n));
+    var radial = hit.radial;
+    let tangent = hit.tangent;
+    let s = hit.s;
     // the nearest point's offset is perpendicular to the tangent; drop
     // what rounding leaves along it
     radial = radial - tangent * dot(radial, tangent);
@@ -191,6 +226,10 @@ fn route_node(robot: RobotTable, n: u32) -> bool {
     let around = dot(moved, around_axis);
     let keep = friction_keep(robot, forward, around, penetration);
     set_displacement(n, normal * along_normal + (meridian * forward + around_axis * around) * keep);
+    // the wall's normal force of this substep, inward, m p / h^2 (src/sensors.rs)
+    let force = penetration / (inv_mass(n) * h * h);
+    add_contact_force(robot, n, -(normal * force));
+    wall_peak = max(wall_peak, force);
     return true;
 }
 
@@ -239,7 +278,7 @@ fn pipe_node(robot: RobotTable, n: u32, h: f32) -> bool {
 /// The stage at node `n`: 1 when the node touches (stage table, src/stages.rs).
 fn pipe_at_node(robot: RobotTable, n: u32, h: f32) -> u32 {
     if (robot.flags & ROBOT_ROUTE) != 0u {
-        return select(0u, 1u, route_node(robot, n));
+        return select(0u, 1u, route_node(robot, n, h));
     }
     if (robot.flags & ROBOT_PIPE) != 0u && pipe_node(robot, n, h) {
         return 1u;

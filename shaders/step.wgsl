@@ -33,9 +33,14 @@ fn step_frame(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_in
     let h = globals.h;
     let step0 = robot_frames[r].step;
     let first_chunk = (globals.chunk_flags & CHUNK_FIRST) != 0u;
+    // the frame's peak wall force so far (pipe.wgsl `wall_peak`): the
+    // earlier chunks' maximum, carried in robot_frames
+    wall_peak = 0.0;
     if first_chunk {
         hoops_begin_frame(robot, lid);
         sensors_begin_frame(robot, lid);
+    } else {
+        wall_peak = robot_frames[r].peak_wall_force;
     }
     var contacts = 0u;
     contacts += substep_open(robot, lid, h);
@@ -58,12 +63,14 @@ fn step_frame(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_in
         colour_barrier();
         measure_sensors(robot, lid);
     } else {
-        // the frame goes on in the next dispatch: keep its clock and contacts
+        // the frame goes on in the next dispatch: keep its clock, contacts
+        // and peak wall force
         atomicAdd(&contact_total, contacts);
-        workgroupBarrier();
+        let peak = reduce_wall_peak(lid);
         if lid == 0u {
             robot_frames[r].step = step;
             robot_frames[r].contact_sum = carried + atomicLoad(&contact_total);
+            robot_frames[r].peak_wall_force = peak;
         }
     }
 }

@@ -504,14 +504,18 @@ shared_struct! {
         pub finite: u32,
         /// Node-substeps in contact during the frame.
         pub contact_sum: u32,
-        /// Padding.
-        pub _pad: u32,
+        /// A route robot (ROBOT_ROUTE): the largest wall normal force on a
+        /// node during the frame, N (`m p / h^2`, src/cpu/pipe.rs `route`;
+        /// shaders/pipe.wgsl `route_node`); 0 otherwise.
+        pub peak_wall_force: f32,
         /// The origin's offset from the route's build frame,
         /// `origin - frame_origin` in quanta of RECENTRE_QUANTUM (x, y):
         /// kept on the device from frame to frame for route contact.
         pub route_quanta: [i32; 2],
-        /// Padding.
-        pub _pad2: [u32; 2],
+        /// A route robot: the arclength of the nearest centreline point of
+        /// its hindmost and foremost free node (tail, head) at the frame's
+        /// end, m (src/cpu/mod.rs `route_progress`); 0 otherwise.
+        pub route_s: [f32; 2],
     }
 }
 

@@ -30,7 +30,7 @@ use super::layout::{Globals, HoopFrame, RobotFrame, CHUNK_FIRST, CHUNK_LAST};
 use super::GpuError;
 use crate::control::Control;
 use crate::controller::HoopCommand;
-use crate::metrics::FrameSample;
+use crate::metrics::{FrameSample, RouteSample};
 use crate::model::{Model, RobotInfo};
 use crate::sensors::SensorReport;
 use crate::state::{State, RECENTRE_QUANTUM};
@@ -52,6 +52,9 @@ pub struct GpuBatch {
     mass: Vec<f64>,
     /// `(robots,)` world origin of each robot, m (f64).
     origin: Vec<[f64; 3]>,
+    /// `(robots,)` the world point of each robot's route build frame, m
+    /// (`State::frame_origin`: a route's centreline is relative to it).
+    frame_origin: Vec<[f64; 3]>,
     /// Substeps taken.
     step: u64,
     substeps: u32,
@@ -132,6 +135,7 @@ impl GpuBatch {
             robots: model.robots.clone(),
             mass,
             origin: state.origin.clone(),
+            frame_origin: state.frame_origin.clone(),
             step: state.step,
             substeps,
             chunk,
@@ -255,6 +259,7 @@ impl GpuBatch {
         );
         queue.submit([]);
         self.origin = state.origin.clone();
+        self.frame_origin = state.frame_origin.clone();
         self.step = state.step;
         self.ctx.take_error()
     }
@@ -326,6 +331,10 @@ impl GpuBatch {
             .map(|h| h.activation)
             .collect();
         state.origin = self.origin.clone();
+        state.wall_peak_force = self.robot_reports[..self.robots.len()]
+            .iter()
+            .map(|r| r.peak_wall_force)
+            .collect();
         state.step = self.step;
         Ok(())
     }
@@ -533,7 +542,10 @@ impl GpuBatch {
 
     /// Turns the last reports into one [`FrameSample`] per robot, moving
     /// each origin by the reported re-centring (as `cpu::recentre` does)
-    /// and reducing as `FrameSample::finish` does.
+    /// and reducing as `FrameSample::finish` does; a route robot's sample
+    /// gets its progress along the route (shaders/metrics.wgsl
+    /// `route_span`, the centre of mass' arclength here in f64 as
+    /// `cpu::route_progress`).
     fn samples_from_reports(&mut self, substeps: u32) -> Vec<FrameSample> {
         let mut samples = Vec::with_capacity(self.robots.len());
         for (r, robot) in self.robots.iter().enumerate() {
@@ -543,7 +555,7 @@ impl GpuBatch {
                 origin[axis] += report.shift[axis] as f64 * RECENTRE_QUANTUM;
             }
             let hoops = robot.hoops.start as usize..robot.hoops.end as usize;
-            let sample = FrameSample::from_report(
+            let mut sample = FrameSample::from_report(
                 robot,
                 *origin,
                 self.mass[r],
@@ -552,6 +564,15 @@ impl GpuBatch {
                 substeps,
                 self.h,
             );
+            if let Some(route) = &robot.params.route {
+                let frame = glam::DVec3::from_array(self.frame_origin[r]);
+                sample.route = Some(RouteSample {
+                    tail_s: report.route_s[0] as f64,
+                    com_s: route.nearest(glam::DVec3::from_array(sample.com) - frame).s,
+                    head_s: report.route_s[1] as f64,
+                    peak_wall_force: report.peak_wall_force,
+                });
+            }
             samples.push(sample);
         }
         samples
