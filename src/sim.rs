@@ -250,13 +250,7 @@ impl Device {
         h: f64,
         substeps: u32,
     ) -> std::result::Result<Simulation, GpuError> {
-        let routes = model.robots.iter().any(|r| r.params.route.is_some());
         let mut sim = match &self.gpu {
-            Some(_) if routes => {
-                let mut sim = Simulation::new(model, h, substeps);
-                sim.fallback = Some(crate::gpu::batch::ROUTES_ON_CPU.to_string());
-                return Ok(sim);
-            }
             Some((ctx, kernels)) => {
                 Simulation::on_gpu(model, h, substeps, ctx.clone(), kernels.clone())?
             }

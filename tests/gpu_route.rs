@@ -3,7 +3,11 @@
 //! on a bend's outer and inner wall, a helix, a taper and an hourglass,
 //! robots shifted away from their build frame; and a batch of 64 elbows of
 //! different bend radii stepped on the GPU against the CPU reference (the
-//! head's arclength along the route within 1e-3 m). The GPU forms the
+//! head's arclength along the route within 1e-3 m); and a route robot run
+//! through `Device::simulation` on the GPU (no CPU fallback), its progress
+//! along the route per frame (shaders/metrics.wgsl `route_span`, the peak
+//! wall force of shaders/pipe.wgsl) against the CPU's
+//! (`cpu::route_progress`). The GPU forms the
 //! route's geometry in f32 and the CPU in f64, so they agree to f32
 //! rounding, not in bits (docs/physics.md, "Pipe routes"). Skips without an
 //! adapter (fails with `BRAIDWORM_REQUIRE_GPU=1`).
@@ -18,7 +22,7 @@ use braidworm::gpu::GpuBatch;
 use braidworm::model::Model;
 use braidworm::route::{Profile, Route, SectionSpec};
 use braidworm::scenario::ELBOW_90_TOML;
-use braidworm::sim::Simulation;
+use braidworm::sim::{Device, Simulation};
 use braidworm::state::{State, RECENTRE_QUANTUM};
 use glam::DVec3;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
@@ -359,4 +363,174 @@ fn gpu_batch_of_64_elbows_matches_the_cpu() {
     // stick/slip decision flipping between the f32 and the f64 geometry
     // under the bend's initial push is the likely cause)
     assert!(worst_node < 1e-3, "a node differs by {worst_node} m");
+}
+
+/// Issue 16, "whole route runs on GPU": an elbow (elbow_90.toml, bend
+/// radius 0.3 m, its first straight shortened to 0.79 m as in
+/// `gpu_batch_of_64_elbows_matches_the_cpu` so that the bend presses the
+/// body's front from the start) simulated through `Device::simulation` on
+/// the GPU runs there, without a fallback warning, and each frame's route
+/// progress matches the CPU reference: tail, centre of mass and head
+/// arclength within 1e-3 m, the frame's peak wall force within 1 %. Lavapipe
+/// is slow: 4 frames of 111 substeps (at lavapipe's chunking, several
+/// dispatches per frame, so the peak is carried between chunks).
+#[test]
+fn a_route_simulation_runs_on_the_gpu_and_measures_its_progress() {
+    let Some((ctx, kernels)) = gpu() else {
+        return;
+    };
+    let s = scenario(ELBOW_90_TOML, &[("pipe.bend_radius", "0.3")]);
+    let mut model = models(std::slice::from_ref(&s));
+    let route = model.robots[0].params.route.clone().expect("a route");
+    let (start, _) = route.at(0.0);
+    let shorter = Route::build(
+        start,
+        &[
+            SectionSpec::Straight { length: 0.79 },
+            SectionSpec::Arc {
+                radius: 0.3,
+                angle: FRAC_PI_2,
+                azimuth: 0.0,
+            },
+            SectionSpec::Straight { length: 1.0 },
+        ],
+        route.profile.clone(),
+    );
+    model.robots[0].params.route = Some(Arc::new(shorter));
+    let (h, substeps) = (s.substep(), s.substeps_per_frame());
+    println!(
+        "{substeps} substeps per frame, {} per dispatch on a software adapter",
+        braidworm::gpu::batch::chunk_substeps(&model).min(substeps)
+    );
+    let device = Device::gpu(ctx, kernels);
+    let mut gpu_sim = device
+        .simulation(model.clone(), h, substeps)
+        .expect("a simulation");
+    assert_eq!(gpu_sim.backend_name(), "gpu", "a route runs on the GPU");
+    assert!(
+        gpu_sim.fallback_warning().is_none(),
+        "{:?}",
+        gpu_sim.fallback_warning()
+    );
+    let mut cpu_sim = Simulation::new(model, h, substeps);
+    let frames = 4;
+    for _ in 0..frames {
+        gpu_sim.step_frame();
+        cpu_sim.step_frame();
+    }
+    assert!(gpu_sim.take_gpu_error().is_none());
+    let (g, c) = (&gpu_sim.samples[0], &cpu_sim.samples[0]);
+    assert_eq!(g.len(), frames);
+    assert_eq!(c.len(), frames);
+    let (mut worst_s, mut worst_force) = (0.0f64, 0.0f64);
+    for (f, (g, c)) in g.iter().zip(c).enumerate() {
+        let (gr, cr) = (
+            g.route.expect("a GPU route sample"),
+            c.route.expect("a CPU route sample"),
+        );
+        println!(
+            "frame {f}: tail s cpu {:.6} gpu {:.6}, com s cpu {:.6} gpu {:.6}, head s cpu {:.6} gpu {:.6} m, \
+             peak wall force cpu {:.6} gpu {:.6} N",
+            cr.tail_s, gr.tail_s, cr.com_s, gr.com_s, cr.head_s, gr.head_s, cr.peak_wall_force,
+            gr.peak_wall_force
+        );
+        for (name, a, b) in [
+            ("tail", gr.tail_s, cr.tail_s),
+            ("com", gr.com_s, cr.com_s),
+            ("head", gr.head_s, cr.head_s),
+        ] {
+            assert!(
+                (a - b).abs() < 1e-3,
+                "frame {f}: {name} s gpu {a} vs cpu {b}"
+            );
+            worst_s = worst_s.max((a - b).abs());
+        }
+        assert!(
+            cr.head_s - cr.tail_s > 0.5,
+            "frame {f}: a body length along the route"
+        );
+        let (a, b) = (gr.peak_wall_force as f64, cr.peak_wall_force as f64);
+        assert!(b > 0.0, "frame {f}: the wall pushes");
+        let rel = (a - b).abs() / b;
+        worst_force = worst_force.max(rel);
+        assert!(
+            rel < 0.01,
+            "frame {f}: peak wall force gpu {a} vs cpu {b} N"
+        );
+    }
+    println!(
+        "worst arclength difference {worst_s:.3e} m, worst peak wall force difference {:.3e} %",
+        100.0 * worst_force
+    );
+}
+
+/// `braidworm run elbow_90 --backend gpu` writes the route's progress
+/// columns into `timeseries.csv`, measured on the GPU, as the CPU backend
+/// does: lavapipe is slow, so a short run, one wave cycle with no warm-up
+/// (wave speed 5 m/s: a period of 0.06 s, 6 frames), each column within
+/// 1e-3 m of `--backend cpu`'s (measured: 7.5e-4 m at worst, the tail at
+/// the sixth frame). The peak wall force is only printed
+/// against the CPU's: it is one node's force, `m p / h^2` of a penetration
+/// p of ~0.5 mm, and the fast wave drives the nodes' f32 and f64
+/// trajectories apart quickly (measured on lavapipe: 0.4 % at the first
+/// frame, 1.1 % at the second, 5.7 % at the third, 39 % at the fourth, as
+/// a node strikes the wall; 0.3 % at most over 4 frames at the shipped
+/// wave speed,
+/// `a_route_simulation_runs_on_the_gpu_and_measures_its_progress`).
+#[test]
+fn a_gpu_route_run_writes_its_progress_columns() {
+    if gpu().is_none() {
+        return;
+    }
+    let run = |backend: &str| {
+        let out = support::files::temp_dir(&format!("elbow-run-{backend}"));
+        let out_s = out.display().to_string();
+        support::cli::run_ok(support::cli::braidworm().args([
+            "run",
+            "elbow_90",
+            "--backend",
+            backend,
+            "--set",
+            "solver.warmup_cycles=0",
+            "--set",
+            "actuation.wave_speed=5",
+            "--duration",
+            "0.06",
+            "--out",
+            &out_s,
+        ]));
+        support::files::read_csv_numbers(&out.join("timeseries.csv"))
+    };
+    let (header, rows) = run("gpu");
+    let (cpu_header, cpu_rows) = run("cpu");
+    assert_eq!(rows.len(), cpu_rows.len());
+    assert!(rows.len() >= 4, "{} rows", rows.len());
+    let tail = support::files::column(&header, "tail_s_m");
+    let com = support::files::column(&header, "com_s_m");
+    let head = support::files::column(&header, "head_s_m");
+    let force = support::files::column(&header, "peak_wall_force_n");
+    for (row, cpu) in rows.iter().zip(&cpu_rows) {
+        println!(
+            "t {} s: tail {} com {} head {} m, peak wall force {} N (cpu {} {} {} m, {} N)",
+            row[0],
+            row[tail],
+            row[com],
+            row[head],
+            row[force],
+            cpu[tail],
+            cpu[com],
+            cpu[head],
+            cpu[force]
+        );
+        assert!(row[tail] < row[com] && row[com] < row[head]);
+        assert!(row[head] - row[tail] > 0.5 && row[head] - row[tail] < 0.8);
+        assert!(row[force] > 0.0, "the wall holds it every frame");
+        for name in ["tail_s_m", "com_s_m", "head_s_m"] {
+            let (g, c) = (
+                row[support::files::column(&header, name)],
+                cpu[support::files::column(&cpu_header, name)],
+            );
+            assert!((g - c).abs() < 1e-3, "{name}: gpu {g} vs cpu {c}");
+        }
+    }
 }

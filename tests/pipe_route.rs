@@ -2,7 +2,8 @@
 //! routes"): the straight pipe keeps its numbers, bad routes are refused
 //! naming key, value and reason, and a node on a bend's outer and inner
 //! wall and on a taper's wall feels the closed-form normal force and
-//! sticks or slides by Coulomb's rule.
+//! sticks or slides by Coulomb's rule; a device runs a route on the GPU
+//! without a warning.
 
 mod support;
 
@@ -361,34 +362,26 @@ fn node_on_a_taper_wall_slides_down_its_incline() {
     );
 }
 
-/// The GPU batch steps a route's wall contact (tests/gpu_route.rs), but
-/// the progress along the route is measured on the CPU: a device runs a
-/// simulation with a route on the CPU reference with a warning.
+/// A device runs a simulation with a route on the GPU, without a
+/// warning: the batch steps the route's wall contact and measures the
+/// progress along it (tests/gpu_route.rs).
 #[test]
-fn a_route_runs_on_the_cpu_reference_with_a_warning() {
+fn a_route_runs_on_the_gpu_without_a_warning() {
     let Some((ctx, kernels)) = support::gpu::gpu() else {
         return;
     };
     let s = Scenario::embedded("elbow_90").expect("embedded");
     let model = braidworm::builder::build_batch(&[s.robot_spec().expect("spec")]);
-    let state = braidworm::state::State::at_rest(&model);
-    let accepted = braidworm::gpu::batch::GpuBatch::new(
-        ctx.clone(),
-        kernels.clone(),
-        &model,
-        &state,
-        s.substep(),
-        s.substeps_per_frame(),
-    );
-    assert!(accepted.is_ok(), "the GPU batch steps a route");
     let device = braidworm::sim::Device::gpu(ctx, kernels);
     let sim = device
         .simulation(model, s.substep(), s.substeps_per_frame())
         .expect("a simulation");
-    assert_eq!(sim.backend_name(), "cpu");
-    let warning = sim.fallback_warning().expect("a warning");
-    assert!(warning.contains("CPU reference only"), "{warning}");
-    assert!(warning.contains("progress along the route"), "{warning}");
+    assert_eq!(sim.backend_name(), "gpu");
+    assert!(
+        sim.fallback_warning().is_none(),
+        "{:?}",
+        sim.fallback_warning()
+    );
 }
 
 /// `braidworm run` of a route writes its progress: the tail, centre of

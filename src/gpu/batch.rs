@@ -637,12 +637,6 @@ impl GpuBatch {
     }
 }
 
-/// Why a simulation with a pipe route runs on the CPU reference (the
-/// batch itself steps route contact: shaders/pipe.wgsl).
-pub const ROUTES_ON_CPU: &str = "pipe routes are simulated on the CPU reference only: the kernels \
-     step the route's wall contact, but the progress along the route (tail, head and centre of mass \
-     arclength, peak wall force) is measured on the CPU";
-
 /// Loop iterations one invocation may run per dispatch on llvmpipe
 /// before its loops are ended (65535), less a margin for the end-of-frame
 /// reductions and for loops [`loop_iterations_per_substep`] does not count.
