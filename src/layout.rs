@@ -506,7 +506,9 @@ shared_struct! {
         pub contact_sum: u32,
         /// A route robot (ROBOT_ROUTE): the largest wall normal force on a
         /// node during the frame, N (`m p / h^2`, src/cpu/pipe.rs `route`;
-        /// shaders/pipe.wgsl `route_node`); 0 otherwise.
+        /// shaders/pipe.wgsl `route_node`); 0 otherwise, and 0 from the
+        /// CPU's `metrics::reduce::robot_frame` (the CPU's route progress is
+        /// `cpu::route_progress`, src/cpu/mod.rs).
         pub peak_wall_force: f32,
         /// The origin's offset from the route's build frame,
         /// `origin - frame_origin` in quanta of RECENTRE_QUANTUM (x, y):

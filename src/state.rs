@@ -47,7 +47,9 @@ pub struct State {
     /// rest positions' frame, that of a pipe route) lies in the world, m.
     pub frame_origin: Vec<[f64; 3]>,
     /// `(robots,)` the largest normal force of a pipe route's wall on one
-    /// node during the last frame, N (CPU reference; 0 without a route).
+    /// node during the last frame, N (0 without a route; on the GPU the
+    /// last frame report's, `RobotFrame::peak_wall_force`, read back with
+    /// the state).
     pub wall_peak_force: Vec<f32>,
     /// `(total_hoops,)` cable tension of the last substep, N (pull > 0).
     pub hoop_tension: Vec<f32>,
