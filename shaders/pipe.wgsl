@@ -134,6 +134,45 @@ fn route_radius(route: RouteBlock, s: f32) -> vec2<f32> {
     return vec2<f32>(p.x, 0.0);
 }
 
+/// A table profile's wall nearest to the point `(s, rho)` of the meridian
+/// half-plane (src/route.rs `Profile::table_wall`): the signed distance to
+/// the knots' polyline (> 0 outside the tube) and the outward unit normal
+/// `(n_s, n_rho)`, over every segment and the constant runs beyond the ends.
+fn route_table_wall(route: RouteBlock, s: f32, rho: f32) -> vec3<f32> {
+    let at = route.first_piece + route.pieces * ROUTE_PIECE_ENTRIES;
+    let first = df64_table[at];
+    let last = df64_table[at + route.knots - 1u];
+    let profile = route_radius(route, s);
+    let q = vec2<f32>(s, rho);
+    var off = vec2<f32>(min(s, first.x), first.y) - q;
+    var best = dot(off, off);
+    let end = vec2<f32>(max(s, last.x), last.y) - q;
+    if dot(end, end) < best {
+        off = end;
+        best = dot(end, end);
+    }
+    for (var k = 1u; k < route.knots; k++) {
+        let a = df64_table[at + k - 1u];
+        let e = df64_table[at + k] - a;
+        let t = clamp(dot(q - a, e) / dot(e, e), 0.0, 1.0);
+        let d = (a + t * e) - q;
+        if dot(d, d) < best {
+            off = d;
+            best = dot(d, d);
+        }
+    }
+    let distance = sqrt(best);
+    var sign = -1.0;
+    if rho < profile.x {
+        sign = 1.0;
+    }
+    if distance > 0.0 && is_finite_f32(distance) {
+        return vec3<f32>(-sign * distance, sign * off / distance);
+    }
+    let norm = sqrt(1.0 + profile.y * profile.y);
+    return vec3<f32>(0.0, -profile.y / norm, 1.0 / norm);
+}
+
 /// Resolves route-wall contact of node `n` of `robot` (which is in a
 /// route); returns whether it touches the wall (cpu::pipe::route).
 fn route_node(robot: RobotTable, n: u32) -> bool {
@@ -175,14 +214,25 @@ fn route_node(robot: RobotTable, n: u32) -> bool {
         return false;
     }
     let e_rho = radial / rho;
-    let profile = route_radius(route, s);
-    let norm = sqrt(1.0 + profile.y * profile.y);
-    let normal = (e_rho - profile.y * tangent) / norm;
-    let penetration = (rho - profile.x) / norm + robot.contact_radius;
+    var normal: vec3<f32>;
+    var penetration: f32;
+    var meridian: vec3<f32>;
+    if route.profile == PROFILE_TABLE {
+        // the nearest point of the table's polyline in the meridian plane
+        let wall = route_table_wall(route, s, rho);
+        normal = wall.y * tangent + wall.z * e_rho;
+        penetration = wall.x + robot.contact_radius;
+        meridian = wall.z * tangent - wall.y * e_rho;
+    } else {
+        let profile = route_radius(route, s);
+        let norm = sqrt(1.0 + profile.y * profile.y);
+        normal = (e_rho - profile.y * tangent) / norm;
+        penetration = (rho - profile.x) / norm + robot.contact_radius;
+        meridian = (tangent + profile.y * e_rho) / norm;
+    }
     if penetration <= 0.0 || !is_finite_f32(penetration) {
         return false;
     }
-    let meridian = (tangent + profile.y * e_rho) / norm;
     let around_axis = cross(meridian, normal);
     // back onto the wall along the normal
     let moved = displacement(n) - normal * penetration;

@@ -142,6 +142,63 @@ impl Profile {
         }
     }
 
+    /// A table's wall nearest to the point `(s, rho)` of the meridian
+    /// half-plane (arclength, distance from the centreline): the signed
+    /// distance to the polyline `rho = R(s)` (> 0 outside the tube) and the
+    /// outward unit normal `(n_s, n_rho)` there; `None` for the smooth
+    /// profiles. Every segment (and the constant runs beyond the ends)
+    /// counts, not only the one `s` lies in: a node behind a steep step is
+    /// within its contact radius of the step's face before its own `s`
+    /// reaches it, and the face's plane extended back past the knot would
+    /// put a node that just crosses it deep inside.
+    pub fn table_wall(&self, s: f64, rho: f64) -> Option<(f64, f64, f64)> {
+        let Profile::Table(knots) = self else {
+            return None;
+        };
+        let (radius, slope) = self.radius(s);
+        let inside = rho < radius;
+        // the polyline is a graph over s: its nearest point is within the
+        // vertical distance, so only knots within it of s can matter
+        let reach = (rho - radius).abs();
+        let lo = knots.partition_point(|&(ks, _)| ks < s - reach);
+        let hi = knots.partition_point(|&(ks, _)| ks <= s + reach);
+        let first = knots[0];
+        let last = knots[knots.len() - 1];
+        // the constant runs beyond the ends, then each segment near s
+        let mut best = (f64::INFINITY, 0.0, 0.0);
+        let mut consider = |ps: f64, pr: f64| {
+            let (ds, dr) = (ps - s, pr - rho);
+            let d2 = ds * ds + dr * dr;
+            if d2 < best.0 {
+                best = (d2, ds, dr);
+            }
+        };
+        consider(s.min(first.0), first.1);
+        consider(s.max(last.0), last.1);
+        for k in lo.saturating_sub(1)..(hi + 1).min(knots.len()) {
+            if k == 0 {
+                continue;
+            }
+            let (a, b) = (knots[k - 1], knots[k]);
+            let (es, er) = (b.0 - a.0, b.1 - a.1);
+            let t = (((s - a.0) * es + (rho - a.1) * er) / (es * es + er * er)).clamp(0.0, 1.0);
+            consider(a.0 + t * es, a.1 + t * er);
+        }
+        let distance = best.0.sqrt();
+        let sign = if inside { 1.0 } else { -1.0 };
+        if distance > 0.0 && distance.is_finite() {
+            // from the point toward the wall inside, away from it outside
+            Some((
+                -sign * distance,
+                sign * best.1 / distance,
+                sign * best.2 / distance,
+            ))
+        } else {
+            let norm = (1.0 + slope * slope).sqrt();
+            Some((0.0, -slope / norm, 1.0 / norm))
+        }
+    }
+
     /// The largest radius over `[s0, s1]` (sampled, with the table's knots).
     pub fn max_over(&self, s0: f64, s1: f64) -> f64 {
         let mut best = self.radius(s0).0.max(self.radius(s1).0);
@@ -709,6 +766,32 @@ mod tests {
         let (_, a) = route.at(helix.s_start - 1e-9);
         let (_, b) = route.at(helix.s_start + 1e-9);
         assert!((a - b).length() < 1e-7);
+    }
+
+    #[test]
+    fn a_steep_step_is_felt_by_its_face_from_behind_the_knot() {
+        let step = Profile::Table(vec![(0.0, 0.15), (0.8, 0.15), (0.82, 0.1), (3.0, 0.1)]);
+        let n = (1.0f64 + 2.5 * 2.5).sqrt();
+        // 0.2 mm behind the knot, 3 mm inside the wall: 1.3 mm from the face
+        let (d, ns, nr) = step.table_wall(0.7998, 0.147).unwrap();
+        assert!((d + (0.0002 * 2.5 + 0.003) / n).abs() < 1e-12, "{d}");
+        assert!((ns - 2.5 / n).abs() < 1e-12 && (nr - 1.0 / n).abs() < 1e-12);
+        // continuous across the knot
+        let a = step.table_wall(0.8 - 1e-9, 0.147).unwrap().0;
+        let b = step.table_wall(0.8 + 1e-9, 0.147).unwrap().0;
+        assert!((a - b).abs() < 1e-8, "{a} {b}");
+        // far from the step: the cylinder; outside it: positive
+        let (d, ns, nr) = step.table_wall(0.3, 0.149).unwrap();
+        assert!((d + 0.001).abs() < 1e-12 && ns.abs() < 1e-12 && (nr - 1.0).abs() < 1e-12);
+        assert!((step.table_wall(0.3, 0.152).unwrap().0 - 0.002).abs() < 1e-12);
+        // in the middle of the face: the cone's distance
+        let (d, _, _) = step.table_wall(0.81, 0.12).unwrap();
+        assert!((d + 0.005 / n).abs() < 1e-12, "{d}");
+        // a widening step's corner is rounded: the distance to the knot
+        let wide = Profile::Table(vec![(1.0, 0.1), (1.01, 0.15)]);
+        let (d, _, _) = wide.table_wall(1.001, 0.099).unwrap();
+        assert!((d + 2f64.sqrt() * 0.001).abs() < 1e-12, "{d}");
+        assert!(Profile::Constant(0.1).table_wall(0.0, 0.05).is_none());
     }
 
     #[test]

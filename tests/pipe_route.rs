@@ -442,3 +442,98 @@ fn a_route_run_reports_its_progress() {
         Some(3)
     );
 }
+
+/// The taper preset's robot, frictionless (the wall's friction is the
+/// ground's) and unsprung, on a 10 degree downhill with heavy damping
+/// `b` (1/s) and slack hoops, in a straight route whose radius table
+/// steps steeply (slope -2.5) from 0.15 m to 0.10 m at `step` m of
+/// arclength.
+fn pushed_at_a_step(step: f64) -> Simulation {
+    let text = braidworm::scenario::EMBEDDED
+        .iter()
+        .find(|(n, _)| *n == "taper")
+        .expect("taper")
+        .1;
+    // the preset's linear taper gives way to the table
+    let text: String = text
+        .lines()
+        .filter(|l| {
+            !["end_radius", "taper_start", "taper_length"]
+                .iter()
+                .any(|k| l.starts_with(k))
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let table = format!(
+        "[[0.0, 0.15], [{step}, 0.15], [{}, 0.10], [3.0, 0.10]]",
+        step + 0.02
+    );
+    let overrides: Vec<(String, String)> = [
+        ("material.spring_preload", "0"),
+        ("ground.mu_static", "0"),
+        ("ground.mu_kinetic", "0"),
+        ("ground.incline_deg", "-10"),
+        ("control.controller", "\"oscillator\""),
+        ("control.amplitude", "0"),
+        ("solver.damping", "300"),
+        ("pipe.radius_table", &table),
+    ]
+    .iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect();
+    let scenario =
+        Scenario::from_toml_with_overrides(&text, "step", &overrides).expect("a valid scenario");
+    Simulation::from_scenario(&scenario).expect("builds")
+}
+
+/// A frictionless robot pushed downhill toward a steep step of the radius
+/// table slides at the terminal speed `g sin(incline) / b` until its head
+/// ring's nodes touch the step's face, which they do within their contact
+/// radius before their own arclength reaches the knot; then it comes to
+/// rest against it, the head ring's contact force balancing the push
+/// `m g sin(incline)` within 2 %. (The wall used to be the face's plane
+/// only once a node's arclength passed the knot, extended back: a node
+/// crossing it found itself 1.9 mm deep and was thrown back by ~1.75 mm
+/// in one substep, ~155 N, over and over.)
+#[test]
+fn a_robot_pushed_against_a_step_rests_on_it_with_the_push() {
+    // the head's nodes rest at s = 0.7961 m: 5.4 mm of clearance to the
+    // face for their 3 mm contact radius
+    let mut sim = pushed_at_a_step(0.8015);
+    let robot = sim.model.robots[0].clone();
+    let push = robot.total_mass * robot.params.gravity[0] as f64;
+    let b = robot.params.damping as f64;
+    let terminal = robot.params.gravity[0] as f64 / b;
+    assert!(push > 0.0 && terminal > 5e-3, "{push} N, {terminal} m/s");
+    let mut com = Vec::new();
+    let mut peak = 0.0f32;
+    for _ in 0..160 {
+        sim.step_frame();
+        let sample = sim.samples[0].last().expect("a frame");
+        com.push(sample.com[0]);
+        peak = peak.max(sample.route.expect("a route").peak_wall_force);
+    }
+    // sliding freely between 0.05 s and 0.15 s (frame 4 to frame 14)
+    let speed = (com[14] - com[4]) / 0.1;
+    assert!(
+        (speed - terminal).abs() < 0.01 * terminal,
+        "slides at {speed} m/s, g sin / b = {terminal} m/s"
+    );
+    // it never moves back, nor is struck
+    for (k, pair) in com.windows(2).enumerate() {
+        assert!(
+            pair[1] - pair[0] > -1e-6,
+            "frame {k}: back by {} m",
+            pair[0] - pair[1]
+        );
+    }
+    assert!(peak < 2.0, "a wall force of {peak} N on one node");
+    // at rest against the face, which pushes back on the head ring
+    let rest = (com[159] - com[149]) / 0.1;
+    assert!(rest.abs() < 0.02 * terminal, "still moving at {rest} m/s");
+    let head = sim.sensors.head_contact_force[0];
+    assert!(
+        (-head[0] as f64 - push).abs() < 0.02 * push,
+        "head ring contact force {head:?} N against a push of {push} N"
+    );
+}
