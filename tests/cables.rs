@@ -193,18 +193,7 @@ fn the_heading_and_contact_controllers_contract_the_cable_on_the_side_of_the_tur
 }
 
 fn refused(key_value: &str) -> String {
-    support::cli::run_args(&[
-        "run",
-        "prototype",
-        "--backend",
-        "cpu",
-        "--set",
-        key_value,
-        "--out",
-        &support::files::temp_dir("cables-refused").to_string_lossy(),
-    ])
-    .refused()
-    .to_string()
+    support::cli::refused_prototype_setting("cables-refused", key_value)
 }
 
 #[test]

@@ -270,18 +270,7 @@ fn the_oscillators_direction_reverses_the_crawl() {
 }
 
 fn refused(key_value: &str) -> String {
-    support::cli::run_args(&[
-        "run",
-        "prototype",
-        "--backend",
-        "cpu",
-        "--set",
-        key_value,
-        "--out",
-        &support::files::temp_dir("control-refused").to_string_lossy(),
-    ])
-    .refused()
-    .to_string()
+    support::cli::refused_prototype_setting("control-refused", key_value)
 }
 
 #[test]

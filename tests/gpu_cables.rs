@@ -72,19 +72,7 @@ fn longitudinal_cables_run_on_the_gpu_as_on_the_cpu() {
     let mut cpu = Simulation::new(model, h, substeps);
     cpu.try_step_frames(FRAMES).expect("CPU frames");
     gpu.try_step_frames(FRAMES).expect("GPU frames");
-    let robots = cpu.model.robots.len();
-    let mut worst = 0.0f64;
-    for r in 0..robots {
-        assert_eq!(cpu.samples[r].len(), FRAMES as usize, "robot {r}");
-        assert_eq!(gpu.samples[r].len(), FRAMES as usize, "robot {r}");
-        for (a, b) in cpu.samples[r].iter().zip(&gpu.samples[r]) {
-            let d = (0..3)
-                .map(|i| (a.com[i] - b.com[i]).abs())
-                .fold(0.0, f64::max);
-            worst = worst.max(d);
-        }
-    }
-    println!("largest centre-of-mass difference, CPU vs GPU: {worst:e} m");
+    let worst = support::parity::worst_com_difference(&cpu, &gpu, FRAMES as usize);
     assert!(worst < 1e-6, "{worst} m");
     // the cables pulled: some are taut, with a stroke and a tension
     let taut = (0..cpu.model.hoops.len())
@@ -92,17 +80,6 @@ fn longitudinal_cables_run_on_the_gpu_as_on_the_cpu() {
         .count();
     assert!(taut >= 3, "{taut} taut cables");
     if ctx.info.device_type == wgpu::DeviceType::Cpu {
-        assert_eq!(cpu.state.hoop_command, gpu.state.hoop_command, "commands");
-        assert_eq!(
-            format!("{:?}", cpu.sensors),
-            format!("{:?}", gpu.sensors),
-            "sensors"
-        );
-        for r in 0..robots {
-            assert_eq!(
-                cpu.sensor_log[r], gpu.sensor_log[r],
-                "robot {r}: sensor log"
-            );
-        }
+        support::parity::assert_same_control_bits(&cpu, &gpu);
     }
 }

@@ -71,18 +71,7 @@ fn a_batch_of_256_robots_with_different_gains_runs_closed_loop_on_the_gpu_as_on_
     assert_eq!(report, 2 * rings + gpu.model.hoops.len());
     assert!(16 * report < 4 * 16 * gpu.model.node_count() / 10);
     let bitwise = ctx.info.device_type == wgpu::DeviceType::Cpu;
-    let mut worst = 0.0f64;
-    for r in 0..ROBOTS {
-        assert_eq!(cpu.samples[r].len(), FRAMES as usize, "robot {r}");
-        assert_eq!(gpu.samples[r].len(), FRAMES as usize, "robot {r}");
-        for (a, b) in cpu.samples[r].iter().zip(&gpu.samples[r]) {
-            let d = (0..3)
-                .map(|i| (a.com[i] - b.com[i]).abs())
-                .fold(0.0, f64::max);
-            worst = worst.max(d);
-        }
-    }
-    println!("largest centre-of-mass difference, CPU vs GPU: {worst:e} m");
+    let worst = support::parity::worst_com_difference(&cpu, &gpu, FRAMES as usize);
     assert!(worst < 1e-3, "{worst} m");
     // the controllers saw different sensors and commanded differently
     let commands: std::collections::BTreeSet<Vec<u32>> = (0..ROBOTS)
@@ -100,21 +89,8 @@ fn a_batch_of_256_robots_with_different_gains_runs_closed_loop_on_the_gpu_as_on_
         commands.len()
     );
     if bitwise {
-        assert_eq!(cpu.state.hoop_command, gpu.state.hoop_command, "commands");
-        // (Debug text: the head rings' segment is NaN on both)
-        assert_eq!(
-            format!("{:?}", cpu.sensors),
-            format!("{:?}", gpu.sensors),
-            "sensors"
-        );
-        for r in 0..ROBOTS {
-            // every frame's sensors and commands, the ring centroids (head
-            // and tail positions) among them: the trajectories' bits (the
-            // centre of mass is reduced in another order, ~1e-8 m apart)
-            assert_eq!(
-                cpu.sensor_log[r], gpu.sensor_log[r],
-                "robot {r}: sensor log"
-            );
-        }
+        // every frame's sensors and commands: the trajectories' bits (the
+        // centre of mass is reduced in another order, ~1e-8 m apart)
+        support::parity::assert_same_control_bits(&cpu, &gpu);
     }
 }

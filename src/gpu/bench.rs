@@ -119,6 +119,33 @@ pub struct BenchCase {
     pub control_cost: Option<f64>,
 }
 
+impl BenchCase {
+    /// The case of `frames` frames of `batch` on `backend` whose median run
+    /// took `wall` s: its throughputs, with no device bytes, GPU ratio or
+    /// control fields.
+    fn measured(backend: &str, batch: &BenchBatch, frames: u32, wall: f64) -> Self {
+        let variants = batch.model.robots.len();
+        let nodes = batch.model.node_count();
+        let work = nodes as f64 * batch.substeps_per_frame as f64 * frames as f64;
+        let simulated = variants as f64 * batch.frame_dt * frames as f64;
+        BenchCase {
+            backend: backend.to_string(),
+            variants,
+            nodes,
+            substep_s: batch.substep.seconds,
+            substeps_per_frame: batch.substeps_per_frame,
+            frames,
+            median_wall_s: wall,
+            node_substeps_per_s: work / wall.max(1e-12),
+            robot_seconds_per_wall_s: simulated / wall.max(1e-12),
+            device_bytes_per_node: None,
+            gpu_over_cpu: None,
+            control: None,
+            control_cost: None,
+        }
+    }
+}
+
 /// The bench's batch and the substep it runs at.
 #[derive(Debug, Clone)]
 pub struct BenchBatch {
@@ -288,38 +315,24 @@ pub fn run_bench(
     for &variants in &config.variants {
         let batch = bench_batch(variants)?;
         substep(variants, &batch.substep);
-        let (model, h, substeps, frame_dt) = (
-            batch.model,
+        let (model, h, substeps) = (
+            &batch.model,
             batch.substep.seconds,
             batch.substeps_per_frame,
-            batch.frame_dt,
         );
-        let work = model.node_count() as f64 * substeps as f64 * config.frames as f64;
-        let simulated = variants as f64 * frame_dt * config.frames as f64;
         let case = |backend: &str, wall: f64, bytes: Option<f64>| BenchCase {
-            backend: backend.to_string(),
-            variants,
-            nodes: model.node_count(),
-            substep_s: h,
-            substeps_per_frame: substeps,
-            frames: config.frames,
-            median_wall_s: wall,
-            node_substeps_per_s: work / wall.max(1e-12),
-            robot_seconds_per_wall_s: simulated / wall.max(1e-12),
             device_bytes_per_node: bytes,
-            gpu_over_cpu: None,
-            control: None,
-            control_cost: None,
+            ..BenchCase::measured(backend, &batch, config.frames, wall)
         };
         let mut cpu_case = None;
         if config.cpu {
-            let c = case("cpu", time_cpu(&model, h, substeps, config), None);
+            let c = case("cpu", time_cpu(model, h, substeps, config), None);
             progress(&c);
             cpu_case = Some(c);
         }
         if config.gpu {
             let (ctx, kernels) = gpu.ok_or(BenchError::NoGpu)?;
-            let (wall, bytes) = time_gpu(ctx, kernels, &model, h, substeps, config)?;
+            let (wall, bytes) = time_gpu(ctx, kernels, model, h, substeps, config)?;
             let mut g = case("gpu", wall, Some(bytes));
             g.gpu_over_cpu = cpu_case
                 .as_ref()
@@ -358,24 +371,10 @@ fn control_cases(
             let batch = bench_batch_with(variants, extra)?;
             let wall = time_simulation(&batch, device, config)?;
             let baseline_wall = *baseline.get_or_insert(wall);
-            let work = batch.model.node_count() as f64
-                * batch.substeps_per_frame as f64
-                * config.frames as f64;
-            let simulated = variants as f64 * batch.frame_dt * config.frames as f64;
             let c = BenchCase {
-                backend: backend.to_string(),
-                variants,
-                nodes: batch.model.node_count(),
-                substep_s: batch.substep.seconds,
-                substeps_per_frame: batch.substeps_per_frame,
-                frames: config.frames,
-                median_wall_s: wall,
-                node_substeps_per_s: work / wall.max(1e-12),
-                robot_seconds_per_wall_s: simulated / wall.max(1e-12),
-                device_bytes_per_node: None,
-                gpu_over_cpu: None,
                 control: Some(name.to_string()),
                 control_cost: Some(wall / baseline_wall.max(1e-12) - 1.0),
+                ..BenchCase::measured(backend, &batch, config.frames, wall)
             };
             progress(&c);
             cases.push(c);

@@ -64,6 +64,26 @@ pub fn run_args(args: &[&str]) -> Run {
     run(braidworm().args(args))
 }
 
+/// The one line of stderr of `braidworm run prototype --backend cpu --set
+/// KEY_VALUE` (into a temporary folder named `folder`), which must be
+/// refused: exit 2 and one line ([`Run::refused`]).
+#[track_caller]
+pub fn refused_prototype_setting(folder: &str, key_value: &str) -> String {
+    let out = crate::support::files::temp_dir(folder);
+    run_args(&[
+        "run",
+        "prototype",
+        "--backend",
+        "cpu",
+        "--set",
+        key_value,
+        "--out",
+        &out.to_string_lossy(),
+    ])
+    .refused()
+    .to_string()
+}
+
 /// Runs `cmd` and panics, showing both streams, unless it exits with 3
 /// (completed, a robot failed: [`Run::robot_failed`]).
 #[track_caller]

@@ -8,6 +8,8 @@
 //!   JSON, CSV, PNG sizes), listing folders;
 //! - [`gpu`]: one device (and compiled kernels) per test binary, or a skip
 //!   unless `BRAIDWORM_REQUIRE_GPU=1`;
+//! - [`parity`]: a CPU and a GPU simulation of one batch compared (centre
+//!   of mass per frame; commands, sensors and sensor logs bit for bit);
 //! - [`scenarios`]: embedded scenarios with `--set`-style overrides and
 //!   their models;
 //! - [`state`]: deterministic noise, perturbed states, vector norms;
@@ -21,6 +23,7 @@
 pub mod cli;
 pub mod files;
 pub mod gpu;
+pub mod parity;
 pub mod scenarios;
 pub mod state;
 pub mod wgsl;
