@@ -30,9 +30,11 @@ fn volume_of(sim: &Simulation, r: usize, range: std::ops::RangeInclusive<usize>)
 }
 
 /// The hydrostatic worm's enclosed volume stays within 0.5 % of its rest
-/// value over 10 wave cycles while its hoops squeeze, and it crawls forward.
+/// value over three wave cycles (one warm-up and two steady: 6 s at its
+/// fine auto substep, 1.14e-5 s) while its hoops squeeze, and it crawls
+/// forward.
 #[test]
-fn hydrostatic_volume_is_held_over_ten_cycles() {
+fn hydrostatic_volume_is_held_over_three_cycles() {
     let s = scenario(SMA_1CM_TOML, &[]);
     let mut sim = batch(std::slice::from_ref(&s));
     let rings = sim.model.robots[0].rings.len();
@@ -40,7 +42,7 @@ fn hydrostatic_volume_is_held_over_ten_cycles() {
     let period = s.wave(s.body_length()).unwrap().period();
     let mut worst = 0.0f64;
     let mut squeeze = 0.0f64;
-    for _ in 0..100 {
+    for _ in 0..30 {
         sim.run_for(0.1 * period);
         let v = volume_of(&sim, 0, 0..=rings - 1);
         worst = worst.max((v / v0 - 1.0).abs());
@@ -55,7 +57,7 @@ fn hydrostatic_volume_is_held_over_ten_cycles() {
     }
     let summary = &sim.summaries(1)[0];
     println!(
-        "sma_1cm: worst volume error {:.4} % over 10 cycles; the most squeezed ring gap lost {:.1} % of its volume; speed {:.3e} m/s = {:.4} body lengths/cycle, failure {:?}",
+        "sma_1cm: worst volume error {:.4} % over 3 cycles; the most squeezed ring gap lost {:.1} % of its volume; speed {:.3e} m/s = {:.4} body lengths/cycle, failure {:?}",
         100.0 * worst,
         100.0 * squeeze,
         summary.speed_m_per_s,

@@ -1,14 +1,16 @@
 //! Accuracy at the auto substep (issue 13; docs/physics.md "Choosing the
 //! substep"): at `solver.substep = "auto"` the speed must lie within 2 % of
 //! a Richardson estimate of its h -> 0 limit from finer runs, and the
-//! largest strand strain below 0.5 %, for every shipped scenario and for
-//! the prototype with a finer mesh (24 strands per family). The shipped scenarios run `braidworm converge` (h, h/2, h/4;
-//! the estimate from the three, or the h/4 value where they do not
-//! converge monotonically); the finer meshes, which need a finer step and
-//! cost several times more, compare h with h/2 only (the estimate
-//! `f(h/2) + (f(h/2) - f(h)) / 3` of a second-order error). Each run is one
-//! warm-up and one steady cycle: the speed over one cycle scatters by about
-//! 1 % between nearby substeps (stick-slip), which the 2 % bound covers.
+//! largest strand strain below 0.5 %, for the shipped scenarios and for the
+//! prototype with a finer mesh (24 strands per family). The prototype runs
+//! `braidworm converge` (h, h/2, h/4; the estimate from the three, or the
+//! h/4 value where they do not converge monotonically: its stick-slip gait
+//! scatters by about 1.5 % between nearby substeps); `segmented_2d` too,
+//! over its shipped duration (the planar chain is cheap). The others, which
+//! converge smoothly (water_main, hydraulic) or cost several times more
+//! (the finer mesh), compare h with h/2 only, the two runs side by side on
+//! two threads (the estimate `f(h/2) + (f(h/2) - f(h)) / 3` of a
+//! second-order error). Each run is one warm-up and one steady cycle.
 //!
 //! Not here yet: `continuous` (every ring a cable) and `sma_1cm` (the
 //! hydrostat) converge slowly and monotonically, and sit 3 % from their
@@ -65,9 +67,8 @@ fn figure(report: &serde_json::Value, name: &str) -> (Vec<f64>, f64) {
     (values, f["relative_error"].as_f64().unwrap())
 }
 
-/// One warm-up cycle and one steady cycle of `name` (its wave period
-/// from the scenario).
-fn two_cycles(name: &str, overrides: &[(&str, &str)]) -> String {
+/// The embedded scenario `name` with `overrides`.
+fn embedded(name: &str, overrides: &[(&str, &str)]) -> braidworm::scenario::Scenario {
     let text = braidworm::scenario::EMBEDDED
         .iter()
         .find(|(n, _)| *n == name)
@@ -77,8 +78,13 @@ fn two_cycles(name: &str, overrides: &[(&str, &str)]) -> String {
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
-    let s =
-        braidworm::scenario::Scenario::from_toml_with_overrides(text, name, &overrides).unwrap();
+    braidworm::scenario::Scenario::from_toml_with_overrides(text, name, &overrides).unwrap()
+}
+
+/// One warm-up cycle and one steady cycle of `name` (its wave period
+/// from the scenario).
+fn two_cycles(name: &str, overrides: &[(&str, &str)]) -> String {
+    let s = embedded(name, overrides);
     let period = s.wave(s.body_length()).unwrap().period();
     let frames = (2.0 * period / s.solver.frame_dt).ceil() + 1.0;
     format!("{}", frames * s.solver.frame_dt)
@@ -125,26 +131,33 @@ fn segmented_chain_is_converged_at_auto() {
 
 #[test]
 fn water_main_is_converged_at_auto() {
-    converged_at_auto("water_main");
+    half_step_converged_at_auto("water_main", &[]);
 }
 
 #[test]
 fn hydraulic_is_converged_at_auto() {
-    converged_at_auto("hydraulic");
+    half_step_converged_at_auto("hydraulic", &[]);
 }
 
-/// `braidworm run` of the prototype with `overrides` at substep `h` (None:
+/// `braidworm run NAME --threads 1` with `overrides` at substep `h` (None:
 /// auto): (speed m/s, largest strand strain, the substep).
-fn run_at(overrides: &[(&str, &str)], h: Option<f64>, duration: &str) -> (f64, f64, f64) {
+fn run_at(
+    name: &str,
+    overrides: &[(&str, &str)],
+    h: Option<f64>,
+    duration: &str,
+) -> (f64, f64, f64) {
     let dir = temp_dir(&format!(
-        "convergence-run-{}",
+        "convergence-run-{name}-{}",
         h.map_or(0.0, |h| h * 1e9) as u64
     ));
     let mut args: Vec<String> = vec![
         "run".into(),
-        "prototype".into(),
+        name.into(),
         "--backend".into(),
         "cpu".into(),
+        "--threads".into(),
+        "1".into(),
     ];
     for (k, v) in overrides {
         args.push("--set".into());
@@ -171,28 +184,36 @@ fn run_at(overrides: &[(&str, &str)], h: Option<f64>, duration: &str) -> (f64, f
     )
 }
 
-fn finer_mesh_converged_at_auto(overrides: &[(&str, &str)]) {
-    let duration = two_cycles("prototype", overrides);
-    let (v1, strain1, h) = run_at(overrides, None, &duration);
-    let (v2, strain2, _) = run_at(overrides, Some(h / 2.0), &duration);
+/// Scenario `name` with `overrides` at the auto substep h and at h/2, the
+/// two side by side: the speed within 2 % of the second-order estimate,
+/// the strain below 0.5 % and falling.
+fn half_step_converged_at_auto(name: &str, overrides: &[(&str, &str)]) {
+    let duration = two_cycles(name, overrides);
+    let h = embedded(name, overrides).substep();
+    let ((v1, strain1, h1), (v2, strain2, _)) = std::thread::scope(|scope| {
+        let half = scope.spawn(|| run_at(name, overrides, Some(h / 2.0), &duration));
+        let auto = run_at(name, overrides, None, &duration);
+        (auto, half.join().unwrap())
+    });
+    assert_eq!(h1, h, "the auto substep");
     let estimate = v2 + (v2 - v1) / 3.0;
     let error = v1 / estimate - 1.0;
     println!(
-        "{overrides:?}: h = {h:e} s: speed {v1} m/s, at h/2 {v2}; estimate {estimate}, error {:.2} %; strain {strain1}, {strain2}",
+        "{name} {overrides:?}: h = {h:e} s: speed {v1} m/s, at h/2 {v2}; estimate {estimate}, error {:.2} %; strain {strain1}, {strain2}",
         100.0 * error
     );
     assert!(
         error.abs() <= 0.02,
-        "{overrides:?}: error at auto {:.2} %",
+        "{name} {overrides:?}: error at auto {:.2} %",
         100.0 * error
     );
     assert!(
         strain1 < 0.005 && strain2 < strain1,
-        "{overrides:?}: strain {strain1}, {strain2}"
+        "{name} {overrides:?}: strain {strain1}, {strain2}"
     );
 }
 
 #[test]
 fn twenty_four_strands_per_family_converged_at_auto() {
-    finer_mesh_converged_at_auto(&[("geometry.strands_per_family", "24")]);
+    half_step_converged_at_auto("prototype", &[("geometry.strands_per_family", "24")]);
 }

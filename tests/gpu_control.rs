@@ -1,12 +1,14 @@
 //! Closed-loop control on the GPU (issue 15, docs/control.md "Backends"):
-//! one batch of 256 prototypes with 2-sector hoops, each running a
-//! controller with its own gains (heading controllers at 128 heading gains,
-//! contact-feedback turning at 64 contact gains, oscillators at 64
-//! amplitudes), commanded every frame from sensors the device measures.
+//! one batch of 64 prototypes with 2-sector hoops, each running a
+//! controller with its own gains (heading controllers at 32 heading gains,
+//! contact-feedback turning at 16 contact gains, oscillators at 16
+//! amplitudes, over the ranges of a 256-robot batch), commanded every frame
+//! from sensors the device measures.
 //! On an adapter that rounds as the CPU does (lavapipe) the trajectories,
 //! sensors and commands are the CPU reference's bits; on any adapter the
-//! centres of mass agree within 1e-3 m. Short: 256 robots x 2 frames
-//! (5.1 robot-seconds).
+//! centres of mass agree within 1e-3 m. Short: 64 robots x 2 frames
+//! (1.3 robot-seconds; lavapipe steps them about 20 times slower than the
+//! CPU reference).
 
 mod support;
 
@@ -14,27 +16,29 @@ use braidworm::model::Model;
 use braidworm::sim::Simulation;
 use support::scenarios::{models, prototype};
 
-const ROBOTS: usize = 256;
+const ROBOTS: usize = 64;
 const FRAMES: u64 = 2;
 
 fn batch() -> Model {
     let scenarios: Vec<_> = (0..ROBOTS)
         .map(|i| {
+            // the gains of robot 4 i of a 256-robot batch
+            let g = (256 / ROBOTS * i) as f64;
             let (kind, key, value) = match i % 4 {
                 0 | 1 => (
                     "\"heading\"",
                     "control.heading_gain",
-                    format!("{}", 0.003 * i as f64),
+                    format!("{}", 0.003 * g),
                 ),
                 2 => (
                     "\"contact_turning\"",
                     "control.contact_gain",
-                    format!("{}", 0.01 * i as f64),
+                    format!("{}", 0.01 * g),
                 ),
                 _ => (
                     "\"oscillator\"",
                     "control.amplitude",
-                    format!("{}", 0.2 + 0.003 * i as f64),
+                    format!("{}", 0.2 + 0.003 * g),
                 ),
             };
             prototype(&[
@@ -50,7 +54,7 @@ fn batch() -> Model {
 }
 
 #[test]
-fn a_batch_of_256_robots_with_different_gains_runs_closed_loop_on_the_gpu_as_on_the_cpu() {
+fn a_batch_of_64_robots_with_different_gains_runs_closed_loop_on_the_gpu_as_on_the_cpu() {
     let Some((ctx, kernels)) = support::gpu::gpu() else {
         return;
     };

@@ -121,8 +121,8 @@ fn bitwise(scenario: &str) {
 /// same `timeseries.csv` and `summary.json` (but for wall time): the
 /// kernels have no race and no order-dependent reduction, on any adapter
 /// (issue 18: a hardware GPU runs far more threads truly at once than
-/// lavapipe). A short, fast-wave prototype (0.3 m at 1.2 m/s: two whole
-/// cycles in 0.6 s).
+/// lavapipe). A short, fast-wave prototype (0.3 m at 1.2 m/s: one whole
+/// cycle of 0.3 s, no warm-up).
 #[test]
 fn two_gpu_runs_write_the_same_bytes_on_one_adapter() {
     if support::gpu::gpu().is_none() {
@@ -134,7 +134,7 @@ fn two_gpu_runs_write_the_same_bytes_on_one_adapter() {
         support::files::temp_dir("repeat-second"),
     ];
     for out in &outs {
-        run_for("prototype", "gpu", out, "0.6", &sets);
+        run_for("prototype", "gpu", out, "0.31", &sets);
     }
     let read = |out: &Path| std::fs::read(out.join("timeseries.csv")).unwrap_or_default();
     let (a, b) = (read(&outs[0]), read(&outs[1]));

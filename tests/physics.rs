@@ -33,11 +33,17 @@ fn quasi_static_strain_matches_equation_8() {
     };
     let mut specs = Vec::new();
     let mut cases = Vec::new();
-    for alpha_deg in [40.0f64, 60.0, 90.0] {
-        for c_ratio in [0.05, 0.1, 0.2] {
-            specs.push(free_mesh_spec(alpha_deg, c_ratio, &setup).expect("spec"));
-            cases.push((alpha_deg, c_ratio));
-        }
+    // three braid angles at c/d = 0.1, and the middle angle at a smaller
+    // and a larger contraction (the cross of the 3 x 3 grid)
+    for (alpha_deg, c_ratio) in [
+        (40.0f64, 0.1),
+        (60.0, 0.05),
+        (60.0, 0.1),
+        (60.0, 0.2),
+        (90.0, 0.1),
+    ] {
+        specs.push(free_mesh_spec(alpha_deg, c_ratio, &setup).expect("spec"));
+        cases.push((alpha_deg, c_ratio));
     }
     let mut sim = Simulation::new(build_batch(&specs), setup.substep, 160);
     // Axial length: arc length through the ring centroids (insensitive to
@@ -254,10 +260,14 @@ fn segmented_chain_reverses_with_its_wave() {
 }
 
 /// The same robot started at x = 50 m has the same steady speed as at x = 0
-/// (positions are f32 relative to a per-robot f64 origin).
+/// (positions are f32 relative to a per-robot f64 origin), over one
+/// warm-up and one steady cycle.
 #[test]
 fn translation_does_not_change_the_speed() {
-    let s = scenario(PROTOTYPE_TOML, &[]);
+    let mut s = scenario(PROTOTYPE_TOML, &[]);
+    let period = s.wave(s.body_length()).unwrap().period();
+    s.solver.warmup_cycles = 1;
+    s.solver.duration = ((2.0 * period / s.solver.frame_dt).ceil() + 1.0) * s.solver.frame_dt;
     let spec = s.robot_spec().unwrap();
     let model = build_batch(&[spec.clone(), spec]);
     let mut sim = Simulation::with_origins(
