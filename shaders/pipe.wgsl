@@ -51,7 +51,15 @@ fn route_piece_nearest(at: u32, q: vec3<f32>) -> RouteNearest {
         let angle = w3.w;
         let u = w3.xyz;
         let v = w4.xyz;
-        var phi = atan2(dot(q, v), dot(q, u));
+        let qu = dot(q, u);
+        let qv = dot(q, v);
+        var phi = atan2(qv, qu);
+        // one Newton step on the polar angle (qv cos - qu sin = 0): the
+        // device's atan2 may be far less exact than f32 rounding (Vulkan
+        // allows 4096 ulp; on lavapipe ~1e-6 rad was seen), and on a steep
+        // radius profile an arclength error of R_b times that moves the
+        // wall by R' times it (tests/gpu_route.rs)
+        phi += (qv * cos(phi) - qu * sin(phi)) / (qu * cos(phi) + qv * sin(phi));
         if phi < 0.0 {
             phi += 6.2831853;
         }
@@ -173,6 +181,81 @@ fn route_table_wall(route: RouteBlock, s: f32, rho: f32) -> vec3<f32> {
     return vec3<f32>(0.0, -profile.y / norm, 1.0 / norm);
 }
 
+/// An hourglass's wall nearest to the point `(s, rho)` of the meridian
+/// half-plane (src/route.rs `Profile::wall`): the signed distance to the
+/// curve `rho = R(s)` (> 0 outside the tube) and the outward unit normal
+/// `(n_s, n_rho)`: the constant runs either side of the waist, then the
+/// waist within the vertical distance of `s`, sampled at
+/// HOURGLASS_SAMPLES + 1 points and refined by HOURGLASS_NEWTON steps of
+/// Newton's method on `g = (x - s) + (R(x) - rho) R'(x)`.
+fn route_hourglass_wall(route: RouteBlock, s: f32, rho: f32) -> vec3<f32> {
+    let p = route.profile_params;
+    let outer = p.x;
+    let centre = p.z;
+    let half = 0.5 * p.w;
+    let profile = route_radius(route, s);
+    let reach = abs(rho - profile.x);
+    let left = vec2<f32>(min(s, centre - half) - s, outer - rho);
+    let right = vec2<f32>(max(s, centre + half) - s, outer - rho);
+    var best = min(dot(left, left), dot(right, right));
+    // the slope of the curve at the nearest point so far (0 on the runs)
+    var foot_slope = 0.0;
+    let lo = max(s - reach, centre - half);
+    let hi = min(s + reach, centre + half);
+    if lo < hi {
+        let w = 6.2831853 / p.w;
+        let half_depth = 0.5 * (outer - p.y);
+        var start = lo;
+        var start_d2 = 3.0e38;
+        for (var i = 0u; i <= HOURGLASS_SAMPLES; i++) {
+            let xi = lo + (hi - lo) * f32(i) / f32(HOURGLASS_SAMPLES);
+            let d = vec2<f32>(xi - s, outer - half_depth * (1.0 + cos(w * (xi - centre))) - rho);
+            if dot(d, d) < start_d2 {
+                start = xi;
+                start_d2 = dot(d, d);
+            }
+        }
+        var x = start;
+        for (var i = 0u; i < HOURGLASS_NEWTON; i++) {
+            let sn = sin(w * (x - centre));
+            let c = cos(w * (x - centre));
+            let r = outer - half_depth * (1.0 + c);
+            let dr = half_depth * w * sn;
+            let g = (x - s) + (r - rho) * dr;
+            let dg = 1.0 + dr * dr + (r - rho) * half_depth * w * w * c;
+            if dg <= 0.0 {
+                break;
+            }
+            x = clamp(x - g / dg, lo, hi);
+        }
+        // the last iterate unless it is farther than the sample it
+        // started from (the direction wants the converged point)
+        var d = vec2<f32>(x - s, outer - half_depth * (1.0 + cos(w * (x - centre))) - rho);
+        if dot(d, d) > start_d2 {
+            x = start;
+            d = vec2<f32>(x - s, outer - half_depth * (1.0 + cos(w * (x - centre))) - rho);
+        }
+        if dot(d, d) < best {
+            best = dot(d, d);
+            foot_slope = half_depth * w * sin(w * (x - centre));
+        }
+    }
+    let distance = sqrt(best);
+    var sign = -1.0;
+    if rho < profile.x {
+        sign = 1.0;
+    }
+    if distance > 0.0 && is_finite_f32(distance) {
+        // the curve's normal at its nearest point (the offset is along it
+        // there; its own direction would carry the foot's f32 rounding
+        // over the distance)
+        let norm = sqrt(1.0 + foot_slope * foot_slope);
+        return vec3<f32>(-sign * distance, -foot_slope / norm, 1.0 / norm);
+    }
+    let norm = sqrt(1.0 + profile.y * profile.y);
+    return vec3<f32>(0.0, -profile.y / norm, 1.0 / norm);
+}
+
 /// The largest wall normal force on one of this thread's nodes of a
 /// route robot so far in the frame, N (src/cpu/pipe.rs `route` records
 /// the robot's in `State::wall_peak_force`): set when a frame begins
@@ -252,18 +335,24 @@ fn route_node(robot: RobotTable, n: u32, h: f32) -> bool {
     var normal: vec3<f32>;
     var penetration: f32;
     var meridian: vec3<f32>;
-    if route.profile == PROFILE_TABLE {
-        // the nearest point of the table's polyline in the meridian plane
-        let wall = route_table_wall(route, s, rho);
-        normal = wall.y * tangent + wall.z * e_rho;
-        penetration = wall.x + robot.contact_radius;
-        meridian = wall.z * tangent - wall.y * e_rho;
-    } else {
+    if route.profile == PROFILE_CONSTANT {
         let profile = route_radius(route, s);
         let norm = sqrt(1.0 + profile.y * profile.y);
         normal = (e_rho - profile.y * tangent) / norm;
         penetration = (rho - profile.x) / norm + robot.contact_radius;
         meridian = (tangent + profile.y * e_rho) / norm;
+    } else {
+        // the nearest point of the table's polyline or the hourglass's
+        // curve in the meridian plane
+        var wall: vec3<f32>;
+        if route.profile == PROFILE_TABLE {
+            wall = route_table_wall(route, s, rho);
+        } else {
+            wall = route_hourglass_wall(route, s, rho);
+        }
+        normal = wall.y * tangent + wall.z * e_rho;
+        penetration = wall.x + robot.contact_radius;
+        meridian = wall.z * tangent - wall.y * e_rho;
     }
     if penetration <= 0.0 || !is_finite_f32(penetration) {
         return false;

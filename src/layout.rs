@@ -190,6 +190,12 @@ shared_consts! {
     PROFILE_TABLE: u32 = 1;
     /// Route radius profile: an hourglass (raised cosine).
     PROFILE_HOURGLASS: u32 = 2;
+    /// Samples of an hourglass's waist within reach of a node before
+    /// Newton's method refines its nearest point (src/route.rs
+    /// `Profile::wall`, shaders/pipe.wgsl `route_hourglass_wall`).
+    HOURGLASS_SAMPLES: u32 = 8;
+    /// Newton steps on the nearest point of an hourglass's waist.
+    HOURGLASS_NEWTON: u32 = 4;
     /// Per-node ring table entry of a node that is on no ring.
     NOT_ON_A_RING: u32 = u32::MAX;
     /// Hoop flag: the path closes on itself.

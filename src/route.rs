@@ -21,6 +21,7 @@
 //! radius and helix curvature radius above the pipe radius, helix turns
 //! farther apart than the pipe's width) this point is unique.
 
+use crate::layout::{HOURGLASS_NEWTON, HOURGLASS_SAMPLES};
 use glam::{DQuat, DVec3};
 
 /// One piece of the centreline.
@@ -142,30 +143,27 @@ impl Profile {
         }
     }
 
-    /// A table's wall nearest to the point `(s, rho)` of the meridian
-    /// half-plane (arclength, distance from the centreline): the signed
-    /// distance to the polyline `rho = R(s)` (> 0 outside the tube) and the
-    /// outward unit normal `(n_s, n_rho)` there; `None` for the smooth
-    /// profiles. Every segment (and the constant runs beyond the ends)
-    /// counts, not only the one `s` lies in: a node behind a steep step is
-    /// within its contact radius of the step's face before its own `s`
-    /// reaches it, and the face's plane extended back past the knot would
-    /// put a node that just crosses it deep inside.
-    pub fn table_wall(&self, s: f64, rho: f64) -> Option<(f64, f64, f64)> {
-        let Profile::Table(knots) = self else {
-            return None;
-        };
+    /// The wall nearest to the point `(s, rho)` of the meridian half-plane
+    /// (arclength, distance from the centreline) for a radius table or an
+    /// hourglass: the signed distance to the profile's curve `rho = R(s)`
+    /// (> 0 outside the tube) and the outward unit normal `(n_s, n_rho)`
+    /// there; `None` for a constant radius (the cylinder's own formula is
+    /// exact). The nearest point is searched over the whole curve within
+    /// reach, not only at the node's own `s`: a node behind a table's steep
+    /// step is within its contact radius of the step's face before its own
+    /// `s` reaches it, and the face's plane extended back past the knot
+    /// would put a node that just crosses it deep inside; on an hourglass
+    /// the tangent cone at the node's `s` is off the curve by its curvature
+    /// (docs/physics.md, "Pipe routes").
+    pub fn wall(&self, s: f64, rho: f64) -> Option<(f64, f64, f64)> {
         let (radius, slope) = self.radius(s);
-        let inside = rho < radius;
-        // the polyline is a graph over s: its nearest point is within the
-        // vertical distance, so only knots within it of s can matter
+        // the curve is a graph over s: its nearest point is within the
+        // vertical distance, so only the part within it of s can matter
         let reach = (rho - radius).abs();
-        let lo = knots.partition_point(|&(ks, _)| ks < s - reach);
-        let hi = knots.partition_point(|&(ks, _)| ks <= s + reach);
-        let first = knots[0];
-        let last = knots[knots.len() - 1];
-        // the constant runs beyond the ends, then each segment near s
+        // the nearest point so far: squared distance and offset (ds, drho),
+        // and an hourglass's slope there
         let mut best = (f64::INFINITY, 0.0, 0.0);
+        let mut foot_slope = 0.0;
         let mut consider = |ps: f64, pr: f64| {
             let (ds, dr) = (ps - s, pr - rho);
             let d2 = ds * ds + dr * dr;
@@ -173,19 +171,98 @@ impl Profile {
                 best = (d2, ds, dr);
             }
         };
-        consider(s.min(first.0), first.1);
-        consider(s.max(last.0), last.1);
-        for k in lo.saturating_sub(1)..(hi + 1).min(knots.len()) {
-            if k == 0 {
-                continue;
+        match self {
+            Profile::Constant(_) => return None,
+            Profile::Table(knots) => {
+                let lo = knots.partition_point(|&(ks, _)| ks < s - reach);
+                let hi = knots.partition_point(|&(ks, _)| ks <= s + reach);
+                let first = knots[0];
+                let last = knots[knots.len() - 1];
+                // the constant runs beyond the ends, then each segment near s
+                consider(s.min(first.0), first.1);
+                consider(s.max(last.0), last.1);
+                for k in lo.saturating_sub(1)..(hi + 1).min(knots.len()) {
+                    if k == 0 {
+                        continue;
+                    }
+                    let (a, b) = (knots[k - 1], knots[k]);
+                    let (es, er) = (b.0 - a.0, b.1 - a.1);
+                    let t =
+                        (((s - a.0) * es + (rho - a.1) * er) / (es * es + er * er)).clamp(0.0, 1.0);
+                    consider(a.0 + t * es, a.1 + t * er);
+                }
             }
-            let (a, b) = (knots[k - 1], knots[k]);
-            let (es, er) = (b.0 - a.0, b.1 - a.1);
-            let t = (((s - a.0) * es + (rho - a.1) * er) / (es * es + er * er)).clamp(0.0, 1.0);
-            consider(a.0 + t * es, a.1 + t * er);
+            &Profile::Hourglass {
+                radius: outer,
+                throat,
+                centre,
+                length,
+            } => {
+                let half = 0.5 * length;
+                // the constant runs either side of the waist
+                consider(s.min(centre - half), outer);
+                consider(s.max(centre + half), outer);
+                // the waist within reach: samples, then Newton's method on
+                // g = (x - s) + (R(x) - rho) R'(x) from the best of them
+                let lo = (s - reach).max(centre - half);
+                let hi = (s + reach).min(centre + half);
+                if lo < hi {
+                    let w = std::f64::consts::TAU / length;
+                    let half_depth = 0.5 * (outer - throat);
+                    let at = |x: f64| {
+                        let (sin, cos) = (w * (x - centre)).sin_cos();
+                        (
+                            outer - half_depth * (1.0 + cos),
+                            half_depth * w * sin,
+                            half_depth * w * w * cos,
+                        )
+                    };
+                    let d2_at = |x: f64| {
+                        let r = at(x).0;
+                        (x - s) * (x - s) + (r - rho) * (r - rho)
+                    };
+                    let mut start = (f64::INFINITY, lo);
+                    for i in 0..=HOURGLASS_SAMPLES {
+                        let xi = lo + (hi - lo) * i as f64 / HOURGLASS_SAMPLES as f64;
+                        let d2 = d2_at(xi);
+                        if d2 < start.0 {
+                            start = (d2, xi);
+                        }
+                    }
+                    let mut x = start.1;
+                    for _ in 0..HOURGLASS_NEWTON {
+                        let (r, dr, ddr) = at(x);
+                        let g = (x - s) + (r - rho) * dr;
+                        let dg = 1.0 + dr * dr + (r - rho) * ddr;
+                        if dg <= 0.0 {
+                            break;
+                        }
+                        x = (x - g / dg).clamp(lo, hi);
+                    }
+                    // the last iterate unless it is farther than the sample
+                    // it started from: the squared distance is flat at the
+                    // minimum, and the direction to the point wants the
+                    // converged one, not an earlier iterate as near to
+                    // rounding
+                    let x = if d2_at(x) <= start.0 { x } else { start.1 };
+                    let (r, dr, _) = at(x);
+                    if d2_at(x) < best.0 {
+                        best = (d2_at(x), x - s, r - rho);
+                        foot_slope = dr;
+                    }
+                }
+            }
         }
+        let inside = rho < radius;
         let distance = best.0.sqrt();
         let sign = if inside { 1.0 } else { -1.0 };
+        if let (Profile::Hourglass { .. }, true) = (self, distance > 0.0 && distance.is_finite()) {
+            // the curve's normal at its nearest point (the offset is along
+            // it there): the offset's own direction would carry the foot's
+            // rounding over the distance, (f32 on the GPU) 1e-7 m / 1e-3 m
+            let norm = (1.0 + foot_slope * foot_slope).sqrt();
+            return Some((-sign * distance, -foot_slope / norm, 1.0 / norm));
+        }
         if distance > 0.0 && distance.is_finite() {
             // from the point toward the wall inside, away from it outside
             Some((
@@ -773,25 +850,25 @@ mod tests {
         let step = Profile::Table(vec![(0.0, 0.15), (0.8, 0.15), (0.82, 0.1), (3.0, 0.1)]);
         let n = (1.0f64 + 2.5 * 2.5).sqrt();
         // 0.2 mm behind the knot, 3 mm inside the wall: 1.3 mm from the face
-        let (d, ns, nr) = step.table_wall(0.7998, 0.147).unwrap();
+        let (d, ns, nr) = step.wall(0.7998, 0.147).unwrap();
         assert!((d + (0.0002 * 2.5 + 0.003) / n).abs() < 1e-12, "{d}");
         assert!((ns - 2.5 / n).abs() < 1e-12 && (nr - 1.0 / n).abs() < 1e-12);
         // continuous across the knot
-        let a = step.table_wall(0.8 - 1e-9, 0.147).unwrap().0;
-        let b = step.table_wall(0.8 + 1e-9, 0.147).unwrap().0;
+        let a = step.wall(0.8 - 1e-9, 0.147).unwrap().0;
+        let b = step.wall(0.8 + 1e-9, 0.147).unwrap().0;
         assert!((a - b).abs() < 1e-8, "{a} {b}");
         // far from the step: the cylinder; outside it: positive
-        let (d, ns, nr) = step.table_wall(0.3, 0.149).unwrap();
+        let (d, ns, nr) = step.wall(0.3, 0.149).unwrap();
         assert!((d + 0.001).abs() < 1e-12 && ns.abs() < 1e-12 && (nr - 1.0).abs() < 1e-12);
-        assert!((step.table_wall(0.3, 0.152).unwrap().0 - 0.002).abs() < 1e-12);
+        assert!((step.wall(0.3, 0.152).unwrap().0 - 0.002).abs() < 1e-12);
         // in the middle of the face: the cone's distance
-        let (d, _, _) = step.table_wall(0.81, 0.12).unwrap();
+        let (d, _, _) = step.wall(0.81, 0.12).unwrap();
         assert!((d + 0.005 / n).abs() < 1e-12, "{d}");
         // a widening step's corner is rounded: the distance to the knot
         let wide = Profile::Table(vec![(1.0, 0.1), (1.01, 0.15)]);
-        let (d, _, _) = wide.table_wall(1.001, 0.099).unwrap();
+        let (d, _, _) = wide.wall(1.001, 0.099).unwrap();
         assert!((d + 2f64.sqrt() * 0.001).abs() < 1e-12, "{d}");
-        assert!(Profile::Constant(0.1).table_wall(0.0, 0.05).is_none());
+        assert!(Profile::Constant(0.1).wall(0.0, 0.05).is_none());
     }
 
     #[test]

@@ -83,6 +83,15 @@ fn taper() -> Route {
     )
 }
 
+/// A straight pipe of 3 m from x = -1 with `profile`.
+fn straight(profile: Profile) -> Route {
+    Route::build(
+        DVec3::new(-1.0, 0.0, 0.0),
+        &[SectionSpec::Straight { length: 3.0 }],
+        profile,
+    )
+}
+
 /// One node case: the route, the node's build-frame position (a point on
 /// the wall's contact surface moved by `depth` along the outward radial
 /// direction at arclength `s`, around the centreline by `around` rad),
@@ -111,6 +120,18 @@ fn cases() -> Vec<Case> {
         throat: 0.12,
         centre: 1.5,
         length: 0.6,
+    };
+    let steep = Profile::Hourglass {
+        radius: 0.15,
+        throat: 0.1,
+        centre: 1.0,
+        length: 0.2,
+    };
+    let steep_bend = Profile::Hourglass {
+        radius: 0.15,
+        throat: 0.1,
+        centre: 1.5,
+        length: 0.2,
     };
     vec![
         // the bend at 45 degrees: outer wall (sticks), inner wall (slides)
@@ -150,6 +171,19 @@ fn cases() -> Vec<Case> {
         // a taper's cone and an hourglass's waist
         c(taper(), 1.2, -FRAC_PI_2, 2e-4, 4e-4, [32, 0]),
         c(elbow(glass), 1.45, 1.1, 2e-4, 4e-4, [0, 0]),
+        // a steep hourglass (R' up to 0.79): its curve's nearest point,
+        // off the node's own s, near the knee, the throat, and on the bend
+        c(
+            straight(steep.clone()),
+            0.91,
+            -FRAC_PI_2,
+            3e-4,
+            4e-4,
+            [32, 0],
+        ),
+        c(straight(steep.clone()), 1.03, 0.4, 3e-4, -4e-4, [0, 16]),
+        c(straight(steep.clone()), 1.0, 2.0, 2e-4, 4e-4, [0, 0]),
+        c(elbow(steep_bend), 1.47, -2.5, 3e-4, 4e-4, [64, 32]),
     ]
 }
 

@@ -362,6 +362,97 @@ fn node_on_a_taper_wall_slides_down_its_incline() {
     );
 }
 
+/// A point a distance `delta` along the normal of an hourglass's
+/// curve at `x` (closer than its curvature radius) has that point as
+/// its nearest: `wall` finds it to 1e-12, inside and outside, where
+/// the tangent cone at the point's own `s` is off by up to 1.7e-5 m.
+#[test]
+fn an_hourglass_wall_is_the_nearest_point_of_its_curve() {
+    // steep: R' up to 0.79, curvature radius 4 cm at the throat and knees
+    let glass = Profile::Hourglass {
+        radius: 0.15,
+        throat: 0.1,
+        centre: 1.0,
+        length: 0.2,
+    };
+    let mut cone_worst = 0.0f64;
+    for i in 0..=40 {
+        let x = 0.85 + 0.3 * i as f64 / 40.0;
+        let (r, slope) = glass.radius(x);
+        let norm = (1.0 + slope * slope).sqrt();
+        let (n_s, n_rho) = (-slope / norm, 1.0 / norm);
+        for delta in [0.003, 0.0005, -0.001] {
+            // delta > 0: inside the tube
+            let (s, rho) = (x - delta * n_s, r - delta * n_rho);
+            let (d, ns, nr) = glass.wall(s, rho).unwrap();
+            assert!((d + delta).abs() < 1e-12, "x {x}, delta {delta}: d {d}");
+            assert!(
+                (ns - n_s).abs() < 1e-9 && (nr - n_rho).abs() < 1e-9,
+                "x {x}: normal ({ns}, {nr}) against ({n_s}, {n_rho})"
+            );
+            let (rs, ds) = glass.radius(s);
+            let cone = (rho - rs) / (1.0 + ds * ds).sqrt();
+            cone_worst = cone_worst.max((cone + delta).abs());
+        }
+    }
+    assert!(cone_worst > 1e-5, "the cone's error {cone_worst}");
+    // the throat: the circle of its radius
+    let (d, ns, nr) = glass.wall(1.0, 0.097).unwrap();
+    assert!((d + 0.003).abs() < 1e-12 && ns.abs() < 1e-12 && (nr - 1.0).abs() < 1e-12);
+    // away from the waist: the cylinder
+    let (d, _, _) = glass.wall(0.5, 0.149).unwrap();
+    assert!((d + 0.001).abs() < 1e-12, "{d}");
+}
+
+/// A node on the bottom of a steep hourglass's waist (0.15 to 0.10 m over
+/// 0.2 m), between the throat and the knee, frictionless, gravity along the
+/// wall's outward normal at the point `x` it rests on: the wall is the
+/// curve's nearest point, so it holds the node with `m g` along that normal
+/// and the node stays put. (The tangent cone at the node's own `s`, r sin
+/// beta = 1.6 mm behind `x`, tilts the normal by about 0.05 rad there: the
+/// node slid along the wall.)
+#[test]
+fn node_on_an_hourglass_wall_rests_on_its_nearest_point() {
+    let r = default_params(wave(), 0.0).contact_radius as f64;
+    let glass = Profile::Hourglass {
+        radius: 0.15,
+        throat: 0.1,
+        centre: 1.0,
+        length: 0.2,
+    };
+    let x = 1.0 + 0.2 / 6.0;
+    let (radius, slope) = glass.radius(x);
+    let route = Route::build(
+        DVec3::new(-1.0, 0.0, 0.0),
+        &[SectionSpec::Straight { length: 2.0 }],
+        glass,
+    );
+    // the bottom line: s along +x from x = -1, e_rho = -z
+    let wall = DVec3::new(x - 1.0, 0.0, -radius);
+    let normal = DVec3::new(-slope, 0.0, -1.0).normalize(); // outward
+    let at = wall - normal * r;
+    let sim = run(node_in(route, at, normal * G as f64, (0.0, 0.0)), 1e-3, 20);
+    let moved = (position(&sim) - at).length();
+    assert!(moved < 1e-6, "moved {moved} m");
+    let force = sim.samples[0]
+        .last()
+        .unwrap()
+        .route
+        .unwrap()
+        .peak_wall_force as f64;
+    let expected = MASS * G as f64;
+    assert!(
+        (force - expected).abs() < 1e-3 * expected,
+        "wall force {force} N, m g = {expected} N"
+    );
+    let sensed = DVec3::from_array(sim.state.contact_force[0].map(f64::from)) / 10.0;
+    assert!(
+        (sensed + normal * expected).length() < 1e-3 * expected,
+        "sensed {sensed} N, -m g n = {} N",
+        -normal * expected
+    );
+}
+
 /// A device runs a simulation with a route on the GPU, without a
 /// warning: the batch steps the route's wall contact and measures the
 /// progress along it (tests/gpu_route.rs).

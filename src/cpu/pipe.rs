@@ -21,13 +21,14 @@
 //! `R(s)` of the profile, a cone of slope `R' = dR/ds` locally, whose
 //! inward normal in the meridian plane is `n = (e_rho - R' t) / sqrt(1 + R'^2)`.
 //! The penetration is `p = (rho - R(s)) / sqrt(1 + R'^2) + r` (exact for a
-//! torus, `R' = 0`, and for a cone). A table profile's wall is its
-//! polyline in the meridian plane `(s, rho)`: `p = r + d`, `d` the signed
-//! distance (> 0 outside) to the nearest point of any of its segments, `n`
-//! the unit direction to that point ([`crate::route::Profile::table_wall`]),
-//! so a node reaching a steep step touches its face, within `r`, before
-//! its own `s` gets there, and is not thrown back by the face's plane
-//! extended behind the knot. The node moves back by `p` along `n`;
+//! torus, `R' = 0`, and for a cone): the constant radius uses it. A table
+//! profile's and an hourglass's wall is its curve in the meridian plane
+//! `(s, rho)`: `p = r + d`, `d` the signed distance (> 0 outside) to the
+//! nearest point of the curve (any of a table's segments; an hourglass's
+//! waist by samples and Newton's method), `n` the unit direction to that
+//! point ([`crate::route::Profile::wall`]), so a node reaching a steep
+//! step touches its face, within `r`, before its own `s` gets there, and
+//! is not thrown back by the face's plane extended behind the knot. The node moves back by `p` along `n`;
 //! its motion along the wall's meridian `m = (t + R' e_rho) / sqrt(1 + R'^2)`
 //! (forward for the setae: toward the route's end) and around
 //! `e_theta = t x e_rho` sticks or slides by the same rule. The route is in
@@ -69,8 +70,9 @@ pub fn route_wall(route: &Route, q: DVec3, r: f64) -> Option<Wall> {
         return None;
     }
     let e_rho = radial / rho;
-    if let Some((depth, n_s, n_rho)) = route.profile.table_wall(near.s, rho) {
-        // the nearest point of the table's polyline in the meridian plane
+    if let Some((depth, n_s, n_rho)) = route.profile.wall(near.s, rho) {
+        // the nearest point of the table's polyline or the hourglass's
+        // curve in the meridian plane
         return Some(Wall {
             normal: n_s * near.tangent + n_rho * e_rho,
             penetration: depth + r,
