@@ -3,12 +3,17 @@
 //! longitudinal cables and then holds the new heading within 5 deg. A
 //! small fast robot (10 cm across, 25 cm long, 8 strands per family, one
 //! segment per bar, its wave at 0.3 m/s), so that it runs in CI time on
-//! the CPU reference at the auto substep (1e-4 s): 22 s simulated, about
-//! 25 s of wall time on one core. `examples/heading_cables.rs` runs the
-//! same robot and the prototype. The turn is not converged in the
-//! substep: at half of it the robot comes within 5 deg of the goal at
-//! 20.3 s instead of 13.4 s (docs/control.md), so this checks the auto
-//! substep's run only.
+//! the CPU reference at the auto substep (1e-4 s): 22 s simulated.
+//! `examples/heading_cables.rs` runs the same robot and the prototype.
+//!
+//! The turn is converged in the substep while the cable pulls fully (the
+//! second test: the heading at 8 s at the auto substep and at half of it),
+//! the approach to the goal is not: there the cable eases, the round body
+//! rolls about its long axis from one face of its footprint to another,
+//! and the reach time depends on where it lands (13.35 s at 1e-4 s, 20.28
+//! s at 5e-5 s, 12.63 s at 2.5e-5 s; docs/control.md,
+//! `examples/cable_roll.rs`). So the reach and the hold checked here are
+//! the auto substep's. Both tests: about 30 s of wall time on one core.
 
 use braidworm::sensors::BatchSensors;
 use braidworm::sim::Simulation;
@@ -37,11 +42,14 @@ const KEYS: &[(&str, &str)] = &[
     ),
 ];
 
-#[test]
-fn the_heading_controller_turns_a_robot_by_90_degrees_on_its_cables_and_holds_it() {
-    let s = support::scenarios::prototype(KEYS);
+/// The cycle-mean heading (deg) of the small robot run for `seconds` with
+/// `extra` keys: per frame from the end of the first wave cycle, the
+/// frame heading's mean over the cycle before it (the stride rocks the
+/// tail-to-head line by a few degrees within a cycle); and the frame, s.
+fn cycle_mean_heading(extra: &[(&str, &str)], seconds: f64) -> (Vec<f64>, Vec<f64>, f64) {
+    let keys: Vec<(&str, &str)> = KEYS.iter().chain(extra).copied().collect();
+    let s = support::scenarios::prototype(&keys);
     let mut sim = Simulation::from_scenario(&s).expect("simulation");
-    let seconds = 22.0;
     sim.run_for(seconds);
     assert!(sim.failed.iter().all(|f| !f), "the robot failed");
     let names = BatchSensors::names(&sim.model, &sim.sensor_map, 0);
@@ -51,14 +59,19 @@ fn the_heading_controller_turns_a_robot_by_90_degrees_on_its_cables_and_holds_it
         .map(|v| v[k].to_degrees())
         .collect();
     let frame = s.solver.frame_dt;
-    // the heading's mean over one wave cycle (the stride rocks the
-    // tail-to-head line by a few degrees within a cycle)
     let period = s.wave(s.body_length()).unwrap().period();
     let window = (period / frame).round() as usize;
     let mean: Vec<f64> = heading
         .windows(window)
         .map(|w| w.iter().sum::<f64>() / window as f64)
         .collect();
+    (mean, heading, frame)
+}
+
+#[test]
+fn the_heading_controller_turns_a_robot_by_90_degrees_on_its_cables_and_holds_it() {
+    let (mean, heading, frame) = cycle_mean_heading(&[], 22.0);
+    let window = heading.len() - mean.len() + 1;
     let reach = mean
         .iter()
         .position(|h| (h - 90.0).abs() < 5.0)
@@ -77,4 +90,30 @@ fn the_heading_controller_turns_a_robot_by_90_degrees_on_its_cables_and_holds_it
     assert!(reach as f64 * frame < 16.0, "{reach}");
     assert!(after > 5.0, "held for {after} s only");
     assert!(worst < 5.0, "{worst} deg");
+}
+
+/// While the cable pulls fully (the heading error above `1 / heading_gain`
+/// rad, the turn at `max_turn`) the turn is converged in the substep: the
+/// cycle-mean heading at 8 s at the auto substep (1e-4 s) and at half of
+/// it agree within 10 % (measured 52.99 and 52.25 deg, 1.4 %; 51.08 deg
+/// at 2.5e-5 s; docs/control.md, "Steering with cables"). What comes after,
+/// the approach to the goal, is not (the reach time above is the auto
+/// substep's only). 8 s at both substeps: about 20 s of wall time on one
+/// core.
+#[test]
+fn the_cables_full_pull_turns_the_robot_alike_at_half_the_substep() {
+    let at = |extra: &[(&str, &str)]| {
+        let (mean, _, frame) = cycle_mean_heading(extra, 8.0);
+        // the mean over the last whole cycle
+        let last = mean[mean.len() - 1];
+        println!("{extra:?}: cycle-mean heading at 8 s {last:.2} deg (frame {frame} s)");
+        last
+    };
+    let auto = at(&[]);
+    let half = at(&[("solver.substep", "5e-5")]);
+    assert!(auto > 40.0 && half > 40.0, "{auto} {half} deg: not turning");
+    assert!(
+        (auto - half).abs() < 0.1 * half,
+        "{auto} deg at the auto substep against {half} deg at half of it"
+    );
 }
