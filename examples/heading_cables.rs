@@ -12,7 +12,8 @@
 //! [OUT.png] [SUBSTEP_SCALE]` (default 60 s for the prototypes, the small
 //! robot always 22 s as in tests/steering.rs; `heading_cables.png`;
 //! SUBSTEP_SCALE 0.5 runs every robot at half its auto substep, the
-//! convergence check).
+//! convergence check: the small robot's turn agrees while its cable pulls
+//! fully, its reach time does not; `examples/cable_roll.rs` shows why).
 
 use braidworm::builder::build_batch;
 use braidworm::plot::{write_stacked_with_csv, LegendPosition, LineChart, Rgb, Series};

@@ -17,6 +17,12 @@
 //! docs for the figures). The frame must hold a whole number of substeps,
 //! so the chosen `h` is `frame_dt / ceil(frame_dt / h_bound)`.
 //!
+//! A longitudinal cable (`control.cables`) is rigid and not in the rule:
+//! pulling at full stroke it leaves the most strain of the rigid sets (the
+//! small robot of tests/steering.rs at the 1e-4 s cap: 2.6 %, 0.8 % and
+//! 0.3 % at h, h/2, h/4), while the heading it turns agrees within 1.4 %
+//! at h/2 (docs/control.md, "Steering with cables").
+//!
 //! Strand stretch is left out of `omega_max`: its chains are solved
 //! directly (src/cpu/stretch.rs), as stiff as they are. Volume chambers are
 //! left out too: one chamber is one constraint solved in one step, as near
