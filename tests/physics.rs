@@ -121,7 +121,7 @@ fn friction_on_an_incline_follows_coulomb() {
 }
 
 /// The prototype lying on the ground with no actuation settles and then its
-/// centre of mass creeps less than 1e-4 m in 10 s.
+/// centre of mass creeps less than 5e-5 m in 5 s.
 #[test]
 fn prototype_at_rest_does_not_creep() {
     let s = scenario(PROTOTYPE_TOML, &[("actuation.c_max", "0.0")]);
@@ -131,12 +131,12 @@ fn prototype_at_rest_does_not_creep() {
     // 0.11 mm between 5 and 10 s, 6 um between 10 and 15 s, then < 1 um)
     sim.run_for(10.0);
     let before = sim.samples[0].last().unwrap().com;
-    sim.run_for(10.0);
+    sim.run_for(5.0);
     let after = sim.samples[0].last().unwrap().com;
     let creep = DVec3::from_array(after) - DVec3::from_array(before);
-    println!("creep over 10 s: {creep:?} m");
+    println!("creep over 5 s: {creep:?} m");
     assert!(sim.samples[0].iter().all(|s| s.finite));
-    assert!(creep.length() < 1e-4, "centre of mass crept {creep:?} m");
+    assert!(creep.length() < 5e-5, "centre of mass crept {creep:?} m");
 }
 
 /// A free robot (no gravity, no ground) running its wave keeps its centre of
