@@ -12,6 +12,9 @@
 //! SUBSTEP_SCALE 0.5 runs at half of it; the keys override the robot's,
 //! e.g. `control.heading_gain=2`; the cables always run from ring 0 to
 //! the last even ring).
+#[path = "common/small_cable_robot.rs"]
+mod small_cable_robot;
+
 use braidworm::builder::build_batch;
 use braidworm::scenario::{Scenario, PROTOTYPE_TOML};
 use braidworm::sensors::BatchSensors;
@@ -27,28 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             (k.to_string(), v.to_string())
         })
         .collect();
-    let mut keys: Vec<(String, String)> = [
-        ("geometry.rest_radius", "0.05"),
-        ("geometry.length", "0.25"),
-        ("geometry.strands_per_family", "8"),
-        ("geometry.segments_per_bar", "1"),
-        ("actuation.actuators", "6"),
-        ("actuation.wave_speed", "0.3"),
-        ("control.controller", "\"heading\""),
-        ("control.goal_heading_deg", "90"),
-        ("control.heading_gain", "3"),
-        ("control.max_turn", "1"),
-        ("control.min_stroke_time", "0.3"),
-        ("control.cable_stroke", "0.9"),
-        ("control.cable_slack", "0.5"),
-        (
-            "control.cables",
-            "[{ from_ring = 0, to_ring = 22, side = \"left\" }, { from_ring = 0, to_ring = 22, side = \"right\" }]",
-        ),
-    ]
-    .iter()
-    .map(|(k, v)| (k.to_string(), v.to_string()))
-    .collect();
+    let mut keys = small_cable_robot::keys();
     keys.extend(extra);
     // the cables to the last ring of this mesh
     let probe: Vec<(String, String)> = keys
@@ -61,9 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let last = (rings_n - 1) / 2 * 2;
     for kv in keys.iter_mut() {
         if kv.0 == "control.cables" {
-            kv.1 = format!(
-                "[{{ from_ring = 0, to_ring = {last}, side = \"left\" }}, {{ from_ring = 0, to_ring = {last}, side = \"right\" }}]"
-            );
+            kv.1 = small_cable_robot::sides(last);
         }
     }
     let s = Scenario::from_toml_with_overrides(PROTOTYPE_TOML, "p", &keys)?;

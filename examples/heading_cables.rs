@@ -21,34 +21,10 @@ use braidworm::scenario::{Scenario, PROTOTYPE_TOML};
 use braidworm::sensors::BatchSensors;
 use braidworm::sim::Simulation;
 
-/// Both sides of a body of `last + 1` rings, tail to head.
-fn sides(last: usize) -> String {
-    format!(
-        "[{{ from_ring = 0, to_ring = {last}, side = \"left\" }}, \
-         {{ from_ring = 0, to_ring = {last}, side = \"right\" }}]"
-    )
-}
+#[path = "common/small_cable_robot.rs"]
+mod small_cable_robot;
 
-/// The heading controller's keys shared by every robot here.
-const HEADING: &[(&str, &str)] = &[
-    ("control.controller", "\"heading\""),
-    ("control.goal_heading_deg", "90"),
-    ("control.heading_gain", "3"),
-    ("control.max_turn", "1"),
-    ("control.min_stroke_time", "0.3"),
-    ("control.cable_stroke", "0.9"),
-    ("control.cable_slack", "0.5"),
-];
-
-/// The small fast robot of tests/steering.rs (keys on the prototype).
-pub const SMALL: &[(&str, &str)] = &[
-    ("geometry.rest_radius", "0.05"),
-    ("geometry.length", "0.25"),
-    ("geometry.strands_per_family", "8"),
-    ("geometry.segments_per_bar", "1"),
-    ("actuation.actuators", "6"),
-    ("actuation.wave_speed", "0.3"),
-];
+use small_cable_robot::{sides, BODY as SMALL, HEADING, LAST_RING};
 
 fn scenario(keys: &[(&str, &str)], extra: &[(&str, String)]) -> Result<Scenario, braidworm::Error> {
     let mut all: Vec<(String, String)> = HEADING
@@ -143,7 +119,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         )?,
         scenario(&[("control.sectors", "2")], &[])?,
     ];
-    let small = [scenario(SMALL, &[("control.cables", sides(22))])?];
+    let small = [scenario(SMALL, &[("control.cables", sides(LAST_RING))])?];
     let (big, h_big, period_big) = headings(&prototype, seconds, scale)?;
     let small_seconds = 22.0;
     let (little, h_small, period_small) = headings(&small, small_seconds, scale)?;

@@ -20,34 +20,22 @@ use braidworm::sim::Simulation;
 
 mod support;
 
-/// The robot and its controller (the keys of examples/heading_cables.rs).
-const KEYS: &[(&str, &str)] = &[
-    ("geometry.rest_radius", "0.05"),
-    ("geometry.length", "0.25"),
-    ("geometry.strands_per_family", "8"),
-    ("geometry.segments_per_bar", "1"),
-    ("actuation.actuators", "6"),
-    ("actuation.wave_speed", "0.3"),
-    ("control.controller", "\"heading\""),
-    ("control.goal_heading_deg", "90"),
-    ("control.heading_gain", "3"),
-    ("control.max_turn", "1"),
-    ("control.min_stroke_time", "0.3"),
-    ("control.cable_stroke", "0.9"),
-    ("control.cable_slack", "0.5"),
-    (
-        "control.cables",
-        "[{ from_ring = 0, to_ring = 22, side = \"left\" }, \
-          { from_ring = 0, to_ring = 22, side = \"right\" }]",
-    ),
-];
+#[path = "../examples/common/small_cable_robot.rs"]
+mod small_cable_robot;
 
 /// The cycle-mean heading (deg) of the small robot run for `seconds` with
 /// `extra` keys: per frame from the end of the first wave cycle, the
 /// frame heading's mean over the cycle before it (the stride rocks the
 /// tail-to-head line by a few degrees within a cycle); and the frame, s.
 fn cycle_mean_heading(extra: &[(&str, &str)], seconds: f64) -> (Vec<f64>, Vec<f64>, f64) {
-    let keys: Vec<(&str, &str)> = KEYS.iter().chain(extra).copied().collect();
+    // the robot and its controller (examples/common/small_cable_robot.rs,
+    // shared with examples/heading_cables.rs and examples/cable_roll.rs)
+    let robot = small_cable_robot::keys();
+    let keys: Vec<(&str, &str)> = robot
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.as_str()))
+        .chain(extra.iter().copied())
+        .collect();
     let s = support::scenarios::prototype(&keys);
     let mut sim = Simulation::from_scenario(&s).expect("simulation");
     sim.run_for(seconds);
