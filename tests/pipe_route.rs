@@ -236,6 +236,33 @@ fn position(sim: &Simulation) -> DVec3 {
     DVec3::from_array(sim.state.world_position(0, 0))
 }
 
+/// The node `sim` started at `at` on a wall of outward normal `outward`,
+/// pressed on it by gravity, stayed put (within 1e-6 m), and the frame's
+/// peak wall force and its contact-force sensor (the frame's 10 substeps
+/// summed, crate::sensors) are `m g` against the wall, within 1e-3.
+#[track_caller]
+fn assert_held_by_the_wall(label: &str, sim: &Simulation, at: DVec3, outward: DVec3) {
+    let moved = (position(sim) - at).length();
+    assert!(moved < 1e-6, "{label}: moved {moved} m");
+    let force = sim.samples[0]
+        .last()
+        .unwrap()
+        .route
+        .unwrap()
+        .peak_wall_force as f64;
+    let expected = MASS * G as f64;
+    assert!(
+        (force - expected).abs() < 1e-3 * expected,
+        "{label}: wall force {force} N, m g = {expected} N"
+    );
+    let sensed = DVec3::from_array(sim.state.contact_force[0].map(f64::from)) / 10.0;
+    let held = -outward * expected;
+    assert!(
+        (sensed - held).length() < 1e-3 * expected,
+        "{label}: sensed {sensed} N, -m g n = {held} N"
+    );
+}
+
 /// A node pressed on the bend's outer wall (gravity along the outward
 /// normal there) and one pressed on its inner wall (gravity toward the
 /// bend's centre) stay put, the wall holding them with `m g`, which the
@@ -249,27 +276,7 @@ fn node_on_the_outer_and_inner_wall_of_a_bend() {
         // h = 1 ms: the penetration per substep, g h^2 ~ 1e-5 m, well above
         // the f32 rounding of the positions
         let sim = run(node_in(elbow(), at, dir * G as f64, (0.5, 0.4)), 1e-3, 20);
-        let moved = (position(&sim) - at).length();
-        assert!(moved < 1e-6, "{side}: moved {moved} m");
-        let force = sim.samples[0]
-            .last()
-            .unwrap()
-            .route
-            .unwrap()
-            .peak_wall_force as f64;
-        let expected = MASS * G as f64;
-        assert!(
-            (force - expected).abs() < 1e-3 * expected,
-            "{side}: wall force {force} N, m g = {expected} N"
-        );
-        // the contact-force sensor: the frame's 10 substeps summed, the
-        // wall pushing the node against gravity (crate::sensors)
-        let sensed = DVec3::from_array(sim.state.contact_force[0].map(f64::from)) / 10.0;
-        let held = -dir * expected;
-        assert!(
-            (sensed - held).length() < 1e-3 * expected,
-            "{side}: sensed {sensed} N, -m g = {held} N"
-        );
+        assert_held_by_the_wall(side, &sim, at, dir);
     }
 }
 
@@ -432,25 +439,7 @@ fn node_on_an_hourglass_wall_rests_on_its_nearest_point() {
     let normal = DVec3::new(-slope, 0.0, -1.0).normalize(); // outward
     let at = wall - normal * r;
     let sim = run(node_in(route, at, normal * G as f64, (0.0, 0.0)), 1e-3, 20);
-    let moved = (position(&sim) - at).length();
-    assert!(moved < 1e-6, "moved {moved} m");
-    let force = sim.samples[0]
-        .last()
-        .unwrap()
-        .route
-        .unwrap()
-        .peak_wall_force as f64;
-    let expected = MASS * G as f64;
-    assert!(
-        (force - expected).abs() < 1e-3 * expected,
-        "wall force {force} N, m g = {expected} N"
-    );
-    let sensed = DVec3::from_array(sim.state.contact_force[0].map(f64::from)) / 10.0;
-    assert!(
-        (sensed + normal * expected).length() < 1e-3 * expected,
-        "sensed {sensed} N, -m g n = {} N",
-        -normal * expected
-    );
+    assert_held_by_the_wall("hourglass", &sim, at, normal);
 }
 
 /// A device runs a simulation with a route on the GPU, without a
