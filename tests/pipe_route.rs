@@ -236,6 +236,16 @@ fn position(sim: &Simulation) -> DVec3 {
     DVec3::from_array(sim.state.world_position(0, 0))
 }
 
+/// The last frame's peak wall force, N.
+fn peak_wall_force(sim: &Simulation) -> f64 {
+    sim.samples[0]
+        .last()
+        .unwrap()
+        .route
+        .unwrap()
+        .peak_wall_force as f64
+}
+
 /// The node `sim` started at `at` on a wall of outward normal `outward`,
 /// pressed on it by gravity, stayed put (within 1e-6 m), and the frame's
 /// peak wall force and its contact-force sensor (the frame's 10 substeps
@@ -244,12 +254,7 @@ fn position(sim: &Simulation) -> DVec3 {
 fn assert_held_by_the_wall(label: &str, sim: &Simulation, at: DVec3, outward: DVec3) {
     let moved = (position(sim) - at).length();
     assert!(moved < 1e-6, "{label}: moved {moved} m");
-    let force = sim.samples[0]
-        .last()
-        .unwrap()
-        .route
-        .unwrap()
-        .peak_wall_force as f64;
+    let force = peak_wall_force(sim);
     let expected = MASS * G as f64;
     assert!(
         (force - expected).abs() < 1e-3 * expected,
@@ -356,12 +361,7 @@ fn node_on_a_taper_wall_slides_down_its_incline() {
         "left the wall: {}",
         moved.dot(normal)
     );
-    let force = sim.samples[0]
-        .last()
-        .unwrap()
-        .route
-        .unwrap()
-        .peak_wall_force as f64;
+    let force = peak_wall_force(&sim);
     let expected = MASS * G as f64 * beta.cos();
     assert!(
         (force - expected).abs() < 1e-3 * expected,
