@@ -1,9 +1,9 @@
 //! On an adapter that rounds like the CPU (lavapipe, llvmpipe), the GPU
 //! backend computes the CPU reference's bits: `braidworm run` writes
 //! byte-identical `timeseries.csv` files on both backends for the
-//! prototype and the continuous robot with the wave at 0.6 m/s over 0.52 s
-//! (one 0.5045 s cycle, no warm-up: `run` needs a steady cycle; at the
-//! shipped 0.15 m/s one cycle is 2.018 s, four times the test's time on
+//! prototype and the continuous robot with the wave at 1.2 m/s over 0.26 s
+//! (one 0.2523 s cycle, no warm-up: `run` needs a steady cycle; at the
+//! shipped 0.15 m/s one cycle is 2.018 s, eight times the test's time on
 //! lavapipe for the same kernels), and the same summary figures. A hardware GPU may fuse multiply-adds (naga marks no operation
 //! exact): there the steady speed agrees within [`HARDWARE_SPEED_RTOL`]
 //! and the health outcome is the same. On any adapter two GPU runs of one
@@ -39,8 +39,8 @@ fn run(scenario: &str, backend: &str, out: &Path) {
         scenario,
         backend,
         out,
-        "0.52",
-        &["actuation.wave_speed=0.6"],
+        "0.26",
+        &["actuation.wave_speed=1.2"],
     );
 }
 

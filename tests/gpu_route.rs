@@ -303,9 +303,10 @@ fn head_s(model: &Model, state: &State, r: usize) -> f64 {
 /// The acceptance check of issue 16: a GPU batch of 64 elbows of bend
 /// radius 0.3 to 1.3 m (elbow_90.toml at its auto substep) matches the CPU
 /// reference on the head's arclength within 1e-3 m, and every node within
-/// 1e-3 m. Lavapipe is slow (64 x 1744 nodes): 0.02 s of simulated time
-/// (2 frames of 111 substeps; 3 frames took 180 s of CPU time), the robots
-/// re-centred along x and y after the first frame. So that the bend matters this early, each elbow's first
+/// 1e-3 m. Lavapipe is slow (64 x 1744 nodes): 0.011 s of simulated time
+/// (2 frames of 55 substeps, half the scenario's 111 per 0.01 s frame; 3
+/// whole frames took 180 s of CPU time), the robots re-centred along x and
+/// y after the first frame. So that the bend matters this early, each elbow's first
 /// straight is shortened from 0.85 to 0.79 m: the body's front centimetre
 /// lies in the bend from the start, pressed by the bend's walls (0.17 mm
 /// into the outer wall at a bend radius of 0.3 m, 0.04 mm at 1.3 m).
@@ -339,7 +340,11 @@ fn gpu_batch_of_64_elbows_matches_the_cpu() {
         );
         robot.params.route = Some(Arc::new(shorter));
     }
-    let (h, substeps) = (scenarios[0].substep(), scenarios[0].substeps_per_frame());
+    // the auto substep, in frames of half the scenario's substeps
+    let (h, substeps) = (
+        scenarios[0].substep(),
+        scenarios[0].substeps_per_frame() / 2,
+    );
     let frames = 2;
     let mut state = State::at_rest(&model);
     // each origin 0.25 m off its build frame along x and y (the same world

@@ -8,14 +8,15 @@
 //! [`HARDWARE_SPEED_RTOL`] on a hardware one. (Two GPU runs of one input
 //! give the same bits on any adapter: tests/gpu_parity.rs.)
 //!
-//! The wave runs at 0.6 m/s (a 0.5045 s cycle) so a short run holds whole
-//! cycles: on a hardware adapter 2 s (one warm-up cycle and two steady
-//! ones, for the steady speed that converges whatever the rounding); on a
-//! software one, compared frame by frame, 0.52 s (one cycle, no warm-up:
-//! lavapipe steps the prototype 15-20 times slower than the CPU reference,
-//! and a longer run adds no kernel). On a software adapter the prototype and
-//! the continuous robot are not run here: tests/gpu_parity.rs runs both at
-//! this wave for this time and compares every byte of their time series.
+//! The wave runs fast so a short run holds whole cycles: on a hardware
+//! adapter at 0.6 m/s (a 0.5045 s cycle) for 2 s (one warm-up cycle and two
+//! steady ones, for the steady speed that converges whatever the rounding);
+//! on a software one, compared frame by frame, at 1.2 m/s for 0.26 s (one
+//! 0.2523 s cycle, no warm-up: lavapipe steps the prototype 15-20 times
+//! slower than the CPU reference, and a longer run adds no kernel). On a
+//! software adapter the prototype and the continuous robot are not run
+//! here: tests/gpu_parity.rs runs both at this wave for this time and
+//! compares every byte of their time series.
 
 mod support;
 
@@ -66,7 +67,7 @@ impl Tolerance {
 /// Simulated time on a hardware adapter, s.
 const DURATION: f64 = 2.0;
 /// Simulated time on a software adapter, s.
-const SOFTWARE_DURATION: f64 = 0.52;
+const SOFTWARE_DURATION: f64 = 0.26;
 
 /// Whether the adapter is a software one (it rounds as the CPU does).
 fn software() -> bool {
@@ -82,11 +83,14 @@ fn duration() -> f64 {
     }
 }
 
-/// The wave at 0.6 m/s, with one warm-up cycle on a hardware adapter and
-/// none on a software one.
+/// The wave at 0.6 m/s with one warm-up cycle on a hardware adapter, at
+/// 1.2 m/s with none on a software one.
 fn fast_wave() -> [(&'static str, &'static str); 2] {
     [
-        ("actuation.wave_speed", "0.6"),
+        (
+            "actuation.wave_speed",
+            if software() { "1.2" } else { "0.6" },
+        ),
         ("solver.warmup_cycles", if software() { "0" } else { "1" }),
     ]
 }
@@ -223,7 +227,9 @@ const SMA_DURATION: f64 = 0.25;
 /// The 1 cm hydrostat (volume chamber, lagging SMA hoops with a spring
 /// stiffness) for [`SMA_DURATION`] of its ramp-in (its speed is too small
 /// for the steady-speed comparison; its hoops pull from the first frames;
-/// 0.5 s took six minutes of lavapipe on a shared 2-core machine): the
+/// 0.5 s took six minutes of lavapipe on a shared 2-core machine; at
+/// 0.15 s the hoops' tension is still 1.7e-5 N and the backends' peaks
+/// differ by 2.5 %): the
 /// GPU's centre of mass follows the CPU's. Its 400-substep frames run as
 /// chunks on llvmpipe (src/gpu/batch.rs).
 #[test]

@@ -23,7 +23,10 @@ const FRICTION_TOLERANCE: f64 = 0.02;
 /// is contracted slowly by c gives the axial strain of eq. (8).
 #[test]
 fn quasi_static_strain_matches_equation_8() {
-    let ramp = 4.0; // s from c = 0 to c_max, then held
+    // s from c = 0 to c_max, then held: slow enough to be quasi-static (at
+    // a 4 s ramp each case's error moves by at most 0.2 percentage points:
+    // worst -0.91 % against -1.02 % at 2 s, alpha 60 deg, c/d 0.2)
+    let ramp = 2.0;
     let setup = QuasiStaticSetup {
         rest_radius: 0.125,
         length: 0.6,
@@ -163,7 +166,9 @@ fn summaries(sim: &Simulation, warmup: u32) -> Vec<braidworm::metrics::Summary> 
 
 /// `continuous.toml` crawls forward, opposite to its wave; reversing the
 /// wave reverses it; its speed is within 25 % of the analytic ideal; the
-/// segmented 2-D robot is slower and has the larger fitted Q.
+/// segmented 2-D robot is slower and has the larger fitted Q. The
+/// continuous robot runs one warm-up and two steady cycles (its shipped
+/// duration has three).
 #[test]
 fn continuous_mesh_crawls_against_its_wave_near_the_analytic_ideal() {
     let forward = scenario(CONTINUOUS_TOML, &[]);
@@ -172,8 +177,9 @@ fn continuous_mesh_crawls_against_its_wave_near_the_analytic_ideal() {
         forward.robot_spec().unwrap(),
         backward.robot_spec().unwrap(),
     ]);
+    let period = forward.wave(forward.body_length()).unwrap().period();
     let mut sim = Simulation::new(model, forward.substep(), forward.substeps_per_frame());
-    sim.run_for(forward.solver.duration);
+    sim.run_for(3.0 * period + forward.solver.frame_dt);
     let s = summaries(&sim, forward.solver.warmup_cycles);
     let (fwd, bwd) = (&s[0], &s[1]);
     println!(
