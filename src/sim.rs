@@ -631,6 +631,33 @@ impl Simulation {
         Ok(Self::new(model, h, substeps))
     }
 
+    /// This simulation continued at the substep `h / factor` from its
+    /// current state: the same frame length in `factor` times the substeps,
+    /// the same state (the substep counter scaled, so the time is kept), the
+    /// samples and health so far. The finer runs of a convergence check that
+    /// share this run's warm-up (`braidworm converge --shared-warmup`): they
+    /// then differ only by the substep of what follows. `None` on the GPU,
+    /// for a `factor` of 0, and where a robot closes a loop or records
+    /// sensors (a controller's own state is not copied).
+    pub fn refined(&self, factor: u32) -> Option<Simulation> {
+        if factor == 0 || self.senses() || !matches!(self.engine, Engine::Cpu) {
+            return None;
+        }
+        let mut sim = Simulation::new(
+            self.model.clone(),
+            self.h / f64::from(factor),
+            self.substeps_per_frame * factor,
+        );
+        sim.state = self.state.clone();
+        sim.state.step = self.state.step * u64::from(factor);
+        sim.control = self.control.clone();
+        sim.samples = self.samples.clone();
+        sim.failed = self.failed.clone();
+        sim.sensors = self.sensors.clone();
+        sim.threads = self.threads;
+        Some(sim)
+    }
+
     /// Simulated time, s.
     pub fn time(&self) -> f64 {
         self.state.time(self.h)

@@ -102,3 +102,103 @@ fn converge_refuses_a_bad_duration() {
     let line = run.refused();
     assert!(line.contains("--duration"), "{line}");
 }
+
+/// With `--shared-warmup` the warm-up cycle runs once at h and the three
+/// runs go on from its state: the run at h is then exactly the plain run
+/// (a refined copy with factor 1 continues bit for bit), the report states
+/// the shared time (the whole frames of the warm-up cycle), and the finer
+/// runs differ from it.
+#[test]
+fn a_shared_warmup_runs_once_and_the_run_at_h_is_the_plain_run() {
+    let dir = temp_dir("converge-shared");
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("converge.json");
+    let out = run_args(&[
+        "converge",
+        SCENARIO,
+        "--duration",
+        "10",
+        "--backend",
+        "cpu",
+        "--shared-warmup",
+        "--json",
+        json.to_str().unwrap(),
+    ])
+    .ok();
+    println!("{}", out.stdout);
+    assert!(out.stdout.contains("(the warm-up) run once at h"));
+    let report = read_json(&json);
+    // the whole 0.01 s frames of its one warm-up cycle
+    let s = braidworm::scenario::Scenario::from_toml_with_overrides(
+        braidworm::scenario::SEGMENTED_2D_TOML,
+        "segmented_2d",
+        &[],
+    )
+    .unwrap();
+    let period = s.wave(s.body_length()).unwrap().period();
+    let shared = report["shared_warmup_s"].as_f64().unwrap();
+    assert!(
+        shared <= period && shared > period - s.solver.frame_dt,
+        "shared {shared} s, period {period} s"
+    );
+    let speed = report["figures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["name"] == "speed")
+        .unwrap()["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect::<Vec<_>>();
+    let run_dir = dir.join("run");
+    run_args(&[
+        "run",
+        SCENARIO,
+        "--duration",
+        "10",
+        "--backend",
+        "cpu",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ])
+    .ok();
+    let plain = read_json(&run_dir.join("summary.json"))["summary"]["speed_m_per_s"]
+        .as_f64()
+        .unwrap();
+    assert_eq!(
+        speed[0], plain,
+        "the run at h continues the warm-up exactly"
+    );
+    assert!(speed[1] != speed[0] && speed[2] != speed[1], "{speed:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A shared warm-up needs the CPU and open-loop control: anything else is
+/// refused with exit code 2 naming the flag.
+#[test]
+fn a_shared_warmup_is_refused_on_the_gpu_and_with_a_closed_loop() {
+    let run = run_args(&[
+        "converge",
+        SCENARIO,
+        "--shared-warmup",
+        "--set",
+        "control.controller=\"heading\"",
+        "--backend",
+        "cpu",
+    ]);
+    let line = run.refused();
+    assert!(
+        line.contains("--shared-warmup") && line.contains("open-loop"),
+        "{line}"
+    );
+    if support::gpu::gpu().is_some() {
+        let run = run_args(&["converge", SCENARIO, "--shared-warmup", "--backend", "gpu"]);
+        let line = run.refused();
+        assert!(
+            line.contains("--shared-warmup") && line.contains("--backend cpu"),
+            "{line}"
+        );
+    }
+}

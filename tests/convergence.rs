@@ -3,14 +3,19 @@
 //! a Richardson estimate of its h -> 0 limit from finer runs, and the
 //! largest strand strain below 0.5 %, for the shipped scenarios and for the
 //! prototype with a finer mesh (24 strands per family). The prototype runs
-//! `braidworm converge` (h, h/2, h/4; the estimate from the three, or the
-//! h/4 value where they do not converge monotonically: its stick-slip gait
-//! scatters by about 1.5 % between nearby substeps); `segmented_2d` too,
-//! over its shipped duration (the planar chain is cheap). The others, which
-//! converge smoothly (water_main, hydraulic) or cost several times more
-//! (the finer mesh), compare h with h/2 only, the two runs side by side on
-//! two threads (the estimate `f(h/2) + (f(h/2) - f(h)) / 3` of a
-//! second-order error). Each run is one warm-up and one steady cycle.
+//! `braidworm converge --shared-warmup` (h, h/2, h/4; the estimate from the
+//! three, or the h/4 value where they do not converge monotonically: its
+//! stick-slip gait scatters by about 1.5 % between nearby substeps);
+//! `segmented_2d` too, over its shipped duration (the planar chain is
+//! cheap). The others, which converge smoothly (water_main, hydraulic) or
+//! cost several times more (the finer mesh), compare h with h/2 only, the
+//! two runs side by side on two threads (the estimate `f(h/2) + (f(h/2) -
+//! f(h)) / 3` of a second-order error). Each run is one warm-up and one
+//! steady cycle, the warm-up run once at h and shared
+//! ([`braidworm::sim::Simulation::refined`]): the runs differ only by the
+//! substep of the measured cycle. The largest strand strain of a run is
+//! then its warm-up's at h (the start's transient) or the steady cycle's,
+//! whichever is larger; it must stay below 0.5 % at auto.
 //!
 //! Not here yet: `continuous` (every ring a cable) and `sma_1cm` (the
 //! hydrostat) converge slowly and monotonically, and sit 3 % from their
@@ -37,6 +42,7 @@ fn converge(name: &str, extra: &[&str]) -> serde_json::Value {
     let mut args = vec![
         "converge",
         scenario.as_str(),
+        "--shared-warmup",
         "--backend",
         "cpu",
         "--json",
@@ -103,8 +109,9 @@ fn check(name: &str, report: &serde_json::Value) {
     );
     let (strain, _) = figure(report, "max strand strain");
     assert!(
-        strain[2] < strain[1] && strain[1] < strain[0] && strain[0] < 0.005,
-        "{name}: largest strand strain {strain:?} must fall with the substep and stay below 0.5 %"
+        strain[2] <= strain[1] && strain[1] <= strain[0] && strain[0] < 0.005,
+        "{name}: largest strand strain {strain:?} must not grow as the substep falls and stay \
+         below 0.5 %"
     );
 }
 
@@ -139,63 +146,38 @@ fn hydraulic_is_converged_at_auto() {
     half_step_converged_at_auto("hydraulic", &[]);
 }
 
-/// `braidworm run NAME --threads 1` with `overrides` at substep `h` (None:
-/// auto): (speed m/s, largest strand strain, the substep).
-fn run_at(
-    name: &str,
-    overrides: &[(&str, &str)],
-    h: Option<f64>,
-    duration: &str,
-) -> (f64, f64, f64) {
-    let dir = temp_dir(&format!(
-        "convergence-run-{name}-{}",
-        h.map_or(0.0, |h| h * 1e9) as u64
-    ));
-    let mut args: Vec<String> = vec![
-        "run".into(),
-        name.into(),
-        "--backend".into(),
-        "cpu".into(),
-        "--threads".into(),
-        "1".into(),
-    ];
-    for (k, v) in overrides {
-        args.push("--set".into());
-        args.push(format!("{k}={v}"));
-    }
-    if let Some(h) = h {
-        args.push("--set".into());
-        args.push(format!("solver.substep={h:e}"));
-    }
-    args.extend([
-        "--duration".into(),
-        duration.into(),
-        "--out".into(),
-        dir.display().to_string(),
-    ]);
-    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-    run_args(&refs).ok();
-    let summary = read_json(&dir.join("summary.json"));
-    let _ = std::fs::remove_dir_all(&dir);
-    (
-        summary["summary"]["speed_m_per_s"].as_f64().unwrap(),
-        summary["summary"]["max_strand_strain"].as_f64().unwrap(),
-        summary["substep_s"].as_f64().unwrap(),
-    )
-}
-
 /// Scenario `name` with `overrides` at the auto substep h and at h/2, the
-/// two side by side: the speed within 2 % of the second-order estimate,
-/// the strain below 0.5 % and falling.
+/// two side by side after their shared warm-up at h: the speed within 2 %
+/// of the second-order estimate, the strain below 0.5 % at auto and not
+/// larger at h/2.
 fn half_step_converged_at_auto(name: &str, overrides: &[(&str, &str)]) {
-    let duration = two_cycles(name, overrides);
-    let h = embedded(name, overrides).substep();
-    let ((v1, strain1, h1), (v2, strain2, _)) = std::thread::scope(|scope| {
-        let half = scope.spawn(|| run_at(name, overrides, Some(h / 2.0), &duration));
-        let auto = run_at(name, overrides, None, &duration);
-        (auto, half.join().unwrap())
+    let s = embedded(name, overrides);
+    assert!(s.substep_choice().auto, "{name}: the auto substep");
+    let h = s.substep();
+    let frame = s.solver.frame_dt;
+    let period = s.wave(s.body_length()).unwrap().period();
+    let warmup_frames = (f64::from(s.solver.warmup_cycles) * period / frame + 1e-9).floor();
+    let frames = (2.0 * period / frame).ceil() + 1.0;
+    let model = braidworm::builder::build_batch(&[s.robot_spec().unwrap()]);
+    let mut warm = braidworm::sim::Simulation::new(model, h, s.substeps_per_frame());
+    warm.threads = 1;
+    warm.run_for(warmup_frames * frame);
+    let [(v1, strain1), (v2, strain2)] = std::thread::scope(|scope| {
+        let runs = [1, 2].map(|factor| {
+            let mut sim = warm.refined(factor).expect("an open-loop CPU run");
+            scope.spawn(move || {
+                sim.run_for((frames - warmup_frames) * frame);
+                let summary = sim.summaries(s.solver.warmup_cycles).remove(0);
+                assert!(
+                    summary.failure.is_none(),
+                    "{name} at h / {factor}: {:?}",
+                    summary.failure
+                );
+                (summary.speed_m_per_s, summary.max_strand_strain)
+            })
+        });
+        runs.map(|r| r.join().unwrap())
     });
-    assert_eq!(h1, h, "the auto substep");
     let estimate = v2 + (v2 - v1) / 3.0;
     let error = v1 / estimate - 1.0;
     println!(
@@ -208,7 +190,7 @@ fn half_step_converged_at_auto(name: &str, overrides: &[(&str, &str)]) {
         100.0 * error
     );
     assert!(
-        strain1 < 0.005 && strain2 < strain1,
+        strain1 < 0.005 && strain2 <= strain1,
         "{name} {overrides:?}: strain {strain1}, {strain2}"
     );
 }

@@ -9,6 +9,12 @@
 //! ([`braidworm::metrics::convergence`]). A figure is a result only when
 //! its error at h is small: the docs' rule is to check it at half the
 //! substep before quoting it.
+//!
+//! With `--shared-warmup` (CPU backend, open loop) the warm-up cycles run
+//! once, at h, and the three runs continue from that state
+//! ([`braidworm::sim::Simulation::refined`]): the warm-up is paid once
+//! instead of seven times (1 + 2 + 4), and the runs differ only by the
+//! substep of the cycles that are measured.
 
 use super::run::{load_scenario, BackendArg};
 use super::UsageError;
@@ -18,7 +24,7 @@ use braidworm::metrics::convergence::{richardson, Richardson, HEADLINE};
 use braidworm::metrics::Summary;
 use braidworm::output::write_atomic;
 use braidworm::scenario::{Scenario, Substep};
-use braidworm::sim::Device;
+use braidworm::sim::{Device, Simulation};
 use clap::Args;
 use indicatif::ProgressBar;
 use serde::Serialize;
@@ -45,6 +51,10 @@ pub struct ConvergeArgs {
     /// Also write the table as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     pub json: Option<PathBuf>,
+    /// Run the warm-up cycles (`solver.warmup_cycles`) once at h and start
+    /// h, h/2 and h/4 from that state (CPU backend, open-loop control).
+    #[arg(long)]
+    pub shared_warmup: bool,
 }
 
 /// One headline figure across the substeps.
@@ -61,6 +71,9 @@ struct Report {
     scenario: String,
     substeps_s: [f64; 3],
     duration_s: f64,
+    /// Simulated time run once at h and shared by the three runs, s (0
+    /// without `--shared-warmup`).
+    shared_warmup_s: f64,
     backend: &'static str,
     figures: Vec<Figure>,
 }
@@ -109,19 +122,27 @@ impl Progress {
     }
 }
 
-/// Runs the simulation of substep `k` (h / 2^k).
+/// Runs the simulation of substep `k` (h / 2^k): from rest, or on from
+/// `warm` (the shared warm-up at h) refined to h / 2^k.
 fn simulate(
     device: &Device,
     scenario: &Scenario,
+    warm: Option<&Simulation>,
     progress: &Progress,
     k: usize,
 ) -> anyhow::Result<Summary> {
-    let model = build_batch(&[scenario.robot_spec()?]);
-    let mut sim = device.simulation(model, scenario.substep(), scenario.substeps_per_frame())?;
+    let mut sim = match warm {
+        Some(warm) => warm
+            .refined(1 << k)
+            .context("the shared warm-up cannot be refined")?,
+        None => {
+            let model = build_batch(&[scenario.robot_spec()?]);
+            device.simulation(model, scenario.substep(), scenario.substeps_per_frame())?
+        }
+    };
     sim.threads = 1;
-    braidworm::progress::run_for(&mut sim, scenario.solver.duration, |s| {
-        progress.set(k, s.time())
-    })?;
+    let rest = scenario.solver.duration - sim.time();
+    braidworm::progress::run_for(&mut sim, rest, |s| progress.set(k, s.time()))?;
     let summary = sim
         .summaries(scenario.solver.warmup_cycles)
         .into_iter()
@@ -137,6 +158,40 @@ fn simulate(
         );
     }
     Ok(summary)
+}
+
+/// The warm-up of `scenario` at its substep, on the CPU: the whole frames
+/// of its `solver.warmup_cycles` wave periods (whole frames that end at or
+/// before the first steady cycle, so every measured cycle runs at each
+/// run's own substep).
+fn shared_warmup(
+    device: &Device,
+    scenario: &Scenario,
+    progress: &Progress,
+) -> anyhow::Result<Simulation> {
+    if device.backend_name() != "cpu" {
+        return Err(UsageError(format!(
+            "--shared-warmup runs on the CPU backend only (this run's is {}): add --backend cpu",
+            device.backend_name()
+        ))
+        .into());
+    }
+    let model = build_batch(&[scenario.robot_spec()?]);
+    let mut sim = Simulation::new(model, scenario.substep(), scenario.substeps_per_frame());
+    if sim.senses() {
+        return Err(UsageError(
+            "--shared-warmup needs open-loop control (a controller that reads no sensors): \
+             a closed-loop controller's own state is not shared"
+                .to_string(),
+        )
+        .into());
+    }
+    sim.threads = 1;
+    let period = scenario.wave(scenario.body_length())?.period();
+    let frame = scenario.solver.frame_dt;
+    let frames = (f64::from(scenario.solver.warmup_cycles) * period / frame + 1e-9).floor();
+    braidworm::progress::run_for(&mut sim, frames * frame, |s| progress.set(0, s.time()))?;
+    Ok(sim)
 }
 
 /// Runs `braidworm converge`.
@@ -177,6 +232,12 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
         eprintln!("warning: {warning}");
     }
     let progress = &Progress::new(base.solver.duration);
+    let warm = if args.shared_warmup {
+        Some(shared_warmup(&device, &base, progress)?)
+    } else {
+        None
+    };
+    let warm = warm.as_ref();
     let summaries: Vec<anyhow::Result<Summary>> = if device.backend_name() == "cpu" {
         std::thread::scope(|scope| {
             let handles: Vec<_> = scenarios
@@ -184,7 +245,7 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
                 .enumerate()
                 .map(|(k, s)| {
                     let device = &device;
-                    scope.spawn(move || simulate(device, s, progress, k))
+                    scope.spawn(move || simulate(device, s, warm, progress, k))
                 })
                 .collect();
             handles
@@ -199,7 +260,7 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
         scenarios
             .iter()
             .enumerate()
-            .map(|(k, s)| simulate(&device, s, progress, k))
+            .map(|(k, s)| simulate(&device, s, warm, progress, k))
             .collect()
     };
     progress.bar.finish_and_clear();
@@ -217,10 +278,16 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
     } else {
         base.name.clone()
     };
+    let shared = warm.map_or(0.0, Simulation::time);
     println!(
-        "braidworm converge: {name}, {:.2} s at h = {h:e}, h/2, h/4 s ({} backend)",
+        "braidworm converge: {name}, {:.2} s at h = {h:e}, h/2, h/4 s ({} backend){}",
         base.solver.duration,
-        device.backend_name()
+        device.backend_name(),
+        if shared > 0.0 {
+            format!("; the first {shared:.2} s (the warm-up) run once at h")
+        } else {
+            String::new()
+        }
     );
     println!("  {}", choice.reason);
     println!(
@@ -246,6 +313,7 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
             scenario: name,
             substeps_s: [h, h / 2.0, h / 4.0],
             duration_s: base.solver.duration,
+            shared_warmup_s: shared,
             backend: device.backend_name(),
             figures,
         };
