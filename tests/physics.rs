@@ -124,14 +124,20 @@ fn friction_on_an_incline_follows_coulomb() {
 }
 
 /// The prototype lying on the ground with no actuation settles and then its
-/// centre of mass creeps less than 5e-5 m in 5 s.
+/// centre of mass creeps less than 5e-5 m in 5 s (the prototype's mesh at
+/// half its length, 0.3 m, for half the nodes: it crept 3.3e-6 m, the 0.6 m
+/// robot 3.1e-6 m).
 #[test]
 fn prototype_at_rest_does_not_creep() {
-    let s = scenario(PROTOTYPE_TOML, &[("actuation.c_max", "0.0")]);
+    let s = scenario(
+        PROTOTYPE_TOML,
+        &[("actuation.c_max", "0.0"), ("geometry.length", "0.3")],
+    );
     let mut sim = Simulation::new(model_of(&s), s.substep(), s.substeps_per_frame());
-    // settle: it drops onto the ground and rolls 6.2 mm sideways onto a
-    // stable contact line, which takes it about 10 s (its centre moved
-    // 0.11 mm between 5 and 10 s, 6 um between 10 and 15 s, then < 1 um)
+    // settle: it drops onto the ground and rolls sideways onto a stable
+    // contact line, which takes the 0.6 m robot about 10 s (6.2 mm; its
+    // centre moved 0.11 mm between 5 and 10 s, 6 um between 10 and 15 s,
+    // then < 1 um)
     sim.run_for(10.0);
     let before = sim.samples[0].last().unwrap().com;
     sim.run_for(5.0);
@@ -267,10 +273,11 @@ fn segmented_chain_reverses_with_its_wave() {
 
 /// The same robot started at x = 50 m has the same steady speed as at x = 0
 /// (positions are f32 relative to a per-robot f64 origin), over one
-/// warm-up and one steady cycle.
+/// warm-up and one steady cycle (a 0.3 m prototype, as in the batch test
+/// below: half the nodes and half the cycle of the 0.6 m one).
 #[test]
 fn translation_does_not_change_the_speed() {
-    let mut s = scenario(PROTOTYPE_TOML, &[]);
+    let mut s = scenario(PROTOTYPE_TOML, &[("geometry.length", "0.3")]);
     let period = s.wave(s.body_length()).unwrap().period();
     s.solver.warmup_cycles = 1;
     s.solver.duration = ((2.0 * period / s.solver.frame_dt).ceil() + 1.0) * s.solver.frame_dt;
