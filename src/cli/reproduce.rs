@@ -18,7 +18,8 @@ pub struct ReproduceArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Coarse meshes (8 strands per family, twice the substep) and two
-    /// steady cycles (25-65 s on 2 cores; the test suite runs it) instead
+    /// steady cycles (about 140 s of CPU time, 160 s of wall time on 2 cores
+    /// in December 2026; the test suite runs it) instead
     /// of prototype-size robots and three; a verdict can differ from the
     /// full run's.
     #[arg(long)]
