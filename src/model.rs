@@ -135,6 +135,17 @@ pub struct RobotParams {
     pub control: crate::controller::ControlParams,
 }
 
+impl RobotParams {
+    /// Whether the robot's sensors are measured at the end of every frame
+    /// on the device too (ROBOT_SENSORS): a robot that records them or
+    /// closes a loop ([`crate::controller::ControlParams::records_sensors`]),
+    /// and a robot in a pipe route, whose per-ring contact force is the
+    /// route's frame-mean wall force ([`crate::metrics::RouteSample::peak_ring_wall_force`]).
+    pub fn measures_sensors(&self) -> bool {
+        self.control.records_sensors() || self.route.is_some()
+    }
+}
+
 /// The rest geometry of the four-bar cell of a robot (for the analytic model).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CellGeometry {

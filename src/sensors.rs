@@ -173,6 +173,21 @@ impl SensorReport {
         }
         SensorReport { entries }
     }
+
+    /// The largest contact force of the rings `rings` (global ring
+    /// indices, one robot's: `SensorMap::ring_start[r]..ring_start[r + 1]`),
+    /// N: each ring's frame-mean contact force (the report's
+    /// `ring{i}_contact_force_n`), their maximum; 0 for no rings, NaN for a
+    /// report without them (no robot of the batch senses). For a robot in
+    /// a pipe route this is the frame's peak ring wall force
+    /// ([`crate::metrics::RouteSample::peak_ring_wall_force`]): the same
+    /// host code for the CPU's report and the device's.
+    pub fn peak_ring_contact_force(&self, rings: std::ops::Range<usize>) -> f32 {
+        if self.entries.len() < 2 * rings.end {
+            return f32::NAN;
+        }
+        rings.fold(0.0f32, |peak, g| peak.max(self.entries[2 * g + 1][0]))
+    }
 }
 
 /// The sensors of every robot of a batch at the end of a frame.

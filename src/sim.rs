@@ -18,7 +18,7 @@ use crate::gpu::{GpuBatch, GpuContext, GpuError, GpuKernels};
 use crate::metrics::{health_check, summarise, FrameSample, Summary};
 use crate::model::{Model, RobotInfo};
 use crate::scenario::Scenario;
-use crate::sensors::{BatchSensors, SensorMap};
+use crate::sensors::{BatchSensors, SensorMap, SensorReport};
 use crate::state::State;
 use std::sync::Arc;
 
@@ -416,12 +416,32 @@ impl Simulation {
     /// them through [`cpu::step_frame`] while none has).
     fn step_cpu_frame(&mut self) {
         self.command_frame();
+        let recorded: Vec<usize> = self.samples.iter().map(Vec::len).collect();
         self.step_cpu_frame_robots();
-        self.sensors = BatchSensors::measure(
+        let report = SensorReport::measure(
             &self.model,
             &self.sensor_map,
             &self.state,
             self.substeps_per_frame,
+        );
+        // a route robot's frame-mean ring wall force, from the report as
+        // the GPU batch forms it from the device's
+        for (r, before) in recorded.into_iter().enumerate() {
+            if self.samples[r].len() == before {
+                continue;
+            }
+            let rings = self.sensor_map.ring_start[r]..self.sensor_map.ring_start[r + 1];
+            if let Some(route) = self.samples[r].last_mut().and_then(|s| s.route.as_mut()) {
+                route.peak_ring_wall_force = report.peak_ring_contact_force(rings);
+            }
+        }
+        self.sensors = BatchSensors::from_report(
+            &self.model,
+            &self.sensor_map,
+            &report,
+            &self.state.hoop_tension,
+            &self.state.hoop_activation,
+            &self.state.origin,
         );
         self.log_sensors();
     }

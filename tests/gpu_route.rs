@@ -410,7 +410,9 @@ fn gpu_batch_of_64_elbows_matches_the_cpu() {
 /// body's front from the start) simulated through `Device::simulation` on
 /// the GPU runs there, without a fallback warning, and each frame's route
 /// progress matches the CPU reference: tail, centre of mass and head
-/// arclength within 1e-3 m, the frame's peak wall force within 1 %. Lavapipe
+/// arclength within 1e-3 m, the frame's peak wall force on a node and its
+/// largest frame-mean ring wall force (the device's sensor report, which a
+/// route robot always measures) within 1 %. Lavapipe
 /// is slow: 4 frames of 111 substeps (at lavapipe's chunking, several
 /// dispatches per frame, so the peak is carried between chunks).
 #[test]
@@ -461,7 +463,7 @@ fn a_route_simulation_runs_on_the_gpu_and_measures_its_progress() {
     let (g, c) = (&gpu_sim.samples[0], &cpu_sim.samples[0]);
     assert_eq!(g.len(), frames);
     assert_eq!(c.len(), frames);
-    let (mut worst_s, mut worst_force) = (0.0f64, 0.0f64);
+    let (mut worst_s, mut worst_force, mut worst_ring) = (0.0f64, 0.0f64, 0.0f64);
     for (f, (g, c)) in g.iter().zip(c).enumerate() {
         let (gr, cr) = (
             g.route.expect("a GPU route sample"),
@@ -496,10 +498,26 @@ fn a_route_simulation_runs_on_the_gpu_and_measures_its_progress() {
             rel < 0.01,
             "frame {f}: peak wall force gpu {a} vs cpu {b} N"
         );
+        // the frame-mean ring wall force: the device's sensor report, the
+        // host's reduction of it
+        let (a, b) = (
+            gr.peak_ring_wall_force as f64,
+            cr.peak_ring_wall_force as f64,
+        );
+        println!("frame {f}: peak ring wall force cpu {b:.6} gpu {a:.6} N");
+        assert!(b > 0.0, "frame {f}: the wall holds a ring");
+        let rel = (a - b).abs() / b;
+        worst_ring = worst_ring.max(rel);
+        assert!(
+            rel < 0.01,
+            "frame {f}: peak ring wall force gpu {a} vs cpu {b} N"
+        );
     }
     println!(
-        "worst arclength difference {worst_s:.3e} m, worst peak wall force difference {:.3e} %",
-        100.0 * worst_force
+        "worst arclength difference {worst_s:.3e} m, worst peak wall force difference {:.3e} %, \
+         worst ring wall force difference {:.3e} %",
+        100.0 * worst_force,
+        100.0 * worst_ring
     );
 }
 

@@ -610,3 +610,58 @@ fn a_robot_pushed_against_a_step_rests_on_it_with_the_push() {
         "head ring contact force {head:?} N against a push of {push} N"
     );
 }
+
+/// The frame's peak ring wall force (`RouteSample::peak_ring_wall_force`)
+/// of `elbow_90.toml` at a bend radius of 0.6 m, open loop from rest, for
+/// `seconds` at `scale` times the auto substep (the frame stays 0.01 s);
+/// with each frame's one-substep node peak.
+fn elbow_wall_forces(seconds: f64, scale: f64) -> Vec<(f32, f32)> {
+    let mut scenario = Scenario::embedded("elbow_90").expect("embedded");
+    scenario.pipe.as_mut().expect("a pipe").bend_radius = Some(0.6);
+    let auto = Simulation::from_scenario(&scenario).expect("builds").h;
+    scenario.solver.substep = braidworm::scenario::Substep::Seconds(auto * scale);
+    let mut sim = Simulation::from_scenario(&scenario).expect("builds");
+    sim.threads = 1;
+    sim.run_for(seconds);
+    sim.samples[0]
+        .iter()
+        .map(|s| {
+            let r = s.route.expect("a route");
+            (r.peak_ring_wall_force, r.peak_wall_force)
+        })
+        .collect()
+}
+
+/// The frame-mean wall force on a ring converges as the substep shrinks:
+/// the open-loop elbow's first 0.3 s at the auto substep and at half of
+/// it give the same largest ring force per frame within 5 % in every
+/// frame, and the same peak over the frames within 2 % (measured:
+/// see the printout). Both backends form it from the sensors' ring contact
+/// force, which a route robot always measures.
+#[test]
+fn the_ring_wall_force_converges_with_the_substep() {
+    let (h, half) = (elbow_wall_forces(0.3, 1.0), elbow_wall_forces(0.3, 0.5));
+    assert_eq!(h.len(), half.len());
+    let (mut worst, mut peak_h, mut peak_half) = (0.0f64, 0.0f32, 0.0f32);
+    for (f, (a, b)) in h.iter().zip(&half).enumerate() {
+        if f % 5 == 4 {
+            println!(
+                "frame {f}: ring {:.3} / {:.3} N, node {:.3} / {:.3} N (h / h/2)",
+                a.0, b.0, a.1, b.1
+            );
+        }
+        assert!(a.0 > 0.0 && b.0 > 0.0, "frame {f}: the wall holds it");
+        worst = worst.max(((a.0 - b.0) / b.0).abs() as f64);
+        peak_h = peak_h.max(a.0);
+        peak_half = peak_half.max(b.0);
+    }
+    let peak = ((peak_h - peak_half) / peak_half).abs();
+    println!(
+        "peak ring wall force {peak_h:.3} N at h, {peak_half:.3} N at h/2 ({:.2} %); \
+         worst frame {:.2} %",
+        100.0 * peak,
+        100.0 * worst
+    );
+    assert!(worst < 0.05, "a frame's ring force differs by {worst}");
+    assert!(peak < 0.02, "the peak differs by {peak}");
+}

@@ -318,8 +318,11 @@ fn route_rows(
             },
         ),
         (
-            "peak wall force",
-            format!("{:.2} N on a node", r.peak_wall_force_n),
+            "wall force",
+            format!(
+                "{:.2} N on a ring (frame mean; p99 {:.2} N), one-substep peak {:.2} N on a node",
+                r.peak_ring_wall_force_n, r.p99_ring_wall_force_n, r.peak_wall_force_n
+            ),
         ),
     ];
     for (i, sec) in r.sections.iter().enumerate() {

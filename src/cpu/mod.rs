@@ -269,6 +269,8 @@ pub fn route_progress(
         com_s: com,
         head_s: head,
         peak_wall_force: *view.wall_peak_force,
+        // from the frame's sensor report (crate::sim: the Simulation fills it in)
+        peak_ring_wall_force: f32::NAN,
     }
 }
 

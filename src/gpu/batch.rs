@@ -70,6 +70,8 @@ pub struct GpuBatch {
     hoop_reports: Vec<HoopFrame>,
     /// The last sensor report read back (empty when no robot senses).
     sensor_report: SensorReport,
+    /// `(robots + 1,)` each robot's first global ring (`SensorMap::ring_start`).
+    ring_start: Vec<usize>,
     /// The commands on the device.
     commands: Vec<HoopCommand>,
     map_slots: [MapSlot; 2],
@@ -148,6 +150,7 @@ impl GpuBatch {
             sensor_report: SensorReport {
                 entries: vec![[0.0; 4]; (packed.sensor_report_bytes() / 16) as usize],
             },
+            ring_start: crate::sensors::SensorMap::new(model).ring_start,
             commands: vec![HoopCommand::WAVE; model.hoops.len()],
             map_slots: [Arc::new(Mutex::new(None)), Arc::new(Mutex::new(None))],
         })
@@ -571,6 +574,11 @@ impl GpuBatch {
                     com_s: route.nearest(glam::DVec3::from_array(sample.com) - frame).s,
                     head_s: report.route_s[1] as f64,
                     peak_wall_force: report.peak_wall_force,
+                    // the device measures a route robot's sensors
+                    // (ROBOT_SENSORS) into the report read back with the frame
+                    peak_ring_wall_force: self
+                        .sensor_report
+                        .peak_ring_contact_force(self.ring_start[r]..self.ring_start[r + 1]),
                 });
             }
             samples.push(sample);

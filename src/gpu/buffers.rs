@@ -128,10 +128,7 @@ impl PackedBatch {
         let mut robots = Vec::with_capacity(model.robots.len());
         let sensor_map = SensorMap::new(model);
         let total_rings = sensor_map.total_rings() as u32;
-        let sensing = model
-            .robots
-            .iter()
-            .any(|r| r.params.control.records_sensors());
+        let sensing = model.robots.iter().any(|r| r.params.measures_sensors());
         for (r, robot) in model.robots.iter().enumerate() {
             // a stretch colour's entry is the range of its chains' entries,
             // which follow the colour entries; a chain's entry is its range
@@ -198,7 +195,7 @@ impl PackedBatch {
                 (actuation.response_lag < 1.0, ROBOT_LAG),
                 (params.route.is_some(), ROBOT_ROUTE),
                 (params.control.sectors > 1, ROBOT_SECTORS),
-                (params.control.records_sensors(), ROBOT_SENSORS),
+                (params.measures_sensors(), ROBOT_SENSORS),
             ] {
                 if on {
                     flags |= flag;
@@ -238,7 +235,7 @@ impl PackedBatch {
             }
             // the sensor table (module docs)
             let mut sensor_table = 0;
-            if params.control.records_sensors() {
+            if params.measures_sensors() {
                 sensor_table = node_lists.len() as u32;
                 let first = sensor_map.ring_start[r];
                 let rings = sensor_map.ring_start[r + 1] - first;

@@ -68,8 +68,27 @@ pub struct RouteSample {
     pub com_s: f64,
     /// Arclength of the foremost node, m.
     pub head_s: f64,
-    /// Largest normal force of the wall on one node during the frame, N.
+    /// Largest normal force of the wall on one node in one substep of the
+    /// frame, N: `m p / h^2` of the node's penetration `p` in that substep.
+    /// A one-substep spike, not a converged force: a node that strikes the
+    /// wall is stopped within one substep, so this grows as `1/h` when the
+    /// substep shrinks (244 N at the auto substep, 600 N at half of it, in
+    /// the steered elbow of docs/physics.md, "Pipe routes"). For the
+    /// wall's force use [`RouteSample::peak_ring_wall_force`].
     pub peak_wall_force: f32,
+    /// Largest frame-mean normal force of the wall on one ring during the
+    /// frame, N: per ring, the sensors' `ring{i}_contact_force_n`
+    /// (src/sensors.rs: the sum over the ring's nodes of each node's
+    /// normal force averaged over the frame's substeps), the largest of the
+    /// robot's rings. A force filtered over one frame (`solver.frame_dt`),
+    /// which converges as the substep shrinks where the one-substep node
+    /// peak does not. It sums every contact the sensors see, so it is the
+    /// wall's alone where `ground.enabled = false` (every shipped route);
+    /// with the ground on as well it is ground plus wall. Formed on the
+    /// host from the frame's sensor report on either backend
+    /// ([`crate::sensors::SensorReport::peak_ring_contact_force`]); NaN
+    /// until then (a frame of `cpu::step_frame` outside a `Simulation`).
+    pub peak_ring_wall_force: f32,
 }
 
 impl FrameSample {
@@ -254,9 +273,21 @@ pub struct Summary {
     /// Pipe route: when it got stuck ([`route::Stuck`]), s; NaN when not.
     #[serde(skip_serializing_if = "is_nan")]
     pub stuck_time_s: f64,
-    /// Pipe route: the largest normal force of the wall on one node, N.
+    /// Pipe route: the largest normal force of the wall on one node in one
+    /// substep, N: a one-substep spike (`m p / h^2`) that grows as `1/h`
+    /// when the substep shrinks, for diagnosis, not a result
+    /// ([`RouteSample::peak_wall_force`]; docs/physics.md, "Pipe routes").
     #[serde(skip_serializing_if = "is_nan")]
     pub peak_wall_force_n: f64,
+    /// Pipe route: the largest frame-mean normal force of the wall on one
+    /// ring over the run, N ([`RouteSample::peak_ring_wall_force`]): the
+    /// converged wall force.
+    #[serde(skip_serializing_if = "is_nan")]
+    pub peak_ring_wall_force_n: f64,
+    /// Pipe route: the 99th percentile over the frames of the frame's
+    /// largest ring wall force, N.
+    #[serde(skip_serializing_if = "is_nan")]
+    pub p99_ring_wall_force_n: f64,
     /// Pipe route: progress per section, stuck, peak wall force.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub route: Option<route::RouteSummary>,
@@ -352,6 +383,8 @@ pub fn summarise(robot: &RobotInfo, samples: &[FrameSample], warmup_cycles: u32)
         traverse_time_s: f64::NAN,
         stuck_time_s: f64::NAN,
         peak_wall_force_n: f64::NAN,
+        peak_ring_wall_force_n: f64::NAN,
+        p99_ring_wall_force_n: f64::NAN,
         route: None,
     };
     if let (Some(r), false) = (&robot.params.route, samples.is_empty()) {
@@ -364,6 +397,8 @@ pub fn summarise(robot: &RobotInfo, samples: &[FrameSample], warmup_cycles: u32)
         summary.route_progress_m = rs.final_com_s_m - route::com_s_at(samples, 0.0);
         summary.stuck_time_s = rs.stuck.map_or(f64::NAN, |s| s.time_s);
         summary.peak_wall_force_n = rs.peak_wall_force_n;
+        summary.peak_ring_wall_force_n = rs.peak_ring_wall_force_n;
+        summary.p99_ring_wall_force_n = rs.p99_ring_wall_force_n;
         if steady > 0 {
             let t0 = warmup as f64 * period;
             let t1 = (warmup + steady) as f64 * period;

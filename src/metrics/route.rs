@@ -1,8 +1,9 @@
 //! Progress along a pipe route (docs/physics.md, "Pipe routes"): the
 //! arclength of the tail, centre of mass and head per frame
 //! ([`super::RouteSample`]), the speed along the route over the steady
-//! cycles, the time to traverse each section, "stuck" and the peak wall
-//! force.
+//! cycles, the time to traverse each section, "stuck" and the wall force:
+//! the frame-mean force on a ring (converged) and the one-substep peak on
+//! a node (not).
 
 use super::FrameSample;
 use crate::route::{Route, SectionKind};
@@ -67,8 +68,35 @@ pub struct RouteSummary {
     pub sections: Vec<SectionTraverse>,
     /// Stuck, if it was.
     pub stuck: Option<Stuck>,
-    /// Largest normal force of the wall on one node, N.
+    /// Largest normal force of the wall on one node in one substep, N
+    /// ([`super::RouteSample::peak_wall_force`]): a one-substep spike that
+    /// grows as `1/h` when the substep shrinks, for diagnosis, not a
+    /// converged force.
     pub peak_wall_force_n: f64,
+    /// Largest frame-mean normal force of the wall on one ring over the
+    /// run, N ([`super::RouteSample::peak_ring_wall_force`]): the wall's
+    /// force filtered over a frame, which converges as the substep shrinks.
+    pub peak_ring_wall_force_n: f64,
+    /// The 99th percentile (nearest rank) over the run's frames of each
+    /// frame's largest ring wall force, N: the peak without its few
+    /// largest frames.
+    pub p99_ring_wall_force_n: f64,
+}
+
+/// The largest and the 99th percentile (nearest rank) over the frames of
+/// the frame's peak ring wall force, N (0 for no finite value).
+pub fn ring_wall_force(samples: &[FrameSample]) -> (f64, f64) {
+    let mut forces: Vec<f32> = samples
+        .iter()
+        .filter_map(|s| s.route.map(|r| r.peak_ring_wall_force))
+        .filter(|f| f.is_finite())
+        .collect();
+    if forces.is_empty() {
+        return (0.0, 0.0);
+    }
+    forces.sort_by(f32::total_cmp);
+    let rank = ((0.99 * forces.len() as f64).ceil() as usize).clamp(1, forces.len());
+    (forces[forces.len() - 1] as f64, forces[rank - 1] as f64)
 }
 
 /// The first time a series of `(time, value)` reaches `level`, linearly
@@ -180,6 +208,7 @@ pub fn summarise_route(
                 head_section: route.section_at(r.head_s),
             })
         });
+    let (peak_ring, p99_ring) = ring_wall_force(samples);
     RouteSummary {
         route_length_m: route.length,
         final_tail_s_m: last.map_or(f64::NAN, |r| r.tail_s),
@@ -191,6 +220,8 @@ pub fn summarise_route(
             .iter()
             .filter_map(|s| s.route.map(|r| r.peak_wall_force as f64))
             .fold(0.0, f64::max),
+        peak_ring_wall_force_n: peak_ring,
+        p99_ring_wall_force_n: p99_ring,
     }
 }
 
@@ -217,6 +248,7 @@ mod tests {
                 com_s: com,
                 head_s: com + 0.3,
                 peak_wall_force: time as f32,
+                peak_ring_wall_force: (time / 10.0) as f32,
             }),
         }
     }
@@ -265,6 +297,10 @@ mod tests {
         );
         assert!((s.final_com_s_m - 1.5).abs() < 1e-12);
         assert_eq!(s.peak_wall_force_n, 200.0);
+        // frames of 0.1 s to 200 s: the ring force t / 10, its peak 20 N and
+        // its 99th percentile the 1981st of 2001 values (t = 198 s)
+        assert_eq!(s.peak_ring_wall_force_n, 20.0);
+        assert!((s.p99_ring_wall_force_n - 19.8).abs() < 1e-5);
         assert_eq!(feature_end(&route), 1.3);
     }
 }

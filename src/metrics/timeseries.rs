@@ -14,7 +14,7 @@ use crate::output::table::{rounded, Table};
 pub fn decimals(column: &str) -> usize {
     if column == "actuator_work_j" {
         12
-    } else if column.ends_with("_tension_n") || column == "peak_wall_force_n" {
+    } else if column.ends_with("_tension_n") || column.ends_with("wall_force_n") {
         6
     } else {
         9
@@ -25,8 +25,10 @@ pub fn decimals(column: &str) -> usize {
 /// order: time, centre of mass, tracked node position and velocity,
 /// contact fraction, actuator work, largest strand strain, then each
 /// hoop's peak tension in the frame (`hoop{k}_tension_n`); in a pipe route
-/// the tail's, centre of mass's and head's arclength along it and the
-/// frame's peak wall force.
+/// the tail's, centre of mass's and head's arclength along it, the
+/// frame's one-substep peak wall force on a node (`peak_wall_force_n`, not
+/// converged) and its largest frame-mean wall force on a ring
+/// (`peak_ring_wall_force_n`).
 pub fn columns(samples: &[FrameSample]) -> Vec<(String, Vec<f64>)> {
     let hoops = samples.first().map_or(0, |s| s.hoop_peak_tension.len());
     type Get = fn(&FrameSample) -> f64;
@@ -61,11 +63,12 @@ pub fn columns(samples: &[FrameSample]) -> Vec<(String, Vec<f64>)> {
     // a robot in a pipe route: its progress along it
     if samples.first().is_some_and(|s| s.route.is_some()) {
         type Route = fn(&super::RouteSample) -> f64;
-        let route: [(&str, Route); 4] = [
+        let route: [(&str, Route); 5] = [
             ("tail_s_m", |r| r.tail_s),
             ("com_s_m", |r| r.com_s),
             ("head_s_m", |r| r.head_s),
             ("peak_wall_force_n", |r| r.peak_wall_force as f64),
+            ("peak_ring_wall_force_n", |r| r.peak_ring_wall_force as f64),
         ];
         for (name, get) in route {
             out.push((

@@ -750,6 +750,7 @@ mod tests {
                     com_s: 0.5 + 0.03 * s.time,
                     head_s: 0.0,
                     peak_wall_force: 0.0,
+                    peak_ring_wall_force: 0.0,
                 });
                 s.com[0] = 0.0;
                 s

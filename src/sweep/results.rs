@@ -141,7 +141,24 @@ pub const METRICS: &[MetricColumn] = &[
         true
     ),
     metric!(stuck_time_s, "time stuck in the pipe route", "s", true),
-    metric!(peak_wall_force_n, "peak wall force on a node", "N", true),
+    metric!(
+        peak_wall_force_n,
+        "one-substep peak wall force on a node (not converged)",
+        "N",
+        true
+    ),
+    metric!(
+        peak_ring_wall_force_n,
+        "peak frame-mean wall force on a ring",
+        "N",
+        true
+    ),
+    metric!(
+        p99_ring_wall_force_n,
+        "p99 frame-mean wall force on a ring",
+        "N",
+        true
+    ),
     metric!(warmup_cycles, "warm-up cycles", int),
     metric!(steady_cycles, "steady cycles", int),
     metric!(mass_kg, "mass", "kg", false),
