@@ -12,25 +12,39 @@ const SCENARIO: &str = concat!(
     "/assets/scenarios/segmented_2d.toml"
 );
 
+/// `braidworm converge SCENARIO --duration 10 --backend cpu` with `extra`
+/// flags, its JSON report written into `dir`: (stdout, report).
+fn converge_in(dir: &std::path::Path, extra: &[&str]) -> (String, serde_json::Value) {
+    std::fs::create_dir_all(dir).unwrap();
+    let json = dir.join("converge.json");
+    let mut args = vec!["converge", SCENARIO, "--duration", "10", "--backend", "cpu"];
+    args.extend_from_slice(extra);
+    args.extend(["--json", json.to_str().unwrap()]);
+    let out = run_args(&args).ok();
+    println!("{}", out.stdout);
+    (out.stdout, read_json(&json))
+}
+
+/// The values at h, h/2 and h/4 of the report's figure `name`.
+fn values_of(report: &serde_json::Value, name: &str) -> Vec<f64> {
+    report["figures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["name"] == name)
+        .unwrap()["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect()
+}
+
 #[test]
 fn converge_reports_the_runs_at_each_substep_and_their_extrapolation() {
     let dir = temp_dir("converge");
-    std::fs::create_dir_all(&dir).unwrap();
-    let json = dir.join("converge.json");
-    let out = run_args(&[
-        "converge",
-        SCENARIO,
-        "--duration",
-        "10",
-        "--backend",
-        "cpu",
-        "--json",
-        json.to_str().unwrap(),
-    ])
-    .ok();
-    println!("{}", out.stdout);
-    assert!(out.stdout.contains("estimate") && out.stdout.contains("speed"));
-    let report = read_json(&json);
+    let (stdout, report) = converge_in(&dir, &[]);
+    assert!(stdout.contains("estimate") && stdout.contains("speed"));
     let h: Vec<f64> = report["substeps_s"]
         .as_array()
         .unwrap()
@@ -42,13 +56,7 @@ fn converge_reports_the_runs_at_each_substep_and_their_extrapolation() {
     assert_eq!(h[2], h[0] / 4.0);
     let figures = report["figures"].as_array().unwrap();
     assert_eq!(figures.len(), 7);
-    let speed = figures.iter().find(|f| f["name"] == "speed").unwrap();
-    let values: Vec<f64> = speed["values"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let values = values_of(&report, "speed");
     // each value is what `braidworm run` gives at that substep
     for (k, &hk) in h.iter().enumerate() {
         let run_dir = dir.join(format!("run{k}"));
@@ -111,23 +119,8 @@ fn converge_refuses_a_bad_duration() {
 #[test]
 fn a_shared_warmup_runs_once_and_the_run_at_h_is_the_plain_run() {
     let dir = temp_dir("converge-shared");
-    std::fs::create_dir_all(&dir).unwrap();
-    let json = dir.join("converge.json");
-    let out = run_args(&[
-        "converge",
-        SCENARIO,
-        "--duration",
-        "10",
-        "--backend",
-        "cpu",
-        "--shared-warmup",
-        "--json",
-        json.to_str().unwrap(),
-    ])
-    .ok();
-    println!("{}", out.stdout);
-    assert!(out.stdout.contains("(the warm-up) run once at h"));
-    let report = read_json(&json);
+    let (stdout, report) = converge_in(&dir, &["--shared-warmup"]);
+    assert!(stdout.contains("(the warm-up) run once at h"));
     // the whole 0.01 s frames of its one warm-up cycle
     let s = braidworm::scenario::Scenario::from_toml_with_overrides(
         braidworm::scenario::SEGMENTED_2D_TOML,
@@ -141,17 +134,7 @@ fn a_shared_warmup_runs_once_and_the_run_at_h_is_the_plain_run() {
         shared <= period && shared > period - s.solver.frame_dt,
         "shared {shared} s, period {period} s"
     );
-    let speed = report["figures"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|f| f["name"] == "speed")
-        .unwrap()["values"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect::<Vec<_>>();
+    let speed = values_of(&report, "speed");
     let run_dir = dir.join("run");
     run_args(&[
         "run",
