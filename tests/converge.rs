@@ -25,6 +25,21 @@ fn converge_in(dir: &std::path::Path, extra: &[&str]) -> (String, serde_json::Va
     (out.stdout, read_json(&json))
 }
 
+/// The steady speed of `braidworm run SCENARIO --duration 10 --backend cpu`
+/// with `sets` (`KEY=VALUE`), its folder in `dir`, m/s.
+fn run_speed(dir: &std::path::Path, sets: &[String]) -> f64 {
+    let out = dir.to_str().unwrap();
+    let mut args = vec!["run", SCENARIO, "--duration", "10", "--backend", "cpu"];
+    for set in sets {
+        args.extend(["--set", set.as_str()]);
+    }
+    args.extend(["--out", out]);
+    run_args(&args).ok();
+    read_json(&dir.join("summary.json"))["summary"]["speed_m_per_s"]
+        .as_f64()
+        .unwrap()
+}
+
 /// The values at h, h/2 and h/4 of the report's figure `name`.
 fn values_of(report: &serde_json::Value, name: &str) -> Vec<f64> {
     report["figures"]
@@ -59,22 +74,10 @@ fn converge_reports_the_runs_at_each_substep_and_their_extrapolation() {
     let values = values_of(&report, "speed");
     // each value is what `braidworm run` gives at that substep
     for (k, &hk) in h.iter().enumerate() {
-        let run_dir = dir.join(format!("run{k}"));
-        run_args(&[
-            "run",
-            SCENARIO,
-            "--duration",
-            "10",
-            "--backend",
-            "cpu",
-            "--set",
-            &format!("solver.substep={hk:e}"),
-            "--out",
-            run_dir.to_str().unwrap(),
-        ])
-        .ok();
-        let summary = read_json(&run_dir.join("summary.json"));
-        let v = summary["summary"]["speed_m_per_s"].as_f64().unwrap();
+        let v = run_speed(
+            &dir.join(format!("run{k}")),
+            &[format!("solver.substep={hk:e}")],
+        );
         assert_eq!(
             v, values[k],
             "speed at h = {hk}: run {v}, converge {}",
@@ -135,21 +138,7 @@ fn a_shared_warmup_runs_once_and_the_run_at_h_is_the_plain_run() {
         "shared {shared} s, period {period} s"
     );
     let speed = values_of(&report, "speed");
-    let run_dir = dir.join("run");
-    run_args(&[
-        "run",
-        SCENARIO,
-        "--duration",
-        "10",
-        "--backend",
-        "cpu",
-        "--out",
-        run_dir.to_str().unwrap(),
-    ])
-    .ok();
-    let plain = read_json(&run_dir.join("summary.json"))["summary"]["speed_m_per_s"]
-        .as_f64()
-        .unwrap();
+    let plain = run_speed(&dir.join("run"), &[]);
     assert_eq!(
         speed[0], plain,
         "the run at h continues the warm-up exactly"

@@ -154,19 +154,17 @@ fn half_step_converged_at_auto(name: &str, overrides: &[(&str, &str)]) {
     let s = embedded(name, overrides);
     assert!(s.substep_choice().auto, "{name}: the auto substep");
     let h = s.substep();
-    let frame = s.solver.frame_dt;
-    let period = s.wave(s.body_length()).unwrap().period();
-    let warmup_frames = (f64::from(s.solver.warmup_cycles) * period / frame + 1e-9).floor();
-    let frames = (2.0 * period / frame).ceil() + 1.0;
+    let duration: f64 = two_cycles(name, overrides).parse().unwrap();
     let model = braidworm::builder::build_batch(&[s.robot_spec().unwrap()]);
     let mut warm = braidworm::sim::Simulation::new(model, h, s.substeps_per_frame());
     warm.threads = 1;
-    warm.run_for(warmup_frames * frame);
+    warm.run_for(s.shared_warmup_time().unwrap());
+    let rest = duration - warm.time();
     let [(v1, strain1), (v2, strain2)] = std::thread::scope(|scope| {
         let runs = [1, 2].map(|factor| {
             let mut sim = warm.refined(factor).expect("an open-loop CPU run");
             scope.spawn(move || {
-                sim.run_for((frames - warmup_frames) * frame);
+                sim.run_for(rest);
                 let summary = sim.summaries(s.solver.warmup_cycles).remove(0);
                 assert!(
                     summary.failure.is_none(),

@@ -160,10 +160,8 @@ fn simulate(
     Ok(summary)
 }
 
-/// The warm-up of `scenario` at its substep, on the CPU: the whole frames
-/// of its `solver.warmup_cycles` wave periods (whole frames that end at or
-/// before the first steady cycle, so every measured cycle runs at each
-/// run's own substep).
+/// The warm-up of `scenario` at its substep, on the CPU
+/// ([`Scenario::shared_warmup_time`]).
 fn shared_warmup(
     device: &Device,
     scenario: &Scenario,
@@ -187,10 +185,8 @@ fn shared_warmup(
         .into());
     }
     sim.threads = 1;
-    let period = scenario.wave(scenario.body_length())?.period();
-    let frame = scenario.solver.frame_dt;
-    let frames = (f64::from(scenario.solver.warmup_cycles) * period / frame + 1e-9).floor();
-    braidworm::progress::run_for(&mut sim, frames * frame, |s| progress.set(0, s.time()))?;
+    let shared = scenario.shared_warmup_time()?;
+    braidworm::progress::run_for(&mut sim, shared, |s| progress.set(0, s.time()))?;
     Ok(sim)
 }
 

@@ -218,6 +218,18 @@ impl Scenario {
         })
     }
 
+    /// Simulated time of the whole frames that lie within the warm-up cycles
+    /// (`solver.warmup_cycles` wave periods), s: what the runs of a
+    /// convergence check can share (`braidworm converge --shared-warmup`,
+    /// [`crate::sim::Simulation::refined`]) so that every measured cycle
+    /// runs at each run's own substep.
+    pub fn shared_warmup_time(&self) -> Result<f64> {
+        let period = self.wave(self.body_length())?.period();
+        let frame = self.solver.frame_dt;
+        let frames = (f64::from(self.solver.warmup_cycles) * period / frame + 1e-9).floor();
+        Ok(frames * frame)
+    }
+
     /// The wave of this scenario for a body of length `body_length`.
     pub fn wave(&self, body_length: f64) -> Result<TravellingWave> {
         let a = &self.actuation;
