@@ -2,7 +2,10 @@
 // For a node triple a, b, c (along a strand, or around a ring) the sagitta
 // `s = x_b - (x_a + x_c) / 2` keeps its rest length: `C = |s| - s0`,
 // `grad_b = e`, `grad_a = grad_c = -e / 2`, `e = s / |s|` (skipped where
-// `|s| <= SAGITTA_EPSILON`); `dlambda = -C / (w_b + (w_a + w_c) / 4 + compliance / h^2)`.
+// `|s| <= SAGITTA_EPSILON`);
+// `dlambda = (-C - alpha~ lambda) / (w_b + (w_a + w_c) / 4 + alpha~)`,
+// `alpha~ = compliance / h^2`, `lambda` the multiplier accumulated over the
+// substep's earlier sweeps (`bend_lambda`, 0 in the first sweep).
 // Threads stride over the constraints of one colour; a barrier separates
 // the colours.
 #import common
@@ -10,10 +13,19 @@
 /// `|s|` at or below this (m) leaves the constraint unprojected.
 const SAGITTA_EPSILON: f32 = 1e-9;
 
-/// Projects one bend constraint on the substep displacements. Mirrors
-/// `cpu::bend::project_bend` (with `sagitta_of` and `bend_gradient`
-/// inlined; each node's position + inverse mass and displacement loaded once).
-fn project_bend(c: BendConstraint, h: f32) {
+/// Projects bend constraint `i` on the substep displacements and adds its
+/// `dlambda` to `bend_lambda[i]` (`first`: the substep's first sweep, whose
+/// multiplier starts at 0). Mirrors `cpu::bend::project_bend` and
+/// `cpu::bend::bend` (with `sagitta_of` and `bend_gradient` inlined; each
+/// node's position + inverse mass and displacement loaded once).
+fn project_bend(i: u32, h: f32, first: bool) {
+    let c = bends[i];
+    var lambda = 0.0;
+    if !first {
+        lambda = bend_lambda[i];
+    }
+    // every exit below leaves the multiplier of this sweep in bend_lambda
+    bend_lambda[i] = lambda;
     let na = nodes[c.a];
     let nb = nodes[c.b];
     let nc = nodes[c.c];
@@ -35,11 +47,13 @@ fn project_bend(c: BendConstraint, h: f32) {
     let wa = na.w;
     let wb = nb.w;
     let wc = nc.w;
-    let denominator = wb + 0.25 * (wa + wc) + c.compliance * (1.0 / (h * h));
+    let alpha = c.compliance * (1.0 / (h * h));
+    let denominator = wb + 0.25 * (wa + wc) + alpha;
     if denominator <= 0.0 {
         return;
     }
-    let dlambda = -violation / denominator;
+    let dlambda = (-violation - alpha * lambda) / denominator;
+    bend_lambda[i] = lambda + dlambda;
     set_displacement(c.a, da + ga * (wa * dlambda));
     set_displacement(c.b, db + gb * (wb * dlambda));
     set_displacement(c.c, dc + gc * (wc * dlambda));
@@ -53,7 +67,7 @@ fn bend_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
             let first = colours[robot.bend_colours + k].x;
             let last = colours[robot.bend_colours + k].y;
             for (var i = first + lid; i < last; i += WORKGROUP_SIZE) {
-                project_bend(bends[i], h);
+                project_bend(i, h, sweep == 0u);
             }
             colour_barrier();
         }

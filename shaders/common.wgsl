@@ -65,6 +65,10 @@ const TAU: f32 = 6.283185307179586;
 /// force summed over the frame's substeps (xyz, N), then the sensor report
 /// (sensors.wgsl, src/sensors.rs `SensorReport`).
 @group(0) @binding(14) var<storage, read_write> sensors: array<vec4<f32>>;
+/// (total_bend,) each bend constraint's XPBD multiplier, accumulated over
+/// the bend sweeps of one substep (bend.wgsl); only the thread that
+/// projects a constraint touches its entry.
+@group(0) @binding(15) var<storage, read_write> bend_lambda: array<f32>;
 
 /// Adds a substep's contact force `f` (N) to node `n`'s frame sum, for a
 /// sensing robot (`cpu::contact`, `cpu::pipe`: `State::contact_force`).

@@ -97,6 +97,8 @@ pub enum Buffer {
     Commands,
     /// Per-node contact force sums and the sensor report.
     Sensors,
+    /// The bend constraints' multipliers over a substep's sweeps.
+    BendLambda,
 }
 
 impl Buffer {
@@ -115,6 +117,7 @@ impl Buffer {
             Buffer::ChainScratch => "chain_scratch",
             Buffer::Commands => "commands",
             Buffer::Sensors => "sensors",
+            Buffer::BendLambda => "bend_lambda",
         }
     }
 }
@@ -291,8 +294,8 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
             0
         },
         wgsl: include_str!("../shaders/bend.wgsl"),
-        reads: &[Buffer::Nodes, Buffer::Bends, Buffer::Colours],
-        writes: &[Buffer::Nodes],
+        reads: &[Buffer::Nodes, Buffer::Bends, Buffer::Colours, Buffer::BendLambda],
+        writes: &[Buffer::Nodes, Buffer::BendLambda],
         colour_sets: |_, r| r.bend_colours.len(),
         loop_cost: |_, r| colour_cost(&r.bend_colours),
         wgsl_enabled: None,

@@ -17,11 +17,9 @@
 //! docs for the figures). The frame must hold a whole number of substeps,
 //! so the chosen `h` is `frame_dt / ceil(frame_dt / h_bound)`.
 //!
-//! A longitudinal cable (`control.cables`) is rigid and not in the rule:
-//! pulling at full stroke it leaves the most strain of the rigid sets (the
-//! small robot of tests/steering.rs at the 1e-4 s cap: 2.6 %, 0.8 % and
-//! 0.3 % at h, h/2, h/4), while the heading it turns agrees within 1.4 %
-//! at h/2 (docs/control.md, "Steering with cables").
+//! A longitudinal cable (`control.cables`) is rigid: pulling at full
+//! stroke it leaves the most strain of the rigid sets, so a robot with
+//! cables has its own cap, [`MAX_AUTO_SUBSTEP_CABLES`].
 //!
 //! Strand stretch is left out of `omega_max`: its chains are solved
 //! directly (src/cpu/stretch.rs), as stiff as they are. Volume chambers are
@@ -44,6 +42,16 @@ pub const OMEGA_H: f64 = 0.75;
 /// 0.3 % in speed with 0.06 % strain at 1e-4 s (docs/physics.md "Choosing
 /// the substep").
 pub const MAX_AUTO_SUBSTEP: f64 = 1e-4;
+
+/// The largest substep "auto" chooses for a robot with longitudinal cables
+/// (`control.cables`), s. A cable pulling at full stroke is rigid and
+/// projected after the strands' solve; the strand strain it leaves falls
+/// like `h^1.5..2`. Measured on the small robot of tests/steering.rs (one
+/// segment per bar, its cable pulling with 70-80 N, 22 s, December 2026,
+/// with the bend sweeps' multipliers accumulated): max strand strain 2.0 %,
+/// 0.56 %, 0.22 %, 0.14 % at 1e-4, 5e-5, 2.5e-5, 1.25e-5 s; this cap is the
+/// first below the rule's 0.5 % (docs/control.md, "Steering with cables").
+pub const MAX_AUTO_SUBSTEP_CABLES: f64 = 2.5e-5;
 
 /// `omega_max h` at the auto substep of a hydrostat (a body with volume
 /// chambers). The fluid is as near rigid as water (its own `omega h` is
@@ -68,6 +76,9 @@ pub struct StiffestModes {
     /// Volume chambers (the fluid's bulk modulus against the skin's nodes);
     /// reported, not in the rule (see [`OMEGA_H_HYDROSTAT`]).
     pub volume: f64,
+    /// Longitudinal cables (`control.cables`): rigid, not a mode; they
+    /// lower the cap to [`MAX_AUTO_SUBSTEP_CABLES`].
+    pub cables: u32,
 }
 
 impl StiffestModes {
@@ -138,8 +149,13 @@ impl SubstepChoice {
         } else {
             ""
         };
-        if omega * MAX_AUTO_SUBSTEP <= omega_h {
-            format!("the largest auto substep, {MAX_AUTO_SUBSTEP:e} s")
+        let cap = self.modes.cap();
+        if omega * cap <= omega_h {
+            if self.modes.cables > 0 {
+                format!("the largest auto substep of a robot with longitudinal cables, {cap:e} s")
+            } else {
+                format!("the largest auto substep, {cap:e} s")
+            }
         } else {
             format!("{set} omega_max = {omega:.4e} rad/s, omega h <= {omega_h}{hydrostat}")
         }
@@ -195,6 +211,7 @@ pub fn stiffest_modes(model: &Model, robot: &RobotInfo) -> StiffestModes {
         let w_eff = volume_gradient_weight(robot, chamber, &x, &w);
         modes.volume = modes.volume.max(omega(w_eff, chamber.compliance));
     }
+    modes.cables = robot.cable_count() as u32;
     modes
 }
 
@@ -265,15 +282,25 @@ impl StiffestModes {
             OMEGA_H
         }
     }
+
+    /// The largest substep the rule allows, s: [`MAX_AUTO_SUBSTEP`], or
+    /// [`MAX_AUTO_SUBSTEP_CABLES`] with longitudinal cables.
+    pub fn cap(&self) -> f64 {
+        if self.cables > 0 {
+            MAX_AUTO_SUBSTEP_CABLES
+        } else {
+            MAX_AUTO_SUBSTEP
+        }
+    }
 }
 
 /// The rule's substep bound for one robot, s.
 pub fn bound(modes: &StiffestModes) -> f64 {
     let (omega, _) = modes.max();
     if omega > 0.0 {
-        (modes.omega_h() / omega).min(MAX_AUTO_SUBSTEP)
+        (modes.omega_h() / omega).min(modes.cap())
     } else {
-        MAX_AUTO_SUBSTEP
+        modes.cap()
     }
 }
 
@@ -288,6 +315,7 @@ pub fn choose(model: &Model, frame_dt: f64, explicit: Option<f64>) -> SubstepCho
             springs: a.springs.max(b.springs),
             hoops: a.hoops.max(b.hoops),
             volume: a.volume.max(b.volume),
+            cables: a.cables.max(b.cables),
         },
     );
     let h_bound = bound(&modes);

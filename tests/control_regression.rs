@@ -11,6 +11,16 @@
 //! - `summary.json` without the facts of the run (wall time, device).
 //!
 //! The CPU backend must give the same bits: any difference fails.
+//!
+//! Re-recorded on 24 December 2026 (`BRAIDWORM_BLESS=1`), when the bend
+//! sweeps began to accumulate each constraint's multiplier
+//! (docs/physics.md, "Bending: more sweeps"): that changed the solver at
+//! the default two sweeps, not the control; at one sweep, where the fix
+//! changes no arithmetic, the fixed code wrote the old code's
+//! `timeseries.csv` byte for byte (prototype, continuous, water_main, 4.5 s,
+//! `--set solver.bend_iterations=1`). The record now holds the bits of
+//! that solver; the messages still name the base commit of the control
+//! change.
 
 mod support;
 

@@ -5,6 +5,8 @@
 //! with one common multiplier and removes the violation of a rigid
 //! constraint to first order.
 
+mod support;
+
 use braidworm::cpu::bend::{bend_gradient, project_bend};
 use braidworm::cpu::contact::ground_penetration;
 use braidworm::cpu::distance::{distance_gradient, project_distance};
@@ -206,7 +208,7 @@ fn bend_projection_restores_the_sagitta_and_keeps_momentum() {
         rest_sagitta: 0.001,
         compliance: 0.0,
     };
-    project_bend(&c, 0, &start, &mut displacement, &inv_mass, 1e-4);
+    project_bend(&c, 0, &start, &mut displacement, &inv_mass, 1e-4, 0.0);
     let p = [0, 1, 2].map(|i| x[i] + Vec3::from_array(displacement[i]));
     let s = p[1] - 0.5 * (p[0] + p[2]);
     assert!((s.length() - 0.001).abs() < 1e-7, "sagitta {}", s.length());
@@ -217,4 +219,86 @@ fn bend_projection_restores_the_sagitta_and_keeps_momentum() {
         .map(|i| x[i].cross((p[i] - x[i]) / inv_mass[i]))
         .sum();
     assert!(torque.length() < 1e-9, "torque {torque:?}");
+}
+
+/// The bend stage's displacement corrections on the prototype mesh from a
+/// jittered state, with `sweeps` Gauss-Seidel sweeps at substep `h`.
+fn bend_corrections(sweeps: u32, h: f32) -> Vec<[f32; 3]> {
+    use braidworm::control::Control;
+    use braidworm::cpu::{bend::bend, robot_views};
+    let mut model = support::scenarios::model_of(&support::scenarios::prototype(&[]));
+    model.robots[0].params.bend_iterations = sweeps;
+    let mut state = support::state::perturbed_state(&model, 2e-3, 0.05, h);
+    let before = state.displacement.clone();
+    let mut control = Control::slack(&model);
+    {
+        let mut views = robot_views(&model, &mut state, &mut control);
+        let robot = &model.robots[0];
+        bend(
+            &model,
+            robot,
+            &mut views[0],
+            &model.inv_mass[robot.nodes()],
+            h,
+        );
+    }
+    state
+        .displacement
+        .iter()
+        .zip(&before)
+        .map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+        .collect()
+}
+
+/// `|a - b| / |b|` over every node's correction.
+fn relative_difference(a: &[[f32; 3]], b: &[[f32; 3]]) -> f64 {
+    let (mut diff, mut norm) = (0.0f64, 0.0f64);
+    for (x, y) in a.iter().zip(b) {
+        for k in 0..3 {
+            diff += ((x[k] - y[k]) as f64).powi(2);
+            norm += (y[k] as f64).powi(2);
+        }
+    }
+    (diff / norm).sqrt()
+}
+
+/// XPBD's sweeps solve one substep's implicit system: each sweep adds to a
+/// constraint's multiplier what the system still asks of it
+/// (`dlambda = (-C - alpha~ lambda) / (w + alpha~)`), so more sweeps
+/// converge on one answer. Where the compliance dominates (`alpha~ >> w`,
+/// a soft set at a small substep) the first sweep is already almost that
+/// answer. A sweep that forgets the multiplier (`dlambda = -C / (w +
+/// alpha~)`) pulls every constraint to its rest shape afresh: eight sweeps
+/// then correct about eight times as much as one, and the set is that much
+/// stiffer than its compliance (docs/physics.md, "Bending: more sweeps").
+#[test]
+fn more_bend_sweeps_converge_instead_of_stiffening_the_mesh() {
+    // soft: at h = 1e-5 s the prototype's stiffest bend has omega h = 0.11
+    let h = 1e-5;
+    let one = bend_corrections(1, h);
+    let eight = bend_corrections(8, h);
+    let magnitude = |d: &[[f32; 3]]| d.iter().map(|v| norm(*v) as f64).sum::<f64>();
+    println!(
+        "soft: |8 sweeps| / |1 sweep| = {:.4}, relative difference {:.2e}",
+        magnitude(&eight) / magnitude(&one),
+        relative_difference(&eight, &one)
+    );
+    assert!(
+        relative_difference(&eight, &one) < 0.05,
+        "eight sweeps differ from one by {:.3}",
+        relative_difference(&eight, &one)
+    );
+    // stiff: at the old fixed 1.25e-4 s (omega h = 1.4) the sweeps converge
+    let h = 1.25e-4;
+    let corrections: Vec<_> = [4, 8, 16].map(|n| bend_corrections(n, h)).into();
+    let (d48, d816) = (
+        relative_difference(&corrections[0], &corrections[1]),
+        relative_difference(&corrections[1], &corrections[2]),
+    );
+    println!("stiff: 4 -> 8 sweeps {d48:.2e}, 8 -> 16 sweeps {d816:.2e}");
+    assert!(d816 < 0.5 * d48 && d816 < 0.05, "{d48}, {d816}");
+}
+
+fn norm(v: [f32; 3]) -> f32 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }

@@ -336,10 +336,18 @@ fn error_estimate_adds_each_variants_half_step_twin() {
             assert_eq!(*e, (f1 - estimate) / estimate.abs(), "{metric}");
         }
     }
-    // the strand strain falls as h halves: its estimated error is positive
-    assert!(column(&csv, "max_strand_strain_rel_error")
-        .iter()
-        .all(|e| *e > 0.0));
+    // every variant has a finite error of every headline figure (the
+    // sign is the figure's own: the largest strand strain of this fast,
+    // coarse chain falls at 55 deg, 0.39 % to 0.12 %, and rises at 65 deg,
+    // 0.13 % to 0.17 %: a peak need not fall monotonically)
+    for metric in braidworm::metrics::convergence::HEADLINE {
+        let errors = column(&csv, &format!("{}_rel_error", metric.column));
+        assert!(
+            errors.len() == 2 && errors.iter().all(|e| e.is_finite()),
+            "{}: {errors:?}",
+            metric.column
+        );
+    }
     let json = read_json(&with.join("results.json"));
     assert_eq!(json["sweep"]["error_estimate"], true);
     assert!(json["variants"][0]["relative_errors"]["speed_m_per_s"].is_number());

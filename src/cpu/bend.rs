@@ -21,6 +21,7 @@
 use super::{relative, RobotView};
 use crate::model::{BendConstraint, Model, RobotInfo};
 use glam::Vec3;
+use std::cell::RefCell;
 
 /// The sagitta vector of a triple.
 #[inline]
@@ -58,8 +59,14 @@ pub fn sagitta_of(
     (relative(position, displacement, b, a) + relative(position, displacement, b, c)) * 0.5
 }
 
-/// Projects one bend constraint on the substep displacements; returns
-/// `dlambda` (m kg).
+/// Projects one bend constraint on the substep displacements, `lambda`
+/// (m kg) being the multiplier the constraint has accumulated over the
+/// substep's earlier sweeps (0 in the first); returns `dlambda` (m kg):
+/// `dlambda = (-C - alpha~ lambda) / (w_b + (w_a + w_c) / 4 + alpha~)`,
+/// `alpha~ = compliance / h^2` (XPBD, Macklin et al. 2016, eq. 18). Without
+/// the `alpha~ lambda` term every sweep would pull the constraint to its
+/// rest shape afresh, and `n` sweeps would make the set up to `n` times
+/// stiffer than its compliance (docs/physics.md "Bending: more sweeps").
 #[inline]
 pub fn project_bend(
     c: &BendConstraint,
@@ -68,6 +75,7 @@ pub fn project_bend(
     displacement: &mut [[f32; 3]],
     inv_mass: &[f32],
     h: f32,
+    lambda: f32,
 ) -> f32 {
     let (a, b, cc) = (
         (c.a - base) as usize,
@@ -81,11 +89,12 @@ pub fn project_bend(
         return 0.0;
     };
     let (wa, wb, wc) = (inv_mass[a], inv_mass[b], inv_mass[cc]);
-    let denominator = wb + 0.25 * (wa + wc) + c.compliance * (1.0 / (h * h));
+    let alpha = c.compliance * (1.0 / (h * h));
+    let denominator = wb + 0.25 * (wa + wc) + alpha;
     if denominator <= 0.0 {
         return 0.0;
     }
-    let dlambda = -violation / denominator;
+    let dlambda = (-violation - alpha * lambda) / denominator;
     let d = |i: usize| Vec3::from_array(displacement[i]);
     let (da, db, dc) = (d(a), d(b), d(cc));
     displacement[a] = (da + ga * (wa * dlambda)).to_array();
@@ -94,15 +103,33 @@ pub fn project_bend(
     dlambda
 }
 
+thread_local! {
+    /// The bend stage's multipliers, one per bend constraint of the robot
+    /// being stepped, accumulated over the sweeps of one substep (one per
+    /// worker thread; no allocation per substep).
+    static LAMBDA: RefCell<Vec<f32>> = const { RefCell::new(Vec::new()) };
+}
+
 /// Projects every bend constraint of one robot `bend_iterations` times
-/// (Gauss-Seidel sweeps), in colour order.
+/// (Gauss-Seidel sweeps), in colour order, each constraint's multiplier
+/// accumulated over the sweeps of the substep (XPBD), so the sweeps
+/// converge on the substep's implicit solve instead of stiffening the set.
 pub fn bend(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) {
     let base = robot.robot_node_start;
-    for _ in 0..robot.params.bend_iterations.max(1) {
-        for colour in &robot.bend_colours {
-            for c in &model.bend[colour.start as usize..colour.end as usize] {
-                project_bend(c, base, view.position, view.displacement, inv_mass, h);
+    let colours = &robot.bend_colours;
+    let first = colours.iter().map(|r| r.start).min().unwrap_or(0) as usize;
+    let end = colours.iter().map(|r| r.end).max().unwrap_or(0) as usize;
+    LAMBDA.with_borrow_mut(|lambda| {
+        lambda.clear();
+        lambda.resize(end.saturating_sub(first), 0.0);
+        for _ in 0..robot.params.bend_iterations.max(1) {
+            for colour in &robot.bend_colours {
+                let range = colour.start as usize..colour.end as usize;
+                for (k, c) in model.bend[range.clone()].iter().enumerate() {
+                    let l = &mut lambda[range.start - first + k];
+                    *l += project_bend(c, base, view.position, view.displacement, inv_mass, h, *l);
+                }
             }
         }
-    }
+    });
 }

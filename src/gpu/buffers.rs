@@ -17,6 +17,7 @@
 //! | 12 | `chain_scratch` | `(2 * total_stretch,)` vec4 f32 | the strand-chain solve's forward sweep (n, c'), (d', 0, 0, 0) per stretch constraint |
 //! | 13 | `commands` | `(total_hoops,)` vec2 f32 | every actuator's command `(activation, wave_gain)` ([`crate::controller::HoopCommand`]), written by the host each control period |
 //! | 14 | `sensors` | `(total_nodes + 2 * total_rings + total_hoops,)` vec4 f32 | per node its contact force summed over the frame's substeps (device only), then the sensor report ([`crate::sensors::SensorReport`]: two vec4 per ring, one per hoop) |
+//! | 15 | `bend_lambda` | `(total_bend,)` f32 | each bend constraint's XPBD multiplier over the bend sweeps of a substep |
 //!
 //! plus two read-back buffers of `robot_frames` + `hoop_frames` + the
 //! sensor report (a frame is read while the next one runs; the report
@@ -83,6 +84,9 @@ fn push_colours(colours: &mut Vec<[u32; 2]>, ranges: &[Range<u32>], shift: u32) 
 }
 
 /// `v`, or one default element when it is empty (zero-sized bindings are invalid).
+/// Storage buffers of a batch (bindings 1..=15).
+pub const STORAGE_BUFFER_COUNT: usize = super::kernels::binding::STORAGE_BUFFERS as usize;
+
 fn padded<T: Default>(mut v: Vec<T>) -> Vec<T> {
     if v.is_empty() {
         v.push(T::default());
@@ -401,7 +405,7 @@ impl PackedBatch {
 
     /// Bytes of every storage buffer of this batch, in binding order
     /// (`nodes` .. `df64_table`; the frame reports without their read-backs).
-    pub fn storage_bytes(&self) -> [(&'static str, u64); 14] {
+    pub fn storage_bytes(&self) -> [(&'static str, u64); STORAGE_BUFFER_COUNT] {
         use std::mem::size_of_val;
         let nodes = 4 * 16 * self.globals.total_nodes.max(1) as u64;
         let robots = self.globals.robot_count.max(1) as u64;
@@ -427,6 +431,7 @@ impl PackedBatch {
             ("chain-scratch", self.chain_scratch_bytes()),
             ("commands", 8 * self.hoops.len() as u64),
             ("sensors", self.sensors_bytes()),
+            ("bend-lambda", 4 * self.bends.len() as u64),
         ]
     }
 
@@ -568,6 +573,8 @@ pub struct GpuBuffers {
     pub commands: wgpu::Buffer,
     /// Binding 14: per-node contact force accumulators, then the sensor report.
     pub sensors: wgpu::Buffer,
+    /// Binding 15: `(total_bend,)` bend multipliers.
+    pub bend_lambda: wgpu::Buffer,
     /// Two read-back buffers, each `robot_frames`, `hoop_frames`, then
     /// the sensor report.
     pub readback: [wgpu::Buffer; 2],
@@ -652,6 +659,8 @@ impl GpuBuffers {
             &vec![[0.0f32; 4]; (packed.sensors_bytes() / 16) as usize],
             copy,
         )?;
+        let bend_lambda =
+            storage_init(ctx, "bend-lambda", &vec![0.0f32; packed.bends.len()], none)?;
         let robot_frames_bytes = std::mem::size_of_val(robot_frames) as u64;
         let hoop_frames_bytes = std::mem::size_of_val(hoop_frames) as u64;
         let sensor_report_bytes = packed.sensor_report_bytes();
@@ -677,6 +686,7 @@ impl GpuBuffers {
             chain_scratch,
             commands,
             sensors,
+            bend_lambda,
             robot_frames: robot_frames_buffer,
             hoop_frames: hoop_frames_buffer,
             readback,
@@ -703,6 +713,7 @@ impl GpuBuffers {
             &self.chain_scratch,
             &self.commands,
             &self.sensors,
+            &self.bend_lambda,
             &self.robot_frames,
             &self.hoop_frames,
             &self.readback[0],
@@ -739,6 +750,7 @@ impl GpuBuffers {
                 entry(binding::CHAIN_SCRATCH, &self.chain_scratch),
                 entry(binding::COMMANDS, &self.commands),
                 entry(binding::SENSORS, &self.sensors),
+                entry(binding::BEND_LAMBDA, &self.bend_lambda),
                 entry(binding::ROBOT_FRAMES, &self.robot_frames),
                 entry(binding::HOOP_FRAMES, &self.hoop_frames),
             ],

@@ -60,8 +60,10 @@ pub mod binding {
     pub const COMMANDS: u32 = 13;
     /// `sensors`, read-write storage.
     pub const SENSORS: u32 = 14;
+    /// `bend_lambda`, read-write storage.
+    pub const BEND_LAMBDA: u32 = 15;
     /// Storage buffers per shader stage the kernels need.
-    pub const STORAGE_BUFFERS: u32 = 14;
+    pub const STORAGE_BUFFERS: u32 = 15;
 }
 
 /// The pipelines of the GPU path and their layout.
@@ -158,6 +160,7 @@ impl GpuKernels {
                 storage_entry(binding::CHAIN_SCRATCH, false),
                 storage_entry(binding::COMMANDS, true),
                 storage_entry(binding::SENSORS, false),
+                storage_entry(binding::BEND_LAMBDA, false),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -46,7 +46,7 @@
 //! float atomics, no scatter-add, so a run is bitwise reproducible and a
 //! robot computes the same bits alone or in any batch.
 //!
-//! **Buffers** (bind group 0, 14 storage buffers of the shared types of
+//! **Buffers** (bind group 0, 15 storage buffers of the shared types of
 //! [`crate::layout`], within the adapters' limits: lavapipe 32, llvmpipe
 //! 16, hardware far more; plus one uniform): `globals` (uniform), `nodes`
 //! `(4 * total_nodes,)` vec4 (positions + inverse mass, the substep's
@@ -57,8 +57,9 @@
 //! `hoop_frames`, `node_lists` (hoop paths, rings), `chambers` and
 //! `df64_table` (waveform samples, the trigonometric table),
 //! `chain_scratch` (the strand-chain solve's forward sweep), `commands`
-//! (the actuators' commands, docs/control.md) and `sensors` (per-node
-//! contact force sums, then the sensor report); see [`buffers`]. A frame
+//! (the actuators' commands, docs/control.md), `sensors` (per-node
+//! contact force sums, then the sensor report) and `bend_lambda` (the bend
+//! constraints' multipliers over a substep's sweeps); see [`buffers`]. A frame
 //! reads back only the two frame buffers and, with sensing robots, the
 //! sensor report.
 //!

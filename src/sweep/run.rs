@@ -85,9 +85,10 @@ pub struct Runner {
 
 /// Device bytes of one variant, per storage buffer in binding order
 /// (nodes, distance, bends, hoops, robots, colours, robot frames, hoop
-/// frames, node lists, chambers, df64 tables; the frames' two read-backs
-/// are added by [`fits_device`]).
-pub type BufferBytes = [u64; 14];
+/// frames, node lists, chambers, df64 tables, chain scratch, commands,
+/// sensors, bend multipliers; the frames' two read-backs are added by
+/// [`fits_device`]).
+pub type BufferBytes = [u64; crate::gpu::buffers::STORAGE_BUFFER_COUNT];
 
 /// Device bytes of `model` on the GPU, per storage buffer: the sizes of the
 /// arrays [`PackedBatch::pack`] makes of it (the same packing the batch
@@ -97,7 +98,7 @@ pub type BufferBytes = [u64; 14];
 pub fn device_bytes(model: &Model) -> BufferBytes {
     match PackedBatch::pack(model, 1.0, 1, 1) {
         Ok(packed) => packed.storage_bytes().map(|(_, b)| b),
-        Err(_) => [0; 14],
+        Err(_) => [0; crate::gpu::buffers::STORAGE_BUFFER_COUNT],
     }
 }
 
@@ -208,7 +209,7 @@ impl Runner {
             while pending.peek().is_some() {
                 // Build one batch: models until a limit is reached.
                 let mut chunk: Vec<(usize, Model)> = Vec::new();
-                let mut bytes: BufferBytes = [0; 14];
+                let mut bytes: BufferBytes = [0; crate::gpu::buffers::STORAGE_BUFFER_COUNT];
                 let mut host = 0u64;
                 while let Some(&id) = pending.peek() {
                     if chunk.len() >= cap {
