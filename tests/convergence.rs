@@ -17,14 +17,20 @@
 //! then its warm-up's at h (the start's transient) or the steady cycle's,
 //! whichever is larger; it must stay below 0.5 % at auto.
 //!
-//! Not here yet: `continuous` (every ring a cable) and `sma_1cm` (the
-//! hydrostat) converge slowly and monotonically, and sit 3 % from their
-//! h/4 values at auto (continuous: 21.59, 21.26, 21.01 mm/s over three
-//! steady cycles at h, h/2, h/4; sma_1cm 0.0861, 0.0865, 0.0886 mm/s over
-//! one), with strain below 0.5 %; the prototype with four segments per bar
-//! is 2.5 % from the estimate of h and h/2 (18.62 against 18.27 mm/s at
-//! h/2 over one cycle), strain 0.05 %: docs/physics.md "Choosing the
-//! substep".
+//! The converge-based checks also hold the frame-filtered peak cable
+//! tension within 3 % from h to h/2.
+//!
+//! Measured 24 December 2026, after the bend sweeps began to accumulate
+//! their multipliers (docs/physics.md, "Bending: more sweeps"): prototype
+//! 17.98, 17.94, 18.31 mm/s (−1.79 % from the h/4 value), tension 11.05,
+//! 10.94, 11.03 N; continuous 21.47, 21.33, 21.45 mm/s (0.14 %), tension
+//! 4.09, 4.08, 4.17 N; four segments per bar 17.68, 17.83 mm/s at h, h/2
+//! (−1.09 %), strain 0.04 %. Before the fix the continuous mesh converged
+//! slowly and monotonically (21.59, 21.26, 21.01 mm/s; tension 10 % low at
+//! auto) and four segments per bar was 2.5 % off: both were the sweeps'
+//! stiffening. Not here yet: `sma_1cm` (the hydrostat, 0.0861, 0.0865,
+//! 0.0886 mm/s over one cycle before the fix, not rerun) and one segment
+//! per bar's speed (below).
 
 mod support;
 

@@ -594,8 +594,9 @@ pub static KEYS: &[Entry] = &[
         "s",
         Schema,
         RealOr(Range::closed(1e-7, 1e-2), "auto"),
-        "s; auto: the accuracy rule's substep for the built model (omega_max h <= 1 over the \
-         elastic sets, 0.2 for a hydrostat, at most 1e-4 s, a whole fraction of the frame; docs/physics.md \
+        "s; auto: the accuracy rule's substep for the built model (omega_max h <= 0.75 over the \
+         elastic sets, 0.2 for a hydrostat, at most 1e-4 s, 2.5e-5 s with longitudinal cables, a whole \
+         fraction of the frame; docs/physics.md \
          \"Choosing the substep\"); an explicit value coarser than the rule's bound runs with a \
          warning; XPBD with small steps needs h <= 1e-2 s",
         |s| s.solver.substep.seconds(),
