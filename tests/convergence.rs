@@ -28,8 +28,10 @@
 //! (−1.09 %), strain 0.04 %. Before the fix the continuous mesh converged
 //! slowly and monotonically (21.59, 21.26, 21.01 mm/s; tension 10 % low at
 //! auto) and four segments per bar was 2.5 % off: both were the sweeps'
-//! stiffening. Not here yet: `sma_1cm` (the hydrostat, 0.0861, 0.0865,
-//! 0.0886 mm/s over one cycle before the fix, not rerun) and one segment
+//! stiffening. Not here yet: `sma_1cm` (the hydrostat: 0.0946, 0.0914,
+//! 0.0915 mm/s at h, h/2, h/4 after a warm-up shared at h, 3.4 % off; from
+//! a warm-up at h/2, 0.0917 and 0.0879 mm/s at h/2 and h/4: its one-cycle
+//! speed scatters by about 4 % between nearby substeps) and one segment
 //! per bar's speed (below).
 
 mod support;
