@@ -20,12 +20,14 @@ const SAGITTA_EPSILON: f32 = 1e-9;
 /// node's position + inverse mass and displacement loaded once).
 fn project_bend(i: u32, h: f32, first: bool) {
     let c = bends[i];
+    // the first sweep starts the multiplier at 0 (an early exit below then
+    // leaves it there); later sweeps add to the stored one
     var lambda = 0.0;
-    if !first {
+    if first {
+        bend_lambda[i] = 0.0;
+    } else {
         lambda = bend_lambda[i];
     }
-    // every exit below leaves the multiplier of this sweep in bend_lambda
-    bend_lambda[i] = lambda;
     let na = nodes[c.a];
     let nb = nodes[c.b];
     let nc = nodes[c.c];

@@ -5,10 +5,15 @@
 
 mod support;
 
+#[path = "../examples/common/small_cable_robot.rs"]
+mod small_cable_robot;
+
 use braidworm::layout::{BendConstraint, DistanceConstraint};
 use braidworm::model::Model;
 use braidworm::scenario::{Scenario, Substep};
-use braidworm::substep::{choose, stiffest_modes, MAX_AUTO_SUBSTEP, OMEGA_H};
+use braidworm::substep::{
+    choose, stiffest_modes, MAX_AUTO_SUBSTEP, MAX_AUTO_SUBSTEP_CABLES, OMEGA_H,
+};
 use support::cli::{braidworm, run};
 use support::files::{read_json, temp_dir};
 use support::scenarios::{model_of, prototype};
@@ -182,4 +187,27 @@ fn a_coarser_explicit_substep_warns_once_and_the_summary_says_why() {
         .contains("auto: bending omega_max"));
     assert!(out.stdout.contains("substep"), "{}", out.stdout);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A robot with longitudinal cables runs at most at their cap
+/// (`MAX_AUTO_SUBSTEP_CABLES`): the small robot of tests/steering.rs, whose
+/// soft one-segment-per-bar mesh alone gets the general cap.
+#[test]
+fn longitudinal_cables_lower_the_cap() {
+    let keys = small_cable_robot::keys();
+    let with: Vec<(&str, &str)> = keys.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+    let without: Vec<(&str, &str)> = with
+        .iter()
+        .copied()
+        .filter(|(k, _)| *k != "control.cables")
+        .collect();
+    let cabled = prototype(&with).substep_choice();
+    let bare = prototype(&without).substep_choice();
+    assert_eq!(bare.seconds, MAX_AUTO_SUBSTEP, "{}", bare.reason);
+    assert_eq!(cabled.seconds, MAX_AUTO_SUBSTEP_CABLES, "{}", cabled.reason);
+    assert!(
+        cabled.reason.contains("longitudinal cables"),
+        "{}",
+        cabled.reason
+    );
 }

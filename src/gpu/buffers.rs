@@ -83,10 +83,10 @@ fn push_colours(colours: &mut Vec<[u32; 2]>, ranges: &[Range<u32>], shift: u32) 
     (start, ranges.len() as u32)
 }
 
-/// `v`, or one default element when it is empty (zero-sized bindings are invalid).
 /// Storage buffers of a batch (bindings 1..=15).
 pub const STORAGE_BUFFER_COUNT: usize = super::kernels::binding::STORAGE_BUFFERS as usize;
 
+/// `v`, or one default element when it is empty (zero-sized bindings are invalid).
 fn padded<T: Default>(mut v: Vec<T>) -> Vec<T> {
     if v.is_empty() {
         v.push(T::default());
@@ -404,7 +404,7 @@ impl PackedBatch {
     }
 
     /// Bytes of every storage buffer of this batch, in binding order
-    /// (`nodes` .. `df64_table`; the frame reports without their read-backs).
+    /// (`nodes` .. `bend_lambda`; the frame reports without their read-backs).
     pub fn storage_bytes(&self) -> [(&'static str, u64); STORAGE_BUFFER_COUNT] {
         use std::mem::size_of_val;
         let nodes = 4 * 16 * self.globals.total_nodes.max(1) as u64;
