@@ -2,7 +2,9 @@
 //! (`control.cables`, docs/control.md "Steering with cables"): the
 //! prototype with 2-sector hoops and a cable along each side against the
 //! same prototype with the sectors alone, and the small fast robot of
-//! `tests/steering.rs`, each told to turn to 90 deg. Prints, per robot,
+//! `tests/steering.rs`, each told to turn to 90 deg; and the prototype on
+//! its cables alone (whole hoops), with the proportional law and with the
+//! integral term (`control.heading_integral_gain = 0.5`). Prints, per robot,
 //! when the heading first comes within 5 deg of the goal, the largest
 //! error after that (of the frame's heading and of its mean over one
 //! wave cycle), the mean turning rate until then (or over the run) and
@@ -118,6 +120,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &[("control.cables", sides(42))],
         )?,
         scenario(&[("control.sectors", "2")], &[])?,
+        scenario(&[], &[("control.cables", sides(42))])?,
+        scenario(
+            &[("control.heading_integral_gain", "0.5")],
+            &[("control.cables", sides(42))],
+        )?,
     ];
     let small = [scenario(SMALL, &[("control.cables", sides(LAST_RING))])?];
     let (big, h_big, period_big) = headings(&prototype, seconds, scale)?;
@@ -127,6 +134,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let robots = [
         ("prototype, sectors + cables", &big[0], period_big, h_big),
         ("prototype, sectors alone", &big[1], period_big, h_big),
+        ("prototype, cables", &big[2], period_big, h_big),
+        ("prototype, cables, integral", &big[3], period_big, h_big),
         ("small robot, cables", &little[0], period_small, h_small),
     ];
     let mut chart = LineChart::new(

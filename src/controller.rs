@@ -83,6 +83,9 @@ pub struct ControlParams {
     pub goal_heading: f64,
     /// Turn per radian of heading error.
     pub heading_gain: f64,
+    /// Turn per radian-second of accumulated heading error (the heading
+    /// controller's integral term; 0 = proportional only).
+    pub heading_integral_gain: f64,
     /// Turn per newton of lateral head contact force, 1/N.
     pub contact_gain: f64,
     /// Largest commanded turn.
@@ -165,6 +168,7 @@ impl Default for ControlParams {
             direction: WaveDirection::HeadToTail,
             goal_heading: 0.0,
             heading_gain: 2.0,
+            heading_integral_gain: 0.0,
             contact_gain: 0.5,
             max_turn: 0.8,
             record_sensors: false,
@@ -338,15 +342,44 @@ pub fn wrap_angle(a: f64) -> f64 {
     }
 }
 
-/// Turns the heading toward a goal direction: `turn = clamp(gain *
-/// error, max_turn)` with the error `goal - heading` wrapped to (-pi, pi],
-/// through [`HEADING_RATE_SIGN_OF_TURN`].
+/// Turns the heading toward a goal direction: `turn = clamp(k_p e + k_i
+/// I, max_turn)` through [`HEADING_RATE_SIGN_OF_TURN`], with the error `e
+/// = goal - heading` wrapped to (-pi, pi], `k_p` = `heading_gain`, `k_i` =
+/// `heading_integral_gain` and `I` the error integrated over the control
+/// periods (rad s). The integral removes the steady error that a dead
+/// zone of the actuators leaves (a slack cable, docs/control.md "Steering
+/// with cables"); it is held while the command is saturated in the
+/// error's direction and bounded by `|k_i I| <= max_turn` (anti-windup).
 #[derive(Debug, Clone)]
 pub struct HeadingController {
     robots: Robots,
     lateral: Sides,
+    /// The control period of each robot, s.
+    period: Vec<f64>,
+    /// The integrated heading error of each robot, rad s.
+    pub integral: Vec<f64>,
     /// The last turn commanded per robot (for the output).
     pub turn: Vec<f64>,
+}
+
+/// One step of the heading controller's law ([`HeadingController`]):
+/// the turn and the integral after a control period of `period` s.
+pub fn heading_turn(p: &ControlParams, error: f64, integral: f64, period: f64) -> (f64, f64) {
+    let mut integral = integral;
+    if p.heading_integral_gain > 0.0 {
+        let unclamped = p.heading_gain * error + p.heading_integral_gain * integral;
+        // conditional integration: not while the command is saturated and
+        // the error would drive it further
+        if unclamped.abs() < p.max_turn || unclamped.signum() != error.signum() {
+            integral += error * period;
+        }
+        let bound = p.max_turn / p.heading_integral_gain;
+        integral = integral.clamp(-bound, bound);
+    }
+    let turn = (HEADING_RATE_SIGN_OF_TURN
+        * (p.heading_gain * error + p.heading_integral_gain * integral))
+        .clamp(-p.max_turn, p.max_turn);
+    (turn, integral)
 }
 
 impl Controller for HeadingController {
@@ -360,8 +393,8 @@ impl Controller for HeadingController {
             }
             let p = &self.robots.params[j];
             let error = wrap_angle(p.goal_heading - s.heading[r]);
-            let turn =
-                (HEADING_RATE_SIGN_OF_TURN * p.heading_gain * error).clamp(-p.max_turn, p.max_turn);
+            let (turn, integral) = heading_turn(p, error, self.integral[j], self.period[j]);
+            self.integral[j] = integral;
             self.turn[j] = turn;
             steer(commands, self.robots.hoops[j].clone(), &self.lateral, turn);
         }
@@ -489,6 +522,12 @@ impl ControlSet {
                 ControllerKind::Cam => Box::new(CamController { robots, lateral }),
                 ControllerKind::Heading => Box::new(HeadingController {
                     turn: vec![0.0; robots.index.len()],
+                    integral: vec![0.0; robots.index.len()],
+                    period: robots
+                        .params
+                        .iter()
+                        .map(|p| p.period_frames.max(1) as f64 * frame_dt)
+                        .collect(),
                     robots,
                     lateral,
                 }),

@@ -318,3 +318,57 @@ fn closed_loop_robots_run_on_the_gpu_backend_without_falling_back() {
     assert_eq!(sim.sensor_log[0].len(), 2);
     assert!(sim.sensors.ring_contact_force.iter().sum::<f32>() > 0.0);
 }
+
+/// The heading controller's integral term (`control.heading_integral_gain`,
+/// src/controller.rs `heading_turn`): a constant error inside the
+/// proportional band grows the command by `k_i e T` per period until
+/// `max_turn`, the integral stops growing while the command is saturated
+/// in the error's direction (anti-windup), and `k_i = 0` is the
+/// proportional law exactly.
+#[test]
+fn the_heading_integral_removes_a_steady_error_without_winding_up() {
+    use braidworm::controller::{heading_turn, ControlParams, HEADING_RATE_SIGN_OF_TURN};
+    let p = ControlParams {
+        heading_gain: 2.0,
+        heading_integral_gain: 0.5,
+        max_turn: 0.8,
+        ..ControlParams::default()
+    };
+    let (error, period) = (0.1, 0.01);
+    let mut integral = 0.0;
+    let mut turns = Vec::new();
+    for _ in 0..2000 {
+        let (turn, i) = heading_turn(&p, error, integral, period);
+        integral = i;
+        turns.push(turn * HEADING_RATE_SIGN_OF_TURN);
+    }
+    // after n periods: k_p e + k_i e n T
+    for n in [1usize, 10, 100] {
+        let expected = 2.0 * error + 0.5 * error * n as f64 * period;
+        assert!(
+            (turns[n - 1] - expected).abs() < 1e-12,
+            "{} {expected}",
+            turns[n - 1]
+        );
+    }
+    // saturated at max_turn once k_i e n T reaches max_turn - k_p e (n = 1200)
+    assert!((turns[1999] - 0.8).abs() < 1e-12, "{}", turns[1999]);
+    let held = 0.6 / 0.5;
+    assert!(
+        (integral - held).abs() < error * period * 1.001,
+        "{integral} against {held}"
+    );
+    // the error reversed: the command leaves saturation at once
+    let (turn, _) = heading_turn(&p, -0.1, integral, period);
+    assert!(
+        turn * HEADING_RATE_SIGN_OF_TURN < 0.8 - 0.2 + 1e-9,
+        "{turn}"
+    );
+    // k_i = 0: the proportional law, the integral untouched
+    let p0 = ControlParams {
+        heading_integral_gain: 0.0,
+        ..p.clone()
+    };
+    let (turn, i) = heading_turn(&p0, 0.3, 0.0, period);
+    assert_eq!((turn, i), (HEADING_RATE_SIGN_OF_TURN * 0.6, 0.0));
+}

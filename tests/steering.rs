@@ -1,13 +1,17 @@
 //! The steering acceptance of issue 15 (docs/control.md, "Steering with
 //! cables"): the heading controller turns a robot by 90 deg on its
-//! longitudinal cables and then holds the new heading within 5 deg. A
-//! small fast robot (10 cm across, 25 cm long, 8 strands per family, one
-//! segment per bar, its wave at 0.3 m/s), so that it runs in CI time on
-//! the CPU reference at the auto substep (2.5e-5 s, the cap of a robot
-//! with cables, `substep::MAX_AUTO_SUBSTEP_CABLES`): 22 s simulated.
-//! `examples/heading_cables.rs` runs the same robot and the prototype.
+//! longitudinal cables and then holds the new heading within 5 deg.
 //!
-//! Neither the turn nor the approach to the goal is converged in the
+//! The prototype does, with the controller's integral term (the last
+//! test): its turn converges in the substep, and the integral takes up the
+//! cables' dead zone, where the proportional law alone stops short.
+//!
+//! A small fast robot (10 cm across, 25 cm long, 8 strands per family, one
+//! segment per bar, its wave at 0.3 m/s) on the proportional law runs in
+//! less CI time on the CPU reference at the auto substep (2.5e-5 s, the
+//! cap of a robot with cables, `substep::MAX_AUTO_SUBSTEP_CABLES`): 22 s
+//! simulated. `examples/heading_cables.rs` runs the same robot and the
+//! prototype. Neither its turn nor its approach to the goal is converged in the
 //! substep: the round body rolls about its long axis from one face of its
 //! footprint to another while it turns, and where it lands sets the turn
 //! rate (cycle-mean heading at 8 s: 73.3, 53.6, 49.7, 56.3 deg at 1e-4,
@@ -15,10 +19,11 @@
 //! measured 24 December 2026 after the bend sweeps began to accumulate
 //! their multipliers, docs/physics.md "Bending: more sweeps"; before, with
 //! bending up to twice too stiff, 53.0, 52.3, 51.1 deg at 8 s at 1e-4, 5e-5,
-//! 2.5e-5 s; docs/control.md, `examples/cable_roll.rs`). So the reach and
-//! the hold checked here are the auto substep's, and the hold is not yet
-//! the 5 deg issue 15 asks for. Both tests: about 40 s of wall time on one
-//! core.
+//! 2.5e-5 s; docs/control.md, `examples/cable_roll.rs`). So the small
+//! robot's reach and hold checked here are the auto substep's, its hold
+//! 5.8 deg; its integral term did not help (docs/control.md). The small
+//! robot's tests: about 40 s of wall time on one core; the prototype's
+//! about 3 minutes.
 
 use braidworm::sensors::BatchSensors;
 use braidworm::sim::Simulation;
@@ -35,7 +40,16 @@ mod small_cable_robot;
 fn cycle_mean_heading(extra: &[(&str, &str)], seconds: f64) -> (Vec<f64>, Vec<f64>, f64) {
     // the robot and its controller (examples/common/small_cable_robot.rs,
     // shared with examples/heading_cables.rs and examples/cable_roll.rs)
-    let robot = small_cable_robot::keys();
+    cycle_mean_heading_of(small_cable_robot::keys(), extra, seconds)
+}
+
+/// [`cycle_mean_heading`] of the prototype with the keys `robot` and
+/// `extra`.
+fn cycle_mean_heading_of(
+    robot: Vec<(String, String)>,
+    extra: &[(&str, &str)],
+    seconds: f64,
+) -> (Vec<f64>, Vec<f64>, f64) {
     let keys: Vec<(&str, &str)> = robot
         .iter()
         .map(|(k, v)| (k.as_str(), v.as_str()))
@@ -108,4 +122,52 @@ fn the_cables_full_pull_turns_the_robot_alike_at_half_the_substep() {
         (auto - half).abs() < 0.15 * half,
         "{auto} deg at the auto substep against {half} deg at half of it"
     );
+}
+
+/// The prototype itself (25 cm, 1.2e3 nodes) on a cable along each side
+/// (ring 0 to 42, whole hoops), told by the heading controller with its
+/// integral term (`control.heading_integral_gain = 0.5`, the small robot's
+/// gains otherwise) to turn to 90 deg: it turns steadily (about 4.2 deg/s)
+/// and its cycle-mean heading comes within 5 deg of the goal at 23.6 s,
+/// then stays within 5 deg (89.2 to 90.4 deg from 38 to 60 s). Measured 24
+/// December 2026 over 60 s: at half the auto substep (1.25e-5 s) it comes
+/// within 5 deg at 23.95 s and holds within 5 deg to 60 s (its heading at
+/// 10 s and 18 s 40.7 and 73.8 deg against 40.4 and 73.3 at the auto
+/// substep; it settles at 94 deg from 50 s on); with the proportional law
+/// alone it stops 13 to 16 deg short (cycle-mean 74 to 77 deg from 20 to
+/// 40 s: the cables' dead zone, docs/control.md "Steering with cables").
+/// 40 s at the auto substep (2.5e-5 s): about 3 minutes of wall time on
+/// one core.
+#[test]
+fn the_heading_integral_turns_the_prototype_by_90_degrees_on_its_cables_and_holds_it() {
+    let robot: Vec<(String, String)> = small_cable_robot::HEADING
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .chain([
+            (
+                "control.heading_integral_gain".to_string(),
+                "0.5".to_string(),
+            ),
+            ("control.cables".to_string(), small_cable_robot::sides(42)),
+        ])
+        .collect();
+    let (mean, heading, frame) = cycle_mean_heading_of(robot, &[], 40.0);
+    let window = heading.len() - mean.len() + 1;
+    let reach = mean
+        .iter()
+        .position(|h| (h - 90.0).abs() < 5.0)
+        .expect("the heading comes within 5 deg of 90");
+    let worst = mean[reach..]
+        .iter()
+        .map(|h| (h - 90.0).abs())
+        .fold(0.0, f64::max);
+    let reached = (reach + window) as f64 * frame;
+    let last = mean[mean.len() - 1];
+    println!(
+        "prototype: cycle-mean heading within 5 deg of 90 after {reached:.2} s, then at most \
+         {worst:.2} deg off; {last:.2} deg at the end"
+    );
+    assert!(reached < 28.0, "reached at {reached} s");
+    assert!(worst < 5.0, "{worst} deg off after reaching the goal");
+    assert!((last - 90.0).abs() < 2.0, "{last} deg at the end");
 }

@@ -734,6 +734,14 @@ pub static KEYS: &[Entry] = &[
         |s| control(s).map(|c| c.heading_gain),
     ),
     row(
+        "control.heading_integral_gain",
+        "1/(rad s)",
+        Schema,
+        Real(Range::closed(0.0, 100.0)),
+        "turn per radian-second of integrated heading error (heading controller; 0 = proportional only)",
+        |s| control(s).map(|c| c.heading_integral_gain),
+    ),
+    row(
         "control.contact_gain",
         "1/N",
         Schema,

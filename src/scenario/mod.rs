@@ -422,6 +422,7 @@ impl Scenario {
             direction: c.oscillator_direction.into(),
             goal_heading: c.goal_heading_deg.to_radians(),
             heading_gain: c.heading_gain,
+            heading_integral_gain: c.heading_integral_gain,
             contact_gain: c.contact_gain,
             max_turn: c.max_turn,
             record_sensors: c.record_sensors,

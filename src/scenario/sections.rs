@@ -506,6 +506,10 @@ pub struct ControlConfig {
     /// Heading controller: turn per radian of heading error.
     #[serde(default = "d_heading_gain")]
     pub heading_gain: f64,
+    /// Heading controller: turn per radian-second of integrated heading
+    /// error (0 = proportional only).
+    #[serde(default)]
+    pub heading_integral_gain: f64,
     /// Contact-feedback turning: turn per newton of head contact force
     /// across the body, 1/N.
     #[serde(default = "d_contact_gain")]
@@ -579,6 +583,7 @@ impl Default for ControlConfig {
             oscillator_direction: Direction::HeadToTail,
             goal_heading_deg: 0.0,
             heading_gain: d_heading_gain(),
+            heading_integral_gain: 0.0,
             contact_gain: d_contact_gain(),
             max_turn: d_max_turn(),
             record_sensors: false,
