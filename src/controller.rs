@@ -90,6 +90,9 @@ pub struct ControlParams {
     pub contact_gain: f64,
     /// Largest commanded turn.
     pub max_turn: f64,
+    /// Largest change of the heading and contact controllers' turn per
+    /// second (0 = none): a slew limit, so that the command never steps.
+    pub max_turn_rate: f64,
     /// Sensors and commands into timeseries.csv.
     pub record_sensors: bool,
     /// Longitudinal cables (`control.cables`), actuators after the hoops.
@@ -171,6 +174,7 @@ impl Default for ControlParams {
             heading_integral_gain: 0.0,
             contact_gain: 0.5,
             max_turn: 0.8,
+            max_turn_rate: 0.0,
             record_sensors: false,
             cables: Vec::new(),
             cable_stroke: 0.3,
@@ -382,6 +386,18 @@ pub fn heading_turn(p: &ControlParams, error: f64, integral: f64, period: f64) -
     (turn, integral)
 }
 
+/// The turn `target` slew-limited from `previous` by `max_turn_rate`
+/// (per second) over a control period of `period` s; `target` itself
+/// where the rate is 0 (no limit).
+pub fn slew_turn(p: &ControlParams, previous: f64, target: f64, period: f64) -> f64 {
+    if p.max_turn_rate > 0.0 {
+        let step = p.max_turn_rate * period;
+        previous + (target - previous).clamp(-step, step)
+    } else {
+        target
+    }
+}
+
 impl Controller for HeadingController {
     fn name(&self) -> &'static str {
         "heading"
@@ -394,6 +410,7 @@ impl Controller for HeadingController {
             let p = &self.robots.params[j];
             let error = wrap_angle(p.goal_heading - s.heading[r]);
             let (turn, integral) = heading_turn(p, error, self.integral[j], self.period[j]);
+            let turn = slew_turn(p, self.turn[j], turn, self.period[j]);
             self.integral[j] = integral;
             self.turn[j] = turn;
             steer(commands, self.robots.hoops[j].clone(), &self.lateral, turn);
@@ -410,6 +427,10 @@ impl Controller for HeadingController {
 pub struct ContactTurningController {
     robots: Robots,
     lateral: Sides,
+    /// The control period of each robot, s.
+    period: Vec<f64>,
+    /// The last turn commanded per robot.
+    pub turn: Vec<f64>,
 }
 
 impl Controller for ContactTurningController {
@@ -427,6 +448,8 @@ impl Controller for ContactTurningController {
             let left = -h.sin() * f[0] as f64 + h.cos() * f[1] as f64;
             let turn =
                 (HEADING_RATE_SIGN_OF_TURN * p.contact_gain * left).clamp(-p.max_turn, p.max_turn);
+            let turn = slew_turn(p, self.turn[j], turn, self.period[j]);
+            self.turn[j] = turn;
             steer(commands, self.robots.hoops[j].clone(), &self.lateral, turn);
         }
     }
@@ -531,9 +554,16 @@ impl ControlSet {
                     robots,
                     lateral,
                 }),
-                ControllerKind::ContactTurning => {
-                    Box::new(ContactTurningController { robots, lateral })
-                }
+                ControllerKind::ContactTurning => Box::new(ContactTurningController {
+                    turn: vec![0.0; robots.index.len()],
+                    period: robots
+                        .params
+                        .iter()
+                        .map(|p| p.period_frames.max(1) as f64 * frame_dt)
+                        .collect(),
+                    robots,
+                    lateral,
+                }),
                 ControllerKind::Oscillator => {
                     let infos: Vec<&RobotInfo> =
                         robots.index.iter().map(|&r| &model.robots[r]).collect();

@@ -372,3 +372,79 @@ fn the_heading_integral_removes_a_steady_error_without_winding_up() {
     let (turn, i) = heading_turn(&p0, 0.3, 0.0, period);
     assert_eq!((turn, i), (HEADING_RATE_SIGN_OF_TURN * 0.6, 0.0));
 }
+
+/// The turn's slew limit (`control.max_turn_rate`, src/controller.rs
+/// `slew_turn`): the command moves toward its target by at most `rate T`
+/// per control period, and 0 leaves it unlimited.
+#[test]
+fn the_turn_slew_limit_moves_the_command_by_at_most_rate_times_the_period() {
+    use braidworm::controller::{slew_turn, ControlParams};
+    let p = ControlParams {
+        max_turn_rate: 2.0,
+        ..ControlParams::default()
+    };
+    let mut turn = 0.0;
+    let mut path = Vec::new();
+    for _ in 0..50 {
+        turn = slew_turn(&p, turn, 0.8, 0.01);
+        path.push(turn);
+    }
+    // 0.02 per period: 0.8 after 40 periods, then held there
+    assert!((path[0] - 0.02).abs() < 1e-12, "{}", path[0]);
+    assert!((path[39] - 0.8).abs() < 1e-9, "{}", path[39]);
+    assert_eq!(path[49], path[39]);
+    assert!((slew_turn(&p, 0.8, -0.8, 0.01) - 0.78).abs() < 1e-12);
+    let free = ControlParams::default();
+    assert_eq!(free.max_turn_rate, 0.0);
+    assert_eq!(slew_turn(&free, 0.0, -0.8, 0.01), -0.8);
+}
+
+/// The largest frame-to-frame change of any actuator's commanded wave gain
+/// of robot 0, the run's largest strand strain and whether it failed: the
+/// water-main prototype steered by `contact_turning` on 2-sector hoops
+/// into the 0.6 m elbow for `seconds`, with `extra` keys.
+fn steered_elbow(extra: &[(&str, &str)], seconds: f64) -> (f64, f64, bool) {
+    let mut keys = vec![
+        ("pipe.bend_radius", "0.6"),
+        ("control.controller", "\"contact_turning\""),
+        ("control.sectors", "2"),
+    ];
+    keys.extend_from_slice(extra);
+    let s = support::scenarios::scenario(braidworm::scenario::ELBOW_90_TOML, &keys);
+    let mut sim = Simulation::from_scenario(&s).expect("simulation");
+    sim.run_for(seconds);
+    let names = BatchSensors::names(&sim.model, &sim.sensor_map, 0);
+    let gains: Vec<usize> = (0..names.len())
+        .filter(|&i| names[i].ends_with("_command_gain"))
+        .collect();
+    let log = &sim.sensor_log[0];
+    let step = log
+        .windows(2)
+        .flat_map(|w| gains.iter().map(move |&i| (w[1][i] - w[0][i]).abs()))
+        .fold(0.0, f64::max);
+    let strain = sim.summaries(0)[0].max_strand_strain;
+    (step, strain, sim.failed[0])
+}
+
+/// In the 0.6 m elbow the shipped `contact_turning` steps its command:
+/// it goes to a full turn in the frame the head meets the wall (a gain
+/// step of 0.8 within the first second, measured), and whenever the head's
+/// lateral contact force passes through zero for a frame the turn
+/// reverses for that frame (docs/physics.md "Pipe routes"); with bending
+/// as soft as its compliance the steps overstretch the strands within 2.3
+/// s (measured 24 December 2026: 9 % at 2.03 s). With `max_turn_rate = 1`
+/// per second the gains move by at most 0.01 per frame, and over 3 s the
+/// strands stretch by 0.21 % at most (measured); about 15 s of wall time.
+#[test]
+fn a_slew_limited_contact_turning_enters_the_elbow_without_steps() {
+    let (step, _, _) = steered_elbow(&[], 1.0);
+    println!("unlimited: largest gain step per frame {step:.3}");
+    assert!(step > 0.1, "{step}");
+    let (step, strain, failed) = steered_elbow(&[("control.max_turn_rate", "1")], 3.0);
+    println!("max_turn_rate 1: largest gain step per frame {step:.4}, strand strain {strain:.4}");
+    assert!(step <= 0.01 + 1e-6, "{step}");
+    assert!(
+        !failed && strain < 0.005,
+        "strain {strain}, failed {failed}"
+    );
+}

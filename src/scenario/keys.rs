@@ -758,6 +758,14 @@ pub static KEYS: &[Entry] = &[
         |s| control(s).map(|c| c.max_turn),
     ),
     row(
+        "control.max_turn_rate",
+        "1/s",
+        Schema,
+        Real(Range::closed(0.0, 1000.0)),
+        "the largest change of the heading and contact controllers' turn per second (0 = no limit)",
+        |s| control(s).map(|c| c.max_turn_rate),
+    ),
+    row(
         "control.cables",
         "-",
         Schema,

@@ -425,6 +425,7 @@ impl Scenario {
             heading_integral_gain: c.heading_integral_gain,
             contact_gain: c.contact_gain,
             max_turn: c.max_turn,
+            max_turn_rate: c.max_turn_rate,
             record_sensors: c.record_sensors,
             cables: c
                 .cables

@@ -517,6 +517,10 @@ pub struct ControlConfig {
     /// The largest turn the heading and contact controllers command.
     #[serde(default = "d_max_turn")]
     pub max_turn: f64,
+    /// The largest change of the heading and contact controllers' turn
+    /// per second (0 = no limit).
+    #[serde(default)]
+    pub max_turn_rate: f64,
     /// Write the sensors and commands into `timeseries.csv` (always for a
     /// controller other than the cam or sectored hoops).
     #[serde(default)]
@@ -586,6 +590,7 @@ impl Default for ControlConfig {
             heading_integral_gain: 0.0,
             contact_gain: d_contact_gain(),
             max_turn: d_max_turn(),
+            max_turn_rate: 0.0,
             record_sensors: false,
             cables: Vec::new(),
             cable_stroke: d_cable_stroke(),
