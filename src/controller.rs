@@ -275,6 +275,14 @@ impl Robots {
         r
     }
 
+    /// Each robot's control period, s, in frames of `frame_dt` s.
+    fn periods(&self, frame_dt: f64) -> Vec<f64> {
+        self.params
+            .iter()
+            .map(|p| p.period_frames.max(1) as f64 * frame_dt)
+            .collect()
+    }
+
     fn due(&self, j: usize, frame: u64) -> bool {
         frame.is_multiple_of(self.params[j].period_frames.max(1) as u64)
     }
@@ -546,21 +554,13 @@ impl ControlSet {
                 ControllerKind::Heading => Box::new(HeadingController {
                     turn: vec![0.0; robots.index.len()],
                     integral: vec![0.0; robots.index.len()],
-                    period: robots
-                        .params
-                        .iter()
-                        .map(|p| p.period_frames.max(1) as f64 * frame_dt)
-                        .collect(),
+                    period: robots.periods(frame_dt),
                     robots,
                     lateral,
                 }),
                 ControllerKind::ContactTurning => Box::new(ContactTurningController {
                     turn: vec![0.0; robots.index.len()],
-                    period: robots
-                        .params
-                        .iter()
-                        .map(|p| p.period_frames.max(1) as f64 * frame_dt)
-                        .collect(),
+                    period: robots.periods(frame_dt),
                     robots,
                     lateral,
                 }),

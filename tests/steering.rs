@@ -75,10 +75,9 @@ fn cycle_mean_heading_of(
     (mean, heading, frame)
 }
 
-#[test]
-fn the_heading_controller_turns_a_robot_by_90_degrees_on_its_cables_and_holds_it() {
-    let (mean, heading, frame) = cycle_mean_heading(&[], 22.0);
-    let window = heading.len() - mean.len() + 1;
+/// The index of the first cycle-mean heading within 5 deg of 90, and the
+/// largest error (deg) from there on.
+fn reach_and_hold(mean: &[f64]) -> (usize, f64) {
     let reach = mean
         .iter()
         .position(|h| (h - 90.0).abs() < 5.0)
@@ -87,6 +86,14 @@ fn the_heading_controller_turns_a_robot_by_90_degrees_on_its_cables_and_holds_it
         .iter()
         .map(|h| (h - 90.0).abs())
         .fold(0.0, f64::max);
+    (reach, worst)
+}
+
+#[test]
+fn the_heading_controller_turns_a_robot_by_90_degrees_on_its_cables_and_holds_it() {
+    let (mean, heading, frame) = cycle_mean_heading(&[], 22.0);
+    let window = heading.len() - mean.len() + 1;
+    let (reach, worst) = reach_and_hold(&mean);
     let after = (mean.len() - reach) as f64 * frame;
     println!(
         "cycle-mean heading within 5 deg of 90 after {:.2} s, then at most {worst:.2} deg off \
@@ -153,14 +160,7 @@ fn the_heading_integral_turns_the_prototype_by_90_degrees_on_its_cables_and_hold
         .collect();
     let (mean, heading, frame) = cycle_mean_heading_of(robot, &[], 40.0);
     let window = heading.len() - mean.len() + 1;
-    let reach = mean
-        .iter()
-        .position(|h| (h - 90.0).abs() < 5.0)
-        .expect("the heading comes within 5 deg of 90");
-    let worst = mean[reach..]
-        .iter()
-        .map(|h| (h - 90.0).abs())
-        .fold(0.0, f64::max);
+    let (reach, worst) = reach_and_hold(&mean);
     let reached = (reach + window) as f64 * frame;
     let last = mean[mean.len() - 1];
     println!(
