@@ -50,13 +50,14 @@ fn a_cable_runs_along_its_side_through_one_crossing_per_ring_after_the_hoops() {
             let p = model.rest_position[n as usize];
             assert!(p[1] * sign > 0.95 * radius, "{p:?}");
         }
-        // free length: the rest path plus the slack; stroke: 0.3 of it
+        // free length: the rest path plus the default slack (0.5 of it);
+        // stroke: 0.9 of it
         let rest = braidworm::cpu::hoops::path_length(path, false, 0, &model.rest_position);
         assert!(
-            (cable.rest_perimeter - 1.1 * rest).abs() < 1e-6,
+            (cable.rest_perimeter - 1.5 * rest).abs() < 1e-6,
             "{cable:?}"
         );
-        assert!((cable.max_shortening - 0.3 * rest).abs() < 1e-6);
+        assert!((cable.max_shortening - 0.9 * rest).abs() < 1e-6);
         // straight along the body but for an odd end ring's anchor (its
         // crossing half a cell round the ring: about 2.6 %)
         let straight = first.abs_diff(last) as f32 * dz;
@@ -137,7 +138,7 @@ fn a_contracted_cable_pulls_its_side_in_reports_tension_and_stroke_and_never_pus
     // (from its free length) beyond the slack
     let left = &sim.model.hoops[10];
     let stroke = sim.sensors.actuator_stroke[10];
-    let slack = left.rest_perimeter - left.rest_perimeter / 1.1;
+    let slack = left.rest_perimeter - left.rest_perimeter / 1.5;
     println!("after 0.4 s: left cable {} N, stroke {stroke} m", seen[0]);
     assert!(seen[0] > 1.0, "{seen:?}");
     assert!(stroke > slack, "{stroke} m");

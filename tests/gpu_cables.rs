@@ -24,8 +24,13 @@ const THREE: &str = "[{ from_ring = 2, to_ring = 30, side = \"left\" }, \
                      { from_ring = 5, to_ring = 25, side = \"top\" }]";
 
 fn batch() -> Model {
+    // the cables of the first three robots keep the slack and stroke of
+    // before the defaults changed (0.1, 0.3), so that they pull within the
+    // test's three frames
     let robots: Vec<Vec<(&str, &str)>> = vec![
         vec![
+            ("control.cable_slack", "0.1"),
+            ("control.cable_stroke", "0.3"),
             ("control.controller", "\"heading\""),
             ("control.sectors", "2"),
             ("control.goal_heading_deg", "90"),
@@ -34,12 +39,15 @@ fn batch() -> Model {
             ("control.min_stroke_time", "0.05"),
         ],
         vec![
+            ("control.cable_slack", "0.1"),
+            ("control.cable_stroke", "0.3"),
             ("control.controller", "\"heading\""),
             ("control.goal_heading_deg", "-60"),
             ("control.heading_gain", "0.5"),
             ("control.cables", THREE),
         ],
         vec![
+            ("control.cable_slack", "0.1"),
             ("control.turn", "-0.7"),
             ("control.min_stroke_time", "0.02"),
             ("control.cable_stroke", "0.5"),

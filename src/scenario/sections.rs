@@ -554,11 +554,18 @@ pub struct CableConfig {
     pub side: String,
 }
 
+/// The default stroke and slack of a longitudinal cable: slack enough that
+/// the prototype's straight gait never pulls it taut (at 0.1 the gait's
+/// lengthening of the sides does, and the robot crawls 15 % slower; at 0.25
+/// and 0.5 it runs the same bits as without cables; a bent body's convex
+/// side lengthens more, and 0.25 was taut there: docs/control.md,
+/// "Longitudinal cables"), and a stroke that pulls it taut from a third of
+/// full activation on (`cable_slack / cable_stroke`).
 fn d_cable_stroke() -> f64 {
-    0.3
+    0.9
 }
 fn d_cable_slack() -> f64 {
-    0.1
+    0.5
 }
 
 fn one_usize() -> usize {
