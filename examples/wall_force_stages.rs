@@ -38,6 +38,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("pipe.bend_radius", "0.6"),
         ("control.controller", "\"contact_turning\""),
         ("control.sectors", "2"),
+        // the unlimited turn of the docs' runs (elbow_90.toml ships 1/s)
+        ("control.max_turn_rate", "0"),
         ("solver.warmup_cycles", "0"),
     ]
     .iter()

@@ -426,22 +426,24 @@ fn steered_elbow(extra: &[(&str, &str)], seconds: f64) -> (f64, f64, bool) {
     (step, strain, sim.failed[0])
 }
 
-/// In the 0.6 m elbow the shipped `contact_turning` steps its command:
+/// In the 0.6 m elbow an unlimited `contact_turning` (`max_turn_rate =
+/// 0`, the key's default) steps its command:
 /// it goes to a full turn in the frame the head meets the wall (a gain
 /// step of 0.8 within the first second, measured), and whenever the head's
 /// lateral contact force passes through zero for a frame the turn
 /// reverses for that frame (docs/physics.md "Pipe routes"); with bending
 /// as soft as its compliance the steps overstretch the strands within 2.3
 /// s (measured 24 December 2026: 9 % at 2.03 s). With `max_turn_rate = 1`
-/// per second the gains move by at most 0.01 per frame, and over 3 s the
+/// per second (what the route presets ship, elbow_90.toml) the gains move by at most 0.01 per frame, and over 3 s the
 /// strands stretch by 0.21 % at most (measured); about 15 s of wall time.
 #[test]
 fn a_slew_limited_contact_turning_enters_the_elbow_without_steps() {
-    let (step, _, _) = steered_elbow(&[], 1.0);
+    let (step, _, _) = steered_elbow(&[("control.max_turn_rate", "0")], 1.0);
     println!("unlimited: largest gain step per frame {step:.3}");
     assert!(step > 0.1, "{step}");
-    let (step, strain, failed) = steered_elbow(&[("control.max_turn_rate", "1")], 3.0);
-    println!("max_turn_rate 1: largest gain step per frame {step:.4}, strand strain {strain:.4}");
+    // the preset's own slew limit
+    let (step, strain, failed) = steered_elbow(&[], 3.0);
+    println!("max_turn_rate 1 (elbow_90.toml): largest gain step per frame {step:.4}, strand strain {strain:.4}");
     assert!(step <= 0.01 + 1e-6, "{step}");
     assert!(
         !failed && strain < 0.005,
