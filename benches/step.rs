@@ -45,6 +45,12 @@ fn main() {
         warmup_frames: 1,
         threads: 0,
         control: std::env::var_os("BRAIDWORM_BENCH_CONTROL").is_some(),
+        // the displacements in workgroup memory where they fit, and in
+        // device memory, one GPU row each
+        displacements: vec![
+            braidworm::gpu::kernels::DisplacementPreference::Workgroup,
+            braidworm::gpu::kernels::DisplacementPreference::Nodes,
+        ],
     };
     if let Some((ctx, _)) = &gpu {
         println!("gpu: {}", ctx.describe());

@@ -10,8 +10,11 @@
 #   1. `braidworm info` (OUTDIR/info.txt; nvidia-smi's view too, if any)
 #   2. the GPU test binaries with BRAIDWORM_REQUIRE_GPU=1, twice (the two
 #      passes' verdicts are compared: repeatability)
-#   3. `braidworm bench --variants V --backend gpu,cpu --json` for each V of
-#      1,64,256,1024,4096,16384, one size per process so that a size that
+#   3. `braidworm bench --variants V --backend gpu,cpu --displacements
+#      workgroup,nodes --json` for each V of 1,64,256,1024,4096,16384 (a GPU
+#      row with the substep's displacements in workgroup memory where a
+#      robot fits and one with them in device memory, GPU_CHECK_DISPLACEMENTS),
+#      one size per process so that a size that
 #      runs out of time loses only itself (OUTDIR/bench.json: all sizes),
 #      then `bench --control` at 1 and 256 robots (the cost of closed-loop
 #      control, GPU_CHECK_CONTROL_VARIANTS)
@@ -28,7 +31,7 @@
 # --smoke: the same steps, shrunk to prove the script on a software
 # adapter (lavapipe): bench sizes 1,4 of one frame, a 1 s render, the test
 # binaries named in GPU_CHECK_TESTS only. Every setting can be overridden:
-# GPU_CHECK_VARIANTS, GPU_CHECK_BENCH_ARGS, GPU_CHECK_RENDER_SECONDS,
+# GPU_CHECK_VARIANTS, GPU_CHECK_BENCH_ARGS, GPU_CHECK_DISPLACEMENTS, GPU_CHECK_RENDER_SECONDS,
 # GPU_CHECK_TESTS (names from the bundle's tests.txt), GPU_CHECK_BUDGET,
 # GPU_CHECK_T_INFO, _T_TESTS (each pass), _T_BENCH, _T_RENDER,
 # _T_REPRODUCE (seconds), GPU_CHECK_BUNDLE.
@@ -63,6 +66,7 @@ if [ $smoke = 1 ]; then
 fi
 variants=${GPU_CHECK_VARIANTS:-1,64,256,1024,4096,16384}
 bench_args=${GPU_CHECK_BENCH_ARGS:-}
+displacements=${GPU_CHECK_DISPLACEMENTS:-workgroup,nodes}
 control_variants=${GPU_CHECK_CONTROL_VARIANTS:-1,256}
 render_seconds=${GPU_CHECK_RENDER_SECONDS:-10}
 budget=${GPU_CHECK_BUDGET:-470}
@@ -199,7 +203,8 @@ IFS=',' read -r -a sizes <<<"$variants"
 for v in "${sizes[@]}"; do
     # shellcheck disable=SC2086
     step "bench-$v" "$(limit_of $((bench_end - $(elapsed))))" \
-        "$bw" bench --variants "$v" --backend gpu,cpu $bench_args --json "$out/bench/bench-$v.json"
+        "$bw" bench --variants "$v" --backend gpu,cpu --displacements "$displacements" \
+        $bench_args --json "$out/bench/bench-$v.json"
 done
 # The cost of closed-loop control (the cam, the cam on 2-sector hoops, the
 # heading controller: one frame per submission and the sensor report read

@@ -103,12 +103,60 @@ fn set_position(i: u32, x: vec3<f32>) {
     nodes[i] = vec4<f32>(x, nodes[i].w);
 }
 
+/// Where the frame kernel keeps the substep's displacements, the array the
+/// constraints of every colour read and write (src/gpu/kernels.rs
+/// `DisplacementStore`): in `nodes` (false), or, in the module that
+/// src/gpu/shaders.rs `with_workgroup_displacements` makes for robots of
+/// at most `WORKGROUP_DISPLACEMENT_FLOATS / 3` nodes, in the workgroup's
+/// own memory (true), three f32 per node of the workgroup's robot, loaded
+/// by nothing (the opening node stage, predict, writes every node's first)
+/// and written back to `nodes` at the end of each dispatch
+/// (`store_workgroup_displacements`). Only the frame kernel `step_frame`
+/// of that module runs with it; the one-stage test entry points run from
+/// the module with the displacements in `nodes`.
+const DISPLACEMENTS_IN_WORKGROUP: bool = false;
+/// Floats of `workgroup_displacement` (3 per node; 3 where unused).
+const WORKGROUP_DISPLACEMENT_FLOATS: u32 = 3u;
+var<workgroup> workgroup_displacement: array<f32, WORKGROUP_DISPLACEMENT_FLOATS>;
+/// The workgroup's robot's first node (`robot.node_start`), set by the
+/// frame kernel before its first stage, for `workgroup_displacement`'s
+/// robot-local index.
+var<private> displacement_base: u32;
+
 fn displacement(i: u32) -> vec3<f32> {
+    if DISPLACEMENTS_IN_WORKGROUP {
+        let k = 3u * (i - displacement_base);
+        return vec3<f32>(
+            workgroup_displacement[k],
+            workgroup_displacement[k + 1u],
+            workgroup_displacement[k + 2u]
+        );
+    }
     return nodes[globals.total_nodes + i].xyz;
 }
 
 fn set_displacement(i: u32, d: vec3<f32>) {
+    if DISPLACEMENTS_IN_WORKGROUP {
+        let k = 3u * (i - displacement_base);
+        workgroup_displacement[k] = d.x;
+        workgroup_displacement[k + 1u] = d.y;
+        workgroup_displacement[k + 2u] = d.z;
+        return;
+    }
     nodes[globals.total_nodes + i] = vec4<f32>(d, 0.0);
+}
+
+/// Writes the workgroup's displacements back to `nodes` (the thread's own
+/// nodes), so that the state read back holds the last substep's
+/// displacements as the CPU's does; nothing where they live in `nodes`.
+/// Call after a barrier.
+fn store_workgroup_displacements(robot: RobotTable, lid: u32) {
+    if DISPLACEMENTS_IN_WORKGROUP {
+        for (var i = lid; i < robot.node_count; i += WORKGROUP_SIZE) {
+            let n = robot.node_start + i;
+            nodes[globals.total_nodes + n] = vec4<f32>(displacement(n), 0.0);
+        }
+    }
 }
 
 fn residual(i: u32) -> vec3<f32> {

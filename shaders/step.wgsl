@@ -30,6 +30,7 @@ fn step_frame(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_in
     }
     reset_frame_counters(lid);
     let robot = robots[r];
+    displacement_base = robot.node_start;
     let h = globals.h;
     let step0 = robot_frames[r].step;
     let first_chunk = (globals.chunk_flags & CHUNK_FIRST) != 0u;
@@ -52,6 +53,7 @@ fn step_frame(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_in
         contacts += substep_close(robot, lid, h, s + 1u < globals.substeps);
     }
     colour_barrier();
+    store_workgroup_displacements(robot, lid);
     let step = add64(step0, vec2<u32>(globals.substeps, 0u));
     // contacts of the frame's earlier chunks
     var carried = 0u;

@@ -182,3 +182,84 @@ fn a_failing_variant_is_flagged_and_the_others_go_on() {
     }
     assert_eq!(alone.samples[0], sim.samples[0]);
 }
+
+/// The frame kernel keeps each robot's substep displacements in workgroup
+/// memory where the batch's largest robot fits the adapter's
+/// `max_compute_workgroup_storage_size` (issue 18, item 3; asked for
+/// explicitly: a software adapter's `auto` keeps them in device memory), and computes
+/// what it computes with them in device memory: the same bits on a
+/// software adapter (positions, displacements, residuals, velocities after
+/// three frames of a prototype beside a short variant), within 1e-6 m on
+/// hardware. A robot too big for workgroup memory runs with them in device
+/// memory.
+#[test]
+fn workgroup_displacements_compute_what_device_memory_does() {
+    use braidworm::gpu::kernels::{
+        fixed_workgroup_bytes, DisplacementPreference, DisplacementStore,
+        WORKGROUP_DISPLACEMENT_QUANTUM,
+    };
+    let Some((ctx, kernels)) = gpu() else {
+        return;
+    };
+    let model = support::scenarios::models(&[prototype(&[]), variant(3)]);
+    let state = State::at_rest(&model);
+    let run = |preference| {
+        let mut batch = GpuBatch::with_displacements(
+            ctx.clone(),
+            kernels.clone(),
+            &model,
+            &state,
+            H,
+            SUBSTEPS,
+            preference,
+        )
+        .expect("a batch");
+        let store = batch.displacements();
+        batch.step_frames(FRAMES, |_| {}).expect("frames");
+        let mut out = state.clone();
+        batch.download_state(&mut out).expect("download");
+        (store, out)
+    };
+    let (store, workgroup) = run(DisplacementPreference::Workgroup);
+    let (nodes_store, nodes) = run(DisplacementPreference::Nodes);
+    assert_eq!(nodes_store, DisplacementStore::Nodes);
+    // the prototype's 2080 nodes, rounded up to the quantum
+    let largest = model.robots.iter().map(|r| r.node_count).max().unwrap();
+    assert_eq!(largest, 2080);
+    let room = largest.div_ceil(WORKGROUP_DISPLACEMENT_QUANTUM) * WORKGROUP_DISPLACEMENT_QUANTUM;
+    let limit = ctx.limits.max_compute_workgroup_storage_size as u64;
+    if fixed_workgroup_bytes() + 12 * room as u64 <= limit {
+        assert_eq!(store, DisplacementStore::Workgroup { nodes: room });
+    } else {
+        assert_eq!(store, DisplacementStore::Nodes);
+        println!("this adapter's workgroup memory ({limit} B) is too small for {largest} nodes");
+    }
+    println!("displacements: {}", store.name());
+    let software = ctx.info.device_type == wgpu::DeviceType::Cpu;
+    let fields = |s: &State| {
+        [
+            s.position.clone(),
+            s.displacement.clone(),
+            s.position_residual.clone(),
+            s.velocity.clone(),
+        ]
+    };
+    let mut worst = 0.0f32;
+    for (a, b) in fields(&workgroup).iter().zip(fields(&nodes).iter()) {
+        for (p, q) in a.iter().zip(b.iter()) {
+            for k in 0..3 {
+                if software {
+                    assert_eq!(p[k].to_bits(), q[k].to_bits(), "{p:?} vs {q:?}");
+                }
+                worst = worst.max((p[k] - q[k]).abs());
+            }
+        }
+    }
+    assert!(worst <= 1e-6, "{worst}");
+    if software {
+        assert_eq!(workgroup.hoop_tension, nodes.hoop_tension);
+    }
+    // too big for any adapter's workgroup memory: device memory
+    let big = DisplacementStore::choose(&ctx, 1 << 20, DisplacementPreference::Workgroup);
+    assert_eq!(big, DisplacementStore::Nodes);
+}

@@ -168,6 +168,58 @@ fn bench_writes_json() {
     }
 }
 
+/// `bench --displacements workgroup,nodes`: one GPU row each, naming where
+/// the frame kernel kept the substep's displacements (the prototype's
+/// 2080 nodes in a workgroup array of 2304 where the adapter has the room,
+/// src/gpu/kernels.rs `DisplacementStore`); a name it does not know is a
+/// usage error.
+#[test]
+fn bench_times_each_displacement_store() {
+    let result = run(braidworm().args(["bench", "--displacements", "shared"]));
+    assert_eq!(result.code(), Some(2));
+    assert!(
+        result.stderr.contains("--displacements shared"),
+        "{}",
+        result.stderr
+    );
+    let Some((ctx, _)) = gpu() else {
+        return;
+    };
+    let dir = fresh_dir("bench-displacements");
+    let file = dir.join("bench.json");
+    run_ok(
+        braidworm()
+            .args([
+                "bench",
+                "--variants",
+                "1",
+                "--frames",
+                "1",
+                "--repeats",
+                "1",
+                "--backend",
+                "gpu",
+                "--displacements",
+                "workgroup,nodes",
+                "--json",
+            ])
+            .arg(&file),
+    );
+    let doc = read_json(&file);
+    let cases = doc["cases"].as_array().cloned().unwrap_or_default();
+    let stores: Vec<_> = cases
+        .iter()
+        .map(|c| c["displacements"].as_str().unwrap_or("").to_string())
+        .collect();
+    let room = braidworm::gpu::kernels::fixed_workgroup_bytes() + 12 * 2304;
+    let expected = if room <= ctx.limits.max_compute_workgroup_storage_size as u64 {
+        "workgroup (2304 nodes)"
+    } else {
+        "nodes"
+    };
+    assert_eq!(stores, [expected, "nodes"]);
+}
+
 /// `bench --control`: per backend the cam, the cam on 2-sector hoops and the
 /// heading controller, each stepped as a run steps it, with its wall time
 /// against the cam's (the cost of closed-loop control, docs/control.md).

@@ -3,6 +3,7 @@
 
 use super::UsageError;
 use braidworm::gpu::bench::{run_bench, table_header, table_row, BenchCase, BenchConfig};
+use braidworm::gpu::kernels::DisplacementPreference;
 use braidworm::gpu::{GpuContext, GpuKernels};
 use braidworm::output::write_atomic;
 use clap::Args;
@@ -39,6 +40,12 @@ pub struct BenchArgs {
     /// cam's.
     #[arg(long)]
     pub control: bool,
+    /// Where the GPU frame kernel keeps the substep's displacements,
+    /// comma-separated, one GPU row each: auto (workgroup memory on a
+    /// hardware adapter where the batch's robots fit, else device memory),
+    /// workgroup (workgroup memory where they fit), nodes (device memory).
+    #[arg(long, value_delimiter = ',', default_value = "auto")]
+    pub displacements: Vec<String>,
 }
 
 fn row(c: &BenchCase) {
@@ -68,6 +75,17 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
+    let mut displacements = Vec::new();
+    for d in &args.displacements {
+        let Some(preference) = DisplacementPreference::from_name(d.trim()) else {
+            return Err(UsageError(format!(
+                "--displacements {d}: expected a comma-separated list of {}",
+                DisplacementPreference::ALLOWED
+            ))
+            .into());
+        };
+        displacements.push(preference);
+    }
     if args.frames == 0 || args.repeats == 0 {
         return Err(UsageError("--frames and --repeats must be at least 1".into()).into());
     }
@@ -80,6 +98,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         warmup_frames: 1,
         threads: args.threads,
         control: args.control,
+        displacements,
     };
     let device = if gpu {
         let ctx = GpuContext::new()?;

@@ -25,7 +25,7 @@
 
 use super::buffers::{pack_hoop_frames, pack_nodes, pack_robot_frames, GpuBuffers, PackedBatch};
 use super::context::GpuContext;
-use super::kernels::GpuKernels;
+use super::kernels::{DisplacementPreference, DisplacementStore, GpuKernels};
 use super::layout::{Globals, HoopFrame, RobotFrame, CHUNK_FIRST, CHUNK_LAST};
 use super::GpuError;
 use crate::control::Control;
@@ -75,6 +75,10 @@ pub struct GpuBatch {
     /// The commands on the device.
     commands: Vec<HoopCommand>,
     map_slots: [MapSlot; 2],
+    /// Where the frame kernel keeps the substep's displacements.
+    displacements: DisplacementStore,
+    /// The frame kernel for it.
+    frame_kernel: wgpu::ComputePipeline,
 }
 
 impl std::fmt::Debug for GpuBatch {
@@ -89,7 +93,9 @@ impl std::fmt::Debug for GpuBatch {
 
 impl GpuBatch {
     /// Uploads `model` in `state` to the device, for substep `h` (s) and
-    /// `substeps` substeps per frame (one dispatch).
+    /// `substeps` substeps per frame (one dispatch); the displacements in
+    /// workgroup memory where the robots fit, unless
+    /// `BRAIDWORM_GPU_DISPLACEMENTS=nodes` ([`DisplacementPreference`]).
     pub fn new(
         ctx: Arc<GpuContext>,
         kernels: Arc<GpuKernels>,
@@ -98,7 +104,25 @@ impl GpuBatch {
         h: f64,
         substeps: u32,
     ) -> Result<Self, GpuError> {
+        let preference = DisplacementPreference::from_env()?;
+        Self::with_displacements(ctx, kernels, model, state, h, substeps, preference)
+    }
+
+    /// [`Self::new`] with the displacements' store chosen by `preference`
+    /// ([`DisplacementStore::choose`]).
+    pub fn with_displacements(
+        ctx: Arc<GpuContext>,
+        kernels: Arc<GpuKernels>,
+        model: &Model,
+        state: &State,
+        h: f64,
+        substeps: u32,
+        preference: DisplacementPreference,
+    ) -> Result<Self, GpuError> {
         check_state(model, state)?;
+        let largest = model.robots.iter().map(|r| r.node_count).max().unwrap_or(0);
+        let displacements = DisplacementStore::choose(&ctx, largest, preference);
+        let frame_kernel = kernels.frame_for(&ctx, displacements)?;
         let robots = model.robots.len();
         let per_dim = ctx.limits.max_compute_workgroups_per_dimension.max(1);
         GpuContext::check_limit(
@@ -153,7 +177,14 @@ impl GpuBatch {
             ring_start: crate::sensors::SensorMap::new(model).ring_start,
             commands: vec![HoopCommand::WAVE; model.hoops.len()],
             map_slots: [Arc::new(Mutex::new(None)), Arc::new(Mutex::new(None))],
+            displacements,
+            frame_kernel,
         })
+    }
+
+    /// Where the frame kernel keeps the substep's displacements.
+    pub fn displacements(&self) -> DisplacementStore {
+        self.displacements
     }
 
     /// The device context.
@@ -434,7 +465,7 @@ impl GpuBatch {
                     .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                         label: Some("braidworm:frame:encoder"),
                     });
-            self.encode_frame(&mut encoder, &self.kernels.frame);
+            self.encode_frame(&mut encoder, &self.frame_kernel);
             if last {
                 self.encode_readback(&mut encoder, slot);
                 let index = self.ctx.queue.submit([encoder.finish()]);

@@ -22,6 +22,7 @@
 //! 2-sector hoops. Each row's cost is its wall time over the cam's at the
 //! same batch size and backend, measured in the same run.
 
+use super::kernels::DisplacementPreference;
 use super::{GpuBatch, GpuContext, GpuError, GpuKernels};
 use crate::builder::build_batch;
 use crate::control::Control;
@@ -54,6 +55,9 @@ pub struct BenchConfig {
     pub threads: usize,
     /// Also time each of [`CONTROL_CASES`] (the cost of control).
     pub control: bool,
+    /// Where the GPU frame kernel keeps the substep's displacements: one
+    /// GPU row per entry (src/gpu/kernels.rs `DisplacementStore`).
+    pub displacements: Vec<DisplacementPreference>,
 }
 
 /// The control bench's cases: a name and the scenario overrides that make
@@ -82,6 +86,7 @@ impl Default for BenchConfig {
             warmup_frames: 1,
             threads: 0,
             control: false,
+            displacements: vec![DisplacementPreference::Auto],
         }
     }
 }
@@ -117,6 +122,9 @@ pub struct BenchCase {
     /// The control bench's wall time over its baseline's (the cam) at the
     /// same batch size and backend, minus one.
     pub control_cost: Option<f64>,
+    /// GPU rows: where the frame kernel kept the substep's displacements
+    /// (`nodes`, or `workgroup (N nodes)`).
+    pub displacements: Option<String>,
 }
 
 impl BenchCase {
@@ -142,6 +150,7 @@ impl BenchCase {
             gpu_over_cpu: None,
             control: None,
             control_cost: None,
+            displacements: None,
         }
     }
 }
@@ -227,17 +236,27 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// Times the GPU on one batch.
+/// Times the GPU on one batch with the displacements where `preference`
+/// puts them; returns the median wall time, the device bytes per node and
+/// the store used.
 fn time_gpu(
     ctx: &Arc<GpuContext>,
     kernels: &Arc<GpuKernels>,
     model: &Model,
-    h: f64,
-    substeps: u32,
+    (h, substeps): (f64, u32),
+    preference: DisplacementPreference,
     config: &BenchConfig,
-) -> Result<(f64, f64), GpuError> {
+) -> Result<(f64, f64, String), GpuError> {
     let state = State::at_rest(model);
-    let mut batch = GpuBatch::new(ctx.clone(), kernels.clone(), model, &state, h, substeps)?;
+    let mut batch = GpuBatch::with_displacements(
+        ctx.clone(),
+        kernels.clone(),
+        model,
+        &state,
+        h,
+        substeps,
+        preference,
+    )?;
     batch.step_frames(config.warmup_frames as u64, |_| {})?;
     let mut walls = Vec::new();
     for _ in 0..config.repeats.max(1) {
@@ -248,6 +267,7 @@ fn time_gpu(
     Ok((
         median(walls),
         batch.device_bytes() as f64 / model.node_count().max(1) as f64,
+        batch.displacements().name(),
     ))
 }
 
@@ -332,14 +352,19 @@ pub fn run_bench(
         }
         if config.gpu {
             let (ctx, kernels) = gpu.ok_or(BenchError::NoGpu)?;
-            let (wall, bytes) = time_gpu(ctx, kernels, model, h, substeps, config)?;
-            let mut g = case("gpu", wall, Some(bytes));
-            g.gpu_over_cpu = cpu_case
-                .as_ref()
-                .map(|c| g.node_substeps_per_s / c.node_substeps_per_s);
-            progress(&g);
-            cases.extend(cpu_case.take());
-            cases.push(g);
+            cases.extend(cpu_case.clone());
+            for &preference in &config.displacements {
+                let (wall, bytes, store) =
+                    time_gpu(ctx, kernels, model, (h, substeps), preference, config)?;
+                let mut g = case("gpu", wall, Some(bytes));
+                g.displacements = Some(store);
+                g.gpu_over_cpu = cpu_case
+                    .as_ref()
+                    .map(|c| g.node_substeps_per_s / c.node_substeps_per_s);
+                progress(&g);
+                cases.push(g);
+            }
+            cpu_case = None;
         }
         cases.extend(cpu_case);
         if config.control {
@@ -421,6 +446,10 @@ pub fn table_row(c: &BenchCase) -> String {
         c.gpu_over_cpu
             .map_or("-".to_string(), |r| format!("{r:.2}")),
     );
+    let row = match &c.displacements {
+        Some(store) => format!("{row}  displacements: {store}"),
+        None => row,
+    };
     match (&c.control, c.control_cost) {
         (Some(name), Some(cost)) => format!(
             "{row}  control: {name} ({:+.1} % wall vs cam)",

@@ -8,7 +8,7 @@
 use super::context::GpuContext;
 use super::{shaders, GpuError};
 use crate::stages::SUBSTEP_STAGES;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 /// The name of the end-of-frame test entry point's stage (`metrics_stage`
 /// in shaders/metrics.wgsl): re-centring and reductions.
@@ -66,15 +66,138 @@ pub mod binding {
     pub const STORAGE_BUFFERS: u32 = 15;
 }
 
+/// Where a batch's frame kernel keeps the substep's displacements, the
+/// per-node array every constraint of every colour reads and writes
+/// (shaders/common.wgsl `DISPLACEMENTS_IN_WORKGROUP`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DisplacementStore {
+    /// In the `nodes` storage buffer (device memory), as the one-stage
+    /// test entry points always do.
+    Nodes,
+    /// In the workgroup's own memory, room for robots of up to `nodes`
+    /// nodes (12 bytes a node); written back to `nodes` at the end of
+    /// each dispatch.
+    Workgroup {
+        /// Nodes of the workgroup array (a multiple of
+        /// [`WORKGROUP_DISPLACEMENT_QUANTUM`]).
+        nodes: u32,
+    },
+}
+
+/// What a batch asks for ([`DisplacementStore::choose`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DisplacementPreference {
+    /// [`Self::Workgroup`] on a hardware adapter, [`Self::Nodes`] on a
+    /// software one (lavapipe, llvmpipe: there workgroup memory is
+    /// ordinary memory reached by gathers, and the kernel ran slower with
+    /// it, `braidworm bench --displacements auto,workgroup,nodes`).
+    Auto,
+    /// Workgroup memory where the batch's largest robot fits, else `nodes`.
+    Workgroup,
+    /// Always the `nodes` buffer.
+    Nodes,
+}
+
+impl DisplacementPreference {
+    /// The environment variable that chooses (`auto`, the default,
+    /// `workgroup` or `nodes`).
+    pub const ENV: &'static str = "BRAIDWORM_GPU_DISPLACEMENTS";
+
+    /// The preference [`Self::ENV`] names (`Auto` where unset).
+    pub fn from_env() -> Result<Self, GpuError> {
+        match std::env::var(Self::ENV) {
+            Err(_) => Ok(Self::Auto),
+            Ok(v) => match v.trim() {
+                "" => Ok(Self::Auto),
+                other => Self::from_name(other).ok_or_else(|| {
+                    GpuError::Unsupported(format!(
+                        "{} = {other:?}: allowed {}",
+                        Self::ENV,
+                        Self::ALLOWED
+                    ))
+                }),
+            },
+        }
+    }
+
+    /// The allowed names, for messages.
+    pub const ALLOWED: &'static str = "auto (workgroup memory on a hardware adapter where a \
+        robot fits), workgroup (workgroup memory where a robot fits), nodes (device memory)";
+
+    /// The preference named `name` (`auto`, `workgroup`, `nodes`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "auto" => Some(Self::Auto),
+            "workgroup" => Some(Self::Workgroup),
+            "nodes" => Some(Self::Nodes),
+            _ => None,
+        }
+    }
+}
+
+/// The workgroup displacement array is sized in whole multiples of this
+/// many nodes, so nearby robot sizes share one compiled kernel.
+pub const WORKGROUP_DISPLACEMENT_QUANTUM: u32 = 256;
+
+/// Workgroup memory the frame kernel uses besides the displacements,
+/// bytes: metrics.wgsl's vec4 per thread for reductions and a few words
+/// of workgroup state, volume.wgsl's area and gap per ring and dlambda per
+/// chamber, and common.wgsl's 12-byte unused displacement array.
+pub fn fixed_workgroup_bytes() -> u64 {
+    super::layout::WORKGROUP_SIZE as u64 * 16
+        + 64
+        + 12 * super::layout::MAX_VOLUME_RINGS as u64
+        + 12
+}
+
+impl DisplacementStore {
+    /// The store for robots of up to `largest` nodes on `ctx`: workgroup
+    /// memory where `preference` allows it and `largest` (rounded up to
+    /// [`WORKGROUP_DISPLACEMENT_QUANTUM`]) fits the adapter's
+    /// `max_compute_workgroup_storage_size`, else `nodes`.
+    pub fn choose(ctx: &GpuContext, largest: u32, preference: DisplacementPreference) -> Self {
+        let software = ctx.info.device_type == wgpu::DeviceType::Cpu;
+        let wanted = match preference {
+            DisplacementPreference::Auto => !software,
+            DisplacementPreference::Workgroup => true,
+            DisplacementPreference::Nodes => false,
+        };
+        if !wanted || largest == 0 {
+            return Self::Nodes;
+        }
+        let nodes =
+            largest.div_ceil(WORKGROUP_DISPLACEMENT_QUANTUM) * WORKGROUP_DISPLACEMENT_QUANTUM;
+        let bytes = fixed_workgroup_bytes() + 12 * nodes as u64;
+        if bytes <= ctx.limits.max_compute_workgroup_storage_size as u64 {
+            Self::Workgroup { nodes }
+        } else {
+            Self::Nodes
+        }
+    }
+
+    /// The name the bench prints.
+    pub fn name(self) -> String {
+        match self {
+            Self::Nodes => "nodes".to_string(),
+            Self::Workgroup { nodes } => format!("workgroup ({nodes} nodes)"),
+        }
+    }
+}
+
 /// The pipelines of the GPU path and their layout.
 pub struct GpuKernels {
     /// Bind group 0 layout (see [`binding`]).
     pub bind_group_layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    /// The frame kernel `step_frame`.
+    /// The frame kernel `step_frame`, its displacements in `nodes`.
     pub frame: wgpu::ComputePipeline,
     stages: Vec<OnceLock<wgpu::ComputePipeline>>,
+    /// The assembled source of the module (for the workgroup variants).
+    source: String,
+    /// The frame kernels with the displacements in workgroup memory, by
+    /// the array's node count, compiled on first use.
+    workgroup_frames: Mutex<Vec<(u32, wgpu::ComputePipeline)>>,
 }
 
 impl std::fmt::Debug for GpuKernels {
@@ -118,9 +241,7 @@ impl GpuKernels {
         // words of workgroup state; volume.wgsl: an area and a gap per ring, a dlambda per chamber
         GpuContext::check_limit(
             "compute workgroup storage size (bytes)",
-            super::layout::WORKGROUP_SIZE as u64 * 16
-                + 64
-                + 12 * super::layout::MAX_VOLUME_RINGS as u64,
+            fixed_workgroup_bytes(),
             ctx.limits.max_compute_workgroup_storage_size as u64,
         )?;
         let device = &ctx.device;
@@ -131,7 +252,7 @@ impl GpuKernels {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("braidworm:step:module"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
+            source: wgpu::ShaderSource::Wgsl(source.clone().into()),
         });
         let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("braidworm:batch:bind-group-layout"),
@@ -179,7 +300,50 @@ impl GpuKernels {
             module,
             frame,
             stages: stage_names().iter().map(|_| OnceLock::new()).collect(),
+            source,
+            workgroup_frames: Mutex::new(Vec::new()),
         })
+    }
+
+    /// The frame kernel for `store`: [`Self::frame`] for `nodes`, or the
+    /// kernel with a workgroup displacement array of `store`'s size
+    /// (compiled on first use and kept).
+    pub fn frame_for(
+        &self,
+        ctx: &GpuContext,
+        store: DisplacementStore,
+    ) -> Result<wgpu::ComputePipeline, GpuError> {
+        let DisplacementStore::Workgroup { nodes } = store else {
+            return Ok(self.frame.clone());
+        };
+        let mut kept = self
+            .workgroup_frames
+            .lock()
+            .map_err(|_| GpuError::Device("workgroup kernel cache poisoned".into()))?;
+        if let Some((_, p)) = kept.iter().find(|(n, _)| *n == nodes) {
+            return Ok(p.clone());
+        }
+        let source = shaders::with_workgroup_displacements(&self.source, nodes);
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = ctx
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("braidworm:step-workgroup:module"),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            });
+        let pipeline = Self::pipeline(
+            &ctx.device,
+            &self.pipeline_layout,
+            &module,
+            "step_frame",
+            "step-workgroup",
+        );
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Shader(error.to_string()));
+        }
+        ctx.take_error()?;
+        kept.push((nodes, pipeline.clone()));
+        Ok(pipeline)
     }
 
     fn pipeline(

@@ -63,6 +63,27 @@
 //! reads back only the two frame buffers and, with sensing robots, the
 //! sensor report.
 //!
+//! **Displacements in workgroup memory** (issue 18, item 3;
+//! [`kernels::DisplacementStore`]). The substep's displacements are the
+//! array every constraint of every colour reads and writes (about 260 of
+//! the 610 bytes a node moves per substep). Where the batch's largest
+//! robot fits the adapter's `max_compute_workgroup_storage_size` (12
+//! bytes a node, rounded up to 256 nodes, beside the kernel's other
+//! 2.6 KB: the prototype's 2080 nodes take 27.6 KB of lavapipe's 32 KB),
+//! the frame kernel keeps them in the workgroup's own memory
+//! (`DISPLACEMENTS_IN_WORKGROUP` in shaders/common.wgsl, a module
+//! assembled per array size): predict writes every node's displacement
+//! before anything reads it, and each dispatch ends by writing them back
+//! to `nodes`, so the state read back is the same. The arithmetic is the
+//! same, so the bits are (`tests/gpu_batch.rs`). `auto`, the default,
+//! does so on a hardware adapter; on a software one the kernel ran slower
+//! with it (lavapipe, 16 prototypes: 1.4e6 to 2.3e6 against 2.6e6 to 2.7e6
+//! node-substeps/s with them in `nodes`, `braidworm bench --backend gpu
+//! --displacements workgroup,nodes`), so it keeps them in `nodes` there;
+//! `BRAIDWORM_GPU_DISPLACEMENTS` (`auto`, `workgroup`, `nodes`) and the
+//! bench's `--displacements` choose. The barriers are unchanged (a
+//! storage and a workgroup barrier per colour).
+//!
 //! **Precision and time.** f32 as on the CPU, with the CPU's displacement
 //! form (constraints correct the substep's displacement, positions advance
 //! by compensated summation); positions relative to a per-robot origin

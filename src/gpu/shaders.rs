@@ -76,6 +76,38 @@ pub fn without_coherent(source: &str) -> String {
     source.replace(COHERENT, "")
 }
 
+/// The declaration of `DISPLACEMENTS_IN_WORKGROUP` in shaders/common.wgsl
+/// (false: the displacements live in `nodes`).
+pub const DISPLACEMENTS_IN_NODES: &str = "const DISPLACEMENTS_IN_WORKGROUP: bool = false;";
+
+/// The declaration of `WORKGROUP_DISPLACEMENT_FLOATS` in
+/// shaders/common.wgsl where the workgroup array is unused.
+pub const UNUSED_WORKGROUP_DISPLACEMENTS: &str = "const WORKGROUP_DISPLACEMENT_FLOATS: u32 = 3u;";
+
+/// The assembled module `source` with the substep's displacements in
+/// workgroup memory, room for robots of up to `nodes` nodes (12 bytes a
+/// node): the frame kernel of a batch whose robots all fit
+/// ([`super::kernels::DisplacementStore::Workgroup`]). Panics if `source`
+/// lacks either declaration (shaders/common.wgsl changed).
+pub fn with_workgroup_displacements(source: &str, nodes: u32) -> String {
+    assert!(
+        source.contains(DISPLACEMENTS_IN_NODES) && source.contains(UNUSED_WORKGROUP_DISPLACEMENTS),
+        "shaders/common.wgsl declares DISPLACEMENTS_IN_WORKGROUP and WORKGROUP_DISPLACEMENT_FLOATS"
+    );
+    source
+        .replace(
+            DISPLACEMENTS_IN_NODES,
+            "const DISPLACEMENTS_IN_WORKGROUP: bool = true;",
+        )
+        .replace(
+            UNUSED_WORKGROUP_DISPLACEMENTS,
+            &format!(
+                "const WORKGROUP_DISPLACEMENT_FLOATS: u32 = {}u;",
+                3 * nodes.max(1)
+            ),
+        )
+}
+
 /// The module rooted at shader file `name` with every `#import` resolved.
 pub fn assemble(name: &str) -> Result<String, GpuError> {
     let mut out = String::new();
