@@ -71,7 +71,7 @@ fn bend_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
             for (var i = first + lid; i < last; i += WORKGROUP_SIZE) {
                 project_bend(i, h, sweep == 0u);
             }
-            colour_barrier();
+            displacement_barrier();
         }
     }
 }

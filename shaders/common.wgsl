@@ -228,3 +228,17 @@ fn colour_barrier() {
     storageBarrier();
     workgroupBarrier();
 }
+
+/// Separates the colours of a stage whose threads hand each other nothing
+/// but displacements (stretch, bend, springs: their other arrays, the
+/// chain solve's scratch and the bend multipliers, are touched only by the
+/// thread that owns the chain or the constraint): with the displacements
+/// in workgroup memory one workgroup barrier is enough, else
+/// [`colour_barrier`].
+fn displacement_barrier() {
+    if DISPLACEMENTS_IN_WORKGROUP {
+        workgroupBarrier();
+    } else {
+        colour_barrier();
+    }
+}

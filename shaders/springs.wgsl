@@ -10,6 +10,6 @@ fn springs_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
         let first = colours[robot.spring_colours + k].x;
         let last = colours[robot.spring_colours + k].y;
         project_distance_colour(first, last, lid, h, true);
-        colour_barrier();
+        displacement_barrier();
     }
 }

@@ -5,7 +5,9 @@
 // into the `stages` module), then the end-of-frame re-centring and metrics.
 //
 // Barriers: every colour ends with `colour_barrier()` (inside the colour
-// stages). The node stages give each thread the same nodes (lid, lid + WG,
+// stages; `displacement_barrier()`, a workgroup barrier alone, in the
+// stages that hand each other only displacements when those live in
+// workgroup memory, shaders/common.wgsl). The node stages give each thread the same nodes (lid, lid + WG,
 // ...), so the node stages that close a substep (contact, pipe, finalize)
 // and those that open the next (predict) touch only the thread's own
 // nodes: they run as one pass (`substep_close`) with no barrier between

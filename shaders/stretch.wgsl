@@ -121,6 +121,6 @@ fn stretch_colours(robot: RobotTable, lid: u32, step: vec2<u32>, h: f32) {
             let chain = colours[j];
             solve_chain(chain.x, chain.y, h);
         }
-        colour_barrier();
+        displacement_barrier();
     }
 }

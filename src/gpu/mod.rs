@@ -81,8 +81,12 @@
 //! node-substeps/s with them in `nodes`, `braidworm bench --backend gpu
 //! --displacements workgroup,nodes`), so it keeps them in `nodes` there;
 //! `BRAIDWORM_GPU_DISPLACEMENTS` (`auto`, `workgroup`, `nodes`) and the
-//! bench's `--displacements` choose. The barriers are unchanged (a
-//! storage and a workgroup barrier per colour).
+//! bench's `--displacements` choose. With the displacements in workgroup
+//! memory, the colours of stretch, bend and springs (whose threads hand
+//! each other nothing else) end with one workgroup barrier instead of a
+//! storage and a workgroup barrier (`displacement_barrier`): 22 of the
+//! prototype's 26 colour barriers per substep; hoops and volume chambers,
+//! and the barriers between substeps (positions are storage), keep both.
 //!
 //! **Precision and time.** f32 as on the CPU, with the CPU's displacement
 //! form (constraints correct the substep's displacement, positions advance
