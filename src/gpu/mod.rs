@@ -84,8 +84,9 @@
 //! bench's `--displacements` choose. With the displacements in workgroup
 //! memory, the colours of stretch, bend and springs (whose threads hand
 //! each other nothing else) end with one workgroup barrier instead of a
-//! storage and a workgroup barrier (`displacement_barrier`): 22 of the
-//! prototype's 26 colour barriers per substep; hoops and volume chambers,
+//! storage and a workgroup barrier (`displacement_barrier`): for the
+//! prototype 24 barriers per substep (2 chain colours, 2 sweeps of 10
+//! bend colours, 2 spring colours); hoops and volume chambers,
 //! and the barriers between substeps (positions are storage), keep both.
 //!
 //! **Precision and time.** f32 as on the CPU, with the CPU's displacement
