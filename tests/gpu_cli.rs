@@ -120,28 +120,24 @@ fn bad_backend_is_a_usage_error() {
     assert_eq!(result.code(), Some(2));
 }
 
-#[test]
-fn bench_writes_json() {
-    let dir = fresh_dir("bench");
-    let file = dir.join("bench.json");
-    let backends = if gpu().is_some() { "gpu,cpu" } else { "cpu" };
+/// Runs `braidworm bench ARGS --frames 1 --repeats 1 --json FILE` in a
+/// fresh folder `folder` and returns the JSON it wrote.
+fn bench_json(folder: &str, args: &[&str]) -> serde_json::Value {
+    let file = fresh_dir(folder).join("bench.json");
     run_ok(
         braidworm()
-            .args([
-                "bench",
-                "--variants",
-                "1,2",
-                "--frames",
-                "1",
-                "--repeats",
-                "1",
-                "--backend",
-                backends,
-                "--json",
-            ])
+            .arg("bench")
+            .args(args)
+            .args(["--frames", "1", "--repeats", "1", "--json"])
             .arg(&file),
     );
-    let doc = read_json(&file);
+    read_json(&file)
+}
+
+#[test]
+fn bench_writes_json() {
+    let backends = if gpu().is_some() { "gpu,cpu" } else { "cpu" };
+    let doc = bench_json("bench", &["--variants", "1,2", "--backend", backends]);
     let cases = doc["cases"].as_array().cloned().unwrap_or_default();
     let per_backend = if backends == "gpu,cpu" { 2 } else { 1 };
     assert_eq!(cases.len(), 2 * per_backend);
@@ -185,27 +181,17 @@ fn bench_times_each_displacement_store() {
     let Some((ctx, _)) = gpu() else {
         return;
     };
-    let dir = fresh_dir("bench-displacements");
-    let file = dir.join("bench.json");
-    run_ok(
-        braidworm()
-            .args([
-                "bench",
-                "--variants",
-                "1",
-                "--frames",
-                "1",
-                "--repeats",
-                "1",
-                "--backend",
-                "gpu",
-                "--displacements",
-                "workgroup,nodes",
-                "--json",
-            ])
-            .arg(&file),
+    let doc = bench_json(
+        "bench-displacements",
+        &[
+            "--variants",
+            "1",
+            "--backend",
+            "gpu",
+            "--displacements",
+            "workgroup,nodes",
+        ],
     );
-    let doc = read_json(&file);
     let cases = doc["cases"].as_array().cloned().unwrap_or_default();
     let stores: Vec<_> = cases
         .iter()
@@ -225,27 +211,11 @@ fn bench_times_each_displacement_store() {
 /// against the cam's (the cost of closed-loop control, docs/control.md).
 #[test]
 fn bench_control_times_the_controllers_against_the_cam() {
-    let dir = fresh_dir("bench-control");
-    let file = dir.join("bench.json");
     let backends = if gpu().is_some() { "gpu,cpu" } else { "cpu" };
-    run_ok(
-        braidworm()
-            .args([
-                "bench",
-                "--variants",
-                "1",
-                "--frames",
-                "1",
-                "--repeats",
-                "1",
-                "--control",
-                "--backend",
-                backends,
-                "--json",
-            ])
-            .arg(&file),
+    let doc = bench_json(
+        "bench-control",
+        &["--variants", "1", "--control", "--backend", backends],
     );
-    let doc = read_json(&file);
     let cases = doc["cases"].as_array().cloned().unwrap_or_default();
     let control: Vec<_> = cases.iter().filter(|c| !c["control"].is_null()).collect();
     let per_backend = if backends == "gpu,cpu" { 2 } else { 1 };
