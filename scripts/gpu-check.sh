@@ -174,6 +174,10 @@ grep -iE 'name|device type|backend|driver' "$out/info.txt" | head -n 8 | sed 's/
 # 2. The GPU tests, twice.
 tests=${GPU_CHECK_TESTS:-$(cut -d' ' -f1 "$bundle/tests.txt" | tr '\n' ' ')}
 export BRAIDWORM_REQUIRE_GPU=1
+# tests/gpu_control.rs: the whole 256-robot batch of issue 15 on hardware
+if [ $smoke = 0 ]; then
+    export BRAIDWORM_GPU_CONTROL_ROBOTS=${BRAIDWORM_GPU_CONTROL_ROBOTS:-256}
+fi
 for pass in 1 2; do
     pass_end=$(($(elapsed) + $(limit_of "$t_tests")))
     while read -r name filter; do

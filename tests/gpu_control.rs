@@ -8,7 +8,8 @@
 //! sensors and commands are the CPU reference's bits; on any adapter the
 //! centres of mass agree within 1e-3 m. Short: 64 robots x 2 frames
 //! (1.3 robot-seconds; lavapipe steps them about 20 times slower than the
-//! CPU reference).
+//! CPU reference); `BRAIDWORM_GPU_CONTROL_ROBOTS=256` runs the whole
+//! 256-robot batch (`scripts/gpu-check.sh` does, on a hardware GPU).
 
 mod support;
 
@@ -16,14 +17,28 @@ use braidworm::model::Model;
 use braidworm::sim::Simulation;
 use support::scenarios::{models, prototype};
 
-const ROBOTS: usize = 64;
+/// Robots of the batch: 64, or `BRAIDWORM_GPU_CONTROL_ROBOTS` (a divisor
+/// of 256; `scripts/gpu-check.sh` runs the whole 256 on a hardware GPU,
+/// which lavapipe takes about 305 s of CPU time for).
+fn robot_count() -> usize {
+    let n = std::env::var("BRAIDWORM_GPU_CONTROL_ROBOTS")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .unwrap_or(64);
+    assert!(
+        (4..=256).contains(&n) && 256 % n == 0,
+        "BRAIDWORM_GPU_CONTROL_ROBOTS = {n}: allowed a divisor of 256 from 4 to 256"
+    );
+    n
+}
 const FRAMES: u64 = 2;
 
 fn batch() -> Model {
-    let scenarios: Vec<_> = (0..ROBOTS)
+    let robots = robot_count();
+    let scenarios: Vec<_> = (0..robots)
         .map(|i| {
             // the gains of robot 4 i of a 256-robot batch
-            let g = (256 / ROBOTS * i) as f64;
+            let g = (256 / robots * i) as f64;
             let (kind, key, value) = match i % 4 {
                 0 | 1 => (
                     "\"heading\"",
@@ -78,7 +93,8 @@ fn a_batch_of_64_robots_with_different_gains_runs_closed_loop_on_the_gpu_as_on_t
     let worst = support::parity::worst_com_difference(&cpu, &gpu, FRAMES as usize);
     assert!(worst < 1e-3, "{worst} m");
     // the controllers saw different sensors and commanded differently
-    let commands: std::collections::BTreeSet<Vec<u32>> = (0..ROBOTS)
+    let robots = cpu.model.robots.len();
+    let commands: std::collections::BTreeSet<Vec<u32>> = (0..robots)
         .map(|r| {
             let robot = &cpu.model.robots[r];
             cpu.state.hoop_command[robot.hoops.start as usize..robot.hoops.end as usize]
@@ -88,7 +104,7 @@ fn a_batch_of_64_robots_with_different_gains_runs_closed_loop_on_the_gpu_as_on_t
         })
         .collect();
     assert!(
-        commands.len() > ROBOTS / 2,
+        commands.len() > robots / 2,
         "{} distinct commands",
         commands.len()
     );
