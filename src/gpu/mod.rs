@@ -75,7 +75,10 @@
 //! assembled per array size): predict writes every node's displacement
 //! before anything reads it, and each dispatch ends by writing them back
 //! to `nodes`, so the state read back is the same. The arithmetic is the
-//! same, so the bits are (`tests/gpu_batch.rs`). `auto`, the default,
+//! same, so the bits are (`tests/gpu_batch.rs`; every GPU test passes on
+//! lavapipe with `BRAIDWORM_GPU_DISPLACEMENTS=workgroup`, the bitwise ones
+//! bitwise, and `scripts/test-all` runs the scenario, route and cable
+//! parity tests so a second time). `auto`, the default,
 //! does so on a hardware adapter; on a software one the kernel ran slower
 //! with it (lavapipe, 16 prototypes: 1.4e6 to 2.3e6 against 2.6e6 to 2.7e6
 //! node-substeps/s with them in `nodes`, `braidworm bench --backend gpu
