@@ -140,6 +140,8 @@ fn changed(key: &str, v: &toml::Value) -> toml::Value {
         "control.oscillator_direction" => return V::String("tail_to_head".into()),
         "control.amplitude" => return V::Float(0.5),
         "control.period" => return V::Float(0.03),
+        // (its default is the range's top, 0.9)
+        "control.cable_stroke" => return V::Float(0.7),
         "material.spring_preload" => return V::Float(0.1),
         "actuation.waveform" => return V::String("sine".into()),
         "actuation.actuators" => return V::Integer(8),
