@@ -195,8 +195,7 @@ fn a_failing_variant_is_flagged_and_the_others_go_on() {
 #[test]
 fn workgroup_displacements_compute_what_device_memory_does() {
     use braidworm::gpu::kernels::{
-        fixed_workgroup_bytes, DisplacementPreference, DisplacementStore,
-        WORKGROUP_DISPLACEMENT_QUANTUM,
+        workgroup_bytes, DisplacementPreference, DisplacementStore, WORKGROUP_DISPLACEMENT_QUANTUM,
     };
     let Some((ctx, kernels)) = gpu() else {
         return;
@@ -228,7 +227,7 @@ fn workgroup_displacements_compute_what_device_memory_does() {
     assert_eq!(largest, 2080);
     let room = largest.div_ceil(WORKGROUP_DISPLACEMENT_QUANTUM) * WORKGROUP_DISPLACEMENT_QUANTUM;
     let limit = ctx.limits.max_compute_workgroup_storage_size as u64;
-    if fixed_workgroup_bytes() + 12 * room as u64 <= limit {
+    if workgroup_bytes(room) <= limit {
         assert_eq!(store, DisplacementStore::Workgroup { nodes: room });
     } else {
         assert_eq!(store, DisplacementStore::Nodes);

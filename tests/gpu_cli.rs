@@ -197,7 +197,7 @@ fn bench_times_each_displacement_store() {
         .iter()
         .map(|c| c["displacements"].as_str().unwrap_or("").to_string())
         .collect();
-    let room = braidworm::gpu::kernels::fixed_workgroup_bytes() + 12 * 2304;
+    let room = braidworm::gpu::kernels::workgroup_bytes(2304);
     let expected = if room <= ctx.limits.max_compute_workgroup_storage_size as u64 {
         "workgroup (2304 nodes)"
     } else {

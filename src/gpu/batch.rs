@@ -93,9 +93,10 @@ impl std::fmt::Debug for GpuBatch {
 
 impl GpuBatch {
     /// Uploads `model` in `state` to the device, for substep `h` (s) and
-    /// `substeps` substeps per frame (one dispatch); the displacements in
-    /// workgroup memory where the robots fit, unless
-    /// `BRAIDWORM_GPU_DISPLACEMENTS=nodes` ([`DisplacementPreference`]).
+    /// `substeps` substeps per frame (one dispatch); the displacements where
+    /// `BRAIDWORM_GPU_DISPLACEMENTS` puts them ([`DisplacementPreference`];
+    /// unset: `auto`, workgroup memory on a hardware adapter where the
+    /// robots fit).
     pub fn new(
         ctx: Arc<GpuContext>,
         kernels: Arc<GpuKernels>,

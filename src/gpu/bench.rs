@@ -344,29 +344,25 @@ pub fn run_bench(
             device_bytes_per_node: bytes,
             ..BenchCase::measured(backend, &batch, config.frames, wall)
         };
-        let mut cpu_case = None;
+        let mut cpu_rate = None;
         if config.cpu {
             let c = case("cpu", time_cpu(model, h, substeps, config), None);
             progress(&c);
-            cpu_case = Some(c);
+            cpu_rate = Some(c.node_substeps_per_s);
+            cases.push(c);
         }
         if config.gpu {
             let (ctx, kernels) = gpu.ok_or(BenchError::NoGpu)?;
-            cases.extend(cpu_case.clone());
             for &preference in &config.displacements {
                 let (wall, bytes, store) =
                     time_gpu(ctx, kernels, model, (h, substeps), preference, config)?;
                 let mut g = case("gpu", wall, Some(bytes));
                 g.displacements = Some(store);
-                g.gpu_over_cpu = cpu_case
-                    .as_ref()
-                    .map(|c| g.node_substeps_per_s / c.node_substeps_per_s);
+                g.gpu_over_cpu = cpu_rate.map(|r| g.node_substeps_per_s / r);
                 progress(&g);
                 cases.push(g);
             }
-            cpu_case = None;
         }
-        cases.extend(cpu_case);
         if config.control {
             control_cases(config, variants, gpu, &mut progress, &mut cases)?;
         }

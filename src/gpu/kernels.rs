@@ -139,15 +139,17 @@ impl DisplacementPreference {
 /// many nodes, so nearby robot sizes share one compiled kernel.
 pub const WORKGROUP_DISPLACEMENT_QUANTUM: u32 = 256;
 
-/// Workgroup memory the frame kernel uses besides the displacements,
-/// bytes: metrics.wgsl's vec4 per thread for reductions and a few words
-/// of workgroup state, volume.wgsl's area and gap per ring and dlambda per
-/// chamber, and common.wgsl's 12-byte unused displacement array.
-pub fn fixed_workgroup_bytes() -> u64 {
+/// Workgroup memory of a frame kernel whose displacement array holds
+/// `displacement_nodes` nodes (0: the module with them in `nodes`, whose
+/// unused array is one node's 12 bytes), bytes: metrics.wgsl's vec4 per
+/// thread for reductions and a few words of workgroup state, volume.wgsl's
+/// area and gap per ring and dlambda per chamber, and common.wgsl's
+/// displacement array.
+pub fn workgroup_bytes(displacement_nodes: u32) -> u64 {
     super::layout::WORKGROUP_SIZE as u64 * 16
         + 64
         + 12 * super::layout::MAX_VOLUME_RINGS as u64
-        + 12
+        + 12 * displacement_nodes.max(1) as u64
 }
 
 impl DisplacementStore {
@@ -167,8 +169,7 @@ impl DisplacementStore {
         }
         let nodes =
             largest.div_ceil(WORKGROUP_DISPLACEMENT_QUANTUM) * WORKGROUP_DISPLACEMENT_QUANTUM;
-        let bytes = fixed_workgroup_bytes() + 12 * nodes as u64;
-        if bytes <= ctx.limits.max_compute_workgroup_storage_size as u64 {
+        if workgroup_bytes(nodes) <= ctx.limits.max_compute_workgroup_storage_size as u64 {
             Self::Workgroup { nodes }
         } else {
             Self::Nodes
@@ -237,11 +238,9 @@ impl GpuKernels {
             super::layout::WORKGROUP_SIZE as u64,
             ctx.limits.max_compute_invocations_per_workgroup as u64,
         )?;
-        // metrics.wgsl: one vec4 per thread for reductions, plus a few
-        // words of workgroup state; volume.wgsl: an area and a gap per ring, a dlambda per chamber
         GpuContext::check_limit(
             "compute workgroup storage size (bytes)",
-            fixed_workgroup_bytes(),
+            workgroup_bytes(0),
             ctx.limits.max_compute_workgroup_storage_size as u64,
         )?;
         let device = &ctx.device;
