@@ -158,28 +158,11 @@ pub struct Cable {
     pub side: CableSide,
 }
 
+/// The parameters of a default `[control]` table (the cam on whole hoops;
+/// `scenario::ControlConfig`'s defaults, one definition of them).
 impl Default for ControlParams {
     fn default() -> Self {
-        ControlParams {
-            kind: ControllerKind::Cam,
-            period_frames: 1,
-            sectors: 1,
-            min_stroke_time: 0.0,
-            turn: 0.0,
-            frequency: None,
-            amplitude: 1.0,
-            direction: WaveDirection::HeadToTail,
-            goal_heading: 0.0,
-            heading_gain: 2.0,
-            heading_integral_gain: 0.0,
-            contact_gain: 0.5,
-            max_turn: 0.8,
-            max_turn_rate: 0.0,
-            record_sensors: false,
-            cables: Vec::new(),
-            cable_stroke: 0.3,
-            cable_slack: 0.1,
-        }
+        crate::scenario::ControlConfig::default().params(1.0)
     }
 }
 

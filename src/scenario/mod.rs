@@ -404,42 +404,12 @@ impl Scenario {
         }
     }
 
-    /// The robot's control parameters (`[control]`; absent: the cam).
+    /// The robot's control parameters (`[control]`; absent: its defaults,
+    /// the cam).
     pub fn control_params(&self) -> crate::controller::ControlParams {
-        let Some(c) = &self.control else {
-            return crate::controller::ControlParams::default();
-        };
-        crate::controller::ControlParams {
-            kind: c.controller,
-            period_frames: c
-                .period
-                .map_or(1, |p| (p / self.solver.frame_dt).round().max(1.0) as u32),
-            sectors: c.sectors as u32,
-            min_stroke_time: c.min_stroke_time,
-            turn: c.turn,
-            frequency: c.oscillator_frequency,
-            amplitude: c.amplitude,
-            direction: c.oscillator_direction.into(),
-            goal_heading: c.goal_heading_deg.to_radians(),
-            heading_gain: c.heading_gain,
-            heading_integral_gain: c.heading_integral_gain,
-            contact_gain: c.contact_gain,
-            max_turn: c.max_turn,
-            max_turn_rate: c.max_turn_rate,
-            record_sensors: c.record_sensors,
-            cables: c
-                .cables
-                .iter()
-                .filter_map(|cable| {
-                    Some(crate::controller::Cable {
-                        from_ring: cable.from_ring,
-                        to_ring: cable.to_ring,
-                        side: crate::controller::CableSide::from_name(&cable.side)?,
-                    })
-                })
-                .collect(),
-            cable_stroke: c.cable_stroke,
-            cable_slack: c.cable_slack,
+        match &self.control {
+            Some(c) => c.params(self.solver.frame_dt),
+            None => ControlConfig::default().params(self.solver.frame_dt),
         }
     }
 
@@ -560,5 +530,45 @@ fn relocate(e: Error, at_key: impl Fn(&str) -> String) -> Error {
             reason,
         },
         other => other,
+    }
+}
+
+impl ControlConfig {
+    /// The controller's parameters of this `[control]` table, its period
+    /// counted in frames of `frame_dt` s (one frame where unset).
+    pub fn params(&self, frame_dt: f64) -> crate::controller::ControlParams {
+        let c = self;
+        crate::controller::ControlParams {
+            kind: c.controller,
+            period_frames: c
+                .period
+                .map_or(1, |p| (p / frame_dt).round().max(1.0) as u32),
+            sectors: c.sectors as u32,
+            min_stroke_time: c.min_stroke_time,
+            turn: c.turn,
+            frequency: c.oscillator_frequency,
+            amplitude: c.amplitude,
+            direction: c.oscillator_direction.into(),
+            goal_heading: c.goal_heading_deg.to_radians(),
+            heading_gain: c.heading_gain,
+            heading_integral_gain: c.heading_integral_gain,
+            contact_gain: c.contact_gain,
+            max_turn: c.max_turn,
+            max_turn_rate: c.max_turn_rate,
+            record_sensors: c.record_sensors,
+            cables: c
+                .cables
+                .iter()
+                .filter_map(|cable| {
+                    Some(crate::controller::Cable {
+                        from_ring: cable.from_ring,
+                        to_ring: cable.to_ring,
+                        side: crate::controller::CableSide::from_name(&cable.side)?,
+                    })
+                })
+                .collect(),
+            cable_stroke: c.cable_stroke,
+            cable_slack: c.cable_slack,
+        }
     }
 }
