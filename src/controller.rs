@@ -22,7 +22,7 @@
 
 use crate::cam::{WaveDirection, Waveform};
 use crate::model::{Model, RobotInfo};
-use crate::scenario::ControllerKind;
+use crate::scenario::{ControllerKind, HeadingSensor};
 use crate::sensors::BatchSensors;
 
 /// The command of one actuator for a control period.
@@ -81,6 +81,8 @@ pub struct ControlParams {
     pub direction: WaveDirection,
     /// Heading goal, rad from +x toward +y.
     pub goal_heading: f64,
+    /// Which direction of the body the heading controller holds.
+    pub heading_sensor: HeadingSensor,
     /// Turn per radian of heading error.
     pub heading_gain: f64,
     /// Turn per radian-second of accumulated heading error (the heading
@@ -355,6 +357,12 @@ pub struct HeadingController {
     pub integral: Vec<f64>,
     /// The last turn commanded per robot (for the output).
     pub turn: Vec<f64>,
+    /// Control periods per wave cycle of each robot (the window of
+    /// `control.heading_sensor = "cycle_mean"`).
+    cycle_periods: Vec<usize>,
+    /// The body's heading as a unit vector at the last `cycle_periods`
+    /// control periods of each robot, oldest first (`cycle_mean` only).
+    recent: Vec<std::collections::VecDeque<[f64; 2]>>,
 }
 
 /// One step of the heading controller's law ([`HeadingController`]):
@@ -399,7 +407,23 @@ impl Controller for HeadingController {
                 continue;
             }
             let p = &self.robots.params[j];
-            let error = wrap_angle(p.goal_heading - s.heading[r]);
+            let heading = match p.heading_sensor {
+                HeadingSensor::Body => s.heading[r],
+                // the mean direction of the body's heading over the last
+                // wave cycle (of those seen, in the first one)
+                HeadingSensor::CycleMean => {
+                    let recent = &mut self.recent[j];
+                    recent.push_back([s.heading[r].cos(), s.heading[r].sin()]);
+                    if recent.len() > self.cycle_periods[j] {
+                        recent.pop_front();
+                    }
+                    let (c, sn) = recent
+                        .iter()
+                        .fold((0.0, 0.0), |(c, sn), v| (c + v[0], sn + v[1]));
+                    sn.atan2(c)
+                }
+            };
+            let error = wrap_angle(p.goal_heading - heading);
             let (turn, integral) = heading_turn(p, error, self.integral[j], self.period[j]);
             let turn = slew_turn(p, self.turn[j], turn, self.period[j]);
             self.integral[j] = integral;
@@ -537,6 +561,16 @@ impl ControlSet {
                 ControllerKind::Heading => Box::new(HeadingController {
                     turn: vec![0.0; robots.index.len()],
                     integral: vec![0.0; robots.index.len()],
+                    cycle_periods: robots
+                        .index
+                        .iter()
+                        .zip(robots.periods(frame_dt))
+                        .map(|(&r, period)| {
+                            let cycle = 1.0 / model.robots[r].params.wave.frequency;
+                            ((cycle / period).round() as usize).max(1)
+                        })
+                        .collect(),
+                    recent: vec![std::collections::VecDeque::new(); robots.index.len()],
                     period: robots.periods(frame_dt),
                     robots,
                     lateral,

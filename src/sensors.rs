@@ -208,12 +208,23 @@ pub struct BatchSensors {
     pub ring_segment: Vec<f32>,
     /// `(robots,)` head contact force vector, N.
     pub head_contact_force: Vec<[f32; 3]>,
-    /// `(robots,)` heading, rad.
+    /// `(robots,)` heading, rad: the tail-to-head centroid line's.
     pub heading: Vec<f64>,
+    /// `(robots,)` the head's heading, rad: the line from the centroid of
+    /// the ring three quarters along the body ([`front_quarter_ring`]) to
+    /// the head ring's.
+    pub head_heading: Vec<f64>,
     /// `(robots,)` head ring centroid, world m.
     pub head_position: Vec<[f64; 3]>,
     /// `(robots,)` tail ring centroid, world m.
     pub tail_position: Vec<[f64; 3]>,
+}
+
+/// The ring (tail = 0) from which the head's heading is measured on a
+/// robot of `rings` rings: three quarters along the body, rounded down, so
+/// that the line to the head ring spans the front quarter.
+pub fn front_quarter_ring(rings: usize) -> usize {
+    3 * rings.saturating_sub(1) / 4
 }
 
 fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -261,6 +272,7 @@ impl BatchSensors {
             ring_segment: vec![f32::NAN; rings],
             head_contact_force: vec![[0.0; 3]; robots],
             heading: vec![0.0; robots],
+            head_heading: vec![0.0; robots],
             head_position: vec![[0.0; 3]; robots],
             tail_position: vec![[0.0; 3]; robots],
         };
@@ -282,6 +294,8 @@ impl BatchSensors {
             s.tail_position[r] = world(tail);
             s.head_position[r] = world(head);
             s.heading[r] = (head[1] - tail[1]).atan2(head[0] - tail[0]);
+            let front = centroid(first + front_quarter_ring(end - first));
+            s.head_heading[r] = (head[1] - front[1]).atan2(head[0] - front[0]);
         }
         s
     }
@@ -311,6 +325,7 @@ impl BatchSensors {
             "head_contact_fy_n",
             "head_contact_fz_n",
             "heading_rad",
+            "head_heading_rad",
             "head_x_m",
             "head_y_m",
             "head_z_m",
@@ -351,6 +366,7 @@ impl BatchSensors {
         }
         let f = self.head_contact_force[r];
         v.extend([f[0] as f64, f[1] as f64, f[2] as f64, self.heading[r]]);
+        v.push(self.head_heading[r]);
         v.extend(self.head_position[r]);
         v.extend(self.tail_position[r]);
         v

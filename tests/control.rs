@@ -208,6 +208,102 @@ fn the_stretch_sensor_is_the_ring_spacing_of_the_node_positions() {
     assert!(names.iter().any(|n| n == "heading_rad"));
 }
 
+/// The two heading sensors are the directions, in the ground plane, of
+/// the tail-to-head centroid line (`heading_rad`) and of the line from the
+/// ring three quarters along the body to the head ring (`head_heading_rad`),
+/// measured from the nodes' world positions.
+#[test]
+fn the_heading_sensors_are_the_directions_of_the_body_and_of_its_front_quarter() {
+    let steer = [
+        ("control.controller", "\"heading\""),
+        ("control.sectors", "2"),
+        ("control.goal_heading_deg", "90"),
+        ("control.heading_gain", "3"),
+        ("control.max_turn", "1"),
+    ];
+    let sim = run(&steer, 1.5);
+    let c = ring_centroids(&sim);
+    let rings = c.len();
+    let front = braidworm::sensors::front_quarter_ring(rings);
+    assert_eq!(front, 3 * (rings - 1) / 4);
+    let dir = |a: [f64; 3], b: [f64; 3]| (b[1] - a[1]).atan2(b[0] - a[0]);
+    let (heading, head_heading) = (dir(c[0], c[rings - 1]), dir(c[front], c[rings - 1]));
+    println!(
+        "after 1.5 s: heading {:.4} deg, head heading {:.4} deg",
+        heading.to_degrees(),
+        head_heading.to_degrees()
+    );
+    assert!((sim.sensors.heading[0] - heading).abs() < 1e-6);
+    assert!((sim.sensors.head_heading[0] - head_heading).abs() < 1e-6);
+    // the turn has bent the body: the front quarter points further left
+    assert!(head_heading - heading > 1e-3, "{head_heading} {heading}");
+    let names = BatchSensors::names(&sim.model, &sim.sensor_map, 0);
+    let k = names.iter().position(|n| n == "head_heading_rad").unwrap();
+    assert_eq!(names[k - 1], "heading_rad");
+}
+
+/// `control.heading_sensor = "cycle_mean"`: the heading controller holds
+/// the mean direction of the body's heading over the last wave cycle of
+/// control periods (src/controller.rs `HeadingController`). Recomputed
+/// from the sensor log: frame `f` runs on the command made from the
+/// headings after frames `f - W .. f - 1` (the one at rest before frame 0),
+/// `W` the control periods of a wave cycle; on 2-sector hoops the weaker
+/// side's wave gain is `1 - |turn|`, `turn = clamp(k_p e, max_turn)`.
+#[test]
+fn the_cycle_mean_heading_sensor_averages_the_heading_over_a_wave_cycle() {
+    let keys = [
+        ("control.controller", "\"heading\""),
+        ("control.sectors", "2"),
+        ("control.goal_heading_deg", "3"),
+        ("control.heading_gain", "3"),
+        ("control.max_turn", "0.8"),
+        ("control.heading_sensor", "\"cycle_mean\""),
+    ];
+    let s = prototype(&keys);
+    let mut sim = Simulation::from_scenario(&s).expect("simulation");
+    let at_rest = sim.sensors.heading[0];
+    sim.run_for(3.0);
+    assert!(sim.failed.iter().all(|f| !f));
+    let names = BatchSensors::names(&sim.model, &sim.sensor_map, 0);
+    let k = names.iter().position(|n| n == "heading_rad").unwrap();
+    let gains: Vec<usize> = (0..names.len())
+        .filter(|&i| names[i].ends_with("_command_gain"))
+        .collect();
+    let log = &sim.sensor_log[0];
+    let window = (s.wave(s.body_length()).unwrap().period() / s.solver.frame_dt).round() as usize;
+    assert_eq!(window, 202);
+    let seen: Vec<f64> = std::iter::once(at_rest)
+        .chain(log.iter().map(|v| v[k]))
+        .collect();
+    let turn_of = |heading: f64| {
+        let goal = 3f64.to_radians();
+        (3.0 * braidworm::controller::wrap_angle(goal - heading)).clamp(-0.8, 0.8)
+    };
+    let (mut differs, mut checked) = (0, 0);
+    for f in 0..log.len() {
+        let recent = &seen[(f + 1).saturating_sub(window)..=f];
+        let (c, sn) = recent
+            .iter()
+            .fold((0.0, 0.0), |(c, sn), h| (c + h.cos(), sn + h.sin()));
+        let expected = 1.0 - turn_of(sn.atan2(c)).abs();
+        let weakest = gains
+            .iter()
+            .map(|&i| log[f][i])
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (weakest - expected).abs() < 1e-6,
+            "frame {f}: weakest sector gain {weakest}, the cycle mean's {expected}"
+        );
+        checked += 1;
+        // the frame's own heading would command another turn
+        if ((1.0 - turn_of(seen[f]).abs()) - expected).abs() > 1e-3 {
+            differs += 1;
+        }
+    }
+    println!("{checked} frames checked; in {differs} the frame heading's command differs");
+    assert!(differs > checked / 4, "{differs} of {checked}");
+}
+
 fn heading_after(turn: &str, seconds: f64) -> (f64, f64) {
     let sim = run(&[("control.sectors", "2"), ("control.turn", turn)], seconds);
     let samples = &sim.samples[0];

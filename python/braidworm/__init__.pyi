@@ -107,7 +107,7 @@ class Batch:
         ``actuator{k}_activation``, ``actuator{k}_command_gain``,
         ``actuator{k}_command_activation``, ``ring{i}_contact_force_n``,
         ``ring{i}_diameter_m``, ``ring{i}_segment_m``, ``head_contact_f{x,y,z}_n``,
-        ``heading_rad``, ``head_{x,y,z}_m``, ``tail_{x,y,z}_m``."""
+        ``heading_rad``, ``head_heading_rad``, ``head_{x,y,z}_m``, ``tail_{x,y,z}_m``."""
     def sensors(self) -> Dict[str, npt.NDArray[np.float64]]:
         """The sensors at the end of the last frame (at rest before the first):
         name -> (robots,) float64 (NaN for a robot without that sensor).

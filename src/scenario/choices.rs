@@ -143,3 +143,18 @@ pub enum ControllerKind {
     /// intensity scaled by the head's contact force.
     ContactTurning,
 }
+
+/// `control.heading_sensor`: which direction of the body the heading
+/// controller holds at its goal (docs/control.md, "Controllers").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeadingSensor {
+    /// `body`: the tail-to-head centroid line (`heading_rad`).
+    #[default]
+    Body,
+    /// `cycle_mean`: the body's heading averaged over the last wave
+    /// cycle of control periods (the mean direction of its unit vectors),
+    /// so that the gait's rocking of the tail-to-head line within a cycle
+    /// does not modulate the command.
+    CycleMean,
+}

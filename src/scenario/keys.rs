@@ -726,6 +726,14 @@ pub static KEYS: &[Entry] = &[
         |s| control(s).map(|c| c.goal_heading_deg),
     ),
     row(
+        "control.heading_sensor",
+        "-",
+        Schema,
+        OneOf(&["body", "cycle_mean"]),
+        "the heading the heading controller holds: the tail-to-head line's in the frame (body) or its mean over the last wave cycle (cycle_mean)",
+        none,
+    ),
+    row(
         "control.heading_gain",
         "1/rad",
         Schema,

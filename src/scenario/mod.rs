@@ -30,7 +30,8 @@ mod validate;
 
 pub use crate::toml_keys::{line_col, parse_value, set_dotted, value_span};
 pub use choices::{
-    ActuatorCount, BodyKind, ControllerKind, Direction, HoopModeKind, WaveformKind, EVERY_RING,
+    ActuatorCount, BodyKind, ControllerKind, Direction, HeadingSensor, HoopModeKind, WaveformKind,
+    EVERY_RING,
 };
 pub use docs::render_markdown;
 pub use keys::KEYS;
@@ -550,6 +551,7 @@ impl ControlConfig {
             amplitude: c.amplitude,
             direction: c.oscillator_direction.into(),
             goal_heading: c.goal_heading_deg.to_radians(),
+            heading_sensor: c.heading_sensor,
             heading_gain: c.heading_gain,
             heading_integral_gain: c.heading_integral_gain,
             contact_gain: c.contact_gain,

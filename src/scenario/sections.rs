@@ -2,7 +2,7 @@
 //! defaults. Ranges and reasons of every key are in [`super::keys::KEYS`].
 
 use super::choices::{
-    ActuatorCount, BodyKind, ControllerKind, Direction, HoopModeKind, WaveformKind,
+    ActuatorCount, BodyKind, ControllerKind, Direction, HeadingSensor, HoopModeKind, WaveformKind,
 };
 use serde::{Deserialize, Serialize};
 
@@ -503,6 +503,9 @@ pub struct ControlConfig {
     /// from +x toward +y.
     #[serde(default)]
     pub goal_heading_deg: f64,
+    /// Heading controller: which direction of the body it holds.
+    #[serde(default)]
+    pub heading_sensor: HeadingSensor,
     /// Heading controller: turn per radian of heading error.
     #[serde(default = "d_heading_gain")]
     pub heading_gain: f64,
@@ -593,6 +596,7 @@ impl Default for ControlConfig {
             amplitude: 1.0,
             oscillator_direction: Direction::HeadToTail,
             goal_heading_deg: 0.0,
+            heading_sensor: HeadingSensor::Body,
             heading_gain: d_heading_gain(),
             heading_integral_gain: 0.0,
             contact_gain: d_contact_gain(),
