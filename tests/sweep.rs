@@ -685,6 +685,15 @@ fn shipped_sweeps_and_the_cluster_example_are_valid() {
         let ids: Vec<usize> = (0..variants).collect();
         assert!(sweep.simulated_seconds(&ids) <= 100.0, "{name}");
     }
+    // Every shipped sweep loads under its own name (the long ones, such as
+    // elbow_cable_steered's 600 robot-s, are not run here).
+    for entry in std::fs::read_dir(root.join("assets/sweeps")).unwrap() {
+        let path = entry.unwrap().path();
+        let stem = path.file_stem().unwrap().to_string_lossy().to_string();
+        let sweep = Sweep::load(&path).unwrap_or_else(|e| panic!("{stem}: {e}"));
+        assert_eq!(sweep.name, stem);
+        assert!(!sweep.variants.is_empty(), "{stem}");
+    }
     // The 10 000-variant sweep of docs/cluster.md.
     let doc = std::fs::read_to_string(root.join("docs/cluster.md")).unwrap();
     let start = doc.find("```toml\n").unwrap() + "```toml\n".len();
