@@ -138,6 +138,7 @@ fn changed(key: &str, v: &toml::Value) -> toml::Value {
         "actuation.hoop_mode" => return V::String("push".into()),
         "control.controller" => return V::String("heading".into()),
         "control.oscillator_direction" => return V::String("tail_to_head".into()),
+        "control.heading_sensor" => return V::String("cycle_mean".into()),
         "control.amplitude" => return V::Float(0.5),
         "control.period" => return V::Float(0.03),
         // (its default is the range's top, 0.9)

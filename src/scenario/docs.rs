@@ -179,6 +179,13 @@ mod tests {
                 "control.oscillator_direction",
                 spellings(&[Direction::HeadToTail, Direction::TailToHead]),
             ),
+            (
+                "control.heading_sensor",
+                spellings(&[
+                    super::super::HeadingSensor::Body,
+                    super::super::HeadingSensor::CycleMean,
+                ]),
+            ),
         ];
         for (key, names) in expect {
             let Some(Entry {
@@ -232,6 +239,6 @@ mod tests {
             })
             .collect();
         assert_eq!(*kinds, tags.iter().map(String::as_str).collect::<Vec<_>>());
-        assert_eq!(closed, 7, "every closed set is checked above");
+        assert_eq!(closed, 8, "every closed set is checked above");
     }
 }
