@@ -558,23 +558,26 @@ impl ControlSet {
             let lateral = lateral.clone();
             controllers.push(match kind {
                 ControllerKind::Cam => Box::new(CamController { robots, lateral }),
-                ControllerKind::Heading => Box::new(HeadingController {
-                    turn: vec![0.0; robots.index.len()],
-                    integral: vec![0.0; robots.index.len()],
-                    cycle_periods: robots
-                        .index
-                        .iter()
-                        .zip(robots.periods(frame_dt))
-                        .map(|(&r, period)| {
-                            let cycle = 1.0 / model.robots[r].params.wave.frequency;
-                            ((cycle / period).round() as usize).max(1)
-                        })
-                        .collect(),
-                    recent: vec![std::collections::VecDeque::new(); robots.index.len()],
-                    period: robots.periods(frame_dt),
-                    robots,
-                    lateral,
-                }),
+                ControllerKind::Heading => {
+                    let period = robots.periods(frame_dt);
+                    Box::new(HeadingController {
+                        turn: vec![0.0; robots.index.len()],
+                        integral: vec![0.0; robots.index.len()],
+                        cycle_periods: robots
+                            .index
+                            .iter()
+                            .zip(&period)
+                            .map(|(&r, period)| {
+                                let cycle = 1.0 / model.robots[r].params.wave.frequency;
+                                ((cycle / period).round() as usize).max(1)
+                            })
+                            .collect(),
+                        recent: vec![std::collections::VecDeque::new(); robots.index.len()],
+                        period,
+                        robots,
+                        lateral,
+                    })
+                }
                 ControllerKind::ContactTurning => Box::new(ContactTurningController {
                     turn: vec![0.0; robots.index.len()],
                     period: robots.periods(frame_dt),
