@@ -115,21 +115,449 @@ thread_local! {
 /// accumulated over the sweeps of the substep (XPBD), so the sweeps
 /// converge on the substep's implicit solve instead of stiffening the set.
 pub fn bend(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) {
+    bend_with(model, robot, view, inv_mass, h, true);
+}
+
+/// [`bend`], with the vector sweeps (`vector`, where the CPU has them) or
+/// every constraint projected on its own (the same bits either way: a
+/// benchmark's baseline and a test's reference).
+pub fn bend_with(
+    model: &Model,
+    robot: &RobotInfo,
+    view: &mut RobotView,
+    inv_mass: &[f32],
+    h: f32,
+    vector: bool,
+) {
     let base = robot.robot_node_start;
     let colours = &robot.bend_colours;
     let first = colours.iter().map(|r| r.start).min().unwrap_or(0) as usize;
     let end = colours.iter().map(|r| r.end).max().unwrap_or(0) as usize;
+    let constraints = &model.bend[first..end.max(first)];
     LAMBDA.with_borrow_mut(|lambda| {
         lambda.clear();
-        lambda.resize(end.saturating_sub(first), 0.0);
-        for _ in 0..robot.params.bend_iterations.max(1) {
-            for colour in &robot.bend_colours {
-                let range = colour.start as usize..colour.end as usize;
-                for (k, c) in model.bend[range.clone()].iter().enumerate() {
-                    let l = &mut lambda[range.start - first + k];
-                    *l += project_bend(c, base, view.position, view.displacement, inv_mass, h, *l);
+        lambda.resize(constraints.len(), 0.0);
+        LANES.with_borrow_mut(|lanes| {
+            let key = LanesKey::of(constraints, base, inv_mass);
+            let packed =
+                vector && (lanes.held == Some(key) || lanes.pack(constraints, base, inv_mass));
+            for _ in 0..robot.params.bend_iterations.max(1) {
+                for colour in &robot.bend_colours {
+                    let range = colour.start as usize - first..colour.end as usize - first;
+                    let mut done = range.start;
+                    if packed {
+                        #[cfg(target_arch = "x86_64")]
+                        {
+                            // SAFETY: `pack` returns true only where the
+                            // CPU has AVX2, and it checked every node
+                            // against the robot's node count
+                            done = unsafe {
+                                avx2::project_packed(
+                                    lanes,
+                                    range.clone(),
+                                    view.position,
+                                    view.displacement,
+                                    h,
+                                    lambda,
+                                )
+                            };
+                        }
+                    }
+                    for k in done..range.end {
+                        lambda[k] += project_bend(
+                            &constraints[k],
+                            base,
+                            view.position,
+                            view.displacement,
+                            inv_mass,
+                            h,
+                            lambda[k],
+                        );
+                    }
                 }
             }
-        }
+        });
     });
+}
+
+thread_local! {
+    /// The robot's bend constraints repacked for the vector sweeps (one per
+    /// worker thread; no allocation per substep once grown).
+    static LANES: RefCell<BendLanes> = RefCell::new(BendLanes::default());
+}
+
+/// What a packing of [`BendLanes`] was made from: the constraints' and the
+/// inverse masses' addresses and lengths and the robot's first node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct LanesKey([usize; 5]);
+
+impl LanesKey {
+    fn of(constraints: &[BendConstraint], base: u32, inv_mass: &[f32]) -> Self {
+        LanesKey([
+            constraints.as_ptr() as usize,
+            constraints.len(),
+            base as usize,
+            inv_mass.as_ptr() as usize,
+            inv_mass.len(),
+        ])
+    }
+}
+
+/// Holds one robot's packed bend constraints for the substeps of a frame
+/// ([`crate::cpu::step_robot_frame`]): while it lives, the bend stage on
+/// this thread reuses the packing instead of repacking every substep. The
+/// model is borrowed for the guard's life, so it cannot change under it;
+/// outside a frame (a stage called on its own) the stage packs afresh.
+pub struct FrameLanes<'a> {
+    _model: std::marker::PhantomData<&'a Model>,
+}
+
+impl<'a> FrameLanes<'a> {
+    /// Packs `robot`'s bend constraints for this thread's next substeps.
+    pub fn hold(model: &'a Model, robot: &RobotInfo) -> Self {
+        let colours = &robot.bend_colours;
+        let first = colours.iter().map(|r| r.start).min().unwrap_or(0) as usize;
+        let end = colours.iter().map(|r| r.end).max().unwrap_or(0) as usize;
+        let constraints = &model.bend[first..end.max(first)];
+        let inv_mass = &model.inv_mass[robot.nodes()];
+        let base = robot.robot_node_start;
+        LANES.with_borrow_mut(|lanes| {
+            lanes.held = lanes
+                .pack(constraints, base, inv_mass)
+                .then(|| LanesKey::of(constraints, base, inv_mass));
+        });
+        FrameLanes {
+            _model: std::marker::PhantomData,
+        }
+    }
+}
+
+impl Drop for FrameLanes<'_> {
+    fn drop(&mut self) {
+        LANES.with_borrow_mut(|lanes| lanes.held = None);
+    }
+}
+
+/// One robot's bend constraints in struct-of-arrays form, as the 8-wide
+/// sweeps read them: per constraint its three robot-local nodes, rest
+/// sagitta, compliance and the nodes' inverse masses, each in its own
+/// contiguous array.
+#[derive(Debug, Default)]
+pub struct BendLanes {
+    node: [Vec<u32>; 3],
+    rest: Vec<f32>,
+    compliance: Vec<f32>,
+    inv_mass: [Vec<f32>; 3],
+    nodes: usize,
+    /// The packing a [`FrameLanes`] holds for the current frame.
+    held: Option<LanesKey>,
+}
+
+impl BendLanes {
+    /// Repacks `constraints` (robot-local nodes `x - base`); returns false
+    /// (and packs nothing) where the vector sweeps cannot run: no AVX2, or
+    /// a node outside `inv_mass`'s range.
+    fn pack(&mut self, constraints: &[BendConstraint], base: u32, inv_mass: &[f32]) -> bool {
+        self.held = None;
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            let n = inv_mass.len();
+            for v in self.node.iter_mut() {
+                v.clear();
+            }
+            for v in self.inv_mass.iter_mut() {
+                v.clear();
+            }
+            self.rest.clear();
+            self.compliance.clear();
+            for c in constraints {
+                let i = [c.a, c.b, c.c].map(|x| x.wrapping_sub(base));
+                if i.iter().any(|&x| x as usize >= n) {
+                    return false;
+                }
+                for m in 0..3 {
+                    self.node[m].push(i[m]);
+                    self.inv_mass[m].push(inv_mass[i[m] as usize]);
+                }
+                self.rest.push(c.rest_sagitta);
+                self.compliance.push(c.compliance);
+            }
+            self.nodes = n;
+            return true;
+        }
+        let _ = (constraints, base, inv_mass);
+        false
+    }
+}
+
+/// Constraints of one colour projected side by side by the vector sweeps:
+/// on x86-64 with AVX2, the bend stage gathers 8 constraints of a colour
+/// (no two share a node) into 8-wide vectors and projects them together,
+/// lane by lane the arithmetic of [`project_bend`] in the same order (no
+/// fused multiply-add; IEEE division and square root), so the result is
+/// bit for bit that of projecting them one after the other, as the
+/// colour's last `len % BEND_LANES` constraints (and every constraint on
+/// other CPUs) are.
+pub const BEND_LANES: usize = 8;
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{BendLanes, BEND_LANES as L, SAGITTA_EPSILON};
+    use std::arch::x86_64::*;
+
+    /// Node `i`'s vector as `[x, y, z, 0]` (an 8-byte and a 4-byte load,
+    /// inside the array).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn load_node(base: *const f32, i: usize) -> __m128 {
+        let xy = _mm_castpd_ps(_mm_load_sd(base.add(3 * i) as *const f64));
+        _mm_movelh_ps(xy, _mm_load_ss(base.add(3 * i + 2)))
+    }
+
+    /// The vectors of nodes `i[0..8]` as three 8-wide vectors x, y, z (lane
+    /// `l` node `i[l]`).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn gather(base: *const f32, i: &[usize; L]) -> [__m256; 3] {
+        let mut v = [_mm_setzero_ps(); L];
+        for l in 0..L {
+            v[l] = load_node(base, i[l]);
+        }
+        let r0 = _mm256_set_m128(v[4], v[0]);
+        let r1 = _mm256_set_m128(v[5], v[1]);
+        let r2 = _mm256_set_m128(v[6], v[2]);
+        let r3 = _mm256_set_m128(v[7], v[3]);
+        let t0 = _mm256_unpacklo_ps(r0, r1); // x0 x1 y0 y1 | x4 x5 y4 y5
+        let t1 = _mm256_unpackhi_ps(r0, r1); // z0 z1 .  .  | z4 z5 .  .
+        let t2 = _mm256_unpacklo_ps(r2, r3); // x2 x3 y2 y3 | x6 x7 y6 y7
+        let t3 = _mm256_unpackhi_ps(r2, r3); // z2 z3 .  .  | z6 z7 .  .
+        [
+            _mm256_shuffle_ps::<0x44>(t0, t2),
+            _mm256_shuffle_ps::<0xEE>(t0, t2),
+            _mm256_shuffle_ps::<0x44>(t1, t3),
+        ]
+    }
+
+    /// Writes lane `l` of `[x, y, z]` to node `i[l]` (an 8-byte and a
+    /// 4-byte store each).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn scatter(base: *mut f32, i: &[usize; L], [x, y, z]: [__m256; 3]) {
+        let lo = _mm256_unpacklo_ps(x, y); // x0 y0 x1 y1 | x4 y4 x5 y5
+        let hi = _mm256_unpackhi_ps(x, y); // x2 y2 x3 y3 | x6 y6 x7 y7
+        let xy = [
+            _mm256_castps256_ps128(lo),
+            _mm256_castps256_ps128(hi),
+            _mm256_extractf128_ps::<1>(lo),
+            _mm256_extractf128_ps::<1>(hi),
+        ];
+        let z = [_mm256_castps256_ps128(z), _mm256_extractf128_ps::<1>(z)];
+        let at = |l: usize| base.add(3 * i[l]);
+        for q in 0..4 {
+            _mm_storel_pd(at(2 * q) as *mut f64, _mm_castps_pd(xy[q]));
+            _mm_storeh_pd(at(2 * q + 1) as *mut f64, _mm_castps_pd(xy[q]));
+        }
+        for half in 0..2 {
+            let zh = z[half];
+            *(at(4 * half).add(2) as *mut i32) = _mm_extract_ps::<0>(zh);
+            *(at(4 * half + 1).add(2) as *mut i32) = _mm_extract_ps::<1>(zh);
+            *(at(4 * half + 2).add(2) as *mut i32) = _mm_extract_ps::<2>(zh);
+            *(at(4 * half + 3).add(2) as *mut i32) = _mm_extract_ps::<3>(zh);
+        }
+    }
+
+    /// The vector constants of the sweeps.
+    struct Constants {
+        inv_h2: __m256,
+        half: __m256,
+        quarter: __m256,
+        minus_half: __m256,
+        epsilon: __m256,
+        zero: __m256,
+        sign: __m256,
+    }
+
+    /// One chunk of 8 constraints in flight.
+    struct Chunk {
+        node: [[usize; L]; 3],
+        rest: __m256,
+        compliance: __m256,
+        w: [__m256; 3],
+        p: [[__m256; 3]; 3],
+        d: [[__m256; 3]; 3],
+        lam: __m256,
+        e: [__m256; 3],
+        dlambda: __m256,
+        ok: __m256,
+    }
+
+    /// Gathers chunk `k..k + 8` of the packed constraints.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn load(
+        lanes: &BendLanes,
+        k: usize,
+        pos: *const f32,
+        disp: *const f32,
+        lam: *const f32,
+    ) -> Chunk {
+        let node = [0, 1, 2].map(|m| {
+            let v = lanes.node[m].as_ptr().add(k);
+            [0, 1, 2, 3, 4, 5, 6, 7].map(|l| *v.add(l) as usize)
+        });
+        // (loops, not closures: a closure would not inherit AVX2)
+        let zero = _mm256_setzero_ps();
+        let mut w = [zero; 3];
+        let mut p = [[zero; 3]; 3];
+        let mut d = [[zero; 3]; 3];
+        for m in 0..3 {
+            w[m] = _mm256_loadu_ps(lanes.inv_mass[m].as_ptr().add(k));
+            p[m] = gather(pos, &node[m]);
+            d[m] = gather(disp, &node[m]);
+        }
+        Chunk {
+            rest: _mm256_loadu_ps(lanes.rest.as_ptr().add(k)),
+            compliance: _mm256_loadu_ps(lanes.compliance.as_ptr().add(k)),
+            w,
+            p,
+            d,
+            lam: _mm256_loadu_ps(lam.add(k)),
+            node,
+            e: [zero; 3],
+            dlambda: zero,
+            ok: zero,
+        }
+    }
+
+    /// The chunk's `dlambda` (0 in a skipped lane), direction and mask:
+    /// [`super::project_bend`]'s arithmetic, lane by lane.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn solve(mut c: Chunk, k: &Constants) -> Chunk {
+        let (p, d) = (&c.p, &c.d);
+        // s = ((p_b - p_a) + (d_b - d_a) + ((p_b - p_c) + (d_b - d_c))) * 0.5
+        let mut s = [k.zero; 3];
+        for j in 0..3 {
+            let ba = _mm256_add_ps(
+                _mm256_sub_ps(p[1][j], p[0][j]),
+                _mm256_sub_ps(d[1][j], d[0][j]),
+            );
+            let bc = _mm256_add_ps(
+                _mm256_sub_ps(p[1][j], p[2][j]),
+                _mm256_sub_ps(d[1][j], d[2][j]),
+            );
+            s[j] = _mm256_mul_ps(_mm256_add_ps(ba, bc), k.half);
+        }
+        let length = _mm256_sqrt_ps(_mm256_add_ps(
+            _mm256_add_ps(_mm256_mul_ps(s[0], s[0]), _mm256_mul_ps(s[1], s[1])),
+            _mm256_mul_ps(s[2], s[2]),
+        ));
+        let inv_length = _mm256_div_ps(_mm256_set1_ps(1.0), length);
+        for j in 0..3 {
+            c.e[j] = _mm256_mul_ps(s[j], inv_length);
+        }
+        let violation = _mm256_sub_ps(length, c.rest);
+        let alpha = _mm256_mul_ps(c.compliance, k.inv_h2);
+        let w = &c.w;
+        let denominator = _mm256_add_ps(
+            _mm256_add_ps(w[1], _mm256_mul_ps(k.quarter, _mm256_add_ps(w[0], w[2]))),
+            alpha,
+        );
+        // project_bend skips a lane where `length <= eps` or
+        // `denominator <= 0` (false for NaN): "not less or equal"
+        c.ok = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_NLE_UQ>(length, k.epsilon),
+            _mm256_cmp_ps::<_CMP_NLE_UQ>(denominator, k.zero),
+        );
+        let dl = _mm256_div_ps(
+            _mm256_sub_ps(
+                _mm256_xor_ps(violation, k.sign),
+                _mm256_mul_ps(alpha, c.lam),
+            ),
+            denominator,
+        );
+        c.dlambda = _mm256_and_ps(dl, c.ok);
+        c
+    }
+
+    /// Writes the chunk's multipliers and corrected displacements.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn store(c: Chunk, k: usize, disp: *mut f32, lam: *mut f32, consts: &Constants) {
+        _mm256_storeu_ps(lam.add(k), _mm256_add_ps(c.lam, c.dlambda));
+        let mut outer = c.e;
+        for o in outer.iter_mut() {
+            *o = _mm256_mul_ps(*o, consts.minus_half);
+        }
+        for m in 0..3 {
+            let g = if m == 1 { c.e } else { outer };
+            let step = _mm256_mul_ps(c.w[m], c.dlambda);
+            let mut out = [consts.zero; 3];
+            for j in 0..3 {
+                let moved = _mm256_add_ps(c.d[m][j], _mm256_mul_ps(g[j], step));
+                out[j] = _mm256_blendv_ps(c.d[m][j], moved, c.ok);
+            }
+            scatter(disp, &c.node[m], out);
+        }
+    }
+
+    /// Projects the packed constraints `range` of one colour, 8 at a time,
+    /// accumulating into `lambda[range]`; returns where it stopped (the
+    /// last `len % 8` are left to the scalar projection).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2, and `lanes` must have been packed for these
+    /// node arrays (every node below `lanes.nodes`).
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn project_packed(
+        lanes: &BendLanes,
+        range: std::ops::Range<usize>,
+        position: &[[f32; 3]],
+        displacement: &mut [[f32; 3]],
+        h: f32,
+        lambda: &mut [f32],
+    ) -> usize {
+        let n = displacement.len();
+        assert!(position.len() == n && lanes.nodes == n);
+        assert!(range.end <= lanes.rest.len() && lambda.len() == lanes.rest.len());
+        let whole = range.start + (range.end - range.start) / L * L;
+        let inv_h2 = _mm256_set1_ps(1.0 / (h * h));
+        let half = _mm256_set1_ps(0.5);
+        let quarter = _mm256_set1_ps(0.25);
+        let minus_half = _mm256_set1_ps(-0.5);
+        let epsilon = _mm256_set1_ps(SAGITTA_EPSILON);
+        let zero = _mm256_setzero_ps();
+        let sign = _mm256_set1_ps(-0.0);
+        let pos = position.as_ptr() as *const f32;
+        let disp = displacement.as_mut_ptr() as *mut f32;
+        let lam = lambda.as_mut_ptr();
+        let constants = Constants {
+            inv_h2,
+            half,
+            quarter,
+            minus_half,
+            epsilon,
+            zero,
+            sign,
+        };
+        let mut k = range.start;
+        // two chunks at a time: their division and square-root chains
+        // overlap (no node is shared within a colour, so both may be
+        // gathered before either is written)
+        while k + 2 * L <= whole {
+            let first = load(lanes, k, pos, disp, lam);
+            let second = load(lanes, k + L, pos, disp, lam);
+            let first = solve(first, &constants);
+            let second = solve(second, &constants);
+            store(first, k, disp, lam, &constants);
+            store(second, k + L, disp, lam, &constants);
+            k += 2 * L;
+        }
+        while k < whole {
+            let chunk = solve(load(lanes, k, pos, disp, lam), &constants);
+            store(chunk, k, disp, lam, &constants);
+            k += L;
+        }
+        whole
+    }
 }

@@ -1,0 +1,154 @@
+//! The bend stage's vector sweeps (src/cpu/bend.rs: 8 constraints of a
+//! colour at a time in AVX2 vectors) against projecting every constraint
+//! on its own: the same bits, on a crawling prototype's substep, with a
+//! lane whose sagitta is exactly zero (skipped) and a lane with every node
+//! fixed and no compliance (skipped), whether the packing is made by the
+//! stage itself or held for a frame.
+
+use braidworm::cpu::{self, bend};
+use braidworm::gpu::bench::bench_model;
+use braidworm::model::Model;
+use braidworm::sim::Simulation;
+use braidworm::stages::{StageContext, SUBSTEP_STAGES};
+
+/// The displacements after the bend stage of one substep, with or without
+/// the vector sweeps, from the state of `sim` after predict and stretch.
+fn bend_once(sim: &Simulation, model: &Model, vector: bool, held: bool) -> Vec<[f32; 3]> {
+    let mut state = sim.state.clone();
+    let mut control = sim.control.clone();
+    let robot = &model.robots[0];
+    let mut views = cpu::robot_views(model, &mut state, &mut control);
+    let view = &mut views[0];
+    let h = sim.h as f32;
+    let ctx = StageContext {
+        model,
+        robot,
+        inv_mass: &model.inv_mass[robot.nodes()],
+        h,
+    };
+    for stage in SUBSTEP_STAGES.iter().take_while(|s| s.name != "bend") {
+        (stage.cpu)(&ctx, view);
+    }
+    let _lanes = held.then(|| bend::FrameLanes::hold(model, robot));
+    bend::bend_with(model, robot, view, ctx.inv_mass, h, vector);
+    view.displacement.to_vec()
+}
+
+fn bits(d: &[[f32; 3]]) -> Vec<[u32; 3]> {
+    d.iter().map(|v| v.map(f32::to_bits)).collect()
+}
+
+#[test]
+fn the_vector_bend_sweeps_give_the_bits_of_the_scalar_projection() {
+    #[cfg(target_arch = "x86_64")]
+    assert!(
+        std::arch::is_x86_feature_detected!("avx2"),
+        "this test exercises the AVX2 sweeps; the CPU has no AVX2"
+    );
+    let (model, h, substeps, _) = bench_model(1).expect("bench model");
+    let mut sim = Simulation::new(model, h, substeps);
+    // crawling: a contraction wave under way, nodes in ground contact
+    sim.run_for(0.3);
+    let mut model = sim.model.clone();
+    let robot = model.robots[0].clone();
+    let base = robot.robot_node_start as usize;
+    // in the middle of a chunk of the fifth colour: one triple made exactly
+    // straight with a rest sagitta of 0 (|s| = 0, skipped), and one with
+    // every node fixed and no compliance (denominator 0, skipped)
+    let colour = robot.bend_colours[4].clone();
+    assert!(colour.end - colour.start >= 24);
+    let straight = model.bend[colour.start as usize + 3];
+    let fixed = colour.start as usize + 13;
+    {
+        let p = &mut sim.state.position;
+        let (a, b, c) = (
+            straight.a as usize - base,
+            straight.b as usize - base,
+            straight.c as usize - base,
+        );
+        let u = [0.01f32, -0.02, 0.005];
+        p[a] = [p[b][0] - u[0], p[b][1] - u[1], p[b][2] - u[2]];
+        p[c] = [p[b][0] + u[0], p[b][1] + u[1], p[b][2] + u[2]];
+        for i in [a, b, c] {
+            sim.state.displacement[i] = [0.0; 3];
+            sim.state.velocity[i] = [0.0; 3];
+        }
+        model.bend[colour.start as usize + 3].rest_sagitta = 0.0;
+        let f = model.bend[fixed];
+        for i in [f.a, f.b, f.c] {
+            model.inv_mass[i as usize] = 0.0;
+        }
+        model.bend[fixed].compliance = 0.0;
+    }
+    let scalar = bend_once(&sim, &model, false, false);
+    let vector = bend_once(&sim, &model, true, false);
+    let held = bend_once(&sim, &model, true, true);
+    let before = {
+        let mut state = sim.state.clone();
+        let mut control = sim.control.clone();
+        let mut views = cpu::robot_views(&model, &mut state, &mut control);
+        let view = &mut views[0];
+        let ctx = StageContext {
+            model: &model,
+            robot: &robot,
+            inv_mass: &model.inv_mass[robot.nodes()],
+            h: sim.h as f32,
+        };
+        for stage in SUBSTEP_STAGES.iter().take_while(|s| s.name != "bend") {
+            (stage.cpu)(&ctx, view);
+        }
+        view.displacement.to_vec()
+    };
+    // the stage moved nodes (so equality is not the trivial one) ...
+    let moved = before.iter().zip(&scalar).filter(|(a, b)| a != b).count();
+    assert!(moved > 1000, "the bend stage moved only {moved} nodes");
+    // ... but not the fixed triple's
+    let f = model.bend[fixed];
+    for i in [f.a, f.b, f.c] {
+        let i = i as usize - base;
+        assert_eq!(scalar[i], before[i], "fixed node {i} moved");
+    }
+    assert_eq!(
+        bits(&vector),
+        bits(&scalar),
+        "vector sweeps (packed by the stage)"
+    );
+    assert_eq!(
+        bits(&held),
+        bits(&scalar),
+        "vector sweeps (packing held for a frame)"
+    );
+}
+
+#[test]
+fn a_frame_steps_the_same_bits_with_the_packing_held() {
+    // cpu::step_robot_frame holds the packing for its substeps; stepping
+    // a frame substep by substep through the stage table (the stage packing
+    // afresh each time) must give the same state
+    let (model, h, substeps, _) = bench_model(1).expect("bench model");
+    let mut framed = Simulation::new(model, h, substeps);
+    framed.run_for(0.05);
+    let mut by_stage = Simulation::new(framed.model.clone(), h, substeps);
+    by_stage.state = framed.state.clone();
+    by_stage.control = framed.control.clone();
+    framed.step_frame();
+    {
+        let model = by_stage.model.clone();
+        let robot = &model.robots[0];
+        let step0 = by_stage.state.step;
+        let mut views = cpu::robot_views(&model, &mut by_stage.state, &mut by_stage.control);
+        let view = &mut views[0];
+        for s in 0..substeps {
+            let t_end = (step0 + s as u64 + 1) as f64 * h;
+            cpu::substep(&model, robot, view, t_end, h as f32);
+        }
+    }
+    // velocities are not re-centred at the frame's end
+    let bits =
+        |v: &[[f32; 3]]| -> Vec<[u32; 3]> { v.iter().map(|x| x.map(f32::to_bits)).collect() };
+    assert_eq!(bits(&framed.state.velocity), bits(&by_stage.state.velocity));
+    assert_ne!(
+        framed.state.velocity,
+        vec![[0.0; 3]; framed.state.velocity.len()]
+    );
+}
