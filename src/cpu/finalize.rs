@@ -11,16 +11,23 @@ use crate::model::RobotInfo;
 /// Updates every node's velocity and position of one robot.
 pub fn finalize(robot: &RobotInfo, view: &mut RobotView, h: f32) {
     let scale = (1.0 - robot.params.damping * h).max(0.0) / h;
-    for i in 0..view.position.len() {
-        let d = view.displacement[i];
-        let p = &mut view.position[i];
-        let r = &mut view.position_residual[i];
-        for k in 0..3 {
-            view.velocity[i][k] = d[k] * scale;
-            let y = d[k] + r[k];
-            let next = p[k] + y;
-            r[k] = y - (next - p[k]);
-            p[k] = next;
-        }
+    let n = view.position.len();
+    // every component on its own, in flat arrays of equal length: the
+    // loop runs in vectors (each lane the same arithmetic)
+    let d = view.displacement[..n].as_flattened();
+    let p = view.position[..n].as_flattened_mut();
+    let r = view.position_residual[..n].as_flattened_mut();
+    let v = view.velocity[..n].as_flattened_mut();
+    for (((&d, p), r), v) in d
+        .iter()
+        .zip(p.iter_mut())
+        .zip(r.iter_mut())
+        .zip(v.iter_mut())
+    {
+        *v = d * scale;
+        let y = d + *r;
+        let next = *p + y;
+        *r = y - (next - *p);
+        *p = next;
     }
 }

@@ -40,6 +40,8 @@ pub struct ChainScratch {
     normal: Vec<[Vec3; CHAIN_LANES]>,
     c_prime: Vec<[f32; CHAIN_LANES]>,
     d_prime: Vec<[f32; CHAIN_LANES]>,
+    /// The vector solve's directions, per segment x, y, z lanes.
+    normal_lanes: Vec<[[f32; CHAIN_LANES]; 3]>,
 }
 
 /// Solves one strand chain (`segments`, in order along the strand) on the
@@ -80,6 +82,19 @@ pub fn solve_chains(
     scratch: &mut ChainScratch,
 ) {
     assert!(chains.len() <= CHAIN_LANES, "at most {CHAIN_LANES} chains");
+    #[cfg(target_arch = "x86_64")]
+    if chains.len() == CHAIN_LANES
+        && chains.iter().all(|c| c.len() == chains[0].len())
+        && std::is_x86_feature_detected!("avx2")
+    {
+        // SAFETY: the CPU has AVX2 (checked above)
+        let solved = unsafe {
+            avx2::solve_chains(chains, base, position, displacement, inv_mass, h, scratch)
+        };
+        if solved {
+            return;
+        }
+    }
     let longest = chains.iter().map(|c| c.len()).max().unwrap_or(0);
     if scratch.normal.len() < longest {
         scratch.normal.resize(longest, [Vec3::ZERO; CHAIN_LANES]);
@@ -157,6 +172,296 @@ pub fn solve_chains(
             displacement[a] = da.to_array();
             displacement[b] = db.to_array();
         }
+    }
+}
+
+/// The chain solve on 8 chains of equal length at once, one chain per lane
+/// of 8-wide AVX2 vectors: lane by lane the arithmetic of the scalar
+/// lockstep in the same order (no fused multiply-add; IEEE division and
+/// square root), so the result is bit for bit the same. Along a chain
+/// segment `i`'s node `a` is segment `i - 1`'s node `b`, so each step
+/// gathers only its node `b` and carries node `a` over in registers; in the
+/// back substitution a node's two corrections (as `a` of segment `i + 1`,
+/// then as `b` of segment `i`) are applied in registers and it is written
+/// once.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{ChainScratch, CHAIN_LANES as L};
+    use crate::model::DistanceConstraint;
+    use glam::Vec3;
+    use std::arch::x86_64::*;
+
+    /// Node `i`'s vector as `[x, y, z, 0]` (an 8-byte and a 4-byte load).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn load_node(base: *const f32, i: usize) -> __m128 {
+        let xy = _mm_castpd_ps(_mm_load_sd(base.add(3 * i) as *const f64));
+        _mm_movelh_ps(xy, _mm_load_ss(base.add(3 * i + 2)))
+    }
+
+    /// Nodes `i[0..8]` as three 8-wide vectors x, y, z.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn gather(base: *const f32, i: &[usize; L]) -> [__m256; 3] {
+        let mut v = [_mm_setzero_ps(); L];
+        for l in 0..L {
+            v[l] = load_node(base, i[l]);
+        }
+        let r0 = _mm256_set_m128(v[4], v[0]);
+        let r1 = _mm256_set_m128(v[5], v[1]);
+        let r2 = _mm256_set_m128(v[6], v[2]);
+        let r3 = _mm256_set_m128(v[7], v[3]);
+        let t0 = _mm256_unpacklo_ps(r0, r1);
+        let t1 = _mm256_unpackhi_ps(r0, r1);
+        let t2 = _mm256_unpacklo_ps(r2, r3);
+        let t3 = _mm256_unpackhi_ps(r2, r3);
+        [
+            _mm256_shuffle_ps::<0x44>(t0, t2),
+            _mm256_shuffle_ps::<0xEE>(t0, t2),
+            _mm256_shuffle_ps::<0x44>(t1, t3),
+        ]
+    }
+
+    /// Writes lane `l` of `[x, y, z]` to node `i[l]`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn scatter(base: *mut f32, i: &[usize; L], [x, y, z]: [__m256; 3]) {
+        let lo = _mm256_unpacklo_ps(x, y);
+        let hi = _mm256_unpackhi_ps(x, y);
+        let xy = [
+            _mm256_castps256_ps128(lo),
+            _mm256_castps256_ps128(hi),
+            _mm256_extractf128_ps::<1>(lo),
+            _mm256_extractf128_ps::<1>(hi),
+        ];
+        let z = [_mm256_castps256_ps128(z), _mm256_extractf128_ps::<1>(z)];
+        for q in 0..4 {
+            _mm_storel_pd(base.add(3 * i[2 * q]) as *mut f64, _mm_castps_pd(xy[q]));
+            _mm_storeh_pd(base.add(3 * i[2 * q + 1]) as *mut f64, _mm_castps_pd(xy[q]));
+        }
+        for half in 0..2 {
+            let zh = z[half];
+            let at = |l: usize| base.add(3 * i[4 * half + l] + 2) as *mut i32;
+            *at(0) = _mm_extract_ps::<0>(zh);
+            *at(1) = _mm_extract_ps::<1>(zh);
+            *at(2) = _mm_extract_ps::<2>(zh);
+            *at(3) = _mm_extract_ps::<3>(zh);
+        }
+    }
+
+    /// `inv_mass` of nodes `i[0..8]`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn masses(inv_mass: &[f32], i: &[usize; L]) -> __m256 {
+        _mm256_setr_ps(
+            *inv_mass.get_unchecked(i[0]),
+            *inv_mass.get_unchecked(i[1]),
+            *inv_mass.get_unchecked(i[2]),
+            *inv_mass.get_unchecked(i[3]),
+            *inv_mass.get_unchecked(i[4]),
+            *inv_mass.get_unchecked(i[5]),
+            *inv_mass.get_unchecked(i[6]),
+            *inv_mass.get_unchecked(i[7]),
+        )
+    }
+
+    /// Node `a` (`b`) of segment `i` of every chain, robot-local, or `None`
+    /// where one is out of range.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn nodes(
+        chains: &[&[DistanceConstraint]],
+        i: usize,
+        base: u32,
+        n: usize,
+        b: bool,
+    ) -> Option<[usize; L]> {
+        let mut out = [0usize; L];
+        let mut inside = true;
+        for l in 0..L {
+            let c = chains.get_unchecked(l).get_unchecked(i);
+            let x = if b { c.b } else { c.a }.wrapping_sub(base) as usize;
+            inside &= x < n;
+            out[l] = x;
+        }
+        inside.then_some(out)
+    }
+
+    /// Solves 8 chains of equal length; returns false, having written
+    /// nothing, where a chain is not continuous (segment `i`'s `a` other
+    /// than segment `i - 1`'s `b`) or a node is out of range: the scalar
+    /// lockstep then solves them.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2; `chains` must hold 8 chains of one length.
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn solve_chains(
+        chains: &[&[DistanceConstraint]],
+        base: u32,
+        position: &[[f32; 3]],
+        displacement: &mut [[f32; 3]],
+        inv_mass: &[f32],
+        h: f32,
+        scratch: &mut ChainScratch,
+    ) -> bool {
+        assert!(chains.len() == L && chains.iter().all(|c| c.len() == chains[0].len()));
+        let n = displacement.len();
+        assert!(position.len() == n && inv_mass.len() == n);
+        let len = chains[0].len();
+        if len == 0 {
+            return true;
+        }
+        if scratch.c_prime.len() < len {
+            scratch.normal.resize(len, [Vec3::ZERO; L]);
+            scratch.c_prime.resize(len, [0.0; L]);
+            scratch.d_prime.resize(len, [0.0; L]);
+        }
+        if scratch.normal_lanes.len() < len {
+            scratch.normal_lanes.resize(len, [[0.0; L]; 3]);
+        }
+        let pos = position.as_ptr() as *const f32;
+        let disp = displacement.as_mut_ptr() as *mut f32;
+        let zero = _mm256_setzero_ps();
+        let sign = _mm256_set1_ps(-0.0);
+        let one = _mm256_set1_ps(1.0);
+        let tiny = _mm256_set1_ps(1e-12);
+        let inv_h2 = _mm256_set1_ps(1.0 / (h * h));
+        // forward sweep, node a carried over from the previous segment's b
+        let Some(first_a) = nodes(chains, 0, base, n, false) else {
+            return false;
+        };
+        let mut pa = gather(pos, &first_a);
+        let mut da = gather(disp, &first_a);
+        let mut wa = masses(inv_mass, &first_a);
+        let mut previous_b = first_a;
+        let mut previous_normal = [zero; 3];
+        let mut previous_c = zero;
+        let mut previous_d = zero;
+        for i in 0..len {
+            if i > 0 {
+                let Some(a) = nodes(chains, i, base, n, false) else {
+                    return false;
+                };
+                if a != previous_b {
+                    return false;
+                }
+            }
+            let Some(b) = nodes(chains, i, base, n, true) else {
+                return false;
+            };
+            let pb = gather(pos, &b);
+            let db = gather(disp, &b);
+            let wb = masses(inv_mass, &b);
+            let mut rest = [0.0f32; L];
+            let mut compliance = [0.0f32; L];
+            for l in 0..L {
+                let c = chains.get_unchecked(l).get_unchecked(i);
+                rest[l] = c.rest_length;
+                compliance[l] = c.compliance;
+            }
+            let rest = _mm256_loadu_ps(rest.as_ptr());
+            let compliance = _mm256_loadu_ps(compliance.as_ptr());
+            // delta = (p_a - p_b) + (d_a - d_b)
+            let mut delta = [zero; 3];
+            for j in 0..3 {
+                delta[j] = _mm256_add_ps(_mm256_sub_ps(pa[j], pb[j]), _mm256_sub_ps(da[j], db[j]));
+            }
+            let length = _mm256_sqrt_ps(_mm256_add_ps(
+                _mm256_add_ps(
+                    _mm256_mul_ps(delta[0], delta[0]),
+                    _mm256_mul_ps(delta[1], delta[1]),
+                ),
+                _mm256_mul_ps(delta[2], delta[2]),
+            ));
+            // length > 1e-12 (false for NaN): a direction, else none
+            let has = _mm256_cmp_ps::<_CMP_GT_OQ>(length, tiny);
+            let inv_length = _mm256_div_ps(one, length);
+            let mut normal = [zero; 3];
+            for j in 0..3 {
+                normal[j] = _mm256_and_ps(_mm256_mul_ps(delta[j], inv_length), has);
+            }
+            let violation = _mm256_and_ps(_mm256_sub_ps(length, rest), has);
+            let diagonal = _mm256_add_ps(_mm256_add_ps(wa, wb), _mm256_mul_ps(compliance, inv_h2));
+            let (pivot, rhs) = if i > 0 {
+                // coupling = -w_a (n_{i-1} . n_i)
+                let dot = _mm256_add_ps(
+                    _mm256_add_ps(
+                        _mm256_mul_ps(previous_normal[0], normal[0]),
+                        _mm256_mul_ps(previous_normal[1], normal[1]),
+                    ),
+                    _mm256_mul_ps(previous_normal[2], normal[2]),
+                );
+                let coupling = _mm256_mul_ps(_mm256_xor_ps(wa, sign), dot);
+                previous_c = _mm256_mul_ps(previous_c, coupling);
+                _mm256_storeu_ps(
+                    scratch.c_prime.get_unchecked_mut(i - 1).as_mut_ptr(),
+                    previous_c,
+                );
+                (
+                    _mm256_sub_ps(diagonal, _mm256_mul_ps(coupling, previous_c)),
+                    _mm256_sub_ps(
+                        _mm256_xor_ps(violation, sign),
+                        _mm256_mul_ps(coupling, previous_d),
+                    ),
+                )
+            } else {
+                (diagonal, _mm256_xor_ps(violation, sign))
+            };
+            // pivot <= 0 (false for NaN): every node fixed, nothing moves
+            let fixed = _mm256_cmp_ps::<_CMP_LE_OQ>(pivot, zero);
+            let inv_pivot = _mm256_div_ps(one, pivot);
+            let c = _mm256_andnot_ps(fixed, inv_pivot);
+            let d = _mm256_andnot_ps(fixed, _mm256_mul_ps(rhs, inv_pivot));
+            _mm256_storeu_ps(scratch.c_prime.get_unchecked_mut(i).as_mut_ptr(), c);
+            _mm256_storeu_ps(scratch.d_prime.get_unchecked_mut(i).as_mut_ptr(), d);
+            let slot = scratch.normal_lanes.get_unchecked_mut(i);
+            for j in 0..3 {
+                _mm256_storeu_ps(slot[j].as_mut_ptr(), normal[j]);
+            }
+            previous_normal = normal;
+            previous_c = c;
+            previous_d = d;
+            pa = pb;
+            da = db;
+            wa = wb;
+            previous_b = b;
+        }
+        // back substitution from the chains' ends; `carry` is node b's
+        // displacement with its correction as a of the next segment
+        let last_b = previous_b;
+        let mut carry = gather(disp, &last_b);
+        let mut b_nodes = last_b;
+        let mut wb = masses(inv_mass, &last_b);
+        let mut next = zero;
+        for i in (0..len).rev() {
+            let a = nodes(chains, i, base, n, false).expect("checked in the forward sweep");
+            let wa = masses(inv_mass, &a);
+            let c = _mm256_loadu_ps(scratch.c_prime.get_unchecked(i).as_ptr());
+            let d = _mm256_loadu_ps(scratch.d_prime.get_unchecked(i).as_ptr());
+            let dlambda = if i + 1 < len {
+                _mm256_sub_ps(d, _mm256_mul_ps(c, next))
+            } else {
+                d
+            };
+            next = dlambda;
+            let slot = scratch.normal_lanes.get_unchecked(i);
+            let da = gather(disp, &a);
+            let step_a = _mm256_mul_ps(wa, dlambda);
+            let step_b = _mm256_mul_ps(wb, dlambda);
+            let mut new_a = [zero; 3];
+            let mut new_b = [zero; 3];
+            for j in 0..3 {
+                let nj = _mm256_loadu_ps(slot[j].as_ptr());
+                new_a[j] = _mm256_add_ps(da[j], _mm256_mul_ps(nj, step_a));
+                new_b[j] = _mm256_sub_ps(carry[j], _mm256_mul_ps(nj, step_b));
+            }
+            scatter(disp, &b_nodes, new_b);
+            carry = new_a;
+            b_nodes = a;
+            wb = wa;
+        }
+        scatter(disp, &b_nodes, carry);
+        true
     }
 }
 

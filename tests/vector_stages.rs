@@ -1,10 +1,16 @@
-//! The bend stage's vector sweeps (src/cpu/bend.rs: 8 constraints of a
-//! colour at a time in AVX2 vectors) against projecting every constraint
-//! on its own: the same bits, on a crawling prototype's substep, with a
-//! lane whose sagitta is exactly zero (skipped) and a lane with every node
-//! fixed and no compliance (skipped), whether the packing is made by the
-//! stage itself or held for a frame.
+//! The CPU stages' vector paths against their scalar arithmetic: the same
+//! bits, on a crawling prototype's substep.
+//!
+//! - The bend stage's sweeps (src/cpu/bend.rs: 8 constraints of a colour
+//!   at a time in AVX2 vectors) against projecting every constraint on its
+//!   own, with a lane whose sagitta is exactly zero (skipped) and a lane
+//!   with every node fixed and no compliance (skipped), whether the
+//!   packing is made by the stage itself or held for a frame.
+//! - The strand-chain solve (src/cpu/stretch.rs: 8 chains in the lanes of
+//!   AVX2 vectors) against solving each chain on its own, with a
+//!   zero-length segment and a segment whose nodes are fixed.
 
+use braidworm::cpu::stretch::{solve_chains, ChainScratch};
 use braidworm::cpu::{self, bend};
 use braidworm::gpu::bench::bench_model;
 use braidworm::model::Model;
@@ -151,4 +157,80 @@ fn a_frame_steps_the_same_bits_with_the_packing_held() {
         framed.state.velocity,
         vec![[0.0; 3]; framed.state.velocity.len()]
     );
+}
+
+#[test]
+fn the_vector_chain_solve_gives_the_bits_of_one_chain_at_a_time() {
+    #[cfg(target_arch = "x86_64")]
+    assert!(std::arch::is_x86_feature_detected!("avx2"));
+    let (model, h, substeps, _) = bench_model(1).expect("bench model");
+    let mut sim = Simulation::new(model, h, substeps);
+    sim.run_for(0.3);
+    let mut model = sim.model.clone();
+    let robot = model.robots[0].clone();
+    let base = robot.robot_node_start;
+    // a substep's displacements: predict's
+    let mut state = sim.state.clone();
+    let mut control = sim.control.clone();
+    {
+        let mut views = cpu::robot_views(&model, &mut state, &mut control);
+        let ctx = StageContext {
+            model: &model,
+            robot: &robot,
+            inv_mass: &model.inv_mass[robot.nodes()],
+            h: h as f32,
+        };
+        (SUBSTEP_STAGES[0].cpu)(&ctx, &mut views[0]);
+    }
+    let colour = robot.chain_colours[0].clone();
+    let chains: Vec<_> = model.chains[colour.start as usize..colour.start as usize + 8].to_vec();
+    // chain 2: segment 10 of zero length (its nodes made coincident);
+    // chain 5: segment 20's nodes fixed and rigid (pivot 0)
+    let zero = model.stretch[chains[2].start as usize + 10];
+    let fixed = chains[5].start as usize + 20;
+    let (za, zb) = ((zero.a - base) as usize, (zero.b - base) as usize);
+    state.position[zb] = state.position[za];
+    state.displacement[zb] = state.displacement[za];
+    let f = model.stretch[fixed];
+    model.inv_mass[f.a as usize] = 0.0;
+    model.inv_mass[f.b as usize] = 0.0;
+    model.stretch[fixed].compliance = 0.0;
+    let inv_mass = &model.inv_mass[robot.nodes()];
+    let segments: Vec<&[braidworm::model::DistanceConstraint]> = chains
+        .iter()
+        .map(|c| &model.stretch[c.start as usize..c.end as usize])
+        .collect();
+    assert!(segments
+        .iter()
+        .all(|s| s.len() == segments[0].len() && s.len() > 20));
+    let solve = |groups: &[&[&[braidworm::model::DistanceConstraint]]]| {
+        let mut displacement = state.displacement.clone();
+        let mut scratch = ChainScratch::default();
+        for group in groups {
+            solve_chains(
+                group,
+                base,
+                &state.position,
+                &mut displacement,
+                inv_mass,
+                h as f32,
+                &mut scratch,
+            );
+        }
+        displacement
+    };
+    let together = solve(&[&segments[..]]);
+    let singles: Vec<&[&[braidworm::model::DistanceConstraint]]> = segments.chunks(1).collect();
+    let one_by_one = solve(&singles);
+    let moved = together
+        .iter()
+        .zip(&state.displacement)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(moved > 8 * 80, "the solve moved only {moved} nodes");
+    for i in [f.a, f.b] {
+        let i = (i - base) as usize;
+        assert_eq!(together[i], state.displacement[i], "fixed node {i} moved");
+    }
+    assert_eq!(bits(&together), bits(&one_by_one));
 }
