@@ -141,6 +141,11 @@ pub fn bend_with(
             let key = LanesKey::of(constraints, base, inv_mass);
             let packed =
                 vector && (lanes.held == Some(key) || lanes.pack(constraints, base, inv_mass));
+            #[cfg(target_arch = "x86_64")]
+            if packed {
+                // SAFETY: packed as above
+                unsafe { avx2::position_differences(lanes, view.position) };
+            }
             for _ in 0..robot.params.bend_iterations.max(1) {
                 for colour in &robot.bend_colours {
                     let range = colour.start as usize - first..colour.end as usize - first;
@@ -248,6 +253,11 @@ pub struct BendLanes {
     rest: Vec<f32>,
     compliance: Vec<f32>,
     inv_mass: [Vec<f32>; 3],
+    /// `p_b - p_a` and `p_b - p_c` per component, from the substep's
+    /// positions (fixed over its sweeps): the terms of the sagitta's
+    /// `((p_b - p_a) + (d_b - d_a)) + ((p_b - p_c) + (d_b - d_c))` that do
+    /// not change from sweep to sweep, the same values however computed.
+    position_differences: [[Vec<f32>; 3]; 2],
     nodes: usize,
     /// The packing a [`FrameLanes`] holds for the current frame.
     held: Option<LanesKey>,
@@ -270,6 +280,10 @@ impl BendLanes {
             }
             self.rest.clear();
             self.compliance.clear();
+            for v in self.position_differences.iter_mut().flatten() {
+                v.clear();
+                v.resize(constraints.len(), 0.0);
+            }
             for c in constraints {
                 let i = [c.a, c.b, c.c].map(|x| x.wrapping_sub(base));
                 if i.iter().any(|&x| x as usize >= n) {
@@ -307,8 +321,7 @@ mod avx2 {
 
     /// Node `i`'s vector as `[x, y, z, 0]` (an 8-byte and a 4-byte load,
     /// inside the array).
-    #[inline]
-    #[target_feature(enable = "avx2")]
+    #[inline(always)]
     unsafe fn load_node(base: *const f32, i: usize) -> __m128 {
         let xy = _mm_castpd_ps(_mm_load_sd(base.add(3 * i) as *const f64));
         _mm_movelh_ps(xy, _mm_load_ss(base.add(3 * i + 2)))
@@ -316,8 +329,7 @@ mod avx2 {
 
     /// The vectors of nodes `i[0..8]` as three 8-wide vectors x, y, z (lane
     /// `l` node `i[l]`).
-    #[inline]
-    #[target_feature(enable = "avx2")]
+    #[inline(always)]
     unsafe fn gather(base: *const f32, i: &[usize; L]) -> [__m256; 3] {
         let mut v = [_mm_setzero_ps(); L];
         for l in 0..L {
@@ -340,8 +352,7 @@ mod avx2 {
 
     /// Writes lane `l` of `[x, y, z]` to node `i[l]` (an 8-byte and a
     /// 4-byte store each).
-    #[inline]
-    #[target_feature(enable = "avx2")]
+    #[inline(always)]
     unsafe fn scatter(base: *mut f32, i: &[usize; L], [x, y, z]: [__m256; 3]) {
         let lo = _mm256_unpacklo_ps(x, y); // x0 y0 x1 y1 | x4 y4 x5 y5
         let hi = _mm256_unpackhi_ps(x, y); // x2 y2 x3 y3 | x6 y6 x7 y7
@@ -383,7 +394,8 @@ mod avx2 {
         rest: __m256,
         compliance: __m256,
         w: [__m256; 3],
-        p: [[__m256; 3]; 3],
+        /// `p_b - p_a`, `p_b - p_c`
+        p: [[__m256; 3]; 2],
         d: [[__m256; 3]; 3],
         lam: __m256,
         e: [__m256; 3],
@@ -392,28 +404,28 @@ mod avx2 {
     }
 
     /// Gathers chunk `k..k + 8` of the packed constraints.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    unsafe fn load(
-        lanes: &BendLanes,
-        k: usize,
-        pos: *const f32,
-        disp: *const f32,
-        lam: *const f32,
-    ) -> Chunk {
-        let node = [0, 1, 2].map(|m| {
+    #[inline(always)]
+    unsafe fn load(lanes: &BendLanes, k: usize, disp: *const f32, lam: *const f32) -> Chunk {
+        let mut node = [[0usize; L]; 3];
+        for m in 0..3 {
             let v = lanes.node[m].as_ptr().add(k);
-            [0, 1, 2, 3, 4, 5, 6, 7].map(|l| *v.add(l) as usize)
-        });
+            for l in 0..L {
+                node[m][l] = *v.add(l) as usize;
+            }
+        }
         // (loops, not closures: a closure would not inherit AVX2)
         let zero = _mm256_setzero_ps();
         let mut w = [zero; 3];
-        let mut p = [[zero; 3]; 3];
+        let mut p = [[zero; 3]; 2];
         let mut d = [[zero; 3]; 3];
         for m in 0..3 {
             w[m] = _mm256_loadu_ps(lanes.inv_mass[m].as_ptr().add(k));
-            p[m] = gather(pos, &node[m]);
             d[m] = gather(disp, &node[m]);
+        }
+        for (q, differences) in lanes.position_differences.iter().enumerate() {
+            for j in 0..3 {
+                p[q][j] = _mm256_loadu_ps(differences[j].as_ptr().add(k));
+            }
         }
         Chunk {
             rest: _mm256_loadu_ps(lanes.rest.as_ptr().add(k)),
@@ -431,21 +443,14 @@ mod avx2 {
 
     /// The chunk's `dlambda` (0 in a skipped lane), direction and mask:
     /// [`super::project_bend`]'s arithmetic, lane by lane.
-    #[inline]
-    #[target_feature(enable = "avx2")]
+    #[inline(always)]
     unsafe fn solve(mut c: Chunk, k: &Constants) -> Chunk {
         let (p, d) = (&c.p, &c.d);
         // s = ((p_b - p_a) + (d_b - d_a) + ((p_b - p_c) + (d_b - d_c))) * 0.5
         let mut s = [k.zero; 3];
         for j in 0..3 {
-            let ba = _mm256_add_ps(
-                _mm256_sub_ps(p[1][j], p[0][j]),
-                _mm256_sub_ps(d[1][j], d[0][j]),
-            );
-            let bc = _mm256_add_ps(
-                _mm256_sub_ps(p[1][j], p[2][j]),
-                _mm256_sub_ps(d[1][j], d[2][j]),
-            );
+            let ba = _mm256_add_ps(p[0][j], _mm256_sub_ps(d[1][j], d[0][j]));
+            let bc = _mm256_add_ps(p[1][j], _mm256_sub_ps(d[1][j], d[2][j]));
             s[j] = _mm256_mul_ps(_mm256_add_ps(ba, bc), k.half);
         }
         let length = _mm256_sqrt_ps(_mm256_add_ps(
@@ -481,8 +486,7 @@ mod avx2 {
     }
 
     /// Writes the chunk's multipliers and corrected displacements.
-    #[inline]
-    #[target_feature(enable = "avx2")]
+    #[inline(always)]
     unsafe fn store(c: Chunk, k: usize, disp: *mut f32, lam: *mut f32, consts: &Constants) {
         _mm256_storeu_ps(lam.add(k), _mm256_add_ps(c.lam, c.dlambda));
         let mut outer = c.e;
@@ -498,6 +502,45 @@ mod avx2 {
                 out[j] = _mm256_blendv_ps(c.d[m][j], moved, c.ok);
             }
             scatter(disp, &c.node[m], out);
+        }
+    }
+
+    /// Fills `lanes.position_differences` from the substep's positions.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2, and `lanes` must have been packed for these
+    /// positions (every node below `lanes.nodes`).
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn position_differences(lanes: &mut BendLanes, position: &[[f32; 3]]) {
+        assert!(position.len() == lanes.nodes);
+        let len = lanes.rest.len();
+        let whole = len / L * L;
+        let pos = position.as_ptr() as *const f32;
+        let mut k = 0;
+        while k < whole {
+            let mut p = [[_mm256_setzero_ps(); 3]; 3];
+            for m in 0..3 {
+                let v = lanes.node[m].as_ptr().add(k);
+                let mut node = [0usize; L];
+                for l in 0..L {
+                    node[l] = *v.add(l) as usize;
+                }
+                p[m] = gather(pos, &node);
+            }
+            for j in 0..3 {
+                let ba = _mm256_sub_ps(p[1][j], p[0][j]);
+                let bc = _mm256_sub_ps(p[1][j], p[2][j]);
+                _mm256_storeu_ps(lanes.position_differences[0][j].as_mut_ptr().add(k), ba);
+                _mm256_storeu_ps(lanes.position_differences[1][j].as_mut_ptr().add(k), bc);
+            }
+            k += L;
+        }
+        for k in whole..len {
+            let [a, b, c] = [0, 1, 2].map(|m| position[lanes.node[m][k] as usize]);
+            for j in 0..3 {
+                lanes.position_differences[0][j][k] = b[j] - a[j];
+                lanes.position_differences[1][j][k] = b[j] - c[j];
+            }
         }
     }
 
@@ -528,7 +571,7 @@ mod avx2 {
         let epsilon = _mm256_set1_ps(SAGITTA_EPSILON);
         let zero = _mm256_setzero_ps();
         let sign = _mm256_set1_ps(-0.0);
-        let pos = position.as_ptr() as *const f32;
+
         let disp = displacement.as_mut_ptr() as *mut f32;
         let lam = lambda.as_mut_ptr();
         let constants = Constants {
@@ -545,8 +588,8 @@ mod avx2 {
         // overlap (no node is shared within a colour, so both may be
         // gathered before either is written)
         while k + 2 * L <= whole {
-            let first = load(lanes, k, pos, disp, lam);
-            let second = load(lanes, k + L, pos, disp, lam);
+            let first = load(lanes, k, disp, lam);
+            let second = load(lanes, k + L, disp, lam);
             let first = solve(first, &constants);
             let second = solve(second, &constants);
             store(first, k, disp, lam, &constants);
@@ -554,7 +597,7 @@ mod avx2 {
             k += 2 * L;
         }
         while k < whole {
-            let chunk = solve(load(lanes, k, pos, disp, lam), &constants);
+            let chunk = solve(load(lanes, k, disp, lam), &constants);
             store(chunk, k, disp, lam, &constants);
             k += L;
         }
