@@ -249,6 +249,8 @@ impl Drop for FrameLanes<'_> {
 /// contiguous array.
 #[derive(Debug, Default)]
 pub struct BendLanes {
+    /// Nodes a, b, c as offsets `3 i` into the robot's flat `[x, y, z]`
+    /// arrays.
     node: [Vec<u32>; 3],
     rest: Vec<f32>,
     compliance: Vec<f32>,
@@ -272,6 +274,9 @@ impl BendLanes {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             let n = inv_mass.len();
+            if n >= u32::MAX as usize / 3 {
+                return false;
+            }
             for v in self.node.iter_mut() {
                 v.clear();
             }
@@ -290,7 +295,7 @@ impl BendLanes {
                     return false;
                 }
                 for m in 0..3 {
-                    self.node[m].push(i[m]);
+                    self.node[m].push(3 * i[m]);
                     self.inv_mass[m].push(inv_mass[i[m] as usize]);
                 }
                 self.rest.push(c.rest_sagitta);
@@ -319,15 +324,15 @@ mod avx2 {
     use super::{BendLanes, BEND_LANES as L, SAGITTA_EPSILON};
     use std::arch::x86_64::*;
 
-    /// Node `i`'s vector as `[x, y, z, 0]` (an 8-byte and a 4-byte load,
+    /// The node at float offset `i` (`3 node`) as `[x, y, z, 0]` (an 8-byte and a 4-byte load,
     /// inside the array).
     #[inline(always)]
     unsafe fn load_node(base: *const f32, i: usize) -> __m128 {
-        let xy = _mm_castpd_ps(_mm_load_sd(base.add(3 * i) as *const f64));
-        _mm_movelh_ps(xy, _mm_load_ss(base.add(3 * i + 2)))
+        let xy = _mm_castpd_ps(_mm_load_sd(base.add(i) as *const f64));
+        _mm_movelh_ps(xy, _mm_load_ss(base.add(i + 2)))
     }
 
-    /// The vectors of nodes `i[0..8]` as three 8-wide vectors x, y, z (lane
+    /// The vectors of the nodes at offsets `i[0..8]` as three 8-wide vectors x, y, z (lane
     /// `l` node `i[l]`).
     #[inline(always)]
     unsafe fn gather(base: *const f32, i: &[usize; L]) -> [__m256; 3] {
@@ -350,7 +355,7 @@ mod avx2 {
         ]
     }
 
-    /// Writes lane `l` of `[x, y, z]` to node `i[l]` (an 8-byte and a
+    /// Writes lane `l` of `[x, y, z]` to the node at offset `i[l]` (an 8-byte and a
     /// 4-byte store each).
     #[inline(always)]
     unsafe fn scatter(base: *mut f32, i: &[usize; L], [x, y, z]: [__m256; 3]) {
@@ -363,7 +368,7 @@ mod avx2 {
             _mm256_extractf128_ps::<1>(hi),
         ];
         let z = [_mm256_castps256_ps128(z), _mm256_extractf128_ps::<1>(z)];
-        let at = |l: usize| base.add(3 * i[l]);
+        let at = |l: usize| base.add(i[l]);
         for q in 0..4 {
             _mm_storel_pd(at(2 * q) as *mut f64, _mm_castps_pd(xy[q]));
             _mm_storeh_pd(at(2 * q + 1) as *mut f64, _mm_castps_pd(xy[q]));
@@ -536,7 +541,7 @@ mod avx2 {
             k += L;
         }
         for k in whole..len {
-            let [a, b, c] = [0, 1, 2].map(|m| position[lanes.node[m][k] as usize]);
+            let [a, b, c] = [0, 1, 2].map(|m| position[lanes.node[m][k] as usize / 3]);
             for j in 0..3 {
                 lanes.position_differences[0][j][k] = b[j] - a[j];
                 lanes.position_differences[1][j][k] = b[j] - c[j];

@@ -42,6 +42,10 @@ pub struct ChainScratch {
     d_prime: Vec<[f32; CHAIN_LANES]>,
     /// The vector solve's directions, per segment x, y, z lanes.
     normal_lanes: Vec<[[f32; CHAIN_LANES]; 3]>,
+    /// The vector solve's node `a` per segment: its displacement (x, y, z
+    /// lanes) and inverse mass as the forward sweep gathered them (the
+    /// back substitution's values: nothing writes them in between).
+    a_lanes: Vec<[[f32; CHAIN_LANES]; 4]>,
 }
 
 /// Solves one strand chain (`segments`, in order along the strand) on the
@@ -318,6 +322,7 @@ mod avx2 {
         }
         if scratch.normal_lanes.len() < len {
             scratch.normal_lanes.resize(len, [[0.0; L]; 3]);
+            scratch.a_lanes.resize(len, [[0.0; L]; 4]);
         }
         let pos = position.as_ptr() as *const f32;
         let disp = displacement.as_mut_ptr() as *mut f32;
@@ -352,15 +357,29 @@ mod avx2 {
             let pb = gather(pos, &b);
             let db = gather(disp, &b);
             let wb = masses(inv_mass, &b);
-            let mut rest = [0.0f32; L];
-            let mut compliance = [0.0f32; L];
-            for l in 0..L {
-                let c = chains.get_unchecked(l).get_unchecked(i);
-                rest[l] = c.rest_length;
-                compliance[l] = c.compliance;
-            }
-            let rest = _mm256_loadu_ps(rest.as_ptr());
-            let compliance = _mm256_loadu_ps(compliance.as_ptr());
+            // (inserted lane by lane: a vector load of 8 scalar stores
+            // would wait for them to retire)
+            let c = |l: usize| chains.get_unchecked(l).get_unchecked(i);
+            let rest = _mm256_setr_ps(
+                c(0).rest_length,
+                c(1).rest_length,
+                c(2).rest_length,
+                c(3).rest_length,
+                c(4).rest_length,
+                c(5).rest_length,
+                c(6).rest_length,
+                c(7).rest_length,
+            );
+            let compliance = _mm256_setr_ps(
+                c(0).compliance,
+                c(1).compliance,
+                c(2).compliance,
+                c(3).compliance,
+                c(4).compliance,
+                c(5).compliance,
+                c(6).compliance,
+                c(7).compliance,
+            );
             // delta = (p_a - p_b) + (d_a - d_b)
             let mut delta = [zero; 3];
             for j in 0..3 {
@@ -418,6 +437,11 @@ mod avx2 {
             for j in 0..3 {
                 _mm256_storeu_ps(slot[j].as_mut_ptr(), normal[j]);
             }
+            let a_slot = scratch.a_lanes.get_unchecked_mut(i);
+            for j in 0..3 {
+                _mm256_storeu_ps(a_slot[j].as_mut_ptr(), da[j]);
+            }
+            _mm256_storeu_ps(a_slot[3].as_mut_ptr(), wa);
             previous_normal = normal;
             previous_c = c;
             previous_d = d;
@@ -428,14 +452,15 @@ mod avx2 {
         }
         // back substitution from the chains' ends; `carry` is node b's
         // displacement with its correction as a of the next segment
-        let last_b = previous_b;
-        let mut carry = gather(disp, &last_b);
-        let mut b_nodes = last_b;
-        let mut wb = masses(inv_mass, &last_b);
+        // (after the sweep `da` and `wa` hold the chains' last node b)
+        let mut carry = da;
+        let mut b_nodes = previous_b;
+        let mut wb = wa;
         let mut next = zero;
         for i in (0..len).rev() {
             let a = nodes(chains, i, base, n, false).expect("checked in the forward sweep");
-            let wa = masses(inv_mass, &a);
+            let a_slot = scratch.a_lanes.get_unchecked(i);
+            let wa = _mm256_loadu_ps(a_slot[3].as_ptr());
             let c = _mm256_loadu_ps(scratch.c_prime.get_unchecked(i).as_ptr());
             let d = _mm256_loadu_ps(scratch.d_prime.get_unchecked(i).as_ptr());
             let dlambda = if i + 1 < len {
@@ -445,7 +470,10 @@ mod avx2 {
             };
             next = dlambda;
             let slot = scratch.normal_lanes.get_unchecked(i);
-            let da = gather(disp, &a);
+            let mut da = [zero; 3];
+            for j in 0..3 {
+                da[j] = _mm256_loadu_ps(a_slot[j].as_ptr());
+            }
             let step_a = _mm256_mul_ps(wa, dlambda);
             let step_b = _mm256_mul_ps(wb, dlambda);
             let mut new_a = [zero; 3];
