@@ -13,6 +13,9 @@
 //! is skipped (guarded): a straight triple whose rest sagitta is 0 is then
 //! satisfied. XPBD: `dlambda = -C / (w_b + (w_a + w_c) / 4 + compliance / h^2)`.
 //!
+//! On x86-64 with AVX2 the sweeps project 8 constraints of a colour per
+//! vector, with the scalar arithmetic's bits (docs/performance.md).
+//!
 //! (A form that also held the sagitta's direction against the surface
 //! normal, `s . n` with `n` from the crossing strand, was tried: with exact
 //! gradients it still fed energy into a free mesh every substep, so the

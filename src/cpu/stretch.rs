@@ -19,7 +19,9 @@
 //! every segment sum to zero, so momentum is kept. Chains of one colour
 //! share no node and are solved independently (in parallel on the GPU);
 //! the colours (the two helix families of a braid) run one after the
-//! other, a block Gauss-Seidel across the families.
+//! other, a block Gauss-Seidel across the families. On x86-64 with AVX2, 8
+//! chains of equal length are solved in the lanes of 8-wide vectors, with
+//! the scalar arithmetic's bits (docs/performance.md).
 
 use super::{relative, RobotView};
 use crate::model::{DistanceConstraint, Model, RobotInfo};
