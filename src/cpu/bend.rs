@@ -325,65 +325,8 @@ pub const BEND_LANES: usize = 8;
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{BendLanes, BEND_LANES as L, SAGITTA_EPSILON};
+    use crate::cpu::lanes::avx2::{gather, scatter};
     use std::arch::x86_64::*;
-
-    /// The node at float offset `i` (`3 node`) as `[x, y, z, 0]` (an 8-byte and a 4-byte load,
-    /// inside the array).
-    #[inline(always)]
-    unsafe fn load_node(base: *const f32, i: usize) -> __m128 {
-        let xy = _mm_castpd_ps(_mm_load_sd(base.add(i) as *const f64));
-        _mm_movelh_ps(xy, _mm_load_ss(base.add(i + 2)))
-    }
-
-    /// The vectors of the nodes at offsets `i[0..8]` as three 8-wide vectors x, y, z (lane
-    /// `l` node `i[l]`).
-    #[inline(always)]
-    unsafe fn gather(base: *const f32, i: &[usize; L]) -> [__m256; 3] {
-        let mut v = [_mm_setzero_ps(); L];
-        for l in 0..L {
-            v[l] = load_node(base, i[l]);
-        }
-        let r0 = _mm256_set_m128(v[4], v[0]);
-        let r1 = _mm256_set_m128(v[5], v[1]);
-        let r2 = _mm256_set_m128(v[6], v[2]);
-        let r3 = _mm256_set_m128(v[7], v[3]);
-        let t0 = _mm256_unpacklo_ps(r0, r1); // x0 x1 y0 y1 | x4 x5 y4 y5
-        let t1 = _mm256_unpackhi_ps(r0, r1); // z0 z1 .  .  | z4 z5 .  .
-        let t2 = _mm256_unpacklo_ps(r2, r3); // x2 x3 y2 y3 | x6 x7 y6 y7
-        let t3 = _mm256_unpackhi_ps(r2, r3); // z2 z3 .  .  | z6 z7 .  .
-        [
-            _mm256_shuffle_ps::<0x44>(t0, t2),
-            _mm256_shuffle_ps::<0xEE>(t0, t2),
-            _mm256_shuffle_ps::<0x44>(t1, t3),
-        ]
-    }
-
-    /// Writes lane `l` of `[x, y, z]` to the node at offset `i[l]` (an 8-byte and a
-    /// 4-byte store each).
-    #[inline(always)]
-    unsafe fn scatter(base: *mut f32, i: &[usize; L], [x, y, z]: [__m256; 3]) {
-        let lo = _mm256_unpacklo_ps(x, y); // x0 y0 x1 y1 | x4 y4 x5 y5
-        let hi = _mm256_unpackhi_ps(x, y); // x2 y2 x3 y3 | x6 y6 x7 y7
-        let xy = [
-            _mm256_castps256_ps128(lo),
-            _mm256_castps256_ps128(hi),
-            _mm256_extractf128_ps::<1>(lo),
-            _mm256_extractf128_ps::<1>(hi),
-        ];
-        let z = [_mm256_castps256_ps128(z), _mm256_extractf128_ps::<1>(z)];
-        let at = |l: usize| base.add(i[l]);
-        for q in 0..4 {
-            _mm_storel_pd(at(2 * q) as *mut f64, _mm_castps_pd(xy[q]));
-            _mm_storeh_pd(at(2 * q + 1) as *mut f64, _mm_castps_pd(xy[q]));
-        }
-        for half in 0..2 {
-            let zh = z[half];
-            *(at(4 * half).add(2) as *mut i32) = _mm_extract_ps::<0>(zh);
-            *(at(4 * half + 1).add(2) as *mut i32) = _mm_extract_ps::<1>(zh);
-            *(at(4 * half + 2).add(2) as *mut i32) = _mm_extract_ps::<2>(zh);
-            *(at(4 * half + 3).add(2) as *mut i32) = _mm_extract_ps::<3>(zh);
-        }
-    }
 
     /// The vector constants of the sweeps.
     struct Constants {

@@ -26,6 +26,7 @@ pub mod distance;
 pub mod drag;
 pub mod finalize;
 pub mod hoops;
+pub mod lanes;
 pub mod pipe;
 pub mod predict;
 pub mod springs;

@@ -193,88 +193,24 @@ pub fn solve_chains(
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{ChainScratch, CHAIN_LANES as L};
+    use crate::cpu::lanes::avx2::{gather, lanes_of, scatter};
     use crate::model::DistanceConstraint;
     use glam::Vec3;
     use std::arch::x86_64::*;
 
-    /// Node `i`'s vector as `[x, y, z, 0]` (an 8-byte and a 4-byte load).
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    unsafe fn load_node(base: *const f32, i: usize) -> __m128 {
-        let xy = _mm_castpd_ps(_mm_load_sd(base.add(3 * i) as *const f64));
-        _mm_movelh_ps(xy, _mm_load_ss(base.add(3 * i + 2)))
-    }
-
-    /// Nodes `i[0..8]` as three 8-wide vectors x, y, z.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    unsafe fn gather(base: *const f32, i: &[usize; L]) -> [__m256; 3] {
-        let mut v = [_mm_setzero_ps(); L];
+    /// The float offsets `3 i` of nodes `i`.
+    #[inline(always)]
+    fn offsets(i: &[usize; L]) -> [usize; L] {
+        let mut o = [0; L];
         for l in 0..L {
-            v[l] = load_node(base, i[l]);
+            o[l] = 3 * i[l];
         }
-        let r0 = _mm256_set_m128(v[4], v[0]);
-        let r1 = _mm256_set_m128(v[5], v[1]);
-        let r2 = _mm256_set_m128(v[6], v[2]);
-        let r3 = _mm256_set_m128(v[7], v[3]);
-        let t0 = _mm256_unpacklo_ps(r0, r1);
-        let t1 = _mm256_unpackhi_ps(r0, r1);
-        let t2 = _mm256_unpacklo_ps(r2, r3);
-        let t3 = _mm256_unpackhi_ps(r2, r3);
-        [
-            _mm256_shuffle_ps::<0x44>(t0, t2),
-            _mm256_shuffle_ps::<0xEE>(t0, t2),
-            _mm256_shuffle_ps::<0x44>(t1, t3),
-        ]
-    }
-
-    /// Writes lane `l` of `[x, y, z]` to node `i[l]`.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    unsafe fn scatter(base: *mut f32, i: &[usize; L], [x, y, z]: [__m256; 3]) {
-        let lo = _mm256_unpacklo_ps(x, y);
-        let hi = _mm256_unpackhi_ps(x, y);
-        let xy = [
-            _mm256_castps256_ps128(lo),
-            _mm256_castps256_ps128(hi),
-            _mm256_extractf128_ps::<1>(lo),
-            _mm256_extractf128_ps::<1>(hi),
-        ];
-        let z = [_mm256_castps256_ps128(z), _mm256_extractf128_ps::<1>(z)];
-        for q in 0..4 {
-            _mm_storel_pd(base.add(3 * i[2 * q]) as *mut f64, _mm_castps_pd(xy[q]));
-            _mm_storeh_pd(base.add(3 * i[2 * q + 1]) as *mut f64, _mm_castps_pd(xy[q]));
-        }
-        for half in 0..2 {
-            let zh = z[half];
-            let at = |l: usize| base.add(3 * i[4 * half + l] + 2) as *mut i32;
-            *at(0) = _mm_extract_ps::<0>(zh);
-            *at(1) = _mm_extract_ps::<1>(zh);
-            *at(2) = _mm_extract_ps::<2>(zh);
-            *at(3) = _mm_extract_ps::<3>(zh);
-        }
-    }
-
-    /// `inv_mass` of nodes `i[0..8]`.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    unsafe fn masses(inv_mass: &[f32], i: &[usize; L]) -> __m256 {
-        _mm256_setr_ps(
-            *inv_mass.get_unchecked(i[0]),
-            *inv_mass.get_unchecked(i[1]),
-            *inv_mass.get_unchecked(i[2]),
-            *inv_mass.get_unchecked(i[3]),
-            *inv_mass.get_unchecked(i[4]),
-            *inv_mass.get_unchecked(i[5]),
-            *inv_mass.get_unchecked(i[6]),
-            *inv_mass.get_unchecked(i[7]),
-        )
+        o
     }
 
     /// Node `a` (`b`) of segment `i` of every chain, robot-local, or `None`
     /// where one is out of range.
-    #[inline]
-    #[target_feature(enable = "avx2")]
+    #[inline(always)]
     unsafe fn nodes(
         chains: &[&[DistanceConstraint]],
         i: usize,
@@ -337,9 +273,9 @@ mod avx2 {
         let Some(first_a) = nodes(chains, 0, base, n, false) else {
             return false;
         };
-        let mut pa = gather(pos, &first_a);
-        let mut da = gather(disp, &first_a);
-        let mut wa = masses(inv_mass, &first_a);
+        let mut pa = gather(pos, &offsets(&first_a));
+        let mut da = gather(disp, &offsets(&first_a));
+        let mut wa = lanes_of(inv_mass, &first_a);
         let mut previous_b = first_a;
         let mut previous_normal = [zero; 3];
         let mut previous_c = zero;
@@ -356,9 +292,9 @@ mod avx2 {
             let Some(b) = nodes(chains, i, base, n, true) else {
                 return false;
             };
-            let pb = gather(pos, &b);
-            let db = gather(disp, &b);
-            let wb = masses(inv_mass, &b);
+            let pb = gather(pos, &offsets(&b));
+            let db = gather(disp, &offsets(&b));
+            let wb = lanes_of(inv_mass, &b);
             // (inserted lane by lane: a vector load of 8 scalar stores
             // would wait for them to retire)
             let c = |l: usize| chains.get_unchecked(l).get_unchecked(i);
@@ -485,12 +421,12 @@ mod avx2 {
                 new_a[j] = _mm256_add_ps(da[j], _mm256_mul_ps(nj, step_a));
                 new_b[j] = _mm256_sub_ps(carry[j], _mm256_mul_ps(nj, step_b));
             }
-            scatter(disp, &b_nodes, new_b);
+            scatter(disp, &offsets(&b_nodes), new_b);
             carry = new_a;
             b_nodes = a;
             wb = wa;
         }
-        scatter(disp, &b_nodes, carry);
+        scatter(disp, &offsets(&b_nodes), carry);
         true
     }
 }
