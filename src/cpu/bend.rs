@@ -121,6 +121,15 @@ pub fn bend(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[
     bend_with(model, robot, view, inv_mass, h, true);
 }
 
+/// The robot's bend constraints (every colour, in order) and the index of
+/// the first in [`Model::bend`].
+fn robot_bends<'m>(model: &'m Model, robot: &RobotInfo) -> (usize, &'m [BendConstraint]) {
+    let colours = &robot.bend_colours;
+    let first = colours.iter().map(|r| r.start).min().unwrap_or(0) as usize;
+    let end = colours.iter().map(|r| r.end).max().unwrap_or(0) as usize;
+    (first, &model.bend[first..end.max(first)])
+}
+
 /// [`bend`], with the vector sweeps (`vector`, where the CPU has them) or
 /// every constraint projected on its own (the same bits either way: a
 /// benchmark's baseline and a test's reference).
@@ -133,10 +142,13 @@ pub fn bend_with(
     vector: bool,
 ) {
     let base = robot.robot_node_start;
-    let colours = &robot.bend_colours;
-    let first = colours.iter().map(|r| r.start).min().unwrap_or(0) as usize;
-    let end = colours.iter().map(|r| r.end).max().unwrap_or(0) as usize;
-    let constraints = &model.bend[first..end.max(first)];
+    let (first, constraints) = robot_bends(model, robot);
+    let colour_ranges = || {
+        robot
+            .bend_colours
+            .iter()
+            .map(move |c| c.start as usize - first..c.end as usize - first)
+    };
     LAMBDA.with_borrow_mut(|lambda| {
         lambda.clear();
         lambda.resize(constraints.len(), 0.0);
@@ -147,11 +159,10 @@ pub fn bend_with(
             #[cfg(target_arch = "x86_64")]
             if packed {
                 // SAFETY: packed as above
-                unsafe { avx2::position_differences(lanes, view.position) };
+                unsafe { avx2::position_differences(lanes, colour_ranges(), view.position) };
             }
             for _ in 0..robot.params.bend_iterations.max(1) {
-                for colour in &robot.bend_colours {
-                    let range = colour.start as usize - first..colour.end as usize - first;
+                for range in colour_ranges() {
                     let mut done = range.start;
                     if packed {
                         #[cfg(target_arch = "x86_64")]
@@ -163,7 +174,6 @@ pub fn bend_with(
                                 avx2::project_packed(
                                     lanes,
                                     range.clone(),
-                                    view.position,
                                     view.displacement,
                                     h,
                                     lambda,
@@ -223,10 +233,7 @@ pub struct FrameLanes<'a> {
 impl<'a> FrameLanes<'a> {
     /// Packs `robot`'s bend constraints for this thread's next substeps.
     pub fn hold(model: &'a Model, robot: &RobotInfo) -> Self {
-        let colours = &robot.bend_colours;
-        let first = colours.iter().map(|r| r.start).min().unwrap_or(0) as usize;
-        let end = colours.iter().map(|r| r.end).max().unwrap_or(0) as usize;
-        let constraints = &model.bend[first..end.max(first)];
+        let (_, constraints) = robot_bends(model, robot);
         let inv_mass = &model.inv_mass[robot.nodes()];
         let base = robot.robot_node_start;
         LANES.with_borrow_mut(|lanes| {
@@ -456,41 +463,42 @@ mod avx2 {
         }
     }
 
-    /// Fills `lanes.position_differences` from the substep's positions.
+    /// Fills `lanes.position_differences` from the substep's positions for
+    /// the whole chunks of 8 of each colour (`colours`, ranges into the
+    /// packing): the constraints [`project_packed`] projects.
     ///
     /// # Safety
     /// The CPU must have AVX2, and `lanes` must have been packed for these
     /// positions (every node below `lanes.nodes`).
     #[target_feature(enable = "avx2")]
-    pub unsafe fn position_differences(lanes: &mut BendLanes, position: &[[f32; 3]]) {
+    pub unsafe fn position_differences(
+        lanes: &mut BendLanes,
+        colours: impl Iterator<Item = std::ops::Range<usize>>,
+        position: &[[f32; 3]],
+    ) {
         assert!(position.len() == lanes.nodes);
-        let len = lanes.rest.len();
-        let whole = len / L * L;
         let pos = position.as_ptr() as *const f32;
-        let mut k = 0;
-        while k < whole {
-            let mut p = [[_mm256_setzero_ps(); 3]; 3];
-            for m in 0..3 {
-                let v = lanes.node[m].as_ptr().add(k);
-                let mut node = [0usize; L];
-                for l in 0..L {
-                    node[l] = *v.add(l) as usize;
+        for range in colours {
+            assert!(range.end <= lanes.rest.len());
+            let whole = range.start + (range.end - range.start) / L * L;
+            let mut k = range.start;
+            while k < whole {
+                let mut p = [[_mm256_setzero_ps(); 3]; 3];
+                for m in 0..3 {
+                    let v = lanes.node[m].as_ptr().add(k);
+                    let mut node = [0usize; L];
+                    for l in 0..L {
+                        node[l] = *v.add(l) as usize;
+                    }
+                    p[m] = gather(pos, &node);
                 }
-                p[m] = gather(pos, &node);
-            }
-            for j in 0..3 {
-                let ba = _mm256_sub_ps(p[1][j], p[0][j]);
-                let bc = _mm256_sub_ps(p[1][j], p[2][j]);
-                _mm256_storeu_ps(lanes.position_differences[0][j].as_mut_ptr().add(k), ba);
-                _mm256_storeu_ps(lanes.position_differences[1][j].as_mut_ptr().add(k), bc);
-            }
-            k += L;
-        }
-        for k in whole..len {
-            let [a, b, c] = [0, 1, 2].map(|m| position[lanes.node[m][k] as usize / 3]);
-            for j in 0..3 {
-                lanes.position_differences[0][j][k] = b[j] - a[j];
-                lanes.position_differences[1][j][k] = b[j] - c[j];
+                for j in 0..3 {
+                    let ba = _mm256_sub_ps(p[1][j], p[0][j]);
+                    let bc = _mm256_sub_ps(p[1][j], p[2][j]);
+                    _mm256_storeu_ps(lanes.position_differences[0][j].as_mut_ptr().add(k), ba);
+                    _mm256_storeu_ps(lanes.position_differences[1][j].as_mut_ptr().add(k), bc);
+                }
+                k += L;
             }
         }
     }
@@ -506,47 +514,25 @@ mod avx2 {
     pub unsafe fn project_packed(
         lanes: &BendLanes,
         range: std::ops::Range<usize>,
-        position: &[[f32; 3]],
         displacement: &mut [[f32; 3]],
         h: f32,
         lambda: &mut [f32],
     ) -> usize {
-        let n = displacement.len();
-        assert!(position.len() == n && lanes.nodes == n);
+        assert!(lanes.nodes == displacement.len());
         assert!(range.end <= lanes.rest.len() && lambda.len() == lanes.rest.len());
         let whole = range.start + (range.end - range.start) / L * L;
-        let inv_h2 = _mm256_set1_ps(1.0 / (h * h));
-        let half = _mm256_set1_ps(0.5);
-        let quarter = _mm256_set1_ps(0.25);
-        let minus_half = _mm256_set1_ps(-0.5);
-        let epsilon = _mm256_set1_ps(SAGITTA_EPSILON);
-        let zero = _mm256_setzero_ps();
-        let sign = _mm256_set1_ps(-0.0);
-
+        let constants = Constants {
+            inv_h2: _mm256_set1_ps(1.0 / (h * h)),
+            half: _mm256_set1_ps(0.5),
+            quarter: _mm256_set1_ps(0.25),
+            minus_half: _mm256_set1_ps(-0.5),
+            epsilon: _mm256_set1_ps(SAGITTA_EPSILON),
+            zero: _mm256_setzero_ps(),
+            sign: _mm256_set1_ps(-0.0),
+        };
         let disp = displacement.as_mut_ptr() as *mut f32;
         let lam = lambda.as_mut_ptr();
-        let constants = Constants {
-            inv_h2,
-            half,
-            quarter,
-            minus_half,
-            epsilon,
-            zero,
-            sign,
-        };
         let mut k = range.start;
-        // two chunks at a time: their division and square-root chains
-        // overlap (no node is shared within a colour, so both may be
-        // gathered before either is written)
-        while k + 2 * L <= whole {
-            let first = load(lanes, k, disp, lam);
-            let second = load(lanes, k + L, disp, lam);
-            let first = solve(first, &constants);
-            let second = solve(second, &constants);
-            store(first, k, disp, lam, &constants);
-            store(second, k + L, disp, lam, &constants);
-            k += 2 * L;
-        }
         while k < whole {
             let chunk = solve(load(lanes, k, disp, lam), &constants);
             store(chunk, k, disp, lam, &constants);

@@ -195,7 +195,6 @@ mod avx2 {
     use super::{ChainScratch, CHAIN_LANES as L};
     use crate::cpu::lanes::avx2::{gather, lanes_of, scatter};
     use crate::model::DistanceConstraint;
-    use glam::Vec3;
     use std::arch::x86_64::*;
 
     /// The float offsets `3 i` of nodes `i`.
@@ -253,8 +252,8 @@ mod avx2 {
         if len == 0 {
             return true;
         }
+        // (the scalar lockstep's AoS directions are not needed here)
         if scratch.c_prime.len() < len {
-            scratch.normal.resize(len, [Vec3::ZERO; L]);
             scratch.c_prime.resize(len, [0.0; L]);
             scratch.d_prime.resize(len, [0.0; L]);
         }
