@@ -21,6 +21,7 @@
 //! gradients it still fed energy into a free mesh every substep, so the
 //! tube's roundness comes from ring bending instead; see [`crate::builder`].)
 
+use super::lanes::{pad, unpad};
 use super::{relative, RobotView};
 use crate::model::{BendConstraint, Model, RobotInfo};
 use glam::Vec3;
@@ -80,12 +81,30 @@ pub fn project_bend(
     h: f32,
     lambda: f32,
 ) -> f32 {
+    project_bend_on(c, base, position, displacement, inv_mass, h, lambda)
+}
+
+/// [`project_bend`] on displacements of `W >= 3` components (x, y, z
+/// first; a padded array's fourth left alone).
+#[inline]
+fn project_bend_on<const W: usize>(
+    c: &BendConstraint,
+    base: u32,
+    position: &[[f32; 3]],
+    displacement: &mut [[f32; W]],
+    inv_mass: &[f32],
+    h: f32,
+    lambda: f32,
+) -> f32 {
     let (a, b, cc) = (
         (c.a - base) as usize,
         (c.b - base) as usize,
         (c.c - base) as usize,
     );
-    let s = sagitta_of(position, displacement, a, b, cc);
+    let p = |i: usize| Vec3::from_array(position[i]);
+    let d = |i: usize| Vec3::from_slice(&displacement[i][..3]);
+    // sagitta_of: ((p_b - p_a) + (d_b - d_a) + ((p_b - p_c) + (d_b - d_c))) / 2
+    let s = (((p(b) - p(a)) + (d(b) - d(a))) + ((p(b) - p(cc)) + (d(b) - d(cc)))) * 0.5;
     // bend_gradient of (0, s, 0) is that of the triple: it depends on s only.
     let Some((violation, [ga, gb, gc])) = bend_gradient(Vec3::ZERO, s, Vec3::ZERO, c.rest_sagitta)
     else {
@@ -98,11 +117,10 @@ pub fn project_bend(
         return 0.0;
     }
     let dlambda = (-violation - alpha * lambda) / denominator;
-    let d = |i: usize| Vec3::from_array(displacement[i]);
     let (da, db, dc) = (d(a), d(b), d(cc));
-    displacement[a] = (da + ga * (wa * dlambda)).to_array();
-    displacement[b] = (db + gb * (wb * dlambda)).to_array();
-    displacement[cc] = (dc + gc * (wc * dlambda)).to_array();
+    (da + ga * (wa * dlambda)).write_to_slice(&mut displacement[a][..3]);
+    (db + gb * (wb * dlambda)).write_to_slice(&mut displacement[b][..3]);
+    (dc + gc * (wc * dlambda)).write_to_slice(&mut displacement[cc][..3]);
     dlambda
 }
 
@@ -161,27 +179,40 @@ pub fn bend_with(
                 // SAFETY: packed as above
                 unsafe { avx2::position_differences(lanes, colour_ranges(), view.position) };
             }
-            for _ in 0..robot.params.bend_iterations.max(1) {
-                for range in colour_ranges() {
-                    let mut done = range.start;
-                    if packed {
-                        #[cfg(target_arch = "x86_64")]
-                        {
+            #[cfg(target_arch = "x86_64")]
+            if packed {
+                // the sweeps on a padded copy of the displacements (one
+                // 16-byte move per node in and out of the vectors)
+                PADDED.with_borrow_mut(|padded| {
+                    pad(view.displacement, padded);
+                    for _ in 0..robot.params.bend_iterations.max(1) {
+                        for range in colour_ranges() {
                             // SAFETY: `pack` returns true only where the
                             // CPU has AVX2, and it checked every node
                             // against the robot's node count
-                            done = unsafe {
-                                avx2::project_packed(
-                                    lanes,
-                                    range.clone(),
-                                    view.displacement,
-                                    h,
-                                    lambda,
-                                )
+                            let done = unsafe {
+                                avx2::project_packed(lanes, range.clone(), padded, h, lambda)
                             };
+                            for k in done..range.end {
+                                lambda[k] += project_bend_on(
+                                    &constraints[k],
+                                    base,
+                                    view.position,
+                                    padded,
+                                    inv_mass,
+                                    h,
+                                    lambda[k],
+                                );
+                            }
                         }
                     }
-                    for k in done..range.end {
+                    unpad(padded, view.displacement);
+                });
+                return;
+            }
+            for _ in 0..robot.params.bend_iterations.max(1) {
+                for range in colour_ranges() {
+                    for k in range {
                         lambda[k] += project_bend(
                             &constraints[k],
                             base,
@@ -196,6 +227,11 @@ pub fn bend_with(
             }
         });
     });
+}
+
+thread_local! {
+    /// The padded copy of the displacements the vector sweeps work on.
+    static PADDED: RefCell<Vec<[f32; 4]>> = const { RefCell::new(Vec::new()) };
 }
 
 thread_local! {
@@ -262,6 +298,9 @@ pub struct BendLanes {
     /// Nodes a, b, c as offsets `3 i` into the robot's flat `[x, y, z]`
     /// arrays.
     node: [Vec<u32>; 3],
+    /// Nodes a, b, c as offsets `4 i` into the padded displacements
+    /// (`[x, y, z, 0]` per node, [`crate::cpu::lanes::pad`]).
+    padded_node: [Vec<u32>; 3],
     rest: Vec<f32>,
     compliance: Vec<f32>,
     inv_mass: [Vec<f32>; 3],
@@ -284,10 +323,10 @@ impl BendLanes {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             let n = inv_mass.len();
-            if n >= u32::MAX as usize / 3 {
+            if n >= u32::MAX as usize / 4 {
                 return false;
             }
-            for v in self.node.iter_mut() {
+            for v in self.node.iter_mut().chain(self.padded_node.iter_mut()) {
                 v.clear();
             }
             for v in self.inv_mass.iter_mut() {
@@ -306,6 +345,7 @@ impl BendLanes {
                 }
                 for m in 0..3 {
                     self.node[m].push(3 * i[m]);
+                    self.padded_node[m].push(4 * i[m]);
                     self.inv_mass[m].push(inv_mass[i[m] as usize]);
                 }
                 self.rest.push(c.rest_sagitta);
@@ -332,7 +372,7 @@ pub const BEND_LANES: usize = 8;
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{BendLanes, BEND_LANES as L, SAGITTA_EPSILON};
-    use crate::cpu::lanes::avx2::{gather, scatter};
+    use crate::cpu::lanes::avx2::{gather, gather4, scatter4};
     use std::arch::x86_64::*;
 
     /// The vector constants of the sweeps.
@@ -366,7 +406,7 @@ mod avx2 {
     unsafe fn load(lanes: &BendLanes, k: usize, disp: *const f32, lam: *const f32) -> Chunk {
         let mut node = [[0usize; L]; 3];
         for m in 0..3 {
-            let v = lanes.node[m].as_ptr().add(k);
+            let v = lanes.padded_node[m].as_ptr().add(k);
             for l in 0..L {
                 node[m][l] = *v.add(l) as usize;
             }
@@ -378,7 +418,7 @@ mod avx2 {
         let mut d = [[zero; 3]; 3];
         for m in 0..3 {
             w[m] = _mm256_loadu_ps(lanes.inv_mass[m].as_ptr().add(k));
-            d[m] = gather(disp, &node[m]);
+            d[m] = gather4(disp, &node[m]);
         }
         for (q, differences) in lanes.position_differences.iter().enumerate() {
             for j in 0..3 {
@@ -459,7 +499,7 @@ mod avx2 {
                 let moved = _mm256_add_ps(c.d[m][j], _mm256_mul_ps(g[j], step));
                 out[j] = _mm256_blendv_ps(c.d[m][j], moved, c.ok);
             }
-            scatter(disp, &c.node[m], out);
+            scatter4(disp, &c.node[m], out);
         }
     }
 
@@ -514,7 +554,7 @@ mod avx2 {
     pub unsafe fn project_packed(
         lanes: &BendLanes,
         range: std::ops::Range<usize>,
-        displacement: &mut [[f32; 3]],
+        displacement: &mut [[f32; 4]],
         h: f32,
         lambda: &mut [f32],
     ) -> usize {

@@ -3,11 +3,67 @@
 //! 8-wide vectors (x, y, z; lane `l` one node), each node as an 8-byte and
 //! a 4-byte load or store, so nothing outside the array is touched.
 //!
+//! The bend and stretch kernels work on a padded copy of the substep's
+//! displacements, `[x, y, z, 0]` per node ([`pad`], [`unpad`]), so a node
+//! moves in and out of a vector as one 16-byte load or store
+//! ([`avx2::gather4`], [`avx2::scatter4`]).
+//!
 //! The helpers are `#[inline(always)]` without a target feature of their
 //! own: they are only called from `#[target_feature(enable = "avx2")]`
 //! kernels, into which they inline and whose feature their intrinsics then
 //! have (a helper that is not inlined, or a closure, would lose it and pass
 //! every vector through memory). Node positions are float offsets `3 i`.
+
+/// Fills `padded` with `nodes` as `[x, y, z, 0]` (the bits of x, y, z kept).
+pub fn pad(nodes: &[[f32; 3]], padded: &mut Vec<[f32; 4]>) {
+    padded.clear();
+    padded.resize(nodes.len(), [0.0; 4]);
+    #[cfg(target_arch = "x86_64")]
+    if let Some((last, most)) = nodes.split_last() {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of x86-64; node `i + 1` exists for every
+        // `i` of `most`, so the 16-byte load at node i stays in the array
+        unsafe {
+            let keep = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
+            let src = nodes.as_ptr() as *const f32;
+            let dst = padded.as_mut_ptr() as *mut f32;
+            for i in 0..most.len() {
+                let v = _mm_and_ps(_mm_loadu_ps(src.add(3 * i)), keep);
+                _mm_storeu_ps(dst.add(4 * i), v);
+            }
+            padded[most.len()] = [last[0], last[1], last[2], 0.0];
+        }
+        return;
+    }
+    for (p, n) in padded.iter_mut().zip(nodes) {
+        *p = [n[0], n[1], n[2], 0.0];
+    }
+}
+
+/// Writes the x, y, z of `padded` back to `nodes` (of the same length).
+pub fn unpad(padded: &[[f32; 4]], nodes: &mut [[f32; 3]]) {
+    assert_eq!(padded.len(), nodes.len());
+    #[cfg(target_arch = "x86_64")]
+    if let Some((last, most)) = padded.split_last() {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of x86-64; in ascending order the 16-byte
+        // store at node i writes node i + 1's x, which the next store
+        // overwrites (the last node is written on its own)
+        unsafe {
+            let src = padded.as_ptr() as *const f32;
+            let dst = nodes.as_mut_ptr() as *mut f32;
+            for i in 0..most.len() {
+                _mm_storeu_ps(dst.add(3 * i), _mm_loadu_ps(src.add(4 * i)));
+            }
+            let n = nodes.len();
+            nodes[n - 1] = [last[0], last[1], last[2]];
+        }
+        return;
+    }
+    for (n, p) in nodes.iter_mut().zip(padded) {
+        *n = [p[0], p[1], p[2]];
+    }
+}
 
 /// The helpers (x86-64 only).
 #[cfg(target_arch = "x86_64")]
@@ -83,6 +139,54 @@ pub mod avx2 {
             *(at(4 * half + 2).add(2) as *mut i32) = _mm_extract_ps::<2>(zh);
             *(at(4 * half + 3).add(2) as *mut i32) = _mm_extract_ps::<3>(zh);
         }
+    }
+
+    /// The nodes `i[0..8]` of a padded `[x, y, z, pad]` array (node `n` at
+    /// float offset `4 n`) as three 8-wide vectors x, y, z: one 16-byte
+    /// load per node.
+    ///
+    /// # Safety
+    /// Every offset `i[l] + 3` must lie in the array.
+    #[inline(always)]
+    pub unsafe fn gather4(base: *const f32, i: &[usize; L]) -> [__m256; 3] {
+        // (no closure: it would not inherit AVX2)
+        let r0 = _mm256_loadu2_m128(base.add(i[4]), base.add(i[0]));
+        let r1 = _mm256_loadu2_m128(base.add(i[5]), base.add(i[1]));
+        let r2 = _mm256_loadu2_m128(base.add(i[6]), base.add(i[2]));
+        let r3 = _mm256_loadu2_m128(base.add(i[7]), base.add(i[3]));
+        let t0 = _mm256_unpacklo_ps(r0, r1); // x0 x1 y0 y1 | x4 x5 y4 y5
+        let t1 = _mm256_unpackhi_ps(r0, r1); // z0 z1 .  .  | z4 z5 .  .
+        let t2 = _mm256_unpacklo_ps(r2, r3); // x2 x3 y2 y3 | x6 x7 y6 y7
+        let t3 = _mm256_unpackhi_ps(r2, r3); // z2 z3 .  .  | z6 z7 .  .
+        [
+            _mm256_shuffle_ps::<0x44>(t0, t2),
+            _mm256_shuffle_ps::<0xEE>(t0, t2),
+            _mm256_shuffle_ps::<0x44>(t1, t3),
+        ]
+    }
+
+    /// Writes lane `l` of `[x, y, z]` to the padded node at offset `i[l]`
+    /// (one 16-byte store each, the pad written as 0).
+    ///
+    /// # Safety
+    /// Every offset `i[l] + 3` must lie in the array; no two lanes may
+    /// name one node.
+    #[inline(always)]
+    pub unsafe fn scatter4(base: *mut f32, i: &[usize; L], [x, y, z]: [__m256; 3]) {
+        let w = _mm256_setzero_ps();
+        let lo = _mm256_unpacklo_ps(x, y); // x0 y0 x1 y1 | x4 y4 x5 y5
+        let hi = _mm256_unpackhi_ps(x, y); // x2 y2 x3 y3 | x6 y6 x7 y7
+        let zlo = _mm256_unpacklo_ps(z, w); // z0 0 z1 0 | z4 0 z5 0
+        let zhi = _mm256_unpackhi_ps(z, w); // z2 0 z3 0 | z6 0 z7 0
+        let n04 = _mm256_shuffle_ps::<0x44>(lo, zlo);
+        let n15 = _mm256_shuffle_ps::<0xEE>(lo, zlo);
+        let n26 = _mm256_shuffle_ps::<0x44>(hi, zhi);
+        let n37 = _mm256_shuffle_ps::<0xEE>(hi, zhi);
+        let at = |l: usize| base.add(i[l]);
+        _mm256_storeu2_m128(at(4), at(0), n04);
+        _mm256_storeu2_m128(at(5), at(1), n15);
+        _mm256_storeu2_m128(at(6), at(2), n26);
+        _mm256_storeu2_m128(at(7), at(3), n37);
     }
 
     /// `values[i[l]]` for the 8 lanes (scalar loads inserted lane by lane).
