@@ -32,8 +32,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut views = cpu::robot_views(&model, &mut sim.state, &mut sim.control);
         let view = &mut views[0];
         let step0 = 0u64;
-        // as cpu::step_robot_frame does: the bend packing held over the frames
+        // as cpu::step_robot_frame does: the packings held over the frames
         let _lanes = cpu::bend::FrameLanes::hold(&model, robot);
+        let _chains = cpu::stretch::FrameChains::hold(&model, robot);
         let calls = frames * substeps as u64;
         for s in 0..calls {
             let t_end = (step0 + s + 1) as f64 * h;

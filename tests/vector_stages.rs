@@ -234,3 +234,77 @@ fn the_vector_chain_solve_gives_the_bits_of_one_chain_at_a_time() {
     }
     assert_eq!(bits(&together), bits(&one_by_one));
 }
+
+#[test]
+fn the_stretch_stage_gives_the_bits_of_one_chain_at_a_time() {
+    // the stage solves blocks of 8 chains in vectors on a padded copy of
+    // the displacements (packed by the stage, or held for a frame), and a
+    // block it cannot pack (here: one chain made discontinuous) by the
+    // scalar lockstep on the same padded copy; every chain solved on its
+    // own, colour by colour, on the plain displacements, must give the
+    // same bits
+    #[cfg(target_arch = "x86_64")]
+    assert!(std::arch::is_x86_feature_detected!("avx2"));
+    let (model, h, substeps, _) = bench_model(1).expect("bench model");
+    let mut sim = Simulation::new(model, h, substeps);
+    sim.run_for(0.3);
+    let mut model = sim.model.clone();
+    let robot = model.robots[0].clone();
+    let base = robot.robot_node_start;
+    assert!(robot.chain_colours.len() >= 2);
+    let colour = robot.chain_colours[1].clone();
+    let chain = model.chains[colour.start as usize + 3].clone();
+    let k = chain.start as usize + 30;
+    model.stretch[k].a = model.stretch[k - 1].a;
+    let mut state = sim.state.clone();
+    let mut control = sim.control.clone();
+    let h = h as f32;
+    let stage = |state: &mut braidworm::state::State,
+                 control: &mut braidworm::control::Control,
+                 held: bool| {
+        let mut views = cpu::robot_views(&model, state, control);
+        let view = &mut views[0];
+        let inv_mass = &model.inv_mass[robot.nodes()];
+        let _chains = held.then(|| cpu::stretch::FrameChains::hold(&model, &robot));
+        cpu::stretch::stretch(&model, &robot, view, inv_mass, h);
+        view.displacement.to_vec()
+    };
+    {
+        let mut views = cpu::robot_views(&model, &mut state, &mut control);
+        let ctx = StageContext {
+            model: &model,
+            robot: &robot,
+            inv_mass: &model.inv_mass[robot.nodes()],
+            h,
+        };
+        (SUBSTEP_STAGES[0].cpu)(&ctx, &mut views[0]);
+    }
+    let before = state.displacement.clone();
+    let mut reference = before.clone();
+    let mut scratch = ChainScratch::default();
+    let inv_mass = &model.inv_mass[robot.nodes()];
+    for colour in &robot.chain_colours {
+        for c in &model.chains[colour.start as usize..colour.end as usize] {
+            solve_chains(
+                &[&model.stretch[c.start as usize..c.end as usize]],
+                base,
+                &state.position,
+                &mut reference,
+                inv_mass,
+                h,
+                &mut scratch,
+            );
+        }
+    }
+    let moved = before
+        .iter()
+        .zip(&reference)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(moved > 1000, "the solve moved only {moved} nodes");
+    for held in [false, true] {
+        let (mut s, mut c) = (state.clone(), control.clone());
+        let staged = stage(&mut s, &mut c, held);
+        assert_eq!(bits(&staged), bits(&reference), "held = {held}");
+    }
+}

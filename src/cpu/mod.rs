@@ -290,7 +290,9 @@ pub fn step_robot_frame(
     let mut hoop_frames = vec![HoopFrame::default(); view.hoop_tension.len()];
     let mut contacts = 0u32;
     view.contact_force.fill([0.0; 3]);
+    // the bend constraints and strand chains packed once for the frame
     let _lanes = bend::FrameLanes::hold(model, robot);
+    let _chains = stretch::FrameChains::hold(model, robot);
     for s in 0..substeps {
         let t_end = (step0 + s as u64 + 1) as f64 * h;
         contacts += substep(model, robot, view, t_end, hf);

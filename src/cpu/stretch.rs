@@ -23,7 +23,8 @@
 //! chains of equal length are solved in the lanes of 8-wide vectors, with
 //! the scalar arithmetic's bits (docs/performance.md).
 
-use super::{relative, RobotView};
+use super::lanes::{pad, unpad};
+use super::RobotView;
 use crate::model::{DistanceConstraint, Model, RobotInfo};
 use glam::Vec3;
 use std::cell::RefCell;
@@ -48,6 +49,9 @@ pub struct ChainScratch {
     /// lanes) and inverse mass as the forward sweep gathered them (the
     /// back substitution's values: nothing writes them in between).
     a_lanes: Vec<[[f32; CHAIN_LANES]; 4]>,
+    /// [`solve_chains`]'s packing and padded displacements.
+    group: ChainGroup,
+    padded: Vec<[f32; 4]>,
 }
 
 /// Solves one strand chain (`segments`, in order along the strand) on the
@@ -89,18 +93,35 @@ pub fn solve_chains(
 ) {
     assert!(chains.len() <= CHAIN_LANES, "at most {CHAIN_LANES} chains");
     #[cfg(target_arch = "x86_64")]
-    if chains.len() == CHAIN_LANES
-        && chains.iter().all(|c| c.len() == chains[0].len())
-        && std::is_x86_feature_detected!("avx2")
-    {
-        // SAFETY: the CPU has AVX2 (checked above)
-        let solved = unsafe {
-            avx2::solve_chains(chains, base, position, displacement, inv_mass, h, scratch)
-        };
-        if solved {
+    if std::is_x86_feature_detected!("avx2") {
+        let mut group = std::mem::take(&mut scratch.group);
+        if group.pack(chains, base, inv_mass) {
+            let mut padded = std::mem::take(&mut scratch.padded);
+            pad(displacement, &mut padded);
+            // SAFETY: the CPU has AVX2 and `pack` checked every node
+            // against the robot's node count
+            unsafe { avx2::solve_group(&group, position, &mut padded, h, scratch) };
+            unpad(&padded, displacement);
+            scratch.padded = padded;
+            scratch.group = group;
             return;
         }
+        scratch.group = group;
     }
+    solve_lockstep(chains, base, position, displacement, inv_mass, h, scratch);
+}
+
+/// [`solve_chains`]'s scalar lockstep, on displacements of `W >= 3`
+/// components (x, y, z first; a padded array's fourth left alone).
+fn solve_lockstep<const W: usize>(
+    chains: &[&[DistanceConstraint]],
+    base: u32,
+    position: &[[f32; 3]],
+    displacement: &mut [[f32; W]],
+    inv_mass: &[f32],
+    h: f32,
+    scratch: &mut ChainScratch,
+) {
     let longest = chains.iter().map(|c| c.len()).max().unwrap_or(0);
     if scratch.normal.len() < longest {
         scratch.normal.resize(longest, [Vec3::ZERO; CHAIN_LANES]);
@@ -112,6 +133,7 @@ pub fn solve_chains(
         &mut scratch.c_prime[..longest],
         &mut scratch.d_prime[..longest],
     );
+    let p = |i: usize| Vec3::from_array(position[i]);
     let inv_h2 = 1.0 / (h * h);
     // Thomas algorithm: each segment's direction, the forward sweep's
     // modified super-diagonal c' and right-hand side d'.
@@ -122,7 +144,9 @@ pub fn solve_chains(
             };
             let a = (c.a - base) as usize;
             let b = (c.b - base) as usize;
-            let delta = relative(position, displacement, a, b);
+            let d = |i: usize| Vec3::from_slice(&displacement[i][..3]);
+            // relative(): (p_a - p_b) + (d_a - d_b)
+            let delta = (p(a) - p(b)) + (d(a) - d(b));
             let length = delta.length();
             // A degenerate (zero-length) segment gets no direction: its row
             // decouples (its own diagonal, zero right-hand side).
@@ -173,11 +197,89 @@ pub fn solve_chains(
             let a = (c.a - base) as usize;
             let b = (c.b - base) as usize;
             let n = normal[i][l];
-            let da = Vec3::from_array(displacement[a]) + n * (inv_mass[a] * dlambda);
-            let db = Vec3::from_array(displacement[b]) - n * (inv_mass[b] * dlambda);
-            displacement[a] = da.to_array();
-            displacement[b] = db.to_array();
+            let da = Vec3::from_slice(&displacement[a][..3]) + n * (inv_mass[a] * dlambda);
+            let db = Vec3::from_slice(&displacement[b][..3]) - n * (inv_mass[b] * dlambda);
+            da.write_to_slice(&mut displacement[a][..3]);
+            db.write_to_slice(&mut displacement[b][..3]);
         }
+    }
+}
+
+/// Eight chains of one colour packed for the vector solve: of equal
+/// length, continuous (segment `i`'s node a is segment `i - 1`'s node b),
+/// every node inside the robot; per segment and lane its node b, rest
+/// length, compliance and node b's inverse mass, so each step of the solve
+/// loads them as vectors.
+#[derive(Debug, Default, Clone)]
+pub struct ChainGroup {
+    /// The chains' first node a (robot-local) and its inverse mass.
+    first_a: [u32; CHAIN_LANES],
+    first_wa: [f32; CHAIN_LANES],
+    /// Node b (robot-local) of segment `i` in lane `l`.
+    b: Vec<[u32; CHAIN_LANES]>,
+    rest: Vec<[f32; CHAIN_LANES]>,
+    compliance: Vec<[f32; CHAIN_LANES]>,
+    wb: Vec<[f32; CHAIN_LANES]>,
+    /// The robot's node count the nodes were checked against.
+    nodes: usize,
+}
+
+impl ChainGroup {
+    /// Packs `chains` (robot-local nodes `x - base`); returns false (the
+    /// scalar lockstep solves them) unless there are 8 chains of one
+    /// length, each continuous, every node below `inv_mass.len()`.
+    pub fn pack(&mut self, chains: &[&[DistanceConstraint]], base: u32, inv_mass: &[f32]) -> bool {
+        let n = inv_mass.len();
+        if chains.len() != CHAIN_LANES
+            || chains[0].is_empty()
+            || chains.iter().any(|c| c.len() != chains[0].len())
+            || n >= u32::MAX as usize / 4
+        {
+            return false;
+        }
+        let len = chains[0].len();
+        let local = |x: u32| {
+            let i = x.wrapping_sub(base);
+            ((i as usize) < n).then_some(i)
+        };
+        self.b.clear();
+        self.rest.clear();
+        self.compliance.clear();
+        self.wb.clear();
+        for l in 0..CHAIN_LANES {
+            let Some(a) = local(chains[l][0].a) else {
+                return false;
+            };
+            self.first_a[l] = a;
+            self.first_wa[l] = inv_mass[a as usize];
+        }
+        for i in 0..len {
+            let (mut b, mut rest, mut compliance, mut wb) = (
+                [0u32; CHAIN_LANES],
+                [0f32; CHAIN_LANES],
+                [0f32; CHAIN_LANES],
+                [0f32; CHAIN_LANES],
+            );
+            for l in 0..CHAIN_LANES {
+                let c = &chains[l][i];
+                if i > 0 && c.a != chains[l][i - 1].b {
+                    return false;
+                }
+                let Some(x) = local(c.b) else {
+                    return false;
+                };
+                b[l] = x;
+                rest[l] = c.rest_length;
+                compliance[l] = c.compliance;
+                wb[l] = inv_mass[x as usize];
+            }
+            self.b.push(b);
+            self.rest.push(rest);
+            self.compliance.push(compliance);
+            self.wb.push(wb);
+        }
+        self.nodes = n;
+        true
     }
 }
 
@@ -192,67 +294,36 @@ pub fn solve_chains(
 /// once.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{ChainScratch, CHAIN_LANES as L};
-    use crate::cpu::lanes::avx2::{gather, lanes_of, scatter};
-    use crate::model::DistanceConstraint;
+    use super::{ChainGroup, ChainScratch, CHAIN_LANES as L};
+    use crate::cpu::lanes::avx2::{gather, gather4, scatter4};
     use std::arch::x86_64::*;
 
-    /// The float offsets `3 i` of nodes `i`.
+    /// The float offsets `k i` of nodes `i`.
     #[inline(always)]
-    fn offsets(i: &[usize; L]) -> [usize; L] {
+    fn offsets<const K: usize>(i: &[u32; L]) -> [usize; L] {
         let mut o = [0; L];
         for l in 0..L {
-            o[l] = 3 * i[l];
+            o[l] = K * i[l] as usize;
         }
         o
     }
 
-    /// Node `a` (`b`) of segment `i` of every chain, robot-local, or `None`
-    /// where one is out of range.
-    #[inline(always)]
-    unsafe fn nodes(
-        chains: &[&[DistanceConstraint]],
-        i: usize,
-        base: u32,
-        n: usize,
-        b: bool,
-    ) -> Option<[usize; L]> {
-        let mut out = [0usize; L];
-        let mut inside = true;
-        for l in 0..L {
-            let c = chains.get_unchecked(l).get_unchecked(i);
-            let x = if b { c.b } else { c.a }.wrapping_sub(base) as usize;
-            inside &= x < n;
-            out[l] = x;
-        }
-        inside.then_some(out)
-    }
-
-    /// Solves 8 chains of equal length; returns false, having written
-    /// nothing, where a chain is not continuous (segment `i`'s `a` other
-    /// than segment `i - 1`'s `b`) or a node is out of range: the scalar
-    /// lockstep then solves them.
+    /// Solves the 8 chains of `group` on the padded displacements.
     ///
     /// # Safety
-    /// The CPU must have AVX2; `chains` must hold 8 chains of one length.
+    /// The CPU must have AVX2; `group` must have been packed for a robot
+    /// of `padded.len()` nodes.
     #[target_feature(enable = "avx2")]
-    pub unsafe fn solve_chains(
-        chains: &[&[DistanceConstraint]],
-        base: u32,
+    pub unsafe fn solve_group(
+        group: &ChainGroup,
         position: &[[f32; 3]],
-        displacement: &mut [[f32; 3]],
-        inv_mass: &[f32],
+        padded: &mut [[f32; 4]],
         h: f32,
         scratch: &mut ChainScratch,
-    ) -> bool {
-        assert!(chains.len() == L && chains.iter().all(|c| c.len() == chains[0].len()));
-        let n = displacement.len();
-        assert!(position.len() == n && inv_mass.len() == n);
-        let len = chains[0].len();
-        if len == 0 {
-            return true;
-        }
-        // (the scalar lockstep's AoS directions are not needed here)
+    ) {
+        let n = padded.len();
+        assert!(position.len() == n && group.nodes == n);
+        let len = group.b.len();
         if scratch.c_prime.len() < len {
             scratch.c_prime.resize(len, [0.0; L]);
             scratch.d_prime.resize(len, [0.0; L]);
@@ -262,61 +333,26 @@ mod avx2 {
             scratch.a_lanes.resize(len, [[0.0; L]; 4]);
         }
         let pos = position.as_ptr() as *const f32;
-        let disp = displacement.as_mut_ptr() as *mut f32;
+        let disp = padded.as_mut_ptr() as *mut f32;
         let zero = _mm256_setzero_ps();
         let sign = _mm256_set1_ps(-0.0);
         let one = _mm256_set1_ps(1.0);
         let tiny = _mm256_set1_ps(1e-12);
         let inv_h2 = _mm256_set1_ps(1.0 / (h * h));
         // forward sweep, node a carried over from the previous segment's b
-        let Some(first_a) = nodes(chains, 0, base, n, false) else {
-            return false;
-        };
-        let mut pa = gather(pos, &offsets(&first_a));
-        let mut da = gather(disp, &offsets(&first_a));
-        let mut wa = lanes_of(inv_mass, &first_a);
-        let mut previous_b = first_a;
+        let mut pa = gather(pos, &offsets::<3>(&group.first_a));
+        let mut da = gather4(disp, &offsets::<4>(&group.first_a));
+        let mut wa = _mm256_loadu_ps(group.first_wa.as_ptr());
         let mut previous_normal = [zero; 3];
         let mut previous_c = zero;
         let mut previous_d = zero;
         for i in 0..len {
-            if i > 0 {
-                let Some(a) = nodes(chains, i, base, n, false) else {
-                    return false;
-                };
-                if a != previous_b {
-                    return false;
-                }
-            }
-            let Some(b) = nodes(chains, i, base, n, true) else {
-                return false;
-            };
-            let pb = gather(pos, &offsets(&b));
-            let db = gather(disp, &offsets(&b));
-            let wb = lanes_of(inv_mass, &b);
-            // (inserted lane by lane: a vector load of 8 scalar stores
-            // would wait for them to retire)
-            let c = |l: usize| chains.get_unchecked(l).get_unchecked(i);
-            let rest = _mm256_setr_ps(
-                c(0).rest_length,
-                c(1).rest_length,
-                c(2).rest_length,
-                c(3).rest_length,
-                c(4).rest_length,
-                c(5).rest_length,
-                c(6).rest_length,
-                c(7).rest_length,
-            );
-            let compliance = _mm256_setr_ps(
-                c(0).compliance,
-                c(1).compliance,
-                c(2).compliance,
-                c(3).compliance,
-                c(4).compliance,
-                c(5).compliance,
-                c(6).compliance,
-                c(7).compliance,
-            );
+            let b = group.b.get_unchecked(i);
+            let pb = gather(pos, &offsets::<3>(b));
+            let db = gather4(disp, &offsets::<4>(b));
+            let wb = _mm256_loadu_ps(group.wb.get_unchecked(i).as_ptr());
+            let rest = _mm256_loadu_ps(group.rest.get_unchecked(i).as_ptr());
+            let compliance = _mm256_loadu_ps(group.compliance.get_unchecked(i).as_ptr());
             // delta = (p_a - p_b) + (d_a - d_b)
             let mut delta = [zero; 3];
             for j in 0..3 {
@@ -385,17 +421,14 @@ mod avx2 {
             pa = pb;
             da = db;
             wa = wb;
-            previous_b = b;
         }
         // back substitution from the chains' ends; `carry` is node b's
         // displacement with its correction as a of the next segment
         // (after the sweep `da` and `wa` hold the chains' last node b)
         let mut carry = da;
-        let mut b_nodes = previous_b;
         let mut wb = wa;
         let mut next = zero;
         for i in (0..len).rev() {
-            let a = nodes(chains, i, base, n, false).expect("checked in the forward sweep");
             let a_slot = scratch.a_lanes.get_unchecked(i);
             let wa = _mm256_loadu_ps(a_slot[3].as_ptr());
             let c = _mm256_loadu_ps(scratch.c_prime.get_unchecked(i).as_ptr());
@@ -420,13 +453,11 @@ mod avx2 {
                 new_a[j] = _mm256_add_ps(da[j], _mm256_mul_ps(nj, step_a));
                 new_b[j] = _mm256_sub_ps(carry[j], _mm256_mul_ps(nj, step_b));
             }
-            scatter(disp, &offsets(&b_nodes), new_b);
+            scatter4(disp, &offsets::<4>(group.b.get_unchecked(i)), new_b);
             carry = new_a;
-            b_nodes = a;
             wb = wa;
         }
-        scatter(disp, &offsets(&b_nodes), carry);
-        true
+        scatter4(disp, &offsets::<4>(&group.first_a), carry);
     }
 }
 
@@ -434,29 +465,179 @@ thread_local! {
     /// The stretch stage's scratch, one per worker thread (no allocation
     /// per substep).
     static SCRATCH: RefCell<ChainScratch> = RefCell::new(ChainScratch::default());
+    /// The robot's chains as the stage solves them (one per worker thread).
+    static PACKING: RefCell<ChainPacking> = RefCell::new(ChainPacking::default());
+}
+
+/// How the stage solves a block of up to 8 chains of one colour.
+#[derive(Debug)]
+enum Block {
+    /// Packed for the vector solve.
+    Vector(ChainGroup),
+    /// By the scalar lockstep: a range of [`Model::chains`].
+    Scalar(std::ops::Range<usize>),
+}
+
+/// What a packing was made from: the addresses and lengths of the
+/// model's segments and chains, the robot's chain colours and inverse
+/// masses, and its first node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct PackingKey([usize; 9]);
+
+impl PackingKey {
+    fn of(model: &Model, robot: &RobotInfo, inv_mass: &[f32]) -> Self {
+        PackingKey([
+            model.stretch.as_ptr() as usize,
+            model.stretch.len(),
+            model.chains.as_ptr() as usize,
+            model.chains.len(),
+            robot.chain_colours.as_ptr() as usize,
+            robot.chain_colours.len(),
+            inv_mass.as_ptr() as usize,
+            inv_mass.len(),
+            robot.robot_node_start as usize,
+        ])
+    }
+}
+
+/// One robot's chain blocks, colour by colour, in the order the stage
+/// solves them.
+#[derive(Debug, Default)]
+struct ChainPacking {
+    blocks: Vec<Block>,
+    /// The padded copy of the displacements the vector solve works on.
+    padded: Vec<[f32; 4]>,
+    /// The packing a [`FrameChains`] holds for the current frame.
+    held: Option<PackingKey>,
+    key: Option<PackingKey>,
+}
+
+impl ChainPacking {
+    fn pack(&mut self, model: &Model, robot: &RobotInfo, inv_mass: &[f32]) {
+        let key = PackingKey::of(model, robot, inv_mass);
+        if self.key == Some(key) && self.held == Some(key) {
+            return;
+        }
+        self.held = None;
+        self.key = Some(key);
+        // reuse the groups' allocations
+        let mut spare: Vec<ChainGroup> = self
+            .blocks
+            .drain(..)
+            .filter_map(|b| match b {
+                Block::Vector(g) => Some(g),
+                Block::Scalar(_) => None,
+            })
+            .collect();
+        #[cfg(target_arch = "x86_64")]
+        let vector = std::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let vector = false;
+        let mut block: [&[DistanceConstraint]; CHAIN_LANES] = [&[]; CHAIN_LANES];
+        for colour in &robot.chain_colours {
+            let (start, end) = (colour.start as usize, colour.end as usize);
+            for first in (start..end).step_by(CHAIN_LANES) {
+                let last = (first + CHAIN_LANES).min(end);
+                for (slot, chain) in block.iter_mut().zip(&model.chains[first..last]) {
+                    *slot = &model.stretch[chain.start as usize..chain.end as usize];
+                }
+                let mut group = spare.pop().unwrap_or_default();
+                if vector && group.pack(&block[..last - first], robot.robot_node_start, inv_mass) {
+                    self.blocks.push(Block::Vector(group));
+                } else {
+                    self.blocks.push(Block::Scalar(first..last));
+                }
+            }
+        }
+    }
+}
+
+/// Holds one robot's packed chains for the substeps of a frame
+/// ([`crate::cpu::step_robot_frame`]): while it lives, the stretch stage
+/// on this thread reuses the packing instead of repacking every substep.
+/// The model is borrowed for the guard's life, so it cannot change under
+/// it; outside a frame (a stage called on its own) the stage packs afresh.
+pub struct FrameChains<'a> {
+    _model: std::marker::PhantomData<&'a Model>,
+}
+
+impl<'a> FrameChains<'a> {
+    /// Packs `robot`'s chains for this thread's next substeps.
+    pub fn hold(model: &'a Model, robot: &RobotInfo) -> Self {
+        let inv_mass = &model.inv_mass[robot.nodes()];
+        PACKING.with_borrow_mut(|packing| {
+            packing.held = None;
+            packing.pack(model, robot, inv_mass);
+            packing.held = packing.key;
+        });
+        FrameChains {
+            _model: std::marker::PhantomData,
+        }
+    }
+}
+
+impl Drop for FrameChains<'_> {
+    fn drop(&mut self) {
+        PACKING.with_borrow_mut(|packing| packing.held = None);
+    }
 }
 
 /// Solves every strand chain of one robot, chain colour by chain colour,
-/// [`CHAIN_LANES`] chains of a colour at a time.
+/// [`CHAIN_LANES`] chains of a colour at a time: 8 chains of equal length
+/// in the lanes of AVX2 vectors on a padded copy of the displacements
+/// (where the CPU has AVX2), other blocks by the scalar lockstep; the
+/// same bits either way.
 pub fn stretch(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) {
-    SCRATCH.with_borrow_mut(|scratch| {
-        let mut block: [&[DistanceConstraint]; CHAIN_LANES] = [&[]; CHAIN_LANES];
-        for colour in &robot.chain_colours {
-            let chains = &model.chains[colour.start as usize..colour.end as usize];
-            for group in chains.chunks(CHAIN_LANES) {
-                for (slot, chain) in block.iter_mut().zip(group) {
+    PACKING.with_borrow_mut(|packing| {
+        packing.pack(model, robot, inv_mass);
+        SCRATCH.with_borrow_mut(|scratch| {
+            let base = robot.robot_node_start;
+            let mut chains: [&[DistanceConstraint]; CHAIN_LANES] = [&[]; CHAIN_LANES];
+            let mut block_of = |range: &std::ops::Range<usize>| {
+                for (slot, chain) in chains.iter_mut().zip(&model.chains[range.clone()]) {
                     *slot = &model.stretch[chain.start as usize..chain.end as usize];
                 }
-                solve_chains(
-                    &block[..group.len()],
-                    robot.robot_node_start,
-                    view.position,
-                    view.displacement,
-                    inv_mass,
-                    h,
-                    scratch,
-                );
+                chains
+            };
+            let any_vector = packing.blocks.iter().any(|b| matches!(b, Block::Vector(_)));
+            if !any_vector {
+                for block in &packing.blocks {
+                    if let Block::Scalar(range) = block {
+                        let chains = block_of(range);
+                        let chains = &chains[..range.len()];
+                        solve_lockstep(
+                            chains,
+                            base,
+                            view.position,
+                            view.displacement,
+                            inv_mass,
+                            h,
+                            scratch,
+                        );
+                    }
+                }
+                return;
             }
-        }
+            let padded = &mut packing.padded;
+            pad(view.displacement, padded);
+            for block in &packing.blocks {
+                match block {
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: packed only where the CPU has AVX2, every
+                    // node checked against the robot's node count
+                    Block::Vector(group) => unsafe {
+                        avx2::solve_group(group, view.position, padded, h, scratch)
+                    },
+                    #[cfg(not(target_arch = "x86_64"))]
+                    Block::Vector(_) => unreachable!("no vector packing off x86-64"),
+                    Block::Scalar(range) => {
+                        let chains = block_of(range);
+                        let chains = &chains[..range.len()];
+                        solve_lockstep(chains, base, view.position, padded, inv_mass, h, scratch);
+                    }
+                }
+            }
+            unpad(padded, view.displacement);
+        });
     });
 }
