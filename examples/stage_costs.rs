@@ -77,6 +77,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
+    // the vector bend stage with one sweep and with the model's sweeps: the
+    // cost of a later sweep, and of what the stage does once per substep
+    // (the padded copies, and the first sweep's position terms)
+    let sweeps = robot.params.bend_iterations.max(1);
+    let mut one_sweep = Vec::new();
+    {
+        let mut one = model.clone();
+        one.robots[0].params.bend_iterations = 1;
+        let robot = &one.robots[0];
+        let mut views = cpu::robot_views(&one, &mut sim.state, &mut sim.control);
+        let view = &mut views[0];
+        let saved = view.displacement.to_vec();
+        let _lanes = cpu::bend::FrameLanes::hold(&one, robot);
+        let inv_mass = &one.inv_mass[robot.nodes()];
+        for _ in 0..repeats {
+            let start = Instant::now();
+            for _ in 0..substeps {
+                view.displacement.copy_from_slice(&saved);
+                cpu::bend::bend_with(&one, robot, view, inv_mass, h as f32, true);
+            }
+            one_sweep.push(start.elapsed().as_secs_f64() / substeps as f64 * 1e6);
+        }
+    }
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
@@ -96,10 +119,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "substep",
         h / (total * 1e-6)
     );
+    let (with, one) = (median(&mut vector), median(&mut one_sweep));
     println!(
-        "bend alone: {:.2} us with the vector sweeps, {:.2} us without",
-        median(&mut vector),
+        "bend alone: {with:.2} us with the vector sweeps, {:.2} us without",
         median(&mut scalar)
     );
+    if sweeps > 1 {
+        let per_sweep = (with - one) / (sweeps - 1) as f64;
+        println!(
+            "vector bend: {per_sweep:.2} us per later sweep, {:.2} us once per substep \
+             (padded copies, the first sweep's position terms)",
+            one - per_sweep
+        );
+    }
     Ok(())
 }

@@ -176,22 +176,28 @@ pub fn bend_with(
                 vector && (lanes.held == Some(key) || lanes.pack(constraints, base, inv_mass));
             #[cfg(target_arch = "x86_64")]
             if packed {
-                // SAFETY: packed as above
-                unsafe { avx2::position_differences(lanes, colour_ranges(), view.position) };
-            }
-            #[cfg(target_arch = "x86_64")]
-            if packed {
-                // the sweeps on a padded copy of the displacements (one
-                // 16-byte move per node in and out of the vectors)
-                PADDED.with_borrow_mut(|padded| {
+                // the sweeps on padded copies of the positions and
+                // displacements (one 16-byte move per node in and out of
+                // the vectors)
+                PADDED.with_borrow_mut(|(padded_position, padded)| {
+                    pad(view.position, padded_position);
                     pad(view.displacement, padded);
-                    for _ in 0..robot.params.bend_iterations.max(1) {
+                    for sweep in 0..robot.params.bend_iterations.max(1) {
                         for range in colour_ranges() {
                             // SAFETY: `pack` returns true only where the
                             // CPU has AVX2, and it checked every node
-                            // against the robot's node count
+                            // against the robot's node count; sweep 0 of
+                            // this substep forms the position terms
                             let done = unsafe {
-                                avx2::project_packed(lanes, range.clone(), padded, h, lambda)
+                                avx2::project_packed(
+                                    lanes,
+                                    range.clone(),
+                                    padded_position,
+                                    padded,
+                                    h,
+                                    lambda,
+                                    sweep == 0,
+                                )
                             };
                             for k in done..range.end {
                                 lambda[k] += project_bend_on(
@@ -229,9 +235,13 @@ pub fn bend_with(
     });
 }
 
+/// Nodes as `[x, y, z, 0]` ([`crate::cpu::lanes::pad`]).
+type Padded = Vec<[f32; 4]>;
+
 thread_local! {
-    /// The padded copy of the displacements the vector sweeps work on.
-    static PADDED: RefCell<Vec<[f32; 4]>> = const { RefCell::new(Vec::new()) };
+    /// The padded copies of the positions and displacements the vector
+    /// sweeps work on.
+    static PADDED: RefCell<(Padded, Padded)> = const { RefCell::new((Vec::new(), Vec::new())) };
 }
 
 thread_local! {
@@ -295,11 +305,8 @@ impl Drop for FrameLanes<'_> {
 /// contiguous array.
 #[derive(Debug, Default)]
 pub struct BendLanes {
-    /// Nodes a, b, c as offsets `3 i` into the robot's flat `[x, y, z]`
-    /// arrays.
-    node: [Vec<u32>; 3],
-    /// Nodes a, b, c as offsets `4 i` into the padded displacements
-    /// (`[x, y, z, 0]` per node, [`crate::cpu::lanes::pad`]).
+    /// Nodes a, b, c as offsets `4 i` into the padded positions and
+    /// displacements (`[x, y, z, 0]` per node, [`crate::cpu::lanes::pad`]).
     padded_node: [Vec<u32>; 3],
     rest: Vec<f32>,
     compliance: Vec<f32>,
@@ -307,7 +314,8 @@ pub struct BendLanes {
     /// `p_b - p_a` and `p_b - p_c` per component, from the substep's
     /// positions (fixed over its sweeps): the terms of the sagitta's
     /// `((p_b - p_a) + (d_b - d_a)) + ((p_b - p_c) + (d_b - d_c))` that do
-    /// not change from sweep to sweep, the same values however computed.
+    /// not change from sweep to sweep, formed by the first sweep and
+    /// loaded by the later ones.
     position_differences: [[Vec<f32>; 3]; 2],
     nodes: usize,
     /// The packing a [`FrameLanes`] holds for the current frame.
@@ -326,7 +334,7 @@ impl BendLanes {
             if n >= u32::MAX as usize / 4 {
                 return false;
             }
-            for v in self.node.iter_mut().chain(self.padded_node.iter_mut()) {
+            for v in self.padded_node.iter_mut() {
                 v.clear();
             }
             for v in self.inv_mass.iter_mut() {
@@ -344,7 +352,6 @@ impl BendLanes {
                     return false;
                 }
                 for m in 0..3 {
-                    self.node[m].push(3 * i[m]);
                     self.padded_node[m].push(4 * i[m]);
                     self.inv_mass[m].push(inv_mass[i[m] as usize]);
                 }
@@ -372,7 +379,7 @@ pub const BEND_LANES: usize = 8;
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{BendLanes, BEND_LANES as L, SAGITTA_EPSILON};
-    use crate::cpu::lanes::avx2::{gather, gather4, scatter4};
+    use crate::cpu::lanes::avx2::{gather4, scatter4};
     use std::arch::x86_64::*;
 
     /// The vector constants of the sweeps.
@@ -401,9 +408,19 @@ mod avx2 {
         ok: __m256,
     }
 
-    /// Gathers chunk `k..k + 8` of the packed constraints.
+    /// Gathers chunk `k..k + 8` of the packed constraints. In a substep's
+    /// first sweep (`FIRST`) the position terms are formed from the padded
+    /// positions `pos` and kept in `differences` for the later sweeps,
+    /// which load them from there.
     #[inline(always)]
-    unsafe fn load(lanes: &BendLanes, k: usize, disp: *const f32, lam: *const f32) -> Chunk {
+    unsafe fn load<const FIRST: bool>(
+        lanes: &BendLanes,
+        k: usize,
+        disp: *const f32,
+        pos: *const f32,
+        differences: &[[*mut f32; 3]; 2],
+        lam: *const f32,
+    ) -> Chunk {
         let mut node = [[0usize; L]; 3];
         for m in 0..3 {
             let v = lanes.padded_node[m].as_ptr().add(k);
@@ -420,9 +437,23 @@ mod avx2 {
             w[m] = _mm256_loadu_ps(lanes.inv_mass[m].as_ptr().add(k));
             d[m] = gather4(disp, &node[m]);
         }
-        for (q, differences) in lanes.position_differences.iter().enumerate() {
+        if FIRST {
+            let mut x = [[zero; 3]; 3];
+            for m in 0..3 {
+                x[m] = gather4(pos, &node[m]);
+            }
             for j in 0..3 {
-                p[q][j] = _mm256_loadu_ps(differences[j].as_ptr().add(k));
+                // p_b - p_a, p_b - p_c
+                p[0][j] = _mm256_sub_ps(x[1][j], x[0][j]);
+                p[1][j] = _mm256_sub_ps(x[1][j], x[2][j]);
+                _mm256_storeu_ps(differences[0][j].add(k), p[0][j]);
+                _mm256_storeu_ps(differences[1][j].add(k), p[1][j]);
+            }
+        } else {
+            for q in 0..2 {
+                for j in 0..3 {
+                    p[q][j] = _mm256_loadu_ps(differences[q][j].add(k));
+                }
             }
         }
         Chunk {
@@ -503,62 +534,28 @@ mod avx2 {
         }
     }
 
-    /// Fills `lanes.position_differences` from the substep's positions for
-    /// the whole chunks of 8 of each colour (`colours`, ranges into the
-    /// packing): the constraints [`project_packed`] projects.
-    ///
-    /// # Safety
-    /// The CPU must have AVX2, and `lanes` must have been packed for these
-    /// positions (every node below `lanes.nodes`).
-    #[target_feature(enable = "avx2")]
-    pub unsafe fn position_differences(
-        lanes: &mut BendLanes,
-        colours: impl Iterator<Item = std::ops::Range<usize>>,
-        position: &[[f32; 3]],
-    ) {
-        assert!(position.len() == lanes.nodes);
-        let pos = position.as_ptr() as *const f32;
-        for range in colours {
-            assert!(range.end <= lanes.rest.len());
-            let whole = range.start + (range.end - range.start) / L * L;
-            let mut k = range.start;
-            while k < whole {
-                let mut p = [[_mm256_setzero_ps(); 3]; 3];
-                for m in 0..3 {
-                    let v = lanes.node[m].as_ptr().add(k);
-                    let mut node = [0usize; L];
-                    for l in 0..L {
-                        node[l] = *v.add(l) as usize;
-                    }
-                    p[m] = gather(pos, &node);
-                }
-                for j in 0..3 {
-                    let ba = _mm256_sub_ps(p[1][j], p[0][j]);
-                    let bc = _mm256_sub_ps(p[1][j], p[2][j]);
-                    _mm256_storeu_ps(lanes.position_differences[0][j].as_mut_ptr().add(k), ba);
-                    _mm256_storeu_ps(lanes.position_differences[1][j].as_mut_ptr().add(k), bc);
-                }
-                k += L;
-            }
-        }
-    }
-
     /// Projects the packed constraints `range` of one colour, 8 at a time,
-    /// accumulating into `lambda[range]`; returns where it stopped (the
-    /// last `len % 8` are left to the scalar projection).
+    /// on the padded displacements, accumulating into `lambda[range]`;
+    /// returns where it stopped (the last `len % 8` are left to the scalar
+    /// projection). `first`: the substep's first sweep, which forms the
+    /// position terms from the padded positions `position` (the later
+    /// sweeps reuse them).
     ///
     /// # Safety
     /// The CPU must have AVX2, and `lanes` must have been packed for these
-    /// node arrays (every node below `lanes.nodes`).
+    /// node arrays (every node below `lanes.nodes`); a sweep that is not
+    /// the first must follow a first sweep of the same substep.
     #[target_feature(enable = "avx2")]
     pub unsafe fn project_packed(
-        lanes: &BendLanes,
+        lanes: &mut BendLanes,
         range: std::ops::Range<usize>,
+        position: &[[f32; 4]],
         displacement: &mut [[f32; 4]],
         h: f32,
         lambda: &mut [f32],
+        first: bool,
     ) -> usize {
-        assert!(lanes.nodes == displacement.len());
+        assert!(lanes.nodes == displacement.len() && lanes.nodes == position.len());
         assert!(range.end <= lanes.rest.len() && lambda.len() == lanes.rest.len());
         let whole = range.start + (range.end - range.start) / L * L;
         let constants = Constants {
@@ -571,12 +568,27 @@ mod avx2 {
             sign: _mm256_set1_ps(-0.0),
         };
         let disp = displacement.as_mut_ptr() as *mut f32;
+        let pos = position.as_ptr() as *const f32;
         let lam = lambda.as_mut_ptr();
+        let [ba, bc] = &mut lanes.position_differences;
+        let differences = [
+            [ba[0].as_mut_ptr(), ba[1].as_mut_ptr(), ba[2].as_mut_ptr()],
+            [bc[0].as_mut_ptr(), bc[1].as_mut_ptr(), bc[2].as_mut_ptr()],
+        ];
+        let lanes = &*lanes;
         let mut k = range.start;
-        while k < whole {
-            let chunk = solve(load(lanes, k, disp, lam), &constants);
-            store(chunk, k, disp, lam, &constants);
-            k += L;
+        if first {
+            while k < whole {
+                let chunk = load::<true>(lanes, k, disp, pos, &differences, lam);
+                store(solve(chunk, &constants), k, disp, lam, &constants);
+                k += L;
+            }
+        } else {
+            while k < whole {
+                let chunk = load::<false>(lanes, k, disp, pos, &differences, lam);
+                store(solve(chunk, &constants), k, disp, lam, &constants);
+                k += L;
+            }
         }
         whole
     }
