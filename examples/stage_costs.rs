@@ -8,6 +8,7 @@
 //! `cargo run --release --example stage_costs -- [FRAMES] [WARMUP] [REPEATS]`
 
 use braidworm::cpu;
+use braidworm::cpu::lanes::Width;
 use braidworm::gpu::bench::bench_model;
 use braidworm::sim::Simulation;
 use braidworm::stages::{StageContext, SUBSTEP_STAGES};
@@ -57,9 +58,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             per_stage[k].push(s / calls as f64 * 1e6);
         }
     }
-    // the bend stage with and without its vector sweeps, alternately, on
+    // the bend stage at every vector width the CPU has, alternately, on
     // the same substep state
-    let (mut vector, mut scalar) = (Vec::new(), Vec::new());
+    let widths: Vec<Width> = [Width::Avx512, Width::Avx2, Width::Scalar]
+        .into_iter()
+        .filter(|w| w.at_most_widest() == *w)
+        .collect();
+    let mut times_of: Vec<Vec<f64>> = vec![Vec::new(); widths.len()];
     {
         let mut views = cpu::robot_views(&model, &mut sim.state, &mut sim.control);
         let view = &mut views[0];
@@ -67,11 +72,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let _lanes = cpu::bend::FrameLanes::hold(&model, robot);
         let inv_mass = &model.inv_mass[robot.nodes()];
         for _ in 0..repeats {
-            for (wide, times) in [(true, &mut vector), (false, &mut scalar)] {
+            for (&width, times) in widths.iter().zip(times_of.iter_mut()) {
                 let start = Instant::now();
                 for _ in 0..substeps {
                     view.displacement.copy_from_slice(&saved);
-                    cpu::bend::bend_with(&model, robot, view, inv_mass, h as f32, wide);
+                    cpu::bend::bend_with(&model, robot, view, inv_mass, h as f32, width);
                 }
                 times.push(start.elapsed().as_secs_f64() / substeps as f64 * 1e6);
             }
@@ -95,7 +100,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let start = Instant::now();
             for _ in 0..substeps {
                 view.displacement.copy_from_slice(&saved);
-                cpu::bend::bend_with(&one, robot, view, inv_mass, h as f32, true);
+                cpu::bend::bend_with(&one, robot, view, inv_mass, h as f32, Width::widest());
             }
             one_sweep.push(start.elapsed().as_secs_f64() / substeps as f64 * 1e6);
         }
@@ -119,11 +124,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "substep",
         h / (total * 1e-6)
     );
-    let (with, one) = (median(&mut vector), median(&mut one_sweep));
-    println!(
-        "bend alone: {with:.2} us with the vector sweeps, {:.2} us without",
-        median(&mut scalar)
-    );
+    let alone: Vec<f64> = times_of.iter_mut().map(median).collect();
+    let listed: Vec<String> = widths
+        .iter()
+        .zip(&alone)
+        .map(|(w, t)| format!("{t:.2} us {w:?}"))
+        .collect();
+    println!("bend alone: {}", listed.join(", "));
+    let (with, one) = (alone[0], median(&mut one_sweep));
     if sweeps > 1 {
         let per_sweep = (with - one) / (sweeps - 1) as f64;
         println!(

@@ -10,6 +10,7 @@
 //!   AVX2 vectors) against solving each chain on its own, with a
 //!   zero-length segment and a segment whose nodes are fixed.
 
+use braidworm::cpu::lanes::Width;
 use braidworm::cpu::stretch::{solve_chains, ChainScratch};
 use braidworm::cpu::{self, bend};
 use braidworm::gpu::bench::bench_model;
@@ -19,7 +20,7 @@ use braidworm::stages::{StageContext, SUBSTEP_STAGES};
 
 /// The displacements after the bend stage of one substep, with or without
 /// the vector sweeps, from the state of `sim` after predict and stretch.
-fn bend_once(sim: &Simulation, model: &Model, vector: bool, held: bool) -> Vec<[f32; 3]> {
+fn bend_once(sim: &Simulation, model: &Model, width: Width, held: bool) -> Vec<[f32; 3]> {
     let mut state = sim.state.clone();
     let mut control = sim.control.clone();
     let robot = &model.robots[0];
@@ -36,7 +37,7 @@ fn bend_once(sim: &Simulation, model: &Model, vector: bool, held: bool) -> Vec<[
         (stage.cpu)(&ctx, view);
     }
     let _lanes = held.then(|| bend::FrameLanes::hold(model, robot));
-    bend::bend_with(model, robot, view, ctx.inv_mass, h, vector);
+    bend::bend_with(model, robot, view, ctx.inv_mass, h, width);
     view.displacement.to_vec()
 }
 
@@ -86,9 +87,9 @@ fn the_vector_bend_sweeps_give_the_bits_of_the_scalar_projection() {
         }
         model.bend[fixed].compliance = 0.0;
     }
-    let scalar = bend_once(&sim, &model, false, false);
-    let vector = bend_once(&sim, &model, true, false);
-    let held = bend_once(&sim, &model, true, true);
+    let scalar = bend_once(&sim, &model, Width::Scalar, false);
+    let vector = bend_once(&sim, &model, Width::Avx2, false);
+    let held = bend_once(&sim, &model, Width::Avx2, true);
     let before = {
         let mut state = sim.state.clone();
         let mut control = sim.control.clone();
@@ -124,6 +125,16 @@ fn the_vector_bend_sweeps_give_the_bits_of_the_scalar_projection() {
         bits(&scalar),
         "vector sweeps (packing held for a frame)"
     );
+    // 16 lanes (both skipped triples in the colour's first chunk of 16),
+    // where the CPU has AVX-512
+    if Width::widest() == Width::Avx512 {
+        for held in [false, true] {
+            let wide = bend_once(&sim, &model, Width::Avx512, held);
+            assert_eq!(bits(&wide), bits(&scalar), "16-wide sweeps, held = {held}");
+        }
+    } else {
+        eprintln!("no AVX-512 on this CPU: the 16-wide sweeps are not tested here");
+    }
 }
 
 #[test]

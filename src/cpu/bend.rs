@@ -21,7 +21,7 @@
 //! gradients it still fed energy into a free mesh every substep, so the
 //! tube's roundness comes from ring bending instead; see [`crate::builder`].)
 
-use super::lanes::{pad, unpad};
+use super::lanes::{pad, unpad, Width};
 use super::{relative, RobotView};
 use crate::model::{BendConstraint, Model, RobotInfo};
 use glam::Vec3;
@@ -136,7 +136,7 @@ thread_local! {
 /// accumulated over the sweeps of the substep (XPBD), so the sweeps
 /// converge on the substep's implicit solve instead of stiffening the set.
 pub fn bend(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) {
-    bend_with(model, robot, view, inv_mass, h, true);
+    bend_with(model, robot, view, inv_mass, h, Width::widest());
 }
 
 /// The robot's bend constraints (every colour, in order) and the index of
@@ -148,17 +148,20 @@ fn robot_bends<'m>(model: &'m Model, robot: &RobotInfo) -> (usize, &'m [BendCons
     (first, &model.bend[first..end.max(first)])
 }
 
-/// [`bend`], with the vector sweeps (`vector`, where the CPU has them) or
-/// every constraint projected on its own (the same bits either way: a
-/// benchmark's baseline and a test's reference).
+/// [`bend`], with the sweeps in vectors of at most `width` (as wide as the
+/// CPU has) or every constraint projected on its own ([`Width::Scalar`]);
+/// the same bits at every width (a benchmark's baseline and a test's
+/// reference).
 pub fn bend_with(
     model: &Model,
     robot: &RobotInfo,
     view: &mut RobotView,
     inv_mass: &[f32],
     h: f32,
-    vector: bool,
+    width: Width,
 ) {
+    let width = width.at_most_widest();
+    let vector = width >= Width::Avx2;
     let base = robot.robot_node_start;
     let (first, constraints) = robot_bends(model, robot);
     let colour_ranges = || {
@@ -188,15 +191,32 @@ pub fn bend_with(
                             // CPU has AVX2, and it checked every node
                             // against the robot's node count; sweep 0 of
                             // this substep forms the position terms
+                            let first = sweep == 0;
+                            let mut done = range.start;
+                            if width == Width::Avx512 {
+                                // SAFETY: as below, and the CPU has AVX-512F
+                                // (`width` is at most the widest it has)
+                                done = unsafe {
+                                    avx512::project_packed(
+                                        lanes,
+                                        range.clone(),
+                                        padded_position,
+                                        padded,
+                                        h,
+                                        lambda,
+                                        first,
+                                    )
+                                };
+                            }
                             let done = unsafe {
                                 avx2::project_packed(
                                     lanes,
-                                    range.clone(),
+                                    done..range.end,
                                     padded_position,
                                     padded,
                                     h,
                                     lambda,
-                                    sweep == 0,
+                                    first,
                                 )
                             };
                             for k in done..range.end {
@@ -566,6 +586,216 @@ mod avx2 {
             epsilon: _mm256_set1_ps(SAGITTA_EPSILON),
             zero: _mm256_setzero_ps(),
             sign: _mm256_set1_ps(-0.0),
+        };
+        let disp = displacement.as_mut_ptr() as *mut f32;
+        let pos = position.as_ptr() as *const f32;
+        let lam = lambda.as_mut_ptr();
+        let [ba, bc] = &mut lanes.position_differences;
+        let differences = [
+            [ba[0].as_mut_ptr(), ba[1].as_mut_ptr(), ba[2].as_mut_ptr()],
+            [bc[0].as_mut_ptr(), bc[1].as_mut_ptr(), bc[2].as_mut_ptr()],
+        ];
+        let lanes = &*lanes;
+        let mut k = range.start;
+        if first {
+            while k < whole {
+                let chunk = load::<true>(lanes, k, disp, pos, &differences, lam);
+                store(solve(chunk, &constants), k, disp, lam, &constants);
+                k += L;
+            }
+        } else {
+            while k < whole {
+                let chunk = load::<false>(lanes, k, disp, pos, &differences, lam);
+                store(solve(chunk, &constants), k, disp, lam, &constants);
+                k += L;
+            }
+        }
+        whole
+    }
+}
+
+/// The bend sweeps 16 constraints at a time (AVX-512): [`avx2`]'s kernel
+/// in 16-wide vectors, lane by lane the same arithmetic, with mask
+/// registers for the skipped lanes.
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use super::{BendLanes, SAGITTA_EPSILON};
+    use crate::cpu::lanes::avx512::{gather4, scatter4, xor, L};
+    use std::arch::x86_64::*;
+
+    /// The vector constants of the sweeps.
+    struct Constants {
+        inv_h2: __m512,
+        half: __m512,
+        quarter: __m512,
+        minus_half: __m512,
+        epsilon: __m512,
+        zero: __m512,
+        sign: __m512,
+        one: __m512,
+    }
+
+    /// One chunk of 16 constraints in flight.
+    struct Chunk {
+        node: [[usize; L]; 3],
+        rest: __m512,
+        compliance: __m512,
+        w: [__m512; 3],
+        /// `p_b - p_a`, `p_b - p_c`
+        p: [[__m512; 3]; 2],
+        d: [[__m512; 3]; 3],
+        lam: __m512,
+        e: [__m512; 3],
+        dlambda: __m512,
+        ok: __mmask16,
+    }
+
+    /// Gathers chunk `k..k + 16` (see [`super::avx2`]'s `load`).
+    #[inline(always)]
+    unsafe fn load<const FIRST: bool>(
+        lanes: &BendLanes,
+        k: usize,
+        disp: *const f32,
+        pos: *const f32,
+        differences: &[[*mut f32; 3]; 2],
+        lam: *const f32,
+    ) -> Chunk {
+        let mut node = [[0usize; L]; 3];
+        for m in 0..3 {
+            let v = lanes.padded_node[m].as_ptr().add(k);
+            for l in 0..L {
+                node[m][l] = *v.add(l) as usize;
+            }
+        }
+        let zero = _mm512_setzero_ps();
+        let mut w = [zero; 3];
+        let mut p = [[zero; 3]; 2];
+        let mut d = [[zero; 3]; 3];
+        for m in 0..3 {
+            w[m] = _mm512_loadu_ps(lanes.inv_mass[m].as_ptr().add(k));
+            d[m] = gather4(disp, &node[m]);
+        }
+        if FIRST {
+            let mut x = [[zero; 3]; 3];
+            for m in 0..3 {
+                x[m] = gather4(pos, &node[m]);
+            }
+            for j in 0..3 {
+                // p_b - p_a, p_b - p_c
+                p[0][j] = _mm512_sub_ps(x[1][j], x[0][j]);
+                p[1][j] = _mm512_sub_ps(x[1][j], x[2][j]);
+                _mm512_storeu_ps(differences[0][j].add(k), p[0][j]);
+                _mm512_storeu_ps(differences[1][j].add(k), p[1][j]);
+            }
+        } else {
+            for q in 0..2 {
+                for j in 0..3 {
+                    p[q][j] = _mm512_loadu_ps(differences[q][j].add(k));
+                }
+            }
+        }
+        Chunk {
+            rest: _mm512_loadu_ps(lanes.rest.as_ptr().add(k)),
+            compliance: _mm512_loadu_ps(lanes.compliance.as_ptr().add(k)),
+            w,
+            p,
+            d,
+            lam: _mm512_loadu_ps(lam.add(k)),
+            node,
+            e: [zero; 3],
+            dlambda: zero,
+            ok: 0,
+        }
+    }
+
+    /// The chunk's `dlambda` (0 in a skipped lane), direction and mask:
+    /// [`super::project_bend`]'s arithmetic, lane by lane.
+    #[inline(always)]
+    unsafe fn solve(mut c: Chunk, k: &Constants) -> Chunk {
+        let (p, d) = (&c.p, &c.d);
+        // s = ((p_b - p_a) + (d_b - d_a) + ((p_b - p_c) + (d_b - d_c))) * 0.5
+        let mut s = [k.zero; 3];
+        for j in 0..3 {
+            let ba = _mm512_add_ps(p[0][j], _mm512_sub_ps(d[1][j], d[0][j]));
+            let bc = _mm512_add_ps(p[1][j], _mm512_sub_ps(d[1][j], d[2][j]));
+            s[j] = _mm512_mul_ps(_mm512_add_ps(ba, bc), k.half);
+        }
+        let length = _mm512_sqrt_ps(_mm512_add_ps(
+            _mm512_add_ps(_mm512_mul_ps(s[0], s[0]), _mm512_mul_ps(s[1], s[1])),
+            _mm512_mul_ps(s[2], s[2]),
+        ));
+        let inv_length = _mm512_div_ps(k.one, length);
+        for j in 0..3 {
+            c.e[j] = _mm512_mul_ps(s[j], inv_length);
+        }
+        let violation = _mm512_sub_ps(length, c.rest);
+        let alpha = _mm512_mul_ps(c.compliance, k.inv_h2);
+        let w = &c.w;
+        let denominator = _mm512_add_ps(
+            _mm512_add_ps(w[1], _mm512_mul_ps(k.quarter, _mm512_add_ps(w[0], w[2]))),
+            alpha,
+        );
+        // project_bend skips a lane where `length <= eps` or
+        // `denominator <= 0` (false for NaN): "not less or equal"
+        c.ok = _mm512_cmp_ps_mask::<_CMP_NLE_UQ>(length, k.epsilon)
+            & _mm512_cmp_ps_mask::<_CMP_NLE_UQ>(denominator, k.zero);
+        let dl = _mm512_div_ps(
+            _mm512_sub_ps(xor(violation, k.sign), _mm512_mul_ps(alpha, c.lam)),
+            denominator,
+        );
+        c.dlambda = _mm512_maskz_mov_ps(c.ok, dl);
+        c
+    }
+
+    /// Writes the chunk's multipliers and corrected displacements.
+    #[inline(always)]
+    unsafe fn store(c: Chunk, k: usize, disp: *mut f32, lam: *mut f32, consts: &Constants) {
+        _mm512_storeu_ps(lam.add(k), _mm512_add_ps(c.lam, c.dlambda));
+        let mut outer = c.e;
+        for o in outer.iter_mut() {
+            *o = _mm512_mul_ps(*o, consts.minus_half);
+        }
+        for m in 0..3 {
+            let g = if m == 1 { c.e } else { outer };
+            let step = _mm512_mul_ps(c.w[m], c.dlambda);
+            let mut out = [consts.zero; 3];
+            for j in 0..3 {
+                let moved = _mm512_add_ps(c.d[m][j], _mm512_mul_ps(g[j], step));
+                out[j] = _mm512_mask_blend_ps(c.ok, c.d[m][j], moved);
+            }
+            scatter4(disp, &c.node[m], out);
+        }
+    }
+
+    /// [`super::avx2::project_packed`], 16 at a time: returns where it
+    /// stopped (the last `len % 16` are left to the narrower paths).
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F, and `lanes` must have been packed for
+    /// these node arrays (every node below `lanes.nodes`); a sweep that is
+    /// not the first must follow a first sweep of the same substep.
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn project_packed(
+        lanes: &mut BendLanes,
+        range: std::ops::Range<usize>,
+        position: &[[f32; 4]],
+        displacement: &mut [[f32; 4]],
+        h: f32,
+        lambda: &mut [f32],
+        first: bool,
+    ) -> usize {
+        assert!(lanes.nodes == displacement.len() && lanes.nodes == position.len());
+        assert!(range.end <= lanes.rest.len() && lambda.len() == lanes.rest.len());
+        let whole = range.start + (range.end - range.start) / L * L;
+        let constants = Constants {
+            inv_h2: _mm512_set1_ps(1.0 / (h * h)),
+            half: _mm512_set1_ps(0.5),
+            quarter: _mm512_set1_ps(0.25),
+            minus_half: _mm512_set1_ps(-0.5),
+            epsilon: _mm512_set1_ps(SAGITTA_EPSILON),
+            zero: _mm512_setzero_ps(),
+            sign: _mm512_set1_ps(-0.0),
+            one: _mm512_set1_ps(1.0),
         };
         let disp = displacement.as_mut_ptr() as *mut f32;
         let pos = position.as_ptr() as *const f32;

@@ -14,6 +14,39 @@
 //! have (a helper that is not inlined, or a closure, would lose it and pass
 //! every vector through memory). Node positions are float offsets `3 i`.
 
+/// The vectors a CPU stage's kernels run in (docs/performance.md): every
+/// width computes the scalar code's bits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Width {
+    /// One constraint at a time.
+    Scalar,
+    /// 8 lanes (AVX2).
+    Avx2,
+    /// 16 lanes (AVX-512F), the remainder of a colour in 8.
+    Avx512,
+}
+
+impl Width {
+    /// The widest vectors this CPU has.
+    pub fn widest() -> Width {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx512f") {
+                return Width::Avx512;
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                return Width::Avx2;
+            }
+        }
+        Width::Scalar
+    }
+
+    /// `self`, or the widest this CPU has where that is narrower.
+    pub fn at_most_widest(self) -> Width {
+        self.min(Width::widest())
+    }
+}
+
 /// Fills `padded` with `nodes` as `[x, y, z, 0]` (the bits of x, y, z kept).
 pub fn pad(nodes: &[[f32; 3]], padded: &mut Vec<[f32; 4]>) {
     padded.clear();
@@ -205,5 +238,85 @@ pub mod avx2 {
             *values.get_unchecked(i[6]),
             *values.get_unchecked(i[7]),
         )
+    }
+}
+
+/// The AVX-512 helpers (x86-64 only): 16 padded nodes moved into and out
+/// of three 16-wide vectors x, y, z, as [`avx2::gather4`] and
+/// [`avx2::scatter4`] move 8.
+#[cfg(target_arch = "x86_64")]
+pub mod avx512 {
+    use std::arch::x86_64::*;
+
+    /// Nodes moved at once.
+    pub const L: usize = 16;
+
+    /// The padded nodes at float offsets `i[0..16]` (`4 node`) as three
+    /// 16-wide vectors x, y, z (lane `l` node `i[l]`): one 16-byte load per
+    /// node.
+    ///
+    /// # Safety
+    /// Every offset `i[l] + 3` must lie in the array.
+    #[inline(always)]
+    pub unsafe fn gather4(base: *const f32, i: &[usize; L]) -> [__m512; 3] {
+        // r[q] holds nodes q, q + 4, q + 8, q + 12, one per 128-bit lane
+        // (no closure: it would not inherit AVX-512)
+        let mut r = [_mm512_setzero_ps(); 4];
+        for q in 0..4 {
+            let mut v = _mm512_castps128_ps512(_mm_loadu_ps(base.add(i[q])));
+            v = _mm512_insertf32x4::<1>(v, _mm_loadu_ps(base.add(i[q + 4])));
+            v = _mm512_insertf32x4::<2>(v, _mm_loadu_ps(base.add(i[q + 8])));
+            v = _mm512_insertf32x4::<3>(v, _mm_loadu_ps(base.add(i[q + 12])));
+            r[q] = v;
+        }
+        let t0 = _mm512_unpacklo_ps(r[0], r[1]); // x0 x1 y0 y1 | x4 x5 y4 y5 | ...
+        let t1 = _mm512_unpackhi_ps(r[0], r[1]); // z0 z1 .  .  | z4 z5 .  .  | ...
+        let t2 = _mm512_unpacklo_ps(r[2], r[3]); // x2 x3 y2 y3 | ...
+        let t3 = _mm512_unpackhi_ps(r[2], r[3]); // z2 z3 .  .  | ...
+        [
+            _mm512_shuffle_ps::<0x44>(t0, t2),
+            _mm512_shuffle_ps::<0xEE>(t0, t2),
+            _mm512_shuffle_ps::<0x44>(t1, t3),
+        ]
+    }
+
+    /// Writes lane `l` of `[x, y, z]` to the padded node at offset `i[l]`
+    /// (one 16-byte store each, the pad written as 0).
+    ///
+    /// # Safety
+    /// Every offset `i[l] + 3` must lie in the array; no two lanes may
+    /// name one node.
+    #[inline(always)]
+    pub unsafe fn scatter4(base: *mut f32, i: &[usize; L], [x, y, z]: [__m512; 3]) {
+        let w = _mm512_setzero_ps();
+        let lo = _mm512_unpacklo_ps(x, y); // x0 y0 x1 y1 | x4 y4 x5 y5 | ...
+        let hi = _mm512_unpackhi_ps(x, y); // x2 y2 x3 y3 | ...
+        let zlo = _mm512_unpacklo_ps(z, w); // z0 0 z1 0 | ...
+        let zhi = _mm512_unpackhi_ps(z, w); // z2 0 z3 0 | ...
+                                            // n[q]: nodes q, q + 4, q + 8, q + 12, one per 128-bit lane
+        let n = [
+            _mm512_shuffle_ps::<0x44>(lo, zlo),
+            _mm512_shuffle_ps::<0xEE>(lo, zlo),
+            _mm512_shuffle_ps::<0x44>(hi, zhi),
+            _mm512_shuffle_ps::<0xEE>(hi, zhi),
+        ];
+        for q in 0..4 {
+            _mm_storeu_ps(base.add(i[q]), _mm512_castps512_ps128(n[q]));
+            _mm_storeu_ps(base.add(i[q + 4]), _mm512_extractf32x4_ps::<1>(n[q]));
+            _mm_storeu_ps(base.add(i[q + 8]), _mm512_extractf32x4_ps::<2>(n[q]));
+            _mm_storeu_ps(base.add(i[q + 12]), _mm512_extractf32x4_ps::<3>(n[q]));
+        }
+    }
+
+    /// `a ^ b` bitwise (AVX-512F has no float xor of its own).
+    ///
+    /// # Safety
+    /// Only from a kernel with AVX-512F enabled.
+    #[inline(always)]
+    pub unsafe fn xor(a: __m512, b: __m512) -> __m512 {
+        _mm512_castsi512_ps(_mm512_xor_si512(
+            _mm512_castps_si512(a),
+            _mm512_castps_si512(b),
+        ))
     }
 }
