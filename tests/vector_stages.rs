@@ -272,12 +272,13 @@ fn the_stretch_stage_gives_the_bits_of_one_chain_at_a_time() {
     let h = h as f32;
     let stage = |state: &mut braidworm::state::State,
                  control: &mut braidworm::control::Control,
+                 width: Width,
                  held: bool| {
         let mut views = cpu::robot_views(&model, state, control);
         let view = &mut views[0];
         let inv_mass = &model.inv_mass[robot.nodes()];
         let _chains = held.then(|| cpu::stretch::FrameChains::hold(&model, &robot));
-        cpu::stretch::stretch(&model, &robot, view, inv_mass, h);
+        cpu::stretch::stretch_with(&model, &robot, view, inv_mass, h, width);
         view.displacement.to_vec()
     };
     {
@@ -313,9 +314,19 @@ fn the_stretch_stage_gives_the_bits_of_one_chain_at_a_time() {
         .filter(|(a, b)| a != b)
         .count();
     assert!(moved > 1000, "the solve moved only {moved} nodes");
-    for held in [false, true] {
-        let (mut s, mut c) = (state.clone(), control.clone());
-        let staged = stage(&mut s, &mut c, held);
-        assert_eq!(bits(&staged), bits(&reference), "held = {held}");
+    // (the held packing is for the widest vectors: held and asked for
+    // the widest, the stage uses it; asked for narrower, it repacks)
+    let mut widths = vec![Width::Scalar, Width::Avx2];
+    if Width::widest() == Width::Avx512 {
+        widths.push(Width::Avx512);
+    } else {
+        eprintln!("no AVX-512 on this CPU: the 16-wide solve is not tested here");
+    }
+    for width in widths {
+        for held in [false, true] {
+            let (mut s, mut c) = (state.clone(), control.clone());
+            let staged = stage(&mut s, &mut c, width, held);
+            assert_eq!(bits(&staged), bits(&reference), "{width:?}, held = {held}");
+        }
     }
 }

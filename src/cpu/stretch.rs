@@ -23,7 +23,7 @@
 //! chains of equal length are solved in the lanes of 8-wide vectors, with
 //! the scalar arithmetic's bits (docs/performance.md).
 
-use super::lanes::{pad, unpad};
+use super::lanes::{pad, unpad, Width};
 use super::RobotView;
 use crate::model::{DistanceConstraint, Model, RobotInfo};
 use glam::Vec3;
@@ -52,6 +52,8 @@ pub struct ChainScratch {
     /// [`solve_chains`]'s packing and padded displacements.
     group: ChainGroup,
     padded: Vec<[f32; 4]>,
+    /// The 16-wide solve's.
+    wide: WideScratch,
 }
 
 /// Solves one strand chain (`segments`, in order along the strand) on the
@@ -205,32 +207,46 @@ fn solve_lockstep<const W: usize>(
     }
 }
 
-/// Eight chains of one colour packed for the vector solve: of equal
-/// length, continuous (segment `i`'s node a is segment `i - 1`'s node b),
-/// every node inside the robot; per segment and lane its node b, rest
-/// length, compliance and node b's inverse mass, so each step of the solve
-/// loads them as vectors.
-#[derive(Debug, Default, Clone)]
-pub struct ChainGroup {
+/// `N` chains of one colour packed for the vector solve (8 for AVX2, 16
+/// for AVX-512): of equal length, continuous (segment `i`'s node a is
+/// segment `i - 1`'s node b), every node inside the robot; per segment and
+/// lane its node b, rest length, compliance and node b's inverse mass, so
+/// each step of the solve loads them as vectors.
+#[derive(Debug, Clone)]
+pub struct ChainGroup<const N: usize = CHAIN_LANES> {
     /// The chains' first node a (robot-local) and its inverse mass.
-    first_a: [u32; CHAIN_LANES],
-    first_wa: [f32; CHAIN_LANES],
+    first_a: [u32; N],
+    first_wa: [f32; N],
     /// Node b (robot-local) of segment `i` in lane `l`.
-    b: Vec<[u32; CHAIN_LANES]>,
-    rest: Vec<[f32; CHAIN_LANES]>,
-    compliance: Vec<[f32; CHAIN_LANES]>,
-    wb: Vec<[f32; CHAIN_LANES]>,
+    b: Vec<[u32; N]>,
+    rest: Vec<[f32; N]>,
+    compliance: Vec<[f32; N]>,
+    wb: Vec<[f32; N]>,
     /// The robot's node count the nodes were checked against.
     nodes: usize,
 }
 
-impl ChainGroup {
+impl<const N: usize> Default for ChainGroup<N> {
+    fn default() -> Self {
+        ChainGroup {
+            first_a: [0; N],
+            first_wa: [0.0; N],
+            b: Vec::new(),
+            rest: Vec::new(),
+            compliance: Vec::new(),
+            wb: Vec::new(),
+            nodes: 0,
+        }
+    }
+}
+
+impl<const N: usize> ChainGroup<N> {
     /// Packs `chains` (robot-local nodes `x - base`); returns false (the
-    /// scalar lockstep solves them) unless there are 8 chains of one
+    /// scalar lockstep solves them) unless there are `N` chains of one
     /// length, each continuous, every node below `inv_mass.len()`.
     pub fn pack(&mut self, chains: &[&[DistanceConstraint]], base: u32, inv_mass: &[f32]) -> bool {
         let n = inv_mass.len();
-        if chains.len() != CHAIN_LANES
+        if chains.len() != N
             || chains[0].is_empty()
             || chains.iter().any(|c| c.len() != chains[0].len())
             || n >= u32::MAX as usize / 4
@@ -246,7 +262,7 @@ impl ChainGroup {
         self.rest.clear();
         self.compliance.clear();
         self.wb.clear();
-        for l in 0..CHAIN_LANES {
+        for l in 0..N {
             let Some(a) = local(chains[l][0].a) else {
                 return false;
             };
@@ -254,13 +270,9 @@ impl ChainGroup {
             self.first_wa[l] = inv_mass[a as usize];
         }
         for i in 0..len {
-            let (mut b, mut rest, mut compliance, mut wb) = (
-                [0u32; CHAIN_LANES],
-                [0f32; CHAIN_LANES],
-                [0f32; CHAIN_LANES],
-                [0f32; CHAIN_LANES],
-            );
-            for l in 0..CHAIN_LANES {
+            let (mut b, mut rest, mut compliance, mut wb) =
+                ([0u32; N], [0f32; N], [0f32; N], [0f32; N]);
+            for l in 0..N {
                 let c = &chains[l][i];
                 if i > 0 && c.a != chains[l][i - 1].b {
                     return false;
@@ -281,6 +293,19 @@ impl ChainGroup {
         self.nodes = n;
         true
     }
+}
+
+/// Chains solved side by side by the AVX-512 solve.
+pub const WIDE_CHAIN_LANES: usize = 16;
+
+/// The AVX-512 solve's values per segment and lane (its own
+/// [`ChainScratch`] arrays, 16 lanes wide).
+#[derive(Debug, Default)]
+struct WideScratch {
+    c_prime: Vec<[f32; WIDE_CHAIN_LANES]>,
+    d_prime: Vec<[f32; WIDE_CHAIN_LANES]>,
+    normal: Vec<[[f32; WIDE_CHAIN_LANES]; 3]>,
+    a: Vec<[[f32; WIDE_CHAIN_LANES]; 4]>,
 }
 
 /// The chain solve on 8 chains of equal length at once, one chain per lane
@@ -461,6 +486,195 @@ mod avx2 {
     }
 }
 
+/// The chain solve on 16 chains at once (AVX-512): [`avx2`]'s kernel in
+/// 16-wide vectors, lane by lane the same arithmetic, with mask registers
+/// for the degenerate and fixed segments.
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use super::{ChainGroup, WideScratch, WIDE_CHAIN_LANES as L};
+    use crate::cpu::lanes::avx2::load_node;
+    use crate::cpu::lanes::avx512::{gather4, scatter4, xor};
+    use std::arch::x86_64::*;
+
+    /// The float offsets `k i` of nodes `i`.
+    #[inline(always)]
+    fn offsets<const K: usize>(i: &[u32; L]) -> [usize; L] {
+        let mut o = [0; L];
+        for l in 0..L {
+            o[l] = K * i[l] as usize;
+        }
+        o
+    }
+
+    /// The nodes `i` of a plain `[x, y, z]` array (offsets `3 node`) as
+    /// three 16-wide vectors: an 8-byte and a 4-byte load per node.
+    #[inline(always)]
+    unsafe fn gather3(base: *const f32, i: &[usize; L]) -> [__m512; 3] {
+        let mut r = [_mm512_setzero_ps(); 4];
+        for q in 0..4 {
+            let mut v = _mm512_castps128_ps512(load_node(base, i[q]));
+            v = _mm512_insertf32x4::<1>(v, load_node(base, i[q + 4]));
+            v = _mm512_insertf32x4::<2>(v, load_node(base, i[q + 8]));
+            v = _mm512_insertf32x4::<3>(v, load_node(base, i[q + 12]));
+            r[q] = v;
+        }
+        let t0 = _mm512_unpacklo_ps(r[0], r[1]);
+        let t1 = _mm512_unpackhi_ps(r[0], r[1]);
+        let t2 = _mm512_unpacklo_ps(r[2], r[3]);
+        let t3 = _mm512_unpackhi_ps(r[2], r[3]);
+        [
+            _mm512_shuffle_ps::<0x44>(t0, t2),
+            _mm512_shuffle_ps::<0xEE>(t0, t2),
+            _mm512_shuffle_ps::<0x44>(t1, t3),
+        ]
+    }
+
+    /// Solves the 16 chains of `group` on the padded displacements.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F; `group` must have been packed for a
+    /// robot of `padded.len()` nodes.
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn solve_group(
+        group: &ChainGroup<L>,
+        position: &[[f32; 3]],
+        padded: &mut [[f32; 4]],
+        h: f32,
+        scratch: &mut WideScratch,
+    ) {
+        let n = padded.len();
+        assert!(position.len() == n && group.nodes == n);
+        let len = group.b.len();
+        if scratch.c_prime.len() < len {
+            scratch.c_prime.resize(len, [0.0; L]);
+            scratch.d_prime.resize(len, [0.0; L]);
+            scratch.normal.resize(len, [[0.0; L]; 3]);
+            scratch.a.resize(len, [[0.0; L]; 4]);
+        }
+        let pos = position.as_ptr() as *const f32;
+        let disp = padded.as_mut_ptr() as *mut f32;
+        let zero = _mm512_setzero_ps();
+        let sign = _mm512_set1_ps(-0.0);
+        let one = _mm512_set1_ps(1.0);
+        let tiny = _mm512_set1_ps(1e-12);
+        let inv_h2 = _mm512_set1_ps(1.0 / (h * h));
+        // forward sweep, node a carried over from the previous segment's b
+        let mut pa = gather3(pos, &offsets::<3>(&group.first_a));
+        let mut da = gather4(disp, &offsets::<4>(&group.first_a));
+        let mut wa = _mm512_loadu_ps(group.first_wa.as_ptr());
+        let mut previous_normal = [zero; 3];
+        let mut previous_c = zero;
+        let mut previous_d = zero;
+        for i in 0..len {
+            let b = group.b.get_unchecked(i);
+            let pb = gather3(pos, &offsets::<3>(b));
+            let db = gather4(disp, &offsets::<4>(b));
+            let wb = _mm512_loadu_ps(group.wb.get_unchecked(i).as_ptr());
+            let rest = _mm512_loadu_ps(group.rest.get_unchecked(i).as_ptr());
+            let compliance = _mm512_loadu_ps(group.compliance.get_unchecked(i).as_ptr());
+            // delta = (p_a - p_b) + (d_a - d_b)
+            let mut delta = [zero; 3];
+            for j in 0..3 {
+                delta[j] = _mm512_add_ps(_mm512_sub_ps(pa[j], pb[j]), _mm512_sub_ps(da[j], db[j]));
+            }
+            let length = _mm512_sqrt_ps(_mm512_add_ps(
+                _mm512_add_ps(
+                    _mm512_mul_ps(delta[0], delta[0]),
+                    _mm512_mul_ps(delta[1], delta[1]),
+                ),
+                _mm512_mul_ps(delta[2], delta[2]),
+            ));
+            // length > 1e-12 (false for NaN): a direction, else none
+            let has = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(length, tiny);
+            let inv_length = _mm512_div_ps(one, length);
+            let mut normal = [zero; 3];
+            for j in 0..3 {
+                normal[j] = _mm512_maskz_mov_ps(has, _mm512_mul_ps(delta[j], inv_length));
+            }
+            let violation = _mm512_maskz_mov_ps(has, _mm512_sub_ps(length, rest));
+            let diagonal = _mm512_add_ps(_mm512_add_ps(wa, wb), _mm512_mul_ps(compliance, inv_h2));
+            let (pivot, rhs) = if i > 0 {
+                // coupling = -w_a (n_{i-1} . n_i)
+                let dot = _mm512_add_ps(
+                    _mm512_add_ps(
+                        _mm512_mul_ps(previous_normal[0], normal[0]),
+                        _mm512_mul_ps(previous_normal[1], normal[1]),
+                    ),
+                    _mm512_mul_ps(previous_normal[2], normal[2]),
+                );
+                let coupling = _mm512_mul_ps(xor(wa, sign), dot);
+                previous_c = _mm512_mul_ps(previous_c, coupling);
+                _mm512_storeu_ps(
+                    scratch.c_prime.get_unchecked_mut(i - 1).as_mut_ptr(),
+                    previous_c,
+                );
+                (
+                    _mm512_sub_ps(diagonal, _mm512_mul_ps(coupling, previous_c)),
+                    _mm512_sub_ps(xor(violation, sign), _mm512_mul_ps(coupling, previous_d)),
+                )
+            } else {
+                (diagonal, xor(violation, sign))
+            };
+            // pivot <= 0 (false for NaN): every node fixed, nothing moves
+            let solvable = !_mm512_cmp_ps_mask::<_CMP_LE_OQ>(pivot, zero);
+            let inv_pivot = _mm512_div_ps(one, pivot);
+            let c = _mm512_maskz_mov_ps(solvable, inv_pivot);
+            let d = _mm512_maskz_mov_ps(solvable, _mm512_mul_ps(rhs, inv_pivot));
+            _mm512_storeu_ps(scratch.c_prime.get_unchecked_mut(i).as_mut_ptr(), c);
+            _mm512_storeu_ps(scratch.d_prime.get_unchecked_mut(i).as_mut_ptr(), d);
+            let slot = scratch.normal.get_unchecked_mut(i);
+            for j in 0..3 {
+                _mm512_storeu_ps(slot[j].as_mut_ptr(), normal[j]);
+            }
+            let a_slot = scratch.a.get_unchecked_mut(i);
+            for j in 0..3 {
+                _mm512_storeu_ps(a_slot[j].as_mut_ptr(), da[j]);
+            }
+            _mm512_storeu_ps(a_slot[3].as_mut_ptr(), wa);
+            previous_normal = normal;
+            previous_c = c;
+            previous_d = d;
+            pa = pb;
+            da = db;
+            wa = wb;
+        }
+        // back substitution from the chains' ends (see avx2::solve_group)
+        let mut carry = da;
+        let mut wb = wa;
+        let mut next = zero;
+        for i in (0..len).rev() {
+            let a_slot = scratch.a.get_unchecked(i);
+            let wa = _mm512_loadu_ps(a_slot[3].as_ptr());
+            let c = _mm512_loadu_ps(scratch.c_prime.get_unchecked(i).as_ptr());
+            let d = _mm512_loadu_ps(scratch.d_prime.get_unchecked(i).as_ptr());
+            let dlambda = if i + 1 < len {
+                _mm512_sub_ps(d, _mm512_mul_ps(c, next))
+            } else {
+                d
+            };
+            next = dlambda;
+            let slot = scratch.normal.get_unchecked(i);
+            let mut da = [zero; 3];
+            for j in 0..3 {
+                da[j] = _mm512_loadu_ps(a_slot[j].as_ptr());
+            }
+            let step_a = _mm512_mul_ps(wa, dlambda);
+            let step_b = _mm512_mul_ps(wb, dlambda);
+            let mut new_a = [zero; 3];
+            let mut new_b = [zero; 3];
+            for j in 0..3 {
+                let nj = _mm512_loadu_ps(slot[j].as_ptr());
+                new_a[j] = _mm512_add_ps(da[j], _mm512_mul_ps(nj, step_a));
+                new_b[j] = _mm512_sub_ps(carry[j], _mm512_mul_ps(nj, step_b));
+            }
+            scatter4(disp, &offsets::<4>(group.b.get_unchecked(i)), new_b);
+            carry = new_a;
+            wb = wa;
+        }
+        scatter4(disp, &offsets::<4>(&group.first_a), carry);
+    }
+}
+
 thread_local! {
     /// The stretch stage's scratch, one per worker thread (no allocation
     /// per substep).
@@ -469,10 +683,12 @@ thread_local! {
     static PACKING: RefCell<ChainPacking> = RefCell::new(ChainPacking::default());
 }
 
-/// How the stage solves a block of up to 8 chains of one colour.
+/// How the stage solves a block of chains of one colour.
 #[derive(Debug)]
 enum Block {
-    /// Packed for the vector solve.
+    /// 16 chains packed for the AVX-512 solve.
+    Wide(Box<ChainGroup<WIDE_CHAIN_LANES>>),
+    /// 8 chains packed for the AVX2 solve.
     Vector(ChainGroup),
     /// By the scalar lockstep: a range of [`Model::chains`].
     Scalar(std::ops::Range<usize>),
@@ -482,11 +698,12 @@ enum Block {
 /// model's segments and chains, the robot's chain colours and inverse
 /// masses, and its first node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct PackingKey([usize; 9]);
+struct PackingKey([usize; 10]);
 
 impl PackingKey {
-    fn of(model: &Model, robot: &RobotInfo, inv_mass: &[f32]) -> Self {
+    fn of(model: &Model, robot: &RobotInfo, inv_mass: &[f32], width: Width) -> Self {
         PackingKey([
+            width as usize,
             model.stretch.as_ptr() as usize,
             model.stretch.len(),
             model.chains.as_ptr() as usize,
@@ -513,40 +730,56 @@ struct ChainPacking {
 }
 
 impl ChainPacking {
-    fn pack(&mut self, model: &Model, robot: &RobotInfo, inv_mass: &[f32]) {
-        let key = PackingKey::of(model, robot, inv_mass);
+    /// Packs the robot's chains for vectors of at most `width` (as wide as
+    /// the CPU has), unless the packing held for the frame is that.
+    fn pack<'m>(&mut self, model: &'m Model, robot: &RobotInfo, inv_mass: &[f32], width: Width) {
+        let width = width.at_most_widest();
+        let key = PackingKey::of(model, robot, inv_mass, width);
         if self.key == Some(key) && self.held == Some(key) {
             return;
         }
         self.held = None;
         self.key = Some(key);
         // reuse the groups' allocations
-        let mut spare: Vec<ChainGroup> = self
-            .blocks
-            .drain(..)
-            .filter_map(|b| match b {
-                Block::Vector(g) => Some(g),
-                Block::Scalar(_) => None,
-            })
-            .collect();
-        #[cfg(target_arch = "x86_64")]
-        let vector = std::is_x86_feature_detected!("avx2");
-        #[cfg(not(target_arch = "x86_64"))]
-        let vector = false;
-        let mut block: [&[DistanceConstraint]; CHAIN_LANES] = [&[]; CHAIN_LANES];
+        let (mut spare, mut spare_wide) = (Vec::new(), Vec::new());
+        for block in self.blocks.drain(..) {
+            match block {
+                Block::Wide(g) => spare_wide.push(g),
+                Block::Vector(g) => spare.push(g),
+                Block::Scalar(_) => {}
+            }
+        }
+        let mut block: [&'m [DistanceConstraint]; WIDE_CHAIN_LANES] = [&[]; WIDE_CHAIN_LANES];
+        let base = robot.robot_node_start;
         for colour in &robot.chain_colours {
             let (start, end) = (colour.start as usize, colour.end as usize);
-            for first in (start..end).step_by(CHAIN_LANES) {
-                let last = (first + CHAIN_LANES).min(end);
-                for (slot, chain) in block.iter_mut().zip(&model.chains[first..last]) {
-                    *slot = &model.stretch[chain.start as usize..chain.end as usize];
+            let mut first = start;
+            while first < end {
+                let wide_end = first + WIDE_CHAIN_LANES;
+                let chains_of = |block: &mut [&'m [DistanceConstraint]],
+                                 range: std::ops::Range<usize>| {
+                    for (slot, chain) in block.iter_mut().zip(&model.chains[range]) {
+                        *slot = &model.stretch[chain.start as usize..chain.end as usize];
+                    }
+                };
+                if width == Width::Avx512 && wide_end <= end {
+                    chains_of(&mut block, first..wide_end);
+                    let mut group = spare_wide.pop().unwrap_or_default();
+                    if group.pack(&block, base, inv_mass) {
+                        self.blocks.push(Block::Wide(group));
+                        first = wide_end;
+                        continue;
+                    }
                 }
+                let last = (first + CHAIN_LANES).min(end);
+                chains_of(&mut block, first..last);
                 let mut group = spare.pop().unwrap_or_default();
-                if vector && group.pack(&block[..last - first], robot.robot_node_start, inv_mass) {
+                if width >= Width::Avx2 && group.pack(&block[..last - first], base, inv_mass) {
                     self.blocks.push(Block::Vector(group));
                 } else {
                     self.blocks.push(Block::Scalar(first..last));
                 }
+                first = last;
             }
         }
     }
@@ -567,7 +800,7 @@ impl<'a> FrameChains<'a> {
         let inv_mass = &model.inv_mass[robot.nodes()];
         PACKING.with_borrow_mut(|packing| {
             packing.held = None;
-            packing.pack(model, robot, inv_mass);
+            packing.pack(model, robot, inv_mass, Width::widest());
             packing.held = packing.key;
         });
         FrameChains {
@@ -588,8 +821,22 @@ impl Drop for FrameChains<'_> {
 /// (where the CPU has AVX2), other blocks by the scalar lockstep; the
 /// same bits either way.
 pub fn stretch(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) {
+    stretch_with(model, robot, view, inv_mass, h, Width::widest());
+}
+
+/// [`stretch`], the blocks solved in vectors of at most `width` (as wide
+/// as the CPU has), or every chain by the scalar lockstep
+/// ([`Width::Scalar`]); the same bits at every width.
+pub fn stretch_with(
+    model: &Model,
+    robot: &RobotInfo,
+    view: &mut RobotView,
+    inv_mass: &[f32],
+    h: f32,
+    width: Width,
+) {
     PACKING.with_borrow_mut(|packing| {
-        packing.pack(model, robot, inv_mass);
+        packing.pack(model, robot, inv_mass, width);
         SCRATCH.with_borrow_mut(|scratch| {
             let base = robot.robot_node_start;
             let mut chains: [&[DistanceConstraint]; CHAIN_LANES] = [&[]; CHAIN_LANES];
@@ -599,7 +846,10 @@ pub fn stretch(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass:
                 }
                 chains
             };
-            let any_vector = packing.blocks.iter().any(|b| matches!(b, Block::Vector(_)));
+            let any_vector = packing
+                .blocks
+                .iter()
+                .any(|b| !matches!(b, Block::Scalar(_)));
             if !any_vector {
                 for block in &packing.blocks {
                     if let Block::Scalar(range) = block {
@@ -628,8 +878,16 @@ pub fn stretch(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass:
                     Block::Vector(group) => unsafe {
                         avx2::solve_group(group, view.position, padded, h, scratch)
                     },
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: packed only where the CPU has AVX-512F,
+                    // every node checked against the robot's node count
+                    Block::Wide(group) => unsafe {
+                        avx512::solve_group(group, view.position, padded, h, &mut scratch.wide)
+                    },
                     #[cfg(not(target_arch = "x86_64"))]
-                    Block::Vector(_) => unreachable!("no vector packing off x86-64"),
+                    Block::Vector(_) | Block::Wide(_) => {
+                        unreachable!("no vector packing off x86-64")
+                    }
                     Block::Scalar(range) => {
                         let chains = block_of(range);
                         let chains = &chains[..range.len()];
