@@ -330,3 +330,55 @@ fn the_stretch_stage_gives_the_bits_of_one_chain_at_a_time() {
         }
     }
 }
+
+#[test]
+fn predict_gives_the_bits_of_the_scalar_formula() {
+    // predict runs 8 nodes per AVX2 vector with the free mask spread over
+    // the components; against `v += h g; dx = h v` node by node, a fixed
+    // node (w = 0) getting v = dx = +0, on a crawling prototype with every
+    // seventh node fixed
+    let (model, h, substeps, _) = bench_model(1).expect("bench model");
+    let mut sim = Simulation::new(model, h, substeps);
+    sim.run_for(0.1);
+    let mut model = sim.model.clone();
+    let robot = model.robots[0].clone();
+    for i in (0..robot.node_count as usize).step_by(7) {
+        model.inv_mass[robot.robot_node_start as usize + i] = 0.0;
+    }
+    let mut state = sim.state.clone();
+    let mut control = sim.control.clone();
+    // velocities with a negative zero and a fixed node moving (predict
+    // must zero it)
+    state.velocity[3] = [-0.0, 1e-3, -2e-3];
+    state.velocity[7] = [0.5, -0.25, 0.125];
+    let before = state.velocity.clone();
+    let h = h as f32;
+    {
+        let mut views = cpu::robot_views(&model, &mut state, &mut control);
+        let inv_mass = &model.inv_mass[robot.nodes()];
+        cpu::predict::predict(&robot, &mut views[0], inv_mass, h);
+    }
+    let g = robot.params.gravity;
+    let dv = [h * g[0], h * g[1], h * g[2]];
+    let n = robot.node_count as usize;
+    let mut fixed = 0;
+    for (i, old) in before.iter().enumerate().take(n) {
+        let w = model.inv_mass[robot.robot_node_start as usize + i];
+        fixed += (w == 0.0) as usize;
+        for k in 0..3 {
+            let next = old[k] + dv[k];
+            let (v, d) = if w != 0.0 {
+                (next, h * next)
+            } else {
+                (0.0, 0.0)
+            };
+            assert_eq!(state.velocity[i][k].to_bits(), v.to_bits(), "v of node {i}");
+            assert_eq!(
+                state.displacement[i][k].to_bits(),
+                d.to_bits(),
+                "dx of node {i}"
+            );
+        }
+    }
+    assert!(fixed > 100);
+}
