@@ -172,25 +172,28 @@ pub fn bend_with(
     };
     LAMBDA.with_borrow_mut(|lambda| {
         lambda.clear();
-        lambda.resize(constraints.len(), 0.0);
         LANES.with_borrow_mut(|lanes| {
-            let key = LanesKey::of(constraints, base, inv_mass);
-            let packed =
-                vector && (lanes.held == Some(key) || lanes.pack(constraints, base, inv_mass));
+            let key = LanesKey::of(constraints, &robot.bend_colours, base, inv_mass);
+            let packed = vector
+                && (lanes.held == Some(key)
+                    || lanes.pack(constraints, colour_ranges(), base, inv_mass));
             #[cfg(target_arch = "x86_64")]
             if packed {
                 // the sweeps on padded copies of the positions and
                 // displacements (one 16-byte move per node in and out of
-                // the vectors)
+                // the vectors), with the dummy node the packing's filler
+                // constraints name at the end
+                lambda.resize(lanes.rest.len(), 0.0);
                 PADDED.with_borrow_mut(|(padded_position, padded)| {
+                    let n = view.displacement.len();
                     pad(view.position, padded_position);
+                    padded_position.push([0.0; 4]);
                     pad(view.displacement, padded);
+                    padded.push([0.0; 4]);
                     for sweep in 0..robot.params.bend_iterations.max(1) {
-                        for range in colour_ranges() {
-                            // SAFETY: `pack` returns true only where the
-                            // CPU has AVX2, and it checked every node
-                            // against the robot's node count; sweep 0 of
-                            // this substep forms the position terms
+                        for colour in 0..lanes.colours.len() {
+                            let range = lanes.colours[colour].clone();
+                            // sweep 0 of this substep forms the position terms
                             let first = sweep == 0;
                             let mut done = range.start;
                             if width == Width::Avx512 {
@@ -208,6 +211,9 @@ pub fn bend_with(
                                     )
                                 };
                             }
+                            // SAFETY: `pack` returns true only where the
+                            // CPU has AVX2, and it checked every node
+                            // against the robot's node count
                             let done = unsafe {
                                 avx2::project_packed(
                                     lanes,
@@ -219,23 +225,15 @@ pub fn bend_with(
                                     first,
                                 )
                             };
-                            for k in done..range.end {
-                                lambda[k] += project_bend_on(
-                                    &constraints[k],
-                                    base,
-                                    view.position,
-                                    padded,
-                                    inv_mass,
-                                    h,
-                                    lambda[k],
-                                );
-                            }
+                            // (every packed colour is whole chunks)
+                            debug_assert_eq!(done, range.end);
                         }
                     }
-                    unpad(padded, view.displacement);
+                    unpad(&padded[..n], view.displacement);
                 });
                 return;
             }
+            lambda.resize(constraints.len(), 0.0);
             for _ in 0..robot.params.bend_iterations.max(1) {
                 for range in colour_ranges() {
                     for k in range {
@@ -270,16 +268,24 @@ thread_local! {
     static LANES: RefCell<BendLanes> = RefCell::new(BendLanes::default());
 }
 
-/// What a packing of [`BendLanes`] was made from: the constraints' and the
-/// inverse masses' addresses and lengths and the robot's first node.
+/// What a packing of [`BendLanes`] was made from: the constraints', the
+/// colours' and the inverse masses' addresses and lengths and the robot's
+/// first node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct LanesKey([usize; 5]);
+struct LanesKey([usize; 7]);
 
 impl LanesKey {
-    fn of(constraints: &[BendConstraint], base: u32, inv_mass: &[f32]) -> Self {
+    fn of(
+        constraints: &[BendConstraint],
+        colours: &[std::ops::Range<u32>],
+        base: u32,
+        inv_mass: &[f32],
+    ) -> Self {
         LanesKey([
             constraints.as_ptr() as usize,
             constraints.len(),
+            colours.as_ptr() as usize,
+            colours.len(),
             base as usize,
             inv_mass.as_ptr() as usize,
             inv_mass.len(),
@@ -299,13 +305,17 @@ pub struct FrameLanes<'a> {
 impl<'a> FrameLanes<'a> {
     /// Packs `robot`'s bend constraints for this thread's next substeps.
     pub fn hold(model: &'a Model, robot: &RobotInfo) -> Self {
-        let (_, constraints) = robot_bends(model, robot);
+        let (first, constraints) = robot_bends(model, robot);
         let inv_mass = &model.inv_mass[robot.nodes()];
         let base = robot.robot_node_start;
+        let colours = robot
+            .bend_colours
+            .iter()
+            .map(|c| c.start as usize - first..c.end as usize - first);
         LANES.with_borrow_mut(|lanes| {
             lanes.held = lanes
-                .pack(constraints, base, inv_mass)
-                .then(|| LanesKey::of(constraints, base, inv_mass));
+                .pack(constraints, colours, base, inv_mass)
+                .then(|| LanesKey::of(constraints, &robot.bend_colours, base, inv_mass));
         });
         FrameLanes {
             _model: std::marker::PhantomData,
@@ -337,21 +347,36 @@ pub struct BendLanes {
     /// not change from sweep to sweep, formed by the first sweep and
     /// loaded by the later ones.
     position_differences: [[Vec<f32>; 3]; 2],
+    /// The colours as ranges of the packing, each a whole number of
+    /// chunks of 16: a colour's last chunk is filled up with constraints
+    /// on the dummy node (`nodes - 1`, after the robot's: no mass, no
+    /// compliance, zero sagitta, so skipped), and no constraint is left to
+    /// the scalar projection.
+    colours: Vec<std::ops::Range<usize>>,
+    /// The padded arrays' length: the robot's nodes and the dummy node.
     nodes: usize,
     /// The packing a [`FrameLanes`] holds for the current frame.
     held: Option<LanesKey>,
 }
 
 impl BendLanes {
-    /// Repacks `constraints` (robot-local nodes `x - base`); returns false
-    /// (and packs nothing) where the vector sweeps cannot run: no AVX2, or
-    /// a node outside `inv_mass`'s range.
-    fn pack(&mut self, constraints: &[BendConstraint], base: u32, inv_mass: &[f32]) -> bool {
+    /// Repacks `constraints` (robot-local nodes `x - base`), colour by
+    /// colour (`colours`, ranges into `constraints`), each colour filled up
+    /// to whole chunks of [`WIDE_BEND_LANES`]; returns false (and packs
+    /// nothing) where the vector sweeps cannot run: no AVX2, or a node
+    /// outside `inv_mass`'s range.
+    fn pack(
+        &mut self,
+        constraints: &[BendConstraint],
+        colours: impl Iterator<Item = std::ops::Range<usize>>,
+        base: u32,
+        inv_mass: &[f32],
+    ) -> bool {
         self.held = None;
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             let n = inv_mass.len();
-            if n >= u32::MAX as usize / 4 {
+            if n >= u32::MAX as usize / 4 - 1 {
                 return false;
             }
             for v in self.padded_node.iter_mut() {
@@ -362,26 +387,39 @@ impl BendLanes {
             }
             self.rest.clear();
             self.compliance.clear();
+            self.colours.clear();
+            for range in colours {
+                let start = self.rest.len();
+                for c in &constraints[range] {
+                    let i = [c.a, c.b, c.c].map(|x| x.wrapping_sub(base));
+                    if i.iter().any(|&x| x as usize >= n) {
+                        return false;
+                    }
+                    for m in 0..3 {
+                        self.padded_node[m].push(4 * i[m]);
+                        self.inv_mass[m].push(inv_mass[i[m] as usize]);
+                    }
+                    self.rest.push(c.rest_sagitta);
+                    self.compliance.push(c.compliance);
+                }
+                while !(self.rest.len() - start).is_multiple_of(WIDE_BEND_LANES) {
+                    for m in 0..3 {
+                        self.padded_node[m].push(4 * n as u32);
+                        self.inv_mass[m].push(0.0);
+                    }
+                    self.rest.push(0.0);
+                    self.compliance.push(0.0);
+                }
+                self.colours.push(start..self.rest.len());
+            }
             for v in self.position_differences.iter_mut().flatten() {
                 v.clear();
-                v.resize(constraints.len(), 0.0);
+                v.resize(self.rest.len(), 0.0);
             }
-            for c in constraints {
-                let i = [c.a, c.b, c.c].map(|x| x.wrapping_sub(base));
-                if i.iter().any(|&x| x as usize >= n) {
-                    return false;
-                }
-                for m in 0..3 {
-                    self.padded_node[m].push(4 * i[m]);
-                    self.inv_mass[m].push(inv_mass[i[m] as usize]);
-                }
-                self.rest.push(c.rest_sagitta);
-                self.compliance.push(c.compliance);
-            }
-            self.nodes = n;
+            self.nodes = n + 1;
             return true;
         }
-        let _ = (constraints, base, inv_mass);
+        let _ = (constraints, colours, base, inv_mass);
         false
     }
 }
@@ -391,10 +429,12 @@ impl BendLanes {
 /// (no two share a node) into 8-wide vectors and projects them together,
 /// lane by lane the arithmetic of [`project_bend`] in the same order (no
 /// fused multiply-add; IEEE division and square root), so the result is
-/// bit for bit that of projecting them one after the other, as the
-/// colour's last `len % BEND_LANES` constraints (and every constraint on
-/// other CPUs) are.
+/// bit for bit that of projecting them one after the other, as every
+/// constraint is on other CPUs.
 pub const BEND_LANES: usize = 8;
+
+/// Constraints projected side by side by the AVX-512 sweeps.
+pub const WIDE_BEND_LANES: usize = 16;
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
@@ -556,10 +596,10 @@ mod avx2 {
 
     /// Projects the packed constraints `range` of one colour, 8 at a time,
     /// on the padded displacements, accumulating into `lambda[range]`;
-    /// returns where it stopped (the last `len % 8` are left to the scalar
-    /// projection). `first`: the substep's first sweep, which forms the
-    /// position terms from the padded positions `position` (the later
-    /// sweeps reuse them).
+    /// returns where it stopped (the last `len % 8`, none in a packed
+    /// colour, would be left to the scalar projection). `first`: the
+    /// substep's first sweep, which forms the position terms from the
+    /// padded positions `position` (the later sweeps reuse them).
     ///
     /// # Safety
     /// The CPU must have AVX2, and `lanes` must have been packed for these
@@ -768,7 +808,8 @@ mod avx512 {
     }
 
     /// [`super::avx2::project_packed`], 16 at a time: returns where it
-    /// stopped (the last `len % 16` are left to the narrower paths).
+    /// stopped (the last `len % 16`, none in a packed colour, would be left
+    /// to the narrower path).
     ///
     /// # Safety
     /// The CPU must have AVX-512F, and `lanes` must have been packed for
