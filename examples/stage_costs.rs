@@ -36,6 +36,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // as cpu::step_robot_frame does: the packings held over the frames
         let _lanes = cpu::bend::FrameLanes::hold(&model, robot);
         let _chains = cpu::stretch::FrameChains::hold(&model, robot);
+        let _springs = cpu::springs::FrameSprings::hold(&model, robot);
         let calls = frames * substeps as u64;
         for s in 0..calls {
             let t_end = (step0 + s + 1) as f64 * h;

@@ -382,3 +382,47 @@ fn predict_gives_the_bits_of_the_scalar_formula() {
     }
     assert!(fixed > 100);
 }
+
+#[test]
+fn the_vector_springs_give_the_bits_of_one_spring_at_a_time() {
+    // where the CPU has AVX-512F the return springs are projected 16 per
+    // vector (packed by the stage, or held for a frame); against one
+    // spring after the other, on a crawling prototype's substep after the
+    // stages before the springs
+    if Width::widest() != Width::Avx512 {
+        eprintln!("no AVX-512 on this CPU: the springs run one at a time; nothing to compare");
+        return;
+    }
+    let (model, h, substeps, _) = bench_model(1).expect("bench model");
+    let mut sim = Simulation::new(model, h, substeps);
+    sim.run_for(0.3);
+    let model = sim.model.clone();
+    let robot = &model.robots[0];
+    let h = h as f32;
+    let run = |width: Width, held: bool| {
+        let mut state = sim.state.clone();
+        let mut control = sim.control.clone();
+        let mut views = cpu::robot_views(&model, &mut state, &mut control);
+        let view = &mut views[0];
+        let ctx = StageContext {
+            model: &model,
+            robot,
+            inv_mass: &model.inv_mass[robot.nodes()],
+            h,
+        };
+        for stage in SUBSTEP_STAGES.iter().take_while(|s| s.name != "springs") {
+            (stage.cpu)(&ctx, view);
+        }
+        let before = view.displacement.to_vec();
+        let _springs = held.then(|| cpu::springs::FrameSprings::hold(&model, robot));
+        cpu::springs::springs_with(&model, robot, view, ctx.inv_mass, h, width);
+        (before, view.displacement.to_vec())
+    };
+    let (before, scalar) = run(Width::Scalar, false);
+    let moved = before.iter().zip(&scalar).filter(|(a, b)| a != b).count();
+    assert!(moved > 100, "the springs moved only {moved} nodes");
+    for held in [false, true] {
+        let (_, wide) = run(Width::Avx512, held);
+        assert_eq!(bits(&wide), bits(&scalar), "held = {held}");
+    }
+}

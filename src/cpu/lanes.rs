@@ -308,6 +308,32 @@ pub mod avx512 {
         }
     }
 
+    /// The nodes `i` of a plain `[x, y, z]` array (offsets `3 node`) as
+    /// three 16-wide vectors: an 8-byte and a 4-byte load per node.
+    ///
+    /// # Safety
+    /// Every offset `i[l] + 2` must lie in the array.
+    #[inline(always)]
+    pub unsafe fn gather3(base: *const f32, i: &[usize; L]) -> [__m512; 3] {
+        let mut r = [_mm512_setzero_ps(); 4];
+        for q in 0..4 {
+            let mut v = _mm512_castps128_ps512(super::avx2::load_node(base, i[q]));
+            v = _mm512_insertf32x4::<1>(v, super::avx2::load_node(base, i[q + 4]));
+            v = _mm512_insertf32x4::<2>(v, super::avx2::load_node(base, i[q + 8]));
+            v = _mm512_insertf32x4::<3>(v, super::avx2::load_node(base, i[q + 12]));
+            r[q] = v;
+        }
+        let t0 = _mm512_unpacklo_ps(r[0], r[1]);
+        let t1 = _mm512_unpackhi_ps(r[0], r[1]);
+        let t2 = _mm512_unpacklo_ps(r[2], r[3]);
+        let t3 = _mm512_unpackhi_ps(r[2], r[3]);
+        [
+            _mm512_shuffle_ps::<0x44>(t0, t2),
+            _mm512_shuffle_ps::<0xEE>(t0, t2),
+            _mm512_shuffle_ps::<0x44>(t1, t3),
+        ]
+    }
+
     /// `a ^ b` bitwise (AVX-512F has no float xor of its own).
     ///
     /// # Safety

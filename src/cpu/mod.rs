@@ -293,6 +293,7 @@ pub fn step_robot_frame(
     // the bend constraints and strand chains packed once for the frame
     let _lanes = bend::FrameLanes::hold(model, robot);
     let _chains = stretch::FrameChains::hold(model, robot);
+    let _springs = springs::FrameSprings::hold(model, robot);
     for s in 0..substeps {
         let t_end = (step0 + s as u64 + 1) as f64 * h;
         contacts += substep(model, robot, view, t_end, hf);

@@ -492,8 +492,7 @@ mod avx2 {
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use super::{ChainGroup, WideScratch, WIDE_CHAIN_LANES as L};
-    use crate::cpu::lanes::avx2::load_node;
-    use crate::cpu::lanes::avx512::{gather4, scatter4, xor};
+    use crate::cpu::lanes::avx512::{gather3, gather4, scatter4, xor};
     use std::arch::x86_64::*;
 
     /// The float offsets `k i` of nodes `i`.
@@ -504,29 +503,6 @@ mod avx512 {
             o[l] = K * i[l] as usize;
         }
         o
-    }
-
-    /// The nodes `i` of a plain `[x, y, z]` array (offsets `3 node`) as
-    /// three 16-wide vectors: an 8-byte and a 4-byte load per node.
-    #[inline(always)]
-    unsafe fn gather3(base: *const f32, i: &[usize; L]) -> [__m512; 3] {
-        let mut r = [_mm512_setzero_ps(); 4];
-        for q in 0..4 {
-            let mut v = _mm512_castps128_ps512(load_node(base, i[q]));
-            v = _mm512_insertf32x4::<1>(v, load_node(base, i[q + 4]));
-            v = _mm512_insertf32x4::<2>(v, load_node(base, i[q + 8]));
-            v = _mm512_insertf32x4::<3>(v, load_node(base, i[q + 12]));
-            r[q] = v;
-        }
-        let t0 = _mm512_unpacklo_ps(r[0], r[1]);
-        let t1 = _mm512_unpackhi_ps(r[0], r[1]);
-        let t2 = _mm512_unpacklo_ps(r[2], r[3]);
-        let t3 = _mm512_unpackhi_ps(r[2], r[3]);
-        [
-            _mm512_shuffle_ps::<0x44>(t0, t2),
-            _mm512_shuffle_ps::<0xEE>(t0, t2),
-            _mm512_shuffle_ps::<0x44>(t1, t3),
-        ]
     }
 
     /// Solves the 16 chains of `group` on the padded displacements.
