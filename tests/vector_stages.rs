@@ -2,13 +2,21 @@
 //! bits, on a crawling prototype's substep.
 //!
 //! - The bend stage's sweeps (src/cpu/bend.rs: 8 constraints of a colour
-//!   at a time in AVX2 vectors) against projecting every constraint on its
-//!   own, with a lane whose sagitta is exactly zero (skipped) and a lane
-//!   with every node fixed and no compliance (skipped), whether the
-//!   packing is made by the stage itself or held for a frame.
+//!   at a time in AVX2 vectors, 16 in AVX-512 ones where the CPU has them)
+//!   against projecting every constraint on its own, with a lane whose
+//!   sagitta is exactly zero (skipped) and a lane with every node fixed
+//!   and no compliance (skipped), whether the packing is made by the stage
+//!   itself or held for a frame.
 //! - The strand-chain solve (src/cpu/stretch.rs: 8 chains in the lanes of
 //!   AVX2 vectors) against solving each chain on its own, with a
-//!   zero-length segment and a segment whose nodes are fixed.
+//!   zero-length segment and a segment whose nodes are fixed; the stretch
+//!   stage (16 or 8 chains per vector, a block it cannot pack by the
+//!   scalar lockstep) against every chain on its own.
+//! - The return springs in AVX-512 vectors, and predict in AVX2 vectors,
+//!   against the scalar code.
+//!
+//! A test of a width the CPU lacks says so on stderr and compares nothing
+//! for it.
 
 use braidworm::cpu::lanes::Width;
 use braidworm::cpu::stretch::{solve_chains, ChainScratch};
@@ -248,8 +256,9 @@ fn the_vector_chain_solve_gives_the_bits_of_one_chain_at_a_time() {
 
 #[test]
 fn the_stretch_stage_gives_the_bits_of_one_chain_at_a_time() {
-    // the stage solves blocks of 8 chains in vectors on a padded copy of
-    // the displacements (packed by the stage, or held for a frame), and a
+    // the stage solves blocks of 16 (AVX-512) or 8 (AVX2) chains in vectors
+    // on a padded copy of the displacements (packed by the stage, or held
+    // for a frame), and a
     // block it cannot pack (here: one chain made discontinuous) by the
     // scalar lockstep on the same padded copy; every chain solved on its
     // own, colour by colour, on the plain displacements, must give the
