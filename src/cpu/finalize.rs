@@ -18,6 +18,19 @@ pub fn finalize(robot: &RobotInfo, view: &mut RobotView, h: f32) {
     let p = view.position[..n].as_flattened_mut();
     let r = view.position_residual[..n].as_flattened_mut();
     let v = view.velocity[..n].as_flattened_mut();
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2
+        unsafe { advance_avx2(d, p, r, v, scale) };
+        return;
+    }
+    advance(d, p, r, v, scale);
+}
+
+/// `v = d scale`, and `p += d` with the residual carried (Kahan), component
+/// by component.
+#[inline(always)]
+fn advance(d: &[f32], p: &mut [f32], r: &mut [f32], v: &mut [f32], scale: f32) {
     for (((&d, p), r), v) in d
         .iter()
         .zip(p.iter_mut())
@@ -30,4 +43,15 @@ pub fn finalize(robot: &RobotInfo, view: &mut RobotView, h: f32) {
         *r = y - (next - *p);
         *p = next;
     }
+}
+
+/// [`advance`] compiled for AVX2: the same loop in 8-wide vectors (the
+/// same operations per lane; Rust never fuses a multiply and an add).
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn advance_avx2(d: &[f32], p: &mut [f32], r: &mut [f32], v: &mut [f32], scale: f32) {
+    advance(d, p, r, v, scale);
 }
