@@ -13,8 +13,9 @@
 //! is skipped (guarded): a straight triple whose rest sagitta is 0 is then
 //! satisfied. XPBD: `dlambda = -C / (w_b + (w_a + w_c) / 4 + compliance / h^2)`.
 //!
-//! On x86-64 with AVX2 the sweeps project 8 constraints of a colour per
-//! vector, with the scalar arithmetic's bits (docs/performance.md).
+//! On x86-64 the sweeps project 16 (AVX-512F) or 8 (AVX2) constraints of a
+//! colour per vector, on padded copies of the positions and displacements,
+//! with the scalar arithmetic's bits (docs/performance.md).
 //!
 //! (A form that also held the sagitta's direction against the surface
 //! normal, `s . n` with `n` from the crossing strand, was tried: with exact
@@ -329,7 +330,7 @@ impl Drop for FrameLanes<'_> {
     }
 }
 
-/// One robot's bend constraints in struct-of-arrays form, as the 8-wide
+/// One robot's bend constraints in struct-of-arrays form, as the vector
 /// sweeps read them: per constraint its three robot-local nodes, rest
 /// sagitta, compliance and the nodes' inverse masses, each in its own
 /// contiguous array.

@@ -19,9 +19,11 @@
 //! every segment sum to zero, so momentum is kept. Chains of one colour
 //! share no node and are solved independently (in parallel on the GPU);
 //! the colours (the two helix families of a braid) run one after the
-//! other, a block Gauss-Seidel across the families. On x86-64 with AVX2, 8
-//! chains of equal length are solved in the lanes of 8-wide vectors, with
-//! the scalar arithmetic's bits (docs/performance.md).
+//! other, a block Gauss-Seidel across the families. On x86-64, 16 (AVX-512F)
+//! or 8 (AVX2) chains of equal length are solved in the lanes of vectors,
+//! from a packing of the robot's chains held for the frame and on a padded
+//! copy of the displacements, with the scalar arithmetic's bits
+//! (docs/performance.md).
 
 use super::lanes::{pad, unpad, Width};
 use super::RobotView;
