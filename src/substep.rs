@@ -105,6 +105,9 @@ pub struct SubstepChoice {
     pub auto: bool,
     /// The stiffest modes the bound comes from.
     pub modes: StiffestModes,
+    /// The f32 precision floor, s ([`precision_floor`]; `None` without
+    /// gravity or strands): a finer substep loses gravity to round-off.
+    pub floor: Option<f64>,
     /// One line: the substep and where it comes from.
     pub reason: String,
 }
@@ -125,6 +128,15 @@ impl SubstepChoice {
     /// One warning line when an explicit substep is coarser than the
     /// rule's bound, naming the bound and the error to expect there.
     pub fn warning(&self) -> Option<String> {
+        if let Some(floor) = self.floor.filter(|&f| self.seconds < f) {
+            return Some(format!(
+                "warning: solver.substep = {:e} s is below the f32 precision floor {floor:.3e} s \
+                 (gravity's fall in one substep, g h^2, is smaller than the rounding of the \
+                 longest strand segment): light contacts then slip on round-off and the speed \
+                 drifts low (docs/physics.md \"The precision floor\")",
+                self.seconds
+            ));
+        }
         if self.auto || self.seconds <= self.bound * (1.0 + 1e-9) {
             return None;
         }
@@ -294,6 +306,28 @@ impl StiffestModes {
     }
 }
 
+/// The f32 precision floor of robot `robot`'s substep, s:
+/// `sqrt(L_max eps / (2 g))`, where gravity's fall in one substep,
+/// `g h^2`, equals the rounding of the longest strand segment's length
+/// `L_max` in f32 (half an ulp, `L_max eps / 2`, `eps` = 2^-23). Every
+/// constraint sees `|x_a - x_b|` rounded to that; below the floor the
+/// weight a node carries in one substep is smaller than the noise of its
+/// strands' corrections, friction loses the lightly loaded contacts to
+/// round-off, and the speed drifts low as the substep falls (measured on
+/// sma_1cm and on the prototype with one segment per bar, docs/physics.md
+/// "The precision floor"). `None` without gravity or strands.
+pub fn precision_floor(model: &Model, robot: &RobotInfo) -> Option<f64> {
+    let g = f64::from(Vec3::from(robot.params.gravity).length());
+    let nodes = robot.nodes();
+    let longest = model
+        .stretch
+        .iter()
+        .filter(|c| nodes.contains(&(c.a as usize)))
+        .map(|c| f64::from(c.rest_length))
+        .fold(0.0, f64::max);
+    (g > 0.0 && longest > 0.0).then(|| (longest * f64::from(f32::EPSILON) / (2.0 * g)).sqrt())
+}
+
 /// The rule's substep bound for one robot, s.
 pub fn bound(modes: &StiffestModes) -> f64 {
     let (omega, _) = modes.max();
@@ -319,11 +353,17 @@ pub fn choose(model: &Model, frame_dt: f64, explicit: Option<f64>) -> SubstepCho
         },
     );
     let h_bound = bound(&modes);
+    let floor = model
+        .robots
+        .iter()
+        .filter_map(|r| precision_floor(model, r))
+        .reduce(f64::max);
     let mut choice = SubstepChoice {
         seconds: h_bound,
         bound: h_bound,
         auto: explicit.is_none(),
         modes,
+        floor,
         reason: String::new(),
     };
     match explicit {

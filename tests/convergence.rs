@@ -28,11 +28,12 @@
 //! (−1.09 %), strain 0.04 %. Before the fix the continuous mesh converged
 //! slowly and monotonically (21.59, 21.26, 21.01 mm/s; tension 10 % low at
 //! auto) and four segments per bar was 2.5 % off: both were the sweeps'
-//! stiffening. Not here yet: `sma_1cm` (the hydrostat: 0.0946, 0.0914,
-//! 0.0915 mm/s at h, h/2, h/4 after a warm-up shared at h, 3.4 % off; from
-//! a warm-up at h/2, 0.0917 and 0.0879 mm/s at h/2 and h/4: its one-cycle
-//! speed scatters by about 4 % between nearby substeps) and one segment
-//! per bar's speed (below).
+//! stiffening. `sma_1cm` (the hydrostat) is checked over eight steady
+//! cycles at h and h/2 (its one-cycle speed scatters by about 4 % between
+//! nearby substeps, ±5 % from cycle to cycle): 0.093890, 0.094496 mm/s,
+//! −0.85 % (25 December 2026); below h/4 its finer runs drift low, which
+//! is round-off, not a smaller error (docs/physics.md "The precision
+//! floor"). Not here yet: one segment per bar's speed (below).
 
 mod support;
 
@@ -98,9 +99,14 @@ fn embedded(name: &str, overrides: &[(&str, &str)]) -> braidworm::scenario::Scen
 /// One warm-up cycle and one steady cycle of `name` (its wave period
 /// from the scenario).
 fn two_cycles(name: &str, overrides: &[(&str, &str)]) -> String {
+    cycles(name, overrides, 2)
+}
+
+/// `count` wave cycles of `name` (the first the warm-up), plus one frame.
+fn cycles(name: &str, overrides: &[(&str, &str)], count: u32) -> String {
     let s = embedded(name, overrides);
     let period = s.wave(s.body_length()).unwrap().period();
-    let frames = (2.0 * period / s.solver.frame_dt).ceil() + 1.0;
+    let frames = (f64::from(count) * period / s.solver.frame_dt).ceil() + 1.0;
     format!("{}", frames * s.solver.frame_dt)
 }
 
@@ -161,6 +167,37 @@ fn segmented_chain_is_converged_at_auto() {
     check("segmented_2d", &report);
 }
 
+/// The 1 cm hydrostat over eight steady cycles at h and h/2 (its
+/// per-cycle speed scatters by ±5 %, so one cycle cannot show 2 %): speed
+/// within 2 % of the second-order estimate, strain below 0.5 %, the
+/// frame-filtered peak hoop tension within 3 % from h to h/2. Its finer
+/// runs are no reference below h/4: from about its precision floor
+/// (2.48e-6 s, `substep::precision_floor`) down the speed drifts low
+/// whatever the fluid (docs/physics.md "The precision floor").
+#[test]
+fn hydrostat_is_converged_at_auto() {
+    let [(v1, strain1, t1), (v2, strain2, t2)] = half_step_runs("sma_1cm", &[], 8);
+    let estimate = v2 + (v2 - v1) / 3.0;
+    let error = v1 / estimate - 1.0;
+    let change = t2 / t1 - 1.0;
+    println!(
+        "sma_1cm: speed {v1} m/s, at h/2 {v2}; estimate {estimate}, error {:.2} %; strain \
+         {strain1}, {strain2}; peak tension {t1} N, {t2} N ({:.2} %)",
+        100.0 * error,
+        100.0 * change
+    );
+    assert!(
+        error.abs() <= 0.02,
+        "sma_1cm: error at auto {:.2} %",
+        100.0 * error
+    );
+    assert!(
+        strain1 < 0.005 && strain2 <= strain1,
+        "sma_1cm: strain {strain1}, {strain2}"
+    );
+    assert!(change.abs() <= 0.03, "sma_1cm: tension {t1} N, {t2} N");
+}
+
 #[test]
 fn water_main_is_converged_at_auto() {
     half_step_converged_at_auto("water_main", &[]);
@@ -176,7 +213,7 @@ fn hydraulic_is_converged_at_auto() {
 /// of the second-order estimate, the strain below 0.5 % at auto and not
 /// larger at h/2.
 fn half_step_converged_at_auto(name: &str, overrides: &[(&str, &str)]) {
-    let [(v1, strain1, _), (v2, strain2, _)] = half_step_runs(name, overrides);
+    let [(v1, strain1, _), (v2, strain2, _)] = half_step_runs(name, overrides, 1);
     let estimate = v2 + (v2 - v1) / 3.0;
     let error = v1 / estimate - 1.0;
     println!(
@@ -196,12 +233,13 @@ fn half_step_converged_at_auto(name: &str, overrides: &[(&str, &str)]) {
 
 /// Speed (m/s), largest strand strain and frame-filtered peak cable
 /// tension (N) of scenario `name` with `overrides` at the auto substep h
-/// and at h/2, one warm-up cycle (run once, at h) and one steady cycle.
-fn half_step_runs(name: &str, overrides: &[(&str, &str)]) -> [(f64, f64, f64); 2] {
+/// and at h/2, one warm-up cycle (run once, at h) and `steady` steady
+/// cycles.
+fn half_step_runs(name: &str, overrides: &[(&str, &str)], steady: u32) -> [(f64, f64, f64); 2] {
     let s = embedded(name, overrides);
     assert!(s.substep_choice().auto, "{name}: the auto substep");
     let h = s.substep();
-    let duration: f64 = two_cycles(name, overrides).parse().unwrap();
+    let duration: f64 = cycles(name, overrides, 1 + steady).parse().unwrap();
     let model = braidworm::builder::build_batch(&[s.robot_spec().unwrap()]);
     let mut warm = braidworm::sim::Simulation::new(model, h, s.substeps_per_frame());
     warm.threads = 1;
@@ -253,7 +291,7 @@ fn four_segments_per_bar_converged_at_auto() {
 #[test]
 fn one_segment_per_bar_tension_does_not_lock() {
     let [(v1, _, t1), (v2, _, t2)] =
-        half_step_runs("prototype", &[("geometry.segments_per_bar", "1")]);
+        half_step_runs("prototype", &[("geometry.segments_per_bar", "1")], 1);
     println!("one segment per bar: speed {v1} m/s, at h/2 {v2}");
     let change = t2 / t1 - 1.0;
     println!(

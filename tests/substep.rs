@@ -211,3 +211,102 @@ fn longitudinal_cables_lower_the_cap() {
         cabled.reason
     );
 }
+
+/// The f32 precision floor (`substep::precision_floor`, docs/physics.md
+/// "The precision floor"): `sqrt(L_max eps / (2 g))` from the longest
+/// strand segment, none without gravity; an explicit substep below it
+/// warns, the rule's own substeps lie above it.
+#[test]
+fn a_substep_below_the_precision_floor_warns() {
+    let with = |keys: &[(&str, &str)]| {
+        let text = braidworm::scenario::EMBEDDED
+            .iter()
+            .find(|(n, _)| *n == "sma_1cm")
+            .unwrap()
+            .1;
+        let keys: Vec<(String, String)> = keys
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        Scenario::from_toml_with_overrides(text, "sma_1cm", &keys).unwrap()
+    };
+    let auto = with(&[]);
+    let choice = auto.substep_choice();
+    let model = model_of(&auto);
+    let longest = model
+        .stretch
+        .iter()
+        .map(|c| f64::from(c.rest_length))
+        .fold(0.0, f64::max);
+    // the 1 cm worm's bars, two segments each: about 1.011 mm
+    assert!((longest - 1.0111e-3).abs() < 1e-6, "{longest}");
+    let floor = choice.floor.expect("a floor under gravity");
+    let expected = (longest * 2f64.powi(-23) / (2.0 * 9.81)).sqrt();
+    assert!((floor / expected - 1.0).abs() < 1e-6, "{floor} {expected}");
+    assert!((floor - 2.479e-6).abs() < 0.001e-6, "{floor}");
+    assert!(choice.seconds > floor && choice.warning().is_none());
+
+    let fine = with(&[("solver.substep", "1e-6")]).substep_choice();
+    let warning = fine.warning().expect("a warning below the floor");
+    assert!(
+        warning.contains("precision floor") && warning.contains(&format!("{floor:.3e}")),
+        "{warning}"
+    );
+    assert!(with(&[("solver.substep", "5e-6")])
+        .substep_choice()
+        .warning()
+        .is_none());
+    assert_eq!(
+        with(&[("ground.gravity", "0")]).substep_choice().floor,
+        None
+    );
+
+    // every shipped scenario's auto substep, and its h/4, lie above its floor
+    for (name, text) in braidworm::scenario::EMBEDDED {
+        let s = Scenario::from_toml_with_overrides(text, name, &[]).unwrap();
+        let c = s.substep_choice();
+        if let Some(floor) = c.floor {
+            assert!(
+                c.seconds / 4.0 > floor,
+                "{name}: h/4 {:e} below {floor:e}",
+                c.seconds / 4.0
+            );
+        }
+    }
+}
+
+/// `braidworm converge` warns when its h/4 run lies below the precision
+/// floor and records the floor in its JSON: the planar chain (floor
+/// 2.09e-5 s from its 72 mm segments) from 5e-5 s, whose h/4 is 1.25e-5 s.
+#[test]
+fn converge_warns_below_the_precision_floor() {
+    let dir = temp_dir("substep-floor");
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("converge.json");
+    let out = run(braidworm()
+        .args([
+            "converge",
+            "segmented_2d",
+            "--backend",
+            "cpu",
+            "--set",
+            "solver.substep=5e-5",
+            "--set",
+            "solver.warmup_cycles=0",
+            "--duration",
+            "4.82",
+            "--json",
+        ])
+        .arg(&json));
+    let warnings: Vec<&str> = out
+        .stderr
+        .lines()
+        .filter(|l| l.contains("precision floor"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{}", out.stderr);
+    assert!(warnings[0].contains("h/4 = 1.25e-5 s"), "{}", warnings[0]);
+    let report = read_json(&json);
+    let floor = report["precision_floor_s"].as_f64().unwrap();
+    assert!((floor - 2.094e-5).abs() < 0.001e-5, "{floor}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

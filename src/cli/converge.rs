@@ -74,6 +74,9 @@ struct Report {
     /// Simulated time run once at h and shared by the three runs, s (0
     /// without `--shared-warmup`).
     shared_warmup_s: f64,
+    /// The f32 precision floor of the substep, s (`substep::precision_floor`;
+    /// null without gravity): runs below it carry round-off.
+    precision_floor_s: Option<f64>,
     backend: &'static str,
     figures: Vec<Figure>,
 }
@@ -212,6 +215,14 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
     if let Some(warning) = choice.warning() {
         eprintln!("{warning}");
     }
+    if let Some(floor) = choice.floor.filter(|&f| h / 4.0 < f) {
+        eprintln!(
+            "warning: h/4 = {:e} s is below the f32 precision floor {floor:.3e} s: what the finer \
+             runs change there includes round-off (light contacts slip on it and the speed drifts \
+             low), not only a smaller discretisation error (docs/physics.md \"The precision floor\")",
+            h / 4.0
+        );
+    }
     let scenarios: Vec<Scenario> = (0..3)
         .map(|k| {
             let mut s = base.clone();
@@ -310,6 +321,7 @@ pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
             substeps_s: [h, h / 2.0, h / 4.0],
             duration_s: base.solver.duration,
             shared_warmup_s: shared,
+            precision_floor_s: choice.floor,
             backend: device.backend_name(),
             figures,
         };
