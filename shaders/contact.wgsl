@@ -1,4 +1,4 @@
-// contact.wgsl: stage 7, mirrors src/cpu/contact.rs.
+// contact.wgsl: stage 8, mirrors src/cpu/contact.rs.
 // Ground plane z = 0, contact radius r: a node with z < r is pushed to
 // z = r; with the penetration p = r - z and the tangential motion of this
 // substep dt (the displacement's x, y), static friction cancels dt when

@@ -142,20 +142,82 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
     } else {
         report.activation = 0.0;
     }
-    // Frame accumulators (metrics::FrameSample::accumulate_substep).
-    if is_finite_f32(report.tension) {
+    if robot.strand_passes == 0u {
+        account_hoop(&report);
+    }
+    hoop_frames[k] = report;
+}
+
+/// Adds the substep's tension and work to the frame accumulators of
+/// `report` (metrics::reduce::accumulate_hoop): after the hoops, or after
+/// the strand passes that project them again (shaders/repass.wgsl).
+fn account_hoop(report: ptr<function, HoopFrame>) {
+    if is_finite_f32((*report).tension) {
         // metrics::peak_by_magnitude: a push's peak is its most negative
-        if abs(report.tension) > abs(report.peak_tension) {
-            report.peak_tension = report.tension;
+        if abs((*report).tension) > abs((*report).peak_tension) {
+            (*report).peak_tension = (*report).tension;
         }
-        report.tension_sum = report.tension_sum + report.tension;
-        let work = max(report.tension * report.shortening, 0.0);
+        (*report).tension_sum = (*report).tension_sum + (*report).tension;
+        let work = max((*report).tension * (*report).shortening, 0.0);
         if is_finite_f32(work) {
             // Kahan summation over the frame's substeps.
-            let y = work - report.work_compensation;
-            let sum = opaque(report.work + y);
-            report.work_compensation = opaque(sum - report.work) - y;
-            report.work = sum;
+            let y = work - (*report).work_compensation;
+            let sum = opaque((*report).work + y);
+            (*report).work_compensation = opaque(sum - (*report).work) - y;
+            (*report).work = sum;
+        }
+    }
+}
+
+/// Projects hoop `k` again against the target its first projection this
+/// substep recorded (cpu::hoops::hoops_again): a taut hoop's tension is
+/// added to the substep's; its shortening stays.
+fn reproject_hoop(robot: RobotTable, k: u32, h: f32) {
+    let hoop = hoops[k];
+    var report = hoop_frames[k];
+    let closed = (hoop.flags & HOOP_CLOSED) != 0u;
+    let cable = (hoop.flags & HOOP_CABLE) != 0u;
+    if (hoop.flags & HOOP_FAILED) == 0u {
+        let target_length = report.target_length;
+        let n = hoop.path_len;
+        var edge_count = n - 1u;
+        if closed {
+            edge_count = n;
+        }
+        var unit: array<vec3<f32>, MAX_HOOP_PATH>;
+        var perimeter = 0.0;
+        for (var e = 0u; e < edge_count; e++) {
+            let a = node_lists[hoop.path_start + e];
+            let b = node_lists[hoop.path_start + (e + 1u) % n];
+            let d = relative(b, a);
+            let l = vec_length(d);
+            perimeter += l;
+            if l > 1e-12 {
+                unit[e] = d / l;
+            } else {
+                unit[e] = vec3<f32>(0.0);
+            }
+        }
+        let violation = perimeter - target_length;
+        var taut = violation > 0.0;
+        if (robot.flags & ROBOT_PUSH) != 0u && !cable {
+            taut = violation < 0.0;
+        }
+        if taut && is_finite_f32(violation) {
+            var denominator = 0.0;
+            for (var j = 0u; j < n; j++) {
+                let g = hoop_gradient(j, n, closed, &unit);
+                denominator += inv_mass(node_lists[hoop.path_start + j]) * length_squared(g);
+            }
+            if denominator > 0.0 {
+                let dlambda = -violation / (denominator + hoop.compliance / (h * h));
+                for (var j = 0u; j < n; j++) {
+                    let i = node_lists[hoop.path_start + j];
+                    let g = hoop_gradient(j, n, closed, &unit);
+                    set_displacement(i, displacement(i) + g * (inv_mass(i) * dlambda));
+                }
+                report.tension = report.tension + -dlambda / (h * h);
+            }
         }
     }
     hoop_frames[k] = report;

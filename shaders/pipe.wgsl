@@ -1,4 +1,4 @@
-// pipe.wgsl: stage 9, mirrors src/cpu/pipe.rs.
+// pipe.wgsl: stage 10, mirrors src/cpu/pipe.rs.
 // The inside of a straight pipe along x, radius R around the axis
 // (y_a, z_a): a node of contact radius r farther than R - r from the axis
 // is moved back along the outward normal n by the penetration p; its

@@ -1,4 +1,4 @@
-// volume.wgsl: stage 6, mirrors src/cpu/volume.rs.
+// volume.wgsl: stage 7, mirrors src/cpu/volume.rs.
 // The hydrostatic skeleton: per chamber (rings a..=b of crossings) the
 // enclosed volume V = sum_i (A_i + A_{i+1}) / 2 * D_i (ring cross-section
 // areas A_i, shoelace in y-z relative to the ring's first node; mean axial

@@ -796,6 +796,7 @@ pub fn default_params(wave: TravellingWave, c_max_ratio: f64) -> RobotParams {
         hoop_response_time: 0.0,
         damping: 0.0,
         bend_iterations: 1,
+        strand_passes: 0,
         ground_drag: 0.0,
         actuation_ramp: 0.0,
         control: crate::controller::ControlParams::default(),

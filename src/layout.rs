@@ -490,8 +490,9 @@ shared_struct! {
         /// of the robot's `hoop_count` actuators, each projected as a
         /// colour of its own after the hoops (shaders/hoops.wgsl).
         pub cable_count: u32,
-        /// Padding.
-        pub _pad_cables: u32,
+        /// Strand solves and hoop projections again after the hoops, per
+        /// substep (`solver.strand_passes`; shaders/repass.wgsl).
+        pub strand_passes: u32,
         /// Padding (WGSL rounds the struct up to 16 bytes).
         pub _pad_cables2: [u32; 2],
     }

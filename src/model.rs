@@ -123,6 +123,9 @@ pub struct RobotParams {
     /// bending as stiff as the step (`omega h ~ 1`) is under-resolved by one
     /// sweep (docs/physics.md, "Bending: more sweeps").
     pub bend_iterations: u32,
+    /// Strand solves and hoop projections again after the hoops, per
+    /// substep (`solver.strand_passes`, [`crate::cpu::repass`]; 0 = none).
+    pub strand_passes: u32,
     /// Viscous drag rate of the ground on a node touching it, 1/s: a
     /// tangential force `-m b v_t` (a wet or muddy substrate); 0 = none
     /// ([`crate::cpu::drag`]).

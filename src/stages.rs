@@ -337,6 +337,31 @@ pub const SUBSTEP_STAGES: &[StageDesc] = &[
         wgsl_enabled: None,
     },
     StageDesc {
+        name: "repass",
+        summary: "solver.strand_passes times: the strand chains again, then the hoops again (tensions summed)",
+        pass: Pass::Colours,
+        cpu: |c, v| {
+            cpu::repass::repass(c.model, c.robot, v, c.inv_mass, c.h);
+            0
+        },
+        wgsl: include_str!("../shaders/repass.wgsl"),
+        reads: &[
+            Buffer::Nodes,
+            Buffer::Distance,
+            Buffer::Colours,
+            Buffer::Hoops,
+            Buffer::NodeLists,
+            Buffer::HoopFrames,
+        ],
+        writes: &[Buffer::Nodes, Buffer::ChainScratch, Buffer::HoopFrames],
+        colour_sets: |_, r| match r.params.strand_passes as usize {
+            0 => 0,
+            passes => passes * (r.chain_colours.len() + Model::hoop_colour_sets(r).len()) + 1,
+        },
+        loop_cost: |m, r| r.params.strand_passes as u64 * (chain_cost(m, r) + hoop_cost(m, r)),
+        wgsl_enabled: None,
+    },
+    StageDesc {
         name: "volume",
         summary: "hydrostatic chambers, C = V - V0 (even then odd chambers)",
         pass: Pass::Colours,

@@ -300,3 +300,31 @@ fn one_segment_per_bar_tension_does_not_lock() {
     );
     assert!(change.abs() <= 0.08, "tension {t1} N, {t2} N at h/2");
 }
+
+/// One strand solve and hoop projection more after the hoops
+/// (`solver.strand_passes = 1`, src/cpu/repass.rs) gives the strands back
+/// the stroke the rigid cables pulled out of them: one segment per bar's
+/// frame-filtered peak tension over three steady cycles then changes by
+/// at most 3 % from the 1e-4 s cap to half of it. Measured 25 December
+/// 2026 without a shared warm-up: 20.62 and 20.45 N (−0.8 %; without the
+/// pass 19.72 and 20.50 N, −3.8 % the other way), strand strain 0.11 %
+/// at 1e-4 s instead of 0.29 %.
+#[test]
+fn one_segment_per_bar_tension_converges_with_a_strand_pass() {
+    let [(v1, strain1, t1), (v2, strain2, t2)] = half_step_runs(
+        "prototype",
+        &[
+            ("geometry.segments_per_bar", "1"),
+            ("solver.strand_passes", "1"),
+        ],
+        3,
+    );
+    let change = t2 / t1 - 1.0;
+    println!(
+        "one segment per bar, one strand pass: speed {v1} m/s, at h/2 {v2}; peak cable tension \
+         {t1} N, at h/2 {t2} N ({:.2} %); strain {strain1}, {strain2}",
+        100.0 * change
+    );
+    assert!(change.abs() <= 0.03, "tension {t1} N, {t2} N at h/2");
+    assert!(strain1 < 0.002, "strain {strain1} at h");
+}

@@ -34,14 +34,10 @@ fn run_for(scenario: &str, backend: &str, out: &Path, duration: &str, sets: &[&s
     support::cli::run_args(&args).ok();
 }
 
-fn run(scenario: &str, backend: &str, out: &Path) {
-    run_for(
-        scenario,
-        backend,
-        out,
-        "0.26",
-        &["actuation.wave_speed=1.2"],
-    );
+fn run(scenario: &str, backend: &str, out: &Path, extra: &[&str]) {
+    let mut sets = vec!["actuation.wave_speed=1.2"];
+    sets.extend_from_slice(extra);
+    run_for(scenario, backend, out, "0.26", &sets);
 }
 
 /// The first line where two files differ, for the failure message.
@@ -68,6 +64,11 @@ fn summary_without_run_facts(path: &Path) -> serde_json::Value {
 }
 
 fn bitwise(scenario: &str) {
+    bitwise_with(scenario, &[]);
+}
+
+/// [`bitwise`] with `extra` `--set` keys.
+fn bitwise_with(scenario: &str, extra: &[&str]) {
     let Some(pair) = support::gpu::gpu() else {
         return;
     };
@@ -77,8 +78,8 @@ fn bitwise(scenario: &str) {
     );
     let cpu = support::files::temp_dir(&format!("parity-{scenario}-cpu"));
     let gpu = support::files::temp_dir(&format!("parity-{scenario}-gpu"));
-    run(&path, "cpu", &cpu);
-    run(&path, "gpu", &gpu);
+    run(&path, "cpu", &cpu, extra);
+    run(&path, "gpu", &gpu, extra);
     let a = std::fs::read(cpu.join("timeseries.csv")).unwrap_or_default();
     let b = std::fs::read(gpu.join("timeseries.csv")).unwrap_or_default();
     assert!(a.len() > 1000, "{scenario}: timeseries.csv is too short");
@@ -162,4 +163,15 @@ fn prototype_timeseries_is_bitwise_identical_on_cpu_and_gpu() {
 #[test]
 fn continuous_timeseries_is_bitwise_identical_on_cpu_and_gpu() {
     bitwise("continuous");
+}
+
+/// The strand passes after the hoops (`solver.strand_passes`,
+/// shaders/repass.wgsl): the one-segment-per-bar prototype with one pass,
+/// its hoop tensions (summed over the passes) and work included.
+#[test]
+fn strand_passes_are_bitwise_identical_on_cpu_and_gpu() {
+    bitwise_with(
+        "prototype",
+        &["geometry.segments_per_bar=1", "solver.strand_passes=1"],
+    );
 }

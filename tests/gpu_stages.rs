@@ -212,6 +212,9 @@ fn concepts_model() -> Model {
         ("ground.mu_static_lateral", "0.4"),
         ("ground.mu_kinetic_lateral", "0.3"),
         ("actuation.response_time", "0.2"),
+        // the strand passes after the hoops (src/cpu/repass.rs): one here,
+        // two on the push-mode hydrostat
+        ("solver.strand_passes", "1"),
     ]));
     let b = model_of(&continuous(&[
         ("geometry.strands_per_family", "10"),
@@ -223,6 +226,7 @@ fn concepts_model() -> Model {
         ("material.ring_spring_stiffness", "50.0"),
         ("ground.mu_static_backward", "1.6"),
         ("ground.mu_kinetic_backward", "1.2"),
+        ("solver.strand_passes", "2"),
     ]));
     Model::batch(&[a, b])
 }

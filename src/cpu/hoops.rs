@@ -101,6 +101,31 @@ fn gradient(j: usize, n: usize, closed: bool, unit: &[Vec3; MAX_HOOP_PATH]) -> V
 /// Projects every hoop of one robot once against the targets in
 /// `view.hoop_target`, recording tension and shortening in the view.
 pub fn hoops(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &[f32], h: f32) {
+    project(model, robot, view, inv_mass, h, false);
+}
+
+/// [`hoops`] again, after another strand solve (`solver.strand_passes`,
+/// [`super::repass`]): a taut hoop's tension this pass is added to the
+/// substep's (`t_first + t_again`); the shortening (the cam's pull, for the
+/// work) stays what the first pass recorded.
+pub fn hoops_again(
+    model: &Model,
+    robot: &RobotInfo,
+    view: &mut RobotView,
+    inv_mass: &[f32],
+    h: f32,
+) {
+    project(model, robot, view, inv_mass, h, true);
+}
+
+fn project(
+    model: &Model,
+    robot: &RobotInfo,
+    view: &mut RobotView,
+    inv_mass: &[f32],
+    h: f32,
+    again: bool,
+) {
     let base = robot.robot_node_start;
     let push = robot.params.hoop_mode == HoopMode::Push;
     let mut unit = [Vec3::ZERO; MAX_HOOP_PATH];
@@ -118,8 +143,10 @@ pub fn hoops(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &
         .chain(rings..count);
     for local in order {
         let k = robot.hoops.start as usize + local;
-        view.hoop_tension[local] = 0.0;
-        view.hoop_shortening[local] = 0.0;
+        if !again {
+            view.hoop_tension[local] = 0.0;
+            view.hoop_shortening[local] = 0.0;
+        }
         let hoop = &model.hoops[k];
         let path =
             &model.hoop_nodes[hoop.path_start as usize..(hoop.path_start + hoop.path_len) as usize];
@@ -157,10 +184,17 @@ pub fn hoops(model: &Model, robot: &RobotInfo, view: &mut RobotView, inv_mass: &
             let d = Vec3::from_array(view.displacement[i]) + g * (inv_mass[i] * dlambda);
             view.displacement[i] = d.to_array();
         }
-        view.hoop_tension[local] = -dlambda / (h * h);
+        let tension = -dlambda / (h * h);
+        view.hoop_tension[local] = if again {
+            view.hoop_tension[local] + tension
+        } else {
+            tension
+        };
         // The cam pulls the cable in by the change of its target; the
         // tension does work only then (not on the substep's own jitter).
-        let pulled = view.hoop_prev_target[local] - view.hoop_target[local];
-        view.hoop_shortening[local] = if pulled.is_finite() { pulled } else { 0.0 };
+        if !again {
+            let pulled = view.hoop_prev_target[local] - view.hoop_target[local];
+            view.hoop_shortening[local] = if pulled.is_finite() { pulled } else { 0.0 };
+        }
     }
 }

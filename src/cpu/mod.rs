@@ -29,6 +29,7 @@ pub mod hoops;
 pub mod lanes;
 pub mod pipe;
 pub mod predict;
+pub mod repass;
 pub mod springs;
 pub mod stretch;
 pub mod volume;

@@ -336,7 +336,7 @@ impl PackedBatch {
                 // the CPU forms the step from the f32 substep it steps with
                 stroke_step: stroke_step(params.control.min_stroke_time, h as f32 as f64),
                 cable_count: robot.cable_count() as u32,
-                _pad_cables: 0,
+                strand_passes: params.strand_passes,
                 _pad_cables2: [0; 2],
             });
         }

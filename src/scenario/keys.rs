@@ -646,6 +646,16 @@ pub static KEYS: &[Entry] = &[
         |s| Some(s.solver.bend_iterations as f64),
     ),
     row(
+        "solver.strand_passes",
+        "-",
+        Schema,
+        Int(Range::closed(0.0, 4.0)),
+        "strand solves and hoop projections again after the hoops, per substep: the rigid \
+         cables move strand nodes after the strands' solve, and at a coarse step the stroke \
+         the strands take up is missing from the cables' pull (docs/physics.md)",
+        |s| Some(s.solver.strand_passes as f64),
+    ),
+    row(
         "solver.actuation_ramp_cycles",
         "cycles",
         Schema,

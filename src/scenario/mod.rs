@@ -367,6 +367,7 @@ impl Scenario {
                 hoop_response_time: a.response_time,
                 damping: self.solver.damping as f32,
                 bend_iterations: self.solver.bend_iterations,
+                strand_passes: self.solver.strand_passes,
                 ground_drag: gr.viscous_drag as f32,
                 actuation_ramp: self.solver.actuation_ramp_cycles
                     * self.wave(self.body_length())?.period(),

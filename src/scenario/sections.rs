@@ -431,6 +431,10 @@ pub struct Solver {
     /// Gauss-Seidel sweeps of the bend constraints per substep.
     #[serde(default = "d_bend_iterations")]
     pub bend_iterations: u32,
+    /// Strand solves and hoop projections again after the hoops, per
+    /// substep (0 = none).
+    #[serde(default)]
+    pub strand_passes: u32,
 }
 
 fn d_bend_iterations() -> u32 {
@@ -461,6 +465,7 @@ impl Default for Solver {
             damping: 0.0,
             actuation_ramp_cycles: d_ramp(),
             bend_iterations: d_bend_iterations(),
+            strand_passes: 0,
         }
     }
 }
