@@ -145,6 +145,10 @@ pub struct RobotSpec {
     pub hoop_stiffness: f64,
     /// Ground, gravity, wave.
     pub params: RobotParams,
+    /// `solver.strand_passes = "auto"`: the builder sets
+    /// `params.strand_passes` from the built mesh
+    /// ([`crate::substep::auto_strand_passes`]).
+    pub auto_strand_passes: bool,
 }
 
 /// Bending stiffness `E I` of a strand (round section), N m^2.
@@ -700,7 +704,7 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
         rings,
         planar,
     };
-    Model {
+    let mut model = Model {
         robots: vec![robot],
         rest_position: rest_array,
         inv_mass: sketch
@@ -715,7 +719,12 @@ pub fn build_robot(spec: &RobotSpec) -> Model {
         hoops: hoop_list,
         hoop_nodes,
         chambers,
+    };
+    if spec.auto_strand_passes {
+        let passes = crate::substep::auto_strand_passes(&model, &model.robots[0]);
+        model.robots[0].params.strand_passes = passes;
     }
+    model
 }
 
 /// Splits the rings into `spec.chambers` runs of (nearly) equal length;

@@ -17,6 +17,11 @@
 //! docs for the figures). The frame must hold a whole number of substeps,
 //! so the chosen `h` is `frame_dt / ceil(frame_dt / h_bound)`.
 //!
+//! Where the bound is the cap, `solver.strand_passes = "auto"` adds one
+//! strand solve and hoop projection after the hoops
+//! ([`auto_strand_passes`], src/cpu/repass.rs): there the rigid cables'
+//! pull after the strands' solve sets the error, not bending.
+//!
 //! A longitudinal cable (`control.cables`) is rigid: pulling at full
 //! stroke it leaves the most strain of the rigid sets, so a robot with
 //! cables has its own cap, [`MAX_AUTO_SUBSTEP_CABLES`].
@@ -328,6 +333,36 @@ pub fn precision_floor(model: &Model, robot: &RobotInfo) -> Option<f64> {
     (g > 0.0 && longest > 0.0).then(|| (longest * f64::from(f32::EPSILON) / (2.0 * g)).sqrt())
 }
 
+/// `solver.strand_passes = "auto"` for robot `robot` of `model`: one
+/// pass ([`crate::cpu::repass`]) where its auto substep is the cap
+/// [`MAX_AUTO_SUBSTEP`] (a mesh soft enough that bending does not set the
+/// step: there the rigid cables' pull after the strands' solve, not
+/// bending, sets the error: one segment per bar's peak tension is 3.8 %
+/// low at 1e-4 s without it, 0.5 % with it, docs/physics.md "Choosing the
+/// substep"), else none. It depends on the mesh only, not on the substep
+/// a run uses, so that `converge`'s finer runs solve the same stages.
+/// Robots with longitudinal cables have their own, smaller cap and no
+/// pass; a robot without hoops has nothing to pass again.
+pub fn auto_strand_passes(model: &Model, robot: &RobotInfo) -> u32 {
+    let modes = stiffest_modes(model, robot);
+    let hoops = robot.hoops.end > robot.hoops.start;
+    if hoops && modes.cables == 0 && bound(&modes) >= MAX_AUTO_SUBSTEP {
+        1
+    } else {
+        0
+    }
+}
+
+/// `"; N strand pass(es) after the hoops"` where a robot of `model` has
+/// any (`solver.strand_passes`), else nothing.
+fn passes_text(model: &Model) -> String {
+    match model.robots.iter().map(|r| r.params.strand_passes).max() {
+        Some(1) => "; one strand pass after the hoops".to_string(),
+        Some(n) if n > 1 => format!("; {n} strand passes after the hoops"),
+        _ => String::new(),
+    }
+}
+
 /// The rule's substep bound for one robot, s.
 pub fn bound(modes: &StiffestModes) -> f64 {
     let (omega, _) = modes.max();
@@ -370,16 +405,18 @@ pub fn choose(model: &Model, frame_dt: f64, explicit: Option<f64>) -> SubstepCho
         Some(h) => {
             choice.seconds = h;
             choice.reason = format!(
-                "substep {h:e} s (set in the scenario; the accuracy bound is {h_bound:.3e} s)"
+                "substep {h:e} s (set in the scenario; the accuracy bound is {h_bound:.3e} s{})",
+                passes_text(model)
             );
         }
         None => {
             let per_frame = (frame_dt / h_bound * (1.0 - 1e-12)).ceil().max(1.0);
             choice.seconds = frame_dt / per_frame;
             choice.reason = format!(
-                "substep {:.4e} s = frame_dt / {per_frame} (auto: {})",
+                "substep {:.4e} s = frame_dt / {per_frame} (auto: {}{})",
                 choice.seconds,
-                choice.modes_text()
+                choice.modes_text(),
+                passes_text(model)
             );
         }
     }

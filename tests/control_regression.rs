@@ -20,7 +20,10 @@
 //! `timeseries.csv` byte for byte (prototype, continuous, water_main, 4.5 s,
 //! `--set solver.bend_iterations=1`). The record now holds the bits of
 //! that solver; the messages still name the base commit of the control
-//! change.
+//! change. Re-recorded on 25 December 2026, when `solver.strand_passes =
+//! "auto"` gave the planar chain (at the 1e-4 s cap) one strand pass after
+//! the hoops (src/cpu/repass.rs): its bits changed; the prototype's and
+//! the continuous mesh's did not (their summaries gained the key's echo).
 
 mod support;
 

@@ -162,7 +162,11 @@ fn segmented_chain_is_converged_at_auto() {
     // its shipped duration (one warm-up and three steady cycles of 4.8 s):
     // the planar chain is cheap, and over one cycle its speed scatters by
     // 2 % between h, h/2 and h/4 (17.36, 17.24, 17.01 mm/s; over three:
-    // 17.19, 17.15, 17.14, observed order 3.8)
+    // 17.19, 17.15, 17.14, observed order 3.8; before the bend fix). At
+    // the 1e-4 s cap it runs with one strand pass ("auto"): 16.42, 16.26,
+    // 16.40 mm/s, +0.13 % from the h/4 value, peak tension 21.29, 21.50,
+    // 21.15 N (25 December 2026, `braidworm converge segmented_2d
+    // --backend cpu --shared-warmup`)
     let report = converge("segmented_2d", &[]);
     check("segmented_2d", &report);
 }
@@ -279,46 +283,29 @@ fn four_segments_per_bar_converged_at_auto() {
 }
 
 /// One segment per bar locked before (its one-substep tension grew like
-/// 1/h, issue 13): its frame-filtered peak cable tension does not grow as
-/// the substep halves from the auto substep (the 1e-4 s cap), within 8 %
-/// (a growth like 1/h would double it). Measured 24 December 2026: 19.24 N
-/// at 1e-4 s, 20.35 N at 5e-5 s (+5.75 %: not the 3 % issue 13 asks); from
-/// a warm-up at 5e-5 s, 19.66, 20.41, 19.28 N at 5e-5, 2.5e-5, 1.25e-5 s,
-/// a scatter of ±3 % without a trend. Its speed is not within 2 % at the
-/// cap either (18.44 against 19.22 mm/s at h/2; from the 5e-5 s warm-up
-/// 20.04, 18.78, 18.52 mm/s): this coarse, soft mesh's stick-slip gait
-/// scatters between substeps (docs/physics.md "Choosing the substep").
+/// 1/h, issue 13), then, unlocked, still lost 3.8 % of its peak tension at
+/// the 1e-4 s cap: the rigid cables, projected after the strands' solve,
+/// pull strand nodes the strands no longer hold. At the cap "auto" adds one
+/// strand solve and hoop projection after the hoops (`solver.strand_passes`,
+/// src/cpu/repass.rs, src/substep.rs `auto_strand_passes`), and the
+/// frame-filtered peak tension over three steady cycles changes by at most
+/// 3 % from the auto substep to half of it. Measured 25 December 2026,
+/// after a warm-up shared at h: 20.62 and 20.72 N (+0.48 %), strand strain
+/// 0.11 % at h; with `solver.strand_passes = 0` 19.24 and 20.35 N over one
+/// cycle (+5.75 %; over three without a shared warm-up 19.72 and 20.50 N).
+/// Its speed is not within 2 % (18.63 against 19.04 mm/s at h/2): this
+/// coarse, soft mesh's stick-slip gait scatters between substeps
+/// (docs/physics.md "Choosing the substep").
 #[test]
-fn one_segment_per_bar_tension_does_not_lock() {
-    let [(v1, _, t1), (v2, _, t2)] =
-        half_step_runs("prototype", &[("geometry.segments_per_bar", "1")], 1);
-    println!("one segment per bar: speed {v1} m/s, at h/2 {v2}");
-    let change = t2 / t1 - 1.0;
-    println!(
-        "one segment per bar: peak cable tension {t1} N, at h/2 {t2} N ({:.2} %)",
-        100.0 * change
+fn one_segment_per_bar_tension_converges_at_auto() {
+    let s = embedded("prototype", &[("geometry.segments_per_bar", "1")]);
+    let model = braidworm::builder::build_batch(&[s.robot_spec().unwrap()]);
+    assert_eq!(
+        model.robots[0].params.strand_passes, 1,
+        "auto: one pass at the cap"
     );
-    assert!(change.abs() <= 0.08, "tension {t1} N, {t2} N at h/2");
-}
-
-/// One strand solve and hoop projection more after the hoops
-/// (`solver.strand_passes = 1`, src/cpu/repass.rs) gives the strands back
-/// the stroke the rigid cables pulled out of them: one segment per bar's
-/// frame-filtered peak tension over three steady cycles then changes by
-/// at most 3 % from the 1e-4 s cap to half of it. Measured 25 December
-/// 2026 without a shared warm-up: 20.62 and 20.45 N (−0.8 %; without the
-/// pass 19.72 and 20.50 N, −3.8 % the other way), strand strain 0.11 %
-/// at 1e-4 s instead of 0.29 %.
-#[test]
-fn one_segment_per_bar_tension_converges_with_a_strand_pass() {
-    let [(v1, strain1, t1), (v2, strain2, t2)] = half_step_runs(
-        "prototype",
-        &[
-            ("geometry.segments_per_bar", "1"),
-            ("solver.strand_passes", "1"),
-        ],
-        3,
-    );
+    let [(v1, strain1, t1), (v2, strain2, t2)] =
+        half_step_runs("prototype", &[("geometry.segments_per_bar", "1")], 3);
     let change = t2 / t1 - 1.0;
     println!(
         "one segment per bar, one strand pass: speed {v1} m/s, at h/2 {v2}; peak cable tension \

@@ -132,6 +132,7 @@ fn changed(key: &str, v: &toml::Value) -> toml::Value {
     use toml::Value as V;
     match key {
         "solver.substep" => return V::Float(1.0e-4),
+        "solver.strand_passes" => return V::Integer(1),
         "solver.frame_dt" => return V::Float(0.02),
         "geometry.kind" => return V::String("planar_chain".into()),
         "actuation.direction" => return V::String("tail_to_head".into()),

@@ -86,6 +86,8 @@ pub fn free_mesh_spec(alpha_deg: f64, c_ratio: f64, setup: &QuasiStaticSetup) ->
         volume: None,
         hoop_stiffness: 0.0,
         params,
+        // an explicit quasi-static setup: the stages as they are
+        auto_strand_passes: false,
     })
 }
 

@@ -649,11 +649,16 @@ pub static KEYS: &[Entry] = &[
         "solver.strand_passes",
         "-",
         Schema,
-        Int(Range::closed(0.0, 4.0)),
+        CountOr(Range::closed(0.0, 4.0), "auto"),
         "strand solves and hoop projections again after the hoops, per substep: the rigid \
          cables move strand nodes after the strands' solve, and at a coarse step the stroke \
-         the strands take up is missing from the cables' pull (docs/physics.md)",
-        |s| Some(s.solver.strand_passes as f64),
+         the strands take up is missing from the cables' pull; auto: one where the auto \
+         substep is the 1e-4 s cap (a soft mesh), else none (docs/physics.md \"Choosing the \
+         substep\")",
+        |s| match s.solver.strand_passes {
+            crate::scenario::sections::StrandPasses::Count(n) => Some(f64::from(n)),
+            crate::scenario::sections::StrandPasses::Auto => None,
+        },
     ),
     row(
         "solver.actuation_ramp_cycles",

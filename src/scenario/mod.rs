@@ -341,6 +341,7 @@ impl Scenario {
                 chambers: v.chambers,
                 bulk_modulus: v.bulk_modulus,
             }),
+            auto_strand_passes: self.solver.strand_passes == sections::StrandPasses::Auto,
             params: RobotParams {
                 gravity,
                 ground: gr.enabled,
@@ -367,7 +368,10 @@ impl Scenario {
                 hoop_response_time: a.response_time,
                 damping: self.solver.damping as f32,
                 bend_iterations: self.solver.bend_iterations,
-                strand_passes: self.solver.strand_passes,
+                strand_passes: match self.solver.strand_passes {
+                    sections::StrandPasses::Count(n) => n,
+                    sections::StrandPasses::Auto => 0,
+                },
                 ground_drag: gr.viscous_drag as f32,
                 actuation_ramp: self.solver.actuation_ramp_cycles
                     * self.wave(self.body_length())?.period(),

@@ -344,6 +344,56 @@ impl Default for Ground {
     }
 }
 
+/// `solver.strand_passes`: `"auto"` or a count.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum StrandPasses {
+    /// One pass where the auto substep is the cap
+    /// ([`crate::substep::auto_strand_passes`]), else none.
+    #[default]
+    Auto,
+    /// This many passes.
+    Count(u32),
+}
+
+impl Serialize for StrandPasses {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            StrandPasses::Auto => serializer.serialize_str(AUTO),
+            StrandPasses::Count(n) => serializer.serialize_u32(*n),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for StrandPasses {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = StrandPasses;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(f, "a whole number of passes or \"{AUTO}\"")
+            }
+            fn visit_i64<E: serde::de::Error>(self, n: i64) -> Result<StrandPasses, E> {
+                u32::try_from(n)
+                    .map(StrandPasses::Count)
+                    .map_err(|_| E::custom(format!("{n} passes: allowed 0 to 4 or \"{AUTO}\"")))
+            }
+            fn visit_u64<E: serde::de::Error>(self, n: u64) -> Result<StrandPasses, E> {
+                u32::try_from(n)
+                    .map(StrandPasses::Count)
+                    .map_err(|_| E::custom(format!("{n} passes: allowed 0 to 4 or \"{AUTO}\"")))
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<StrandPasses, E> {
+                if s == AUTO {
+                    Ok(StrandPasses::Auto)
+                } else {
+                    Err(E::unknown_variant(s, &[AUTO]))
+                }
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
 /// `solver.substep`: `"auto"` or a substep in seconds.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Substep {
@@ -432,9 +482,9 @@ pub struct Solver {
     #[serde(default = "d_bend_iterations")]
     pub bend_iterations: u32,
     /// Strand solves and hoop projections again after the hoops, per
-    /// substep (0 = none).
+    /// substep: `"auto"` (the default) or a count.
     #[serde(default)]
-    pub strand_passes: u32,
+    pub strand_passes: StrandPasses,
 }
 
 fn d_bend_iterations() -> u32 {
@@ -465,7 +515,7 @@ impl Default for Solver {
             damping: 0.0,
             actuation_ramp_cycles: d_ramp(),
             bend_iterations: d_bend_iterations(),
-            strand_passes: 0,
+            strand_passes: StrandPasses::Auto,
         }
     }
 }
