@@ -56,7 +56,6 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
     let prev_target = report.target_length;
     report.tension = 0.0;
     report.shortening = 0.0;
-    let closed = (hoop.flags & HOOP_CLOSED) != 0u;
     let cable = (hoop.flags & HOOP_CABLE) != 0u;
     if (hoop.flags & HOOP_FAILED) == 0u {
         // control::robot_hoop_targets
@@ -97,47 +96,11 @@ fn project_hoop(robot: RobotTable, k: u32, step: vec2<u32>, h: f32) {
         }
         report.target_length = target_length;
         // cpu::hoops::hoops
-        let n = hoop.path_len;
-        var edge_count = n - 1u;
-        if closed {
-            edge_count = n;
-        }
-        var unit: array<vec3<f32>, MAX_HOOP_PATH>;
-        var perimeter = 0.0;
-        for (var e = 0u; e < edge_count; e++) {
-            let a = node_lists[hoop.path_start + e];
-            let b = node_lists[hoop.path_start + (e + 1u) % n];
-            let d = relative(b, a);
-            let l = vec_length(d);
-            perimeter += l;
-            if l > 1e-12 {
-                unit[e] = d / l;
-            } else {
-                unit[e] = vec3<f32>(0.0);
-            }
-        }
-        let violation = perimeter - target_length;
-        var taut = violation > 0.0;
-        if (robot.flags & ROBOT_PUSH) != 0u && !cable {
-            taut = violation < 0.0;
-        }
-        if taut && is_finite_f32(violation) {
-            var denominator = 0.0;
-            for (var j = 0u; j < n; j++) {
-                let g = hoop_gradient(j, n, closed, &unit);
-                denominator += inv_mass(node_lists[hoop.path_start + j]) * length_squared(g);
-            }
-            if denominator > 0.0 {
-                let dlambda = -violation / (denominator + hoop.compliance / (h * h));
-                for (var j = 0u; j < n; j++) {
-                    let i = node_lists[hoop.path_start + j];
-                    let g = hoop_gradient(j, n, closed, &unit);
-                    set_displacement(i, displacement(i) + g * (inv_mass(i) * dlambda));
-                }
-                report.tension = -dlambda / (h * h);
-                let pulled = prev_target - target_length;
-                report.shortening = select(0.0, pulled, is_finite_f32(pulled));
-            }
+        let projected = project_path(robot, hoop, target_length, h);
+        if projected.y > 0.0 {
+            report.tension = projected.x;
+            let pulled = prev_target - target_length;
+            report.shortening = select(0.0, pulled, is_finite_f32(pulled));
         }
     } else {
         report.activation = 0.0;
@@ -175,52 +138,63 @@ fn account_hoop(report: ptr<function, HoopFrame>) {
 fn reproject_hoop(robot: RobotTable, k: u32, h: f32) {
     let hoop = hoops[k];
     var report = hoop_frames[k];
-    let closed = (hoop.flags & HOOP_CLOSED) != 0u;
-    let cable = (hoop.flags & HOOP_CABLE) != 0u;
     if (hoop.flags & HOOP_FAILED) == 0u {
-        let target_length = report.target_length;
-        let n = hoop.path_len;
-        var edge_count = n - 1u;
-        if closed {
-            edge_count = n;
-        }
-        var unit: array<vec3<f32>, MAX_HOOP_PATH>;
-        var perimeter = 0.0;
-        for (var e = 0u; e < edge_count; e++) {
-            let a = node_lists[hoop.path_start + e];
-            let b = node_lists[hoop.path_start + (e + 1u) % n];
-            let d = relative(b, a);
-            let l = vec_length(d);
-            perimeter += l;
-            if l > 1e-12 {
-                unit[e] = d / l;
-            } else {
-                unit[e] = vec3<f32>(0.0);
-            }
-        }
-        let violation = perimeter - target_length;
-        var taut = violation > 0.0;
-        if (robot.flags & ROBOT_PUSH) != 0u && !cable {
-            taut = violation < 0.0;
-        }
-        if taut && is_finite_f32(violation) {
-            var denominator = 0.0;
-            for (var j = 0u; j < n; j++) {
-                let g = hoop_gradient(j, n, closed, &unit);
-                denominator += inv_mass(node_lists[hoop.path_start + j]) * length_squared(g);
-            }
-            if denominator > 0.0 {
-                let dlambda = -violation / (denominator + hoop.compliance / (h * h));
-                for (var j = 0u; j < n; j++) {
-                    let i = node_lists[hoop.path_start + j];
-                    let g = hoop_gradient(j, n, closed, &unit);
-                    set_displacement(i, displacement(i) + g * (inv_mass(i) * dlambda));
-                }
-                report.tension = report.tension + -dlambda / (h * h);
-            }
+        let projected = project_path(robot, hoop, report.target_length, h);
+        if projected.y > 0.0 {
+            report.tension = report.tension + projected.x;
         }
     }
     hoop_frames[k] = report;
+}
+
+/// Projects `hoop`'s path once against `target_length`
+/// (cpu::hoops::project): (the tension `-dlambda / h^2`, 1) when it is
+/// taut and projected, else (0, 0).
+fn project_path(robot: RobotTable, hoop: Hoop, target_length: f32, h: f32) -> vec2<f32> {
+    let closed = (hoop.flags & HOOP_CLOSED) != 0u;
+    let cable = (hoop.flags & HOOP_CABLE) != 0u;
+    let n = hoop.path_len;
+    var edge_count = n - 1u;
+    if closed {
+        edge_count = n;
+    }
+    var unit: array<vec3<f32>, MAX_HOOP_PATH>;
+    var perimeter = 0.0;
+    for (var e = 0u; e < edge_count; e++) {
+        let a = node_lists[hoop.path_start + e];
+        let b = node_lists[hoop.path_start + (e + 1u) % n];
+        let d = relative(b, a);
+        let l = vec_length(d);
+        perimeter += l;
+        if l > 1e-12 {
+            unit[e] = d / l;
+        } else {
+            unit[e] = vec3<f32>(0.0);
+        }
+    }
+    let violation = perimeter - target_length;
+    var taut = violation > 0.0;
+    if (robot.flags & ROBOT_PUSH) != 0u && !cable {
+        taut = violation < 0.0;
+    }
+    if !(taut && is_finite_f32(violation)) {
+        return vec2<f32>(0.0);
+    }
+    var denominator = 0.0;
+    for (var j = 0u; j < n; j++) {
+        let g = hoop_gradient(j, n, closed, &unit);
+        denominator += inv_mass(node_lists[hoop.path_start + j]) * length_squared(g);
+    }
+    if denominator <= 0.0 {
+        return vec2<f32>(0.0);
+    }
+    let dlambda = -violation / (denominator + hoop.compliance / (h * h));
+    for (var j = 0u; j < n; j++) {
+        let i = node_lists[hoop.path_start + j];
+        let g = hoop_gradient(j, n, closed, &unit);
+        set_displacement(i, displacement(i) + g * (inv_mass(i) * dlambda));
+    }
+    return vec2<f32>(-dlambda / (h * h), 1.0);
 }
 
 /// Every hoop of `robot` (one colour; sectors: two, even then odd),
