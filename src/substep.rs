@@ -130,7 +130,8 @@ impl SubstepChoice {
         substeps_per_frame(frame_dt, self.seconds)
     }
 
-    /// One warning line when an explicit substep is coarser than the
+    /// One warning line when the substep is below the f32 precision floor
+    /// ([`precision_floor`]), or when an explicit one is coarser than the
     /// rule's bound, naming the bound and the error to expect there.
     pub fn warning(&self) -> Option<String> {
         if let Some(floor) = self.floor.filter(|&f| self.seconds < f) {
